@@ -13,6 +13,7 @@ import sys
 
 COMMAND_MODULES: tuple[str, ...] = (
     "studio.commands.shapes",
+    "studio.commands.studio",
 )
 """Modules that register sub-commands, in the order they appear in --help."""
 

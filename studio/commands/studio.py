@@ -1,0 +1,47 @@
+"""`roombots studio`: the browser studio (viser) and its REST API (FastAPI) in one process."""
+
+from __future__ import annotations
+
+import argparse
+import threading
+
+from studio.library import default_db_path
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("studio", help="start the browser design studio and its REST API")
+    p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
+    p.add_argument("--port", type=int, default=8080, help="viser UI port (default 8080)")
+    p.add_argument("--api-port", type=int, default=8000, help="REST API port (default 8000)")
+    p.add_argument("--db", default=None, help=f"design library file (default {default_db_path()})")
+    p.add_argument("--headless", action="store_true", help="run the REST API only, no UI")
+    p.add_argument("--no-environment", action="store_true",
+                   help="no HDRI lighting (faster in software-rendered browsers)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from studio.cli import UsageError
+    from studio.server import start_studio
+
+    for name in ("port", "api_port"):
+        value = getattr(args, name)
+        if not 0 <= value <= 65535:
+            raise UsageError(f"--{name.replace('_', '-')} must be 0..65535, got {value}")
+    try:
+        studio = start_studio(args.host, args.port, args.api_port, args.db, args.headless,
+                              environment=not args.no_environment)
+    except OSError as exc:
+        raise UsageError(str(exc)) from exc
+    if studio.ui is not None:
+        print(f"Studio UI:  http://{args.host}:{studio.ui.port}/", flush=True)  # type: ignore[attr-defined]
+    print(f"REST API:   http://{args.host}:{studio.api.port}/docs", flush=True)
+    print(f"Library:    {studio.library.path}", flush=True)
+    print("Press Ctrl+C to stop.", flush=True)
+    try:
+        threading.Event().wait()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        studio.stop()
+    return 0

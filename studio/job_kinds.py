@@ -1,0 +1,46 @@
+"""The job kinds the studio runs: assembly and gait optimisation, as adapters over planner/sim.
+
+Each takes JSON parameters and a JobContext, reports progress through it, and returns a JSON
+result. A missing engine makes the job fail with a message naming the missing module.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from studio import service
+from studio.jobs import JobContext, JobManager
+
+
+def assembly_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
+    """params: recipe (a recipe document), strategy, world, seed."""
+    recipe = service.recipe_from_json(params["recipe"])
+    asm = service._module("planner.assembly", "assembly")  # noqa: SLF001
+
+    def progress(*args: Any, **kwargs: Any) -> None:
+        fraction, message, data = service.assembly_progress_args(args, kwargs)
+        ctx.progress(fraction, message, data)
+
+    kwargs: dict[str, Any] = {
+        "strategy": params.get("strategy", "greedy"),
+        "seed": int(params.get("seed", 0)),
+        "progress": progress,
+    }
+    world = params.get("world", "lattice")
+    if world != "lattice":
+        kwargs["world"] = world
+    result = asm.run_assembly(recipe, **kwargs)
+    out = result.as_json()
+    return out if isinstance(out, dict) else {"result": out}
+
+
+def gait_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
+    """params: robot, modes, budget (evaluations), seed."""
+    gaits = service._module("sim.gait", "gait optimisation")  # noqa: SLF001
+    return service.run_gait_optimisation(gaits, params, ctx.progress)
+
+
+def register_default_kinds(jobs: JobManager) -> JobManager:
+    jobs.register("assembly", assembly_job)
+    jobs.register("gait", gait_job)
+    return jobs

@@ -1,0 +1,158 @@
+"""The studio's viser UI: one shared design session, its scene, and the panels around it.
+
+All connected browsers see and edit the same design (a studio is a single workspace). Panel
+callbacks run in viser's thread pool; ``StudioUI.lock`` serialises edits, and recipe solving runs
+in a ``RecipeWorker`` thread so a click never waits for the solver.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import viser
+
+from studio.editor import Bounds, Cell, VoxelEditor
+from studio.library import Library
+from studio.recipe_worker import RecipeWorker
+from studio.service import RecipeOutcome, seed_view
+from studio.ui.scene import DesignScene
+
+
+class StudioUI:
+    """The viser server with the design editor, live recipe, files and library panels."""
+
+    def __init__(
+        self,
+        host: str = "127.0.0.1",
+        port: int = 8080,
+        library: Library | None = None,
+        jobs: object | None = None,
+        bounds: Bounds | None = None,
+        environment: bool = True,
+        recipe_time_limit_s: float = 5.0,
+        verbose: bool = False,
+    ) -> None:
+        self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
+        self.server.gui.configure_theme(control_width="large", dark_mode=False)
+        if not environment:
+            # the default HDRI stalls software-rendered (headless) browsers for seconds
+            self.server.scene.configure_environment_map(None)
+        self.bounds = bounds or Bounds()
+        self.editor = VoxelEditor(bounds=self.bounds)
+        self.library = library
+        self.jobs = jobs
+        self.lock = threading.RLock()
+        self.type_name = "SRZ"
+        self.design_name = "design"
+        self.outcome: RecipeOutcome | None = None
+        self.outcome_revision = -1
+        self.imported_recipe = False
+        """True while the shown recipe came from a file rather than from the solver."""
+        self.listeners: list[Callable[[], None]] = []
+        """Called (outside the lock) after the design or its recipe changed."""
+        self.last_result_at = 0.0
+        self.scene = DesignScene(self.server, self.bounds)
+        self.worker = RecipeWorker(self._on_recipe, time_limit_s=recipe_time_limit_s)
+        cx, cy = self.bounds.nx / 2, self.bounds.ny / 2
+        self.server.initial_camera.position = (cx + 9.0, cy - 12.0, 10.0)
+        self.server.initial_camera.look_at = (cx, cy, 1.5)
+        self._build_panels()
+        self.refresh()
+
+    def _build_panels(self) -> None:
+        from studio.ui import assembly_panel, design_panel, files_panel, library_panel, recipe_panel
+
+        gui = self.server.gui
+        self.status = gui.add_markdown("**0 cells**")
+        tabs = gui.add_tab_group()
+        with tabs.add_tab("Design"):
+            self.design_panel = design_panel.DesignPanel(self)
+        with tabs.add_tab("Recipe"):
+            self.recipe_panel = recipe_panel.RecipePanel(self)
+        with tabs.add_tab("Assemble"):
+            self.assembly_panel = assembly_panel.AssemblyPanel(self)
+        with tabs.add_tab("Files"):
+            self.files_panel = files_panel.FilesPanel(self)
+        with tabs.add_tab("Library"):
+            self.library_panel = library_panel.LibraryPanel(self)
+
+    # --- state changes ----------------------------------------------------------------------
+    @property
+    def port(self) -> int:
+        return self.server.get_port()
+
+    def edited(self) -> None:
+        """Call after every change of ``editor`` (with or without the lock held)."""
+        with self.lock:
+            self.imported_recipe = False
+            cells = self.editor.cells
+            self.worker.submit(cells, self.type_name)
+        self.refresh()
+
+    def set_type(self, type_name: str) -> None:
+        with self.lock:
+            self.type_name = type_name
+        self.edited()
+
+    def show_recipe(self, outcome: RecipeOutcome) -> None:
+        """Show a recipe that did not come from the solver (an uploaded file)."""
+        with self.lock:
+            self.imported_recipe = True
+            self.outcome = outcome
+            self.outcome_revision = self.editor.revision
+        self.refresh()
+
+    def _on_recipe(self, generation: int, outcome: RecipeOutcome) -> None:
+        with self.lock:
+            if generation != self.worker.generation or self.imported_recipe:
+                return
+            self.outcome = outcome
+            self.outcome_revision = self.editor.revision
+            self.last_result_at = time.perf_counter()
+        self.refresh()
+
+    def recipe_is_current(self) -> bool:
+        with self.lock:
+            return self.outcome is not None and self.outcome_revision == self.editor.revision
+
+    def refresh(self) -> None:
+        """Redraw the scene and the panels from the current state."""
+        with self.lock:
+            cells = self.editor.cells
+            outcome = self.outcome if self.outcome_revision == self.editor.revision else None
+            seeds = None
+            problems: list[Cell] = []
+            if outcome is not None and outcome.ok:
+                seeds = seed_view(outcome.recipe)
+            elif outcome is not None and outcome.error:
+                problems = [tuple(c) for c in outcome.error.get("cells", [])]  # type: ignore[misc]
+            self.status.content = self._status_text()
+            self.scene.show_cells(cells, seeds)
+            self.scene.show_problems(problems)
+            self.design_panel.refresh()
+            self.recipe_panel.refresh()
+        for fn in list(self.listeners):
+            fn()
+
+    def _status_text(self) -> str:
+        from studio.ui.recipe_panel import recipe_summary
+
+        return f"**{self.editor.summary()}**\n\n{recipe_summary(self)}"
+
+    # --- files -------------------------------------------------------------------------------
+    def load_cells(self, name: str, cells: list[Cell]) -> None:
+        with self.lock:
+            self.editor.set_cells(cells)
+            self.design_name = name
+        self.edited()
+
+    def close(self) -> None:
+        self.worker.stop()
+        self.server.stop()
+
+
+def web_asset(path: str) -> Path:
+    return Path(__file__).resolve().parents[2] / "web_assets" / path

@@ -1,0 +1,115 @@
+"""The Library tab: save, open, rename, delete designs; preferred floor places."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from studio import service
+from studio.editor import EditError
+from studio.library import LibraryError
+
+if TYPE_CHECKING:
+    from studio.ui.app import StudioUI
+
+NONE = "(no designs)"
+
+
+class LibraryPanel:
+    def __init__(self, ui: StudioUI) -> None:
+        self.ui = ui
+        gui = ui.server.gui
+        self.name = gui.add_text("Name", initial_value="my design")
+        self.save = gui.add_button("Save design")
+        self.pick = gui.add_dropdown("Designs", (NONE,), initial_value=NONE)
+        row = gui.add_button_group("Design", ("Open", "Rename", "Delete"))
+        with gui.add_folder("Preferred places", expand_by_default=False):
+            self.px = gui.add_number("x (cells)", initial_value=0, step=1)
+            self.py = gui.add_number("y (cells)", initial_value=0, step=1)
+            self.prot = gui.add_dropdown("Rotation", ("0", "90", "180", "270"), initial_value="0")
+            self.add_place = gui.add_button("Add place to selected design")
+        self.message = gui.add_markdown("")
+        self.save.on_click(lambda _: self.save_current(self.name.value))
+        row.on_click(lambda ev: self._action(ev.target.value))
+        self.add_place.on_click(lambda _: self._add_place())
+        self.reload()
+
+    def say(self, text: str) -> None:
+        self.message.content = text
+
+    def reload(self) -> None:
+        lib = self.ui.library
+        if lib is None:
+            self.say("No library configured.")
+            return
+        names = [f"{d.id}: {d.name}" for d in lib.list()]
+        options = tuple(names) or (NONE,)
+        self.pick.options = options
+        if self.pick.value not in options:
+            self.pick.value = options[0]
+
+    def _selected_id(self) -> int | None:
+        v = self.pick.value
+        return None if v == NONE else int(v.split(":", 1)[0])
+
+    def save_current(self, name: str) -> bool:
+        ui = self.ui
+        if ui.library is None:
+            return False
+        with ui.lock:
+            cells = [list(c) for c in ui.editor.sorted_cells()]
+            outcome = ui.outcome if ui.recipe_is_current() else None
+            recipe = outcome.recipe_json if outcome is not None and outcome.ok else None
+        try:
+            old = ui.library.find(name) if isinstance(name, str) else None
+            d = ui.library.save(
+                name, cells, recipe=recipe,
+                gaits=old.gaits if old else None, places=old.places if old else None,
+                overwrite=True,
+            )
+        except LibraryError as exc:
+            self.say(f"**Refused:** {exc}")
+            return False
+        ui.design_name = d.name
+        self.reload()
+        self.pick.value = f"{d.id}: {d.name}"
+        self.say(f"Saved **{d.name}** ({len(cells)} cells{', with recipe' if recipe else ''}).")
+        return True
+
+    def _action(self, which: str) -> None:
+        lib = self.ui.library
+        design_id = self._selected_id()
+        if lib is None or design_id is None:
+            self.say("Select a design first.")
+            return
+        try:
+            if which == "Open":
+                d = lib.get(design_id)
+                self.ui.load_cells(d.name, [tuple(c) for c in d.cells])  # type: ignore[misc]
+                self.name.value = d.name
+                self.say(f"Opened **{d.name}**; places: {d.places or 'none'}.")
+            elif which == "Rename":
+                d = lib.rename(design_id, self.name.value)
+                self.reload()
+                self.pick.value = f"{d.id}: {d.name}"
+                self.say(f"Renamed to **{d.name}**.")
+            elif which == "Delete":
+                lib.delete(design_id)
+                self.reload()
+                self.say("Deleted.")
+        except (LibraryError, EditError, service.BadInput) as exc:
+            self.say(f"**Refused:** {exc}")
+
+    def _add_place(self) -> None:
+        lib = self.ui.library
+        design_id = self._selected_id()
+        if lib is None or design_id is None:
+            self.say("Select a design first.")
+            return
+        place = {"x": int(self.px.value), "y": int(self.py.value), "rot_deg": int(self.prot.value)}
+        try:
+            d = lib.get(design_id)
+            d = lib.update(design_id, places=[*d.places, place])
+        except LibraryError as exc:
+            self.say(f"**Refused:** {exc}")
+            return
+        self.say(f"**{d.name}** places: {d.places}")

@@ -1,0 +1,146 @@
+"""Drawing the design in the viser scene: floor, voxels, seeds, problem cells, box anchor.
+
+The scene is in cell units (one unit = one 110 mm cell), +z up, matching docs/conventions.md.
+Voxels of one kind are a single batched mesh node, so hundreds of cells cost one draw call.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+import trimesh
+import viser
+
+from studio.editor import Bounds, Cell
+
+VOXEL_COLOUR = (170, 178, 190)
+PROBLEM_COLOUR = (235, 40, 40)
+ANCHOR_COLOUR = (255, 170, 0)
+FLOOR_COLOUR = (205, 210, 215)
+
+SEED_PALETTE: tuple[tuple[int, int, int], ...] = (
+    (31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
+    (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207),
+    (57, 59, 121), (99, 121, 57), (140, 109, 49), (132, 60, 57), (123, 65, 115),
+)
+
+
+def seed_colour(order: int) -> tuple[int, int, int]:
+    return SEED_PALETTE[order % len(SEED_PALETTE)]
+
+
+_BOX = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+BOX_VERTICES = np.asarray(_BOX.vertices, dtype=np.float32)
+BOX_FACES = np.asarray(_BOX.faces, dtype=np.uint32)
+
+
+def _centres(cells: Sequence[Cell]) -> np.ndarray:
+    return np.asarray(cells, dtype=np.float32).reshape(-1, 3) + 0.5
+
+
+class DesignScene:
+    """Owns the design's scene nodes; every ``show_*`` call replaces what it drew before."""
+
+    def __init__(self, server: viser.ViserServer, bounds: Bounds) -> None:
+        self.server = server
+        self.bounds = bounds
+        self._labels: list[viser.LabelHandle] = []
+        self._nodes: dict[str, object] = {}
+        self.draw_floor()
+
+    def draw_floor(self) -> None:
+        b = self.bounds
+        scene = self.server.scene
+        scene.set_up_direction("+z")
+        scene.add_box(
+            "/floor/slab",
+            color=FLOOR_COLOUR,
+            dimensions=(b.nx, b.ny, 0.1),
+            position=(b.nx / 2, b.ny / 2, -0.05),
+            cast_shadow=False,
+        )
+        scene.add_grid(
+            "/floor/grid",
+            width=b.nx,
+            height=b.ny,
+            cell_size=1.0,
+            section_size=5.0,
+            position=(b.nx / 2, b.ny / 2, 0.002),
+            shadow_opacity=0.2,
+        )
+        # connector sockets: one dot in the middle of each floor cell
+        ii, jj = np.meshgrid(np.arange(b.nx), np.arange(b.ny), indexing="ij")
+        pts = np.stack([ii.ravel() + 0.5, jj.ravel() + 0.5, np.full(ii.size, 0.004)], axis=1)
+        scene.add_point_cloud(
+            "/floor/connectors",
+            points=pts.astype(np.float32),
+            colors=(120, 130, 140),
+            point_size=0.08,
+            point_shape="circle",
+        )
+
+    def _batched(
+        self, name: str, cells: Sequence[Cell], colours: np.ndarray | tuple[int, int, int],
+        scale: float, opacity: float | None = None,
+    ) -> None:
+        old = self._nodes.pop(name, None)
+        if not cells:
+            if old is not None:
+                old.remove()  # type: ignore[attr-defined]
+            return
+        n = len(cells)
+        handle = self.server.scene.add_batched_meshes_simple(
+            name,
+            vertices=BOX_VERTICES,
+            faces=BOX_FACES,
+            batched_wxyzs=np.tile(np.array([1.0, 0.0, 0.0, 0.0], np.float32), (n, 1)),
+            batched_positions=_centres(cells),
+            batched_scales=np.full(n, scale, np.float32),
+            batched_colors=colours,
+            opacity=opacity,
+            lod="off",
+            flat_shading=True,
+        )
+        self._nodes[name] = handle
+
+    def show_cells(
+        self, cells: Iterable[Cell], seeds: list[dict] | None = None
+    ) -> None:
+        """Voxels, coloured by seed (with the seed order on its foot) when a recipe exists."""
+        cells = sorted(cells)
+        for lab in self._labels:
+            lab.remove()
+        self._labels = []
+        if not seeds:
+            self._batched("/design/voxels", cells, VOXEL_COLOUR, 0.97)
+            return
+        colour_of: dict[Cell, tuple[int, int, int]] = {}
+        for s in seeds:
+            for c in s["cells"]:
+                colour_of[tuple(c)] = seed_colour(s["order"])  # type: ignore[index]
+        colours = np.array([colour_of.get(c, VOXEL_COLOUR) for c in cells], dtype=np.uint8)
+        self._batched("/design/voxels", cells, colours, 0.97)
+        for s in seeds:
+            foot = np.asarray(s["cells"][0], dtype=np.float32) + 0.5
+            self._labels.append(
+                self.server.scene.add_label(
+                    f"/design/seed_labels/{s['order']}",
+                    f"{s['order'] + 1} {s['shape']}",
+                    position=tuple(foot),
+                    anchor="center-center",
+                )
+            )
+
+    def show_problems(self, cells: Iterable[Cell]) -> None:
+        self._batched("/design/problems", sorted(cells), PROBLEM_COLOUR, 1.06, opacity=0.55)
+
+    def show_anchor(self, cell: Cell | None) -> None:
+        self._batched("/design/anchor", [] if cell is None else [cell], ANCHOR_COLOUR, 1.08,
+                      opacity=0.5)
+
+    def set_visible(self, visible: bool) -> None:
+        for node in self._nodes.values():
+            node.visible = visible  # type: ignore[attr-defined]
+        for lab in self._labels:
+            lab.visible = visible
