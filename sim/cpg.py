@@ -1,0 +1,136 @@
+"""The hybrid CPG of the paper (eqs. 3-5), vectorised over particles and joints.
+
+dphi_i/dt = 2 pi nu_i + sum_j w_ij r_j sin(phi_j - phi_i - psi_ij)
+dr_i/dt   = a_i (R_i - r_i)
+theta_i   = r_i sin(phi_i) + X_i  (oscillation) | phi_i (rotation) | X_i (locked)
+
+The amplitude a rotating oscillator shares with its neighbours is 1 (its R is not an output
+parameter) and a locked oscillator's is 0, so a locked joint neither drives nor is part of the
+rhythm. Integration is explicit Euler at ``dt``. ``rate_limit`` then applies the servo speed limit
+to the targets (what the hardware servo does to a target it cannot follow).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+OSCILLATION, ROTATION, LOCKED = 0, 1, 2
+MODE_NAMES: tuple[str, ...] = ("oscillation", "rotation", "locked")
+
+
+@dataclass(frozen=True)
+class CPGNetwork:
+    """Topology and fixed constants of an oscillator network."""
+
+    n: int
+    """Number of oscillators (actuated joints)."""
+    edges: tuple[tuple[int, int], ...]
+    """Coupled pairs (i, j); psi of edge e is psi_ij, and psi_ji = -psi_ij."""
+    nu: float = 0.26
+    """Common frequency (Hz)."""
+    w: float = 2.0
+    """Coupling weight of every edge (1/s)."""
+    a: float = 2.0
+    """Amplitude convergence rate (1/s)."""
+
+    def weights(self) -> np.ndarray:
+        """(n, n) symmetric coupling weights."""
+        w = np.zeros((self.n, self.n))
+        for i, j in self.edges:
+            w[i, j] = w[j, i] = self.w
+        return w
+
+    def psi_matrix(self, psi_edges: np.ndarray) -> np.ndarray:
+        """(..., n, n) antisymmetric phase biases from per-edge values (..., E) (rad)."""
+        psi_edges = np.asarray(psi_edges, dtype=np.float64)
+        out = np.zeros(psi_edges.shape[:-1] + (self.n, self.n))
+        for e, (i, j) in enumerate(self.edges):
+            out[..., i, j] = psi_edges[..., e]
+            out[..., j, i] = -psi_edges[..., e]
+        return out
+
+
+@dataclass(frozen=True)
+class CPGState:
+    """State of a batch of networks."""
+
+    phi: np.ndarray
+    """(P, n) phases (rad), unwrapped."""
+    r: np.ndarray
+    """(P, n) amplitudes (rad)."""
+
+
+def coupling_amplitude(modes: np.ndarray, amplitude: np.ndarray) -> np.ndarray:
+    """(P, n) target amplitude R used by eq. 4: R for oscillation, 1 for rotation, 0 locked."""
+    return np.where(modes == OSCILLATION, amplitude, np.where(modes == ROTATION, 1.0, 0.0))
+
+
+def cpg_step(
+    net: CPGNetwork,
+    state: CPGState,
+    big_r: np.ndarray,
+    psi: np.ndarray,
+    weights: np.ndarray,
+    dt: float,
+    nu: np.ndarray | float | None = None,
+) -> CPGState:
+    """One Euler step of eqs. 3-4. big_r (P, n) rad, psi (P, n, n) rad, weights (n, n) 1/s."""
+    phi, r = state.phi, state.r
+    freq = net.nu if nu is None else nu
+    diff = phi[:, None, :] - phi[:, :, None] - psi
+    dphi = 2.0 * np.pi * freq + np.einsum("ij,pj,pij->pi", weights, r, np.sin(diff))
+    dr = net.a * (big_r - r)
+    return CPGState(phi + dt * dphi, r + dt * dr)
+
+
+def outputs(modes: np.ndarray, state: CPGState, offset: np.ndarray) -> np.ndarray:
+    """(P, n) servo inputs of eq. 5 (rad)."""
+    osc = state.r * np.sin(state.phi) + offset
+    return np.where(modes == OSCILLATION, osc, np.where(modes == ROTATION, state.phi, offset))
+
+
+def run_cpg(
+    net: CPGNetwork,
+    modes: np.ndarray,
+    amplitude: np.ndarray,
+    offset: np.ndarray,
+    psi_edges: np.ndarray,
+    dt: float,
+    nstep: int,
+    phi0: np.ndarray | None = None,
+    r0: np.ndarray | None = None,
+) -> np.ndarray:
+    """Joint targets (P, nstep, n) (rad) of P networks for ``nstep`` steps of ``dt`` (s).
+
+    modes (P, n) int, amplitude R (P, n) rad, offset X (P, n) rad, psi_edges (P, E) rad.
+    Starts from phase ``phi0`` and amplitude ``r0`` (default 0). Row t is the output at t * dt.
+    """
+    modes = np.asarray(modes)
+    p = modes.shape[0]
+    big_r = coupling_amplitude(modes, np.asarray(amplitude, dtype=np.float64))
+    psi = net.psi_matrix(psi_edges)
+    weights = net.weights()
+    state = CPGState(
+        np.zeros((p, net.n)) if phi0 is None else np.array(phi0, dtype=np.float64),
+        np.zeros((p, net.n)) if r0 is None else np.array(r0, dtype=np.float64),
+    )
+    out = np.empty((p, nstep, net.n))
+    for t in range(nstep):
+        out[:, t] = outputs(modes, state, offset)
+        state = cpg_step(net, state, big_r, psi, weights, dt)
+    return out
+
+
+def rate_limit(
+    targets: np.ndarray, start: np.ndarray, max_speed: np.ndarray, dt: float
+) -> np.ndarray:
+    """Targets (P, T, n) slew-limited to ``max_speed`` (n,) rad/s from ``start`` (P, n) rad."""
+    out = np.empty_like(targets)
+    cur = np.array(start, dtype=np.float64)
+    lim = np.asarray(max_speed, dtype=np.float64) * dt
+    for t in range(targets.shape[1]):
+        cur = cur + np.clip(targets[:, t] - cur, -lim, lim)
+        out[:, t] = cur
+    return out
