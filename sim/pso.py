@@ -1,0 +1,205 @@
+"""The paper's two-layer particle swarm (section V.C, DESIGN §8).
+
+Inner layer: a constriction PSO (eq. 6) on the continuous parameters, one swarm per combination
+of joint modes: a particle is pulled toward its own best since it joined its combination and
+toward that combination's best. Outer layer: after each iteration every joint of every particle
+may mutate its mode, with exploration probability Pe (to another allowed mode, sigmoid falling),
+local Pl (to the mode in the particle's best-ever combination, Gaussian bump) and global Pg (to the
+mode in the swarm's best combination, sigmoid rising) over the run (Fig. 9). The paper gives the
+curves' shapes, not their numbers; ours are in ``MutationSchedule``.
+
+The search space is the unit cube of sim.gait.Layout; angle dimensions wrap (shortest difference).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def _sigmoid(z: np.ndarray | float) -> np.ndarray:
+    return 1.0 / (1.0 + np.exp(-np.asarray(z, dtype=np.float64)))
+
+
+@dataclass(frozen=True)
+class MutationSchedule:
+    """Per-joint mutation probabilities over run progress s in [0, 1] (Fig. 9)."""
+
+    pe_max: float = 0.25
+    """Exploration probability at the start."""
+    pe_mid: float = 0.35
+    """Progress at which Pe has fallen to half."""
+    pl_max: float = 0.15
+    """Peak of the local probability."""
+    pl_mid: float = 0.5
+    """Progress of the local peak."""
+    pl_width: float = 0.15
+    """Standard deviation of the local bump (progress units)."""
+    pg_max: float = 0.3
+    """Global probability at the end."""
+    pg_mid: float = 0.7
+    """Progress at which Pg has risen to half."""
+    steepness: float = 0.08
+    """Sigmoid scale (progress units)."""
+
+    def probabilities(self, s: float) -> tuple[float, float, float]:
+        """(Pe, Pl, Pg) at progress ``s``."""
+        pe = self.pe_max * float(_sigmoid(-(s - self.pe_mid) / self.steepness))
+        pl = self.pl_max * float(np.exp(-0.5 * ((s - self.pl_mid) / self.pl_width) ** 2))
+        pg = self.pg_max * float(_sigmoid((s - self.pg_mid) / self.steepness))
+        return pe, pl, pg
+
+
+@dataclass(frozen=True)
+class PSOParams:
+    """Constants of eq. 6 (Clerc's constriction)."""
+
+    k: float = 0.729
+    """Constriction factor K."""
+    c1: float = 2.05
+    """Pull toward the particle's best."""
+    c2: float = 2.05
+    """Pull toward the combination's best."""
+    vmax: float = 0.3
+    """Velocity clamp per dimension (unit-cube units per iteration)."""
+
+
+def wrapped_diff(a: np.ndarray, b: np.ndarray, periodic: np.ndarray) -> np.ndarray:
+    """a - b, taking the shortest way round (period 1) in the periodic dimensions."""
+    d = a - b
+    return np.where(periodic, np.mod(d + 0.5, 1.0) - 0.5, d)
+
+
+def pso_step(
+    x: np.ndarray,
+    v: np.ndarray,
+    p_own: np.ndarray,
+    p_best: np.ndarray,
+    r1: np.ndarray,
+    r2: np.ndarray,
+    periodic: np.ndarray,
+    prm: PSOParams,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. 6 for a batch (P, D): new (x, v). Non-periodic dims are clipped to [0, 1] (and their
+    velocity zeroed there); periodic ones wrap into [0, 1)."""
+    v = prm.k * (
+        v
+        + prm.c1 * r1 * wrapped_diff(p_own, x, periodic)
+        + prm.c2 * r2 * wrapped_diff(p_best, x, periodic)
+    )
+    v = np.clip(v, -prm.vmax, prm.vmax)
+    x = x + v
+    out = (x < 0) | (x > 1)
+    x = np.where(periodic, np.mod(x, 1.0), np.clip(x, 0.0, 1.0))
+    v = np.where(out & ~periodic, 0.0, v)
+    return x, v
+
+
+def mutate_modes(
+    modes: np.ndarray,
+    allowed: tuple[int, ...],
+    local: np.ndarray,
+    best: np.ndarray,
+    probs: tuple[float, float, float],
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Outer layer: mutate every joint of every particle (P, J) by (Pe, Pl, Pg)."""
+    if len(allowed) == 1:
+        return modes.copy()
+    pe, pl, pg = probs
+    u = rng.random(modes.shape)
+    allowed_arr = np.array(allowed)
+    # exploration: a uniformly chosen allowed mode other than the current one
+    pick = rng.integers(0, len(allowed) - 1, modes.shape)
+    cur_idx = np.searchsorted(allowed_arr, modes)
+    other = allowed_arr[np.where(pick >= cur_idx, pick + 1, pick)]
+    out = np.where(u < pe, other, modes)
+    out = np.where((u >= pe) & (u < pe + pl), local, out)
+    out = np.where((u >= pe + pl) & (u < pe + pl + pg), best[None, :], out)
+    return out
+
+
+Evaluate = Callable[[np.ndarray, np.ndarray], np.ndarray]
+"""evaluate(modes (P, J), u (P, D)) -> fitness (P,), larger is better."""
+
+
+@dataclass
+class OptResult:
+    """Best gait found by a run and its trace."""
+
+    modes: np.ndarray
+    u: np.ndarray
+    fitness: float
+    history: list[float] = field(default_factory=list)
+    """Best fitness so far after each iteration."""
+    evaluations: int = 0
+    combinations: int = 0
+    """Distinct mode combinations visited."""
+
+
+def two_layer_pso(
+    evaluate: Evaluate,
+    n_joints: int,
+    periodic: np.ndarray,
+    allowed: tuple[int, ...],
+    particles: int,
+    iterations: int,
+    rng: np.random.Generator,
+    prm: PSOParams | None = None,
+    schedule: MutationSchedule | None = None,
+    progress: Callable[[int, float], None] | None = None,
+) -> OptResult:
+    """Run the two-layer PSO for ``iterations`` x ``particles`` evaluations."""
+    prm = prm or PSOParams()
+    schedule = schedule or MutationSchedule()
+    dim = len(periodic)
+    allowed = tuple(sorted(allowed))
+    x = rng.random((particles, dim))
+    v = rng.uniform(-0.1, 0.1, (particles, dim))
+    modes = np.array(allowed)[rng.integers(0, len(allowed), (particles, n_joints))]
+    own_x = x.copy()
+    own_f = np.full(particles, -np.inf)
+    hist_modes = modes.copy()
+    hist_f = np.full(particles, -np.inf)
+    combo_best: dict[tuple[int, ...], tuple[float, np.ndarray]] = {}
+    best = OptResult(modes[0].copy(), x[0].copy(), -np.inf)
+    for it in range(iterations):
+        f = np.asarray(evaluate(modes, x), dtype=np.float64)
+        best.evaluations += particles
+        better = f > own_f
+        own_x[better], own_f[better] = x[better], f[better]
+        hbetter = f > hist_f
+        hist_modes[hbetter], hist_f[hbetter] = modes[hbetter], f[hbetter]
+        for i in range(particles):
+            key = tuple(int(m) for m in modes[i])
+            if key not in combo_best or f[i] > combo_best[key][0]:
+                combo_best[key] = (float(f[i]), x[i].copy())
+            if f[i] > best.fitness:
+                best.fitness, best.modes, best.u = float(f[i]), modes[i].copy(), x[i].copy()
+        best.history.append(best.fitness)
+        if progress is not None:
+            progress(it, best.fitness)
+        if it == iterations - 1:
+            break
+        # outer layer: move particles between combinations
+        s = it / max(iterations - 1, 1)
+        new_modes = mutate_modes(
+            modes, allowed, hist_modes, best.modes, schedule.probabilities(s), rng
+        )
+        moved = (new_modes != modes).any(axis=1)
+        modes = new_modes
+        own_x[moved], own_f[moved] = x[moved], -np.inf
+        v[moved] = 0.0
+        # inner layer: one constriction PSO per combination
+        p_best = np.array(
+            [
+                combo_best.get(tuple(int(m) for m in modes[i]), (0.0, own_x[i]))[1]
+                for i in range(particles)
+            ]
+        )
+        r1, r2 = rng.random((2, particles, dim))
+        x, v = pso_step(x, v, own_x, p_best, r1, r2, periodic, prm)
+    best.combinations = len(combo_best)
+    return best
