@@ -24,7 +24,8 @@ MAX_CELLS = 4000
 
 TypeName = Literal["PAR", "PER", "SRS", "SRZ"]
 assert set(TYPE_NAMES) == {"PAR", "PER", "SRS", "SRZ"}
-CellT = Annotated[list[int], Field(min_length=3, max_length=3)]
+Coord = Annotated[int, Field(ge=-service.COORD_LIMIT, le=service.COORD_LIMIT)]
+CellT = Annotated[list[Coord], Field(min_length=3, max_length=3)]
 Cells = Annotated[list[CellT], Field(max_length=MAX_CELLS)]
 Name = Annotated[str, Field(min_length=1, max_length=120)]
 
@@ -125,9 +126,7 @@ def _cells(cells: list[list[int]]) -> list[tuple[int, int, int]]:
         raise _bad(exc) from exc
 
 
-def create_app(
-    library: Library, jobs: JobManager, max_body_bytes: int = MAX_BODY_BYTES
-) -> FastAPI:
+def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BODY_BYTES) -> FastAPI:
     app = FastAPI(
         title="Roombots Studio API",
         version="1",
@@ -189,8 +188,12 @@ def create_app(
             recipe = service.recipe_from_json(doc)
         except service.BadInput as exc:
             raise _bad(exc) from exc
-        return {"ok": True, "name": recipe.name, "type": recipe.type_name,
-                "seeds": len(recipe.seeds)}
+        return {
+            "ok": True,
+            "name": recipe.name,
+            "type": recipe.type_name,
+            "seeds": len(recipe.seeds),
+        }
 
     @app.post("/api/recipes/import")
     def import_recipe(doc: dict[str, Any]) -> dict[str, Any]:
@@ -217,8 +220,14 @@ def create_app(
     @app.post("/api/designs", status_code=201)
     def save_design(body: DesignIn) -> dict[str, Any]:
         try:
-            d = library.save(body.name, [list(c) for c in _cells(body.cells)], body.recipe,
-                             body.gaits, body.places, overwrite=body.overwrite)
+            d = library.save(
+                body.name,
+                [list(c) for c in _cells(body.cells)],
+                body.recipe,
+                body.gaits,
+                body.places,
+                overwrite=body.overwrite,
+            )
         except LibraryError as exc:
             raise _bad(exc, 409 if "exists" in str(exc) else 422) from exc
         return d.as_json()

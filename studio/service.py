@@ -24,6 +24,10 @@ ROOT = Path(__file__).resolve().parent.parent
 TEMPLATE_DIR = ROOT / "web_assets" / "templates"
 
 
+COORD_LIMIT = 10_000
+"""Largest |coordinate| of a cell accepted from outside (files, API)."""
+
+
 class Unavailable(RuntimeError):
     """A planner/sim feature the studio needs is not installed in this checkout."""
 
@@ -75,6 +79,10 @@ def parse_cells(value: Any, what: str = "cells") -> list[Cell]:
         ):
             raise BadInput(f"{what}[{n}] must be [i, j, k] integers, got {c!r}")
         t = (int(c[0]), int(c[1]), int(c[2]))
+        if max(abs(v) for v in t) > COORD_LIMIT:
+            raise BadInput(
+                f"{what}[{n}] = {list(t)} is too far out (|coordinate| <= {COORD_LIMIT})"
+            )
         if t[2] < 0:
             raise BadInput(f"{what}[{n}] = {list(t)} is below the floor (k must be >= 0)")
         if t in seen:
@@ -159,8 +167,12 @@ def generate_recipe(
     t0 = time.perf_counter()
     out = RecipeOutcome(cells, type_name)  # type: ignore[arg-type]
     if not cells:
-        out.error = {"code": "count", "message": "the design is empty: add some cells",
-                     "cells": [], "other_types": []}
+        out.error = {
+            "code": "count",
+            "message": "the design is empty: add some cells",
+            "cells": [],
+            "other_types": [],
+        }
         return out
     try:
         recipes = _module("planner.recipes", "the recipe solver")
@@ -205,8 +217,13 @@ def shape_to_json(name: str, cells: Iterable[Cell]) -> dict[str, Any]:
     try:
         fmt = _module("planner.formats", "shape files")
     except Unavailable:
-        return {"format": "roombots-shape", "version": 1, "name": name, "pitch_m": PITCH_M,
-                "cells": [list(c) for c in cells]}
+        return {
+            "format": "roombots-shape",
+            "version": 1,
+            "name": name,
+            "pitch_m": PITCH_M,
+            "cells": [list(c) for c in cells],
+        }
     data = fmt.shape_to_json(name, cells)
     return json.loads(data) if isinstance(data, str) else data
 
@@ -239,11 +256,13 @@ def seed_view(recipe: Any) -> list[dict[str, Any]]:
     """Per seed, in order: order, shape, the 4 cells foot first (for drawing)."""
     out = []
     for s in recipe.seeds:
-        out.append({
-            "order": int(s.order),
-            "shape": str(s.shape),
-            "cells": [[int(v) for v in c] for c in s.cells],
-        })
+        out.append(
+            {
+                "order": int(s.order),
+                "shape": str(s.shape),
+                "cells": [[int(v) for v in c] for c in s.cells],
+            }
+        )
     return out
 
 

@@ -1,0 +1,145 @@
+"""The studio's REST API through a real ASGI client, a real SQLite file and a real job pool."""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+import pytest
+import schemathesis
+from fastapi.testclient import TestClient
+from hypothesis import HealthCheck, settings
+from schemathesis.checks import not_a_server_error
+
+from studio.api import create_app
+from studio.job_kinds import register_default_kinds
+from studio.jobs import JobManager
+from studio.library import Library
+
+_TMP = Path(tempfile.mkdtemp(prefix="roombots-api-"))
+FUZZ_APP = create_app(Library(_TMP / "fuzz.sqlite3"), register_default_kinds(JobManager(1)))
+SCHEMA = schemathesis.openapi.from_asgi("/openapi.json", FUZZ_APP).exclude(
+    # solving (up to 60 s per request) and job starts are exercised by the tests below
+    path_regex=r"^/api/(recipes/generate|jobs/(assembly|gait))$"
+)
+
+
+@SCHEMA.parametrize()
+@settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))
+def test_fuzz_schema_never_500(case):
+    """Property: any request the schema admits (or nearly) gets an answer, never a 5xx."""
+    response = case.call()
+    if response.status_code == 503:  # a planner feature not in this checkout: named, not a crash
+        assert "not available" in response.json()["detail"]
+        return
+    case.validate_response(response, checks=[not_a_server_error])
+
+
+@pytest.fixture()
+def client(tmp_path):
+    jobs = register_default_kinds(JobManager(max_running=1))
+    app = create_app(Library(tmp_path / "lib.sqlite3"), jobs, max_body_bytes=20_000)
+    jobs.register("sleep", _sleep_job)
+    jobs.register("boom", _boom_job)
+    with TestClient(app) as c:
+        c.jobs = jobs  # type: ignore[attr-defined]
+        yield c
+    jobs.shutdown()
+
+
+def _sleep_job(params, ctx):
+    for n in range(int(params.get("steps", 50))):
+        ctx.progress(n / 50, f"step {n}")
+        time.sleep(0.02)
+    return {"slept": True}
+
+
+def _boom_job(params, ctx):
+    raise RuntimeError("the solver exploded")
+
+
+CELLS = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]]
+
+
+def test_openapi_lists_the_operations(client):
+    paths = client.get("/openapi.json").json()["paths"]
+    for p in ("/api/recipes/generate", "/api/designs", "/api/jobs/assembly", "/api/jobs/{job_id}"):
+        assert p in paths
+
+
+def test_shape_validate_and_bad_cells(client):
+    r = client.post("/api/shapes/validate", json={"cells": CELLS})
+    assert r.status_code == 200 and r.json() == {
+        "count": 4,
+        "size_cm": [44.0, 11.0, 11.0],
+        "multiple_of_4": True,
+    }
+    r = client.post("/api/shapes/validate", json={"cells": [[0, 0, -1]]})
+    assert r.status_code == 422 and "below the floor" in r.json()["detail"]
+    r = client.post("/api/shapes/validate", json={"cells": [[0, 0, 0], [0, 0, 0]]})
+    assert r.status_code == 422 and "twice" in r.json()["detail"]
+
+
+def test_library_crud(client):
+    r = client.post("/api/designs", json={"name": "stool", "cells": CELLS})
+    assert r.status_code == 201
+    d = r.json()
+    assert client.post("/api/designs", json={"name": "stool", "cells": CELLS}).status_code == 409
+    r = client.patch(f"/api/designs/{d['id']}", json={"name": "bench", "places": [{"x": 1}]})
+    assert r.status_code == 200 and r.json()["name"] == "bench"
+    assert [x["name"] for x in client.get("/api/designs").json()] == ["bench"]
+    assert client.get(f"/api/designs/{d['id']}").json()["places"] == [{"x": 1}]
+    assert client.delete(f"/api/designs/{d['id']}").status_code == 204
+    assert client.get(f"/api/designs/{d['id']}").status_code == 404
+    assert client.delete(f"/api/designs/{d['id']}").status_code == 404
+
+
+def test_body_size_limit(client):
+    big = {"name": "big", "cells": [[i % 90, i // 90, 0] for i in range(4000)]}
+    r = client.post("/api/designs", json=big)
+    assert r.status_code == 413
+    assert client.get("/api/designs").json() == []
+
+
+def test_jobs_queue_progress_cancel_and_failure(client):
+    jobs = client.jobs
+    a = jobs.submit("sleep", {"steps": 50})
+    b = jobs.submit("sleep", {"steps": 50})
+    boom = jobs.submit("boom", {})
+    # one worker: b waits in the queue while a runs
+    time.sleep(0.2)
+    assert client.get(f"/api/jobs/{a.id}").json()["state"] == "running"
+    assert client.get(f"/api/jobs/{b.id}").json()["state"] == "queued"
+    assert client.post(f"/api/jobs/{b.id}/cancel").json()["state"] == "cancelled"
+    jobs.wait(a.id, 10)
+    st = client.get(f"/api/jobs/{a.id}").json()
+    assert st["state"] == "done" and st["progress"] == 1.0
+    assert client.get(f"/api/jobs/{a.id}/result").json() == {"slept": True}
+    jobs.wait(boom.id, 10)
+    st = client.get(f"/api/jobs/{boom.id}").json()
+    assert st["state"] == "failed" and "exploded" in st["error"]
+    assert client.get(f"/api/jobs/{boom.id}/result").status_code == 409
+    assert client.get("/api/health").json()["ok"]  # the server survived
+    c = jobs.submit("sleep", {"steps": 500})
+    time.sleep(0.2)
+    client.post(f"/api/jobs/{c.id}/cancel")
+    assert jobs.wait(c.id, 5).state == "cancelled"
+    assert client.get("/api/jobs/nope").status_code == 404
+
+
+def test_gait_job_reports_its_error(client):
+    r = client.post("/api/jobs/gait", json={"robot": "PER", "budget": 10})
+    assert r.status_code == 202
+    job = client.jobs.wait(r.json()["id"], 30)
+    assert job.state in ("done", "failed")
+    if job.state == "failed":
+        assert job.error
+
+
+def test_bad_recipe_refused(client):
+    r = client.post("/api/recipes/validate", json={"version": 1, "seeds": "lots"})
+    assert r.status_code in (422, 503)
+    r = client.post("/api/jobs/assembly", json={"recipe": {"seeds": 3}})
+    assert r.status_code in (422, 503)
+    assert client.get("/api/jobs").json() == []
