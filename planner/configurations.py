@@ -66,7 +66,7 @@ class ConfigTable:
 @functools.cache
 def config_table(type_name: str) -> ConfigTable:
     """The configuration table of ``type_name`` (computed once per process)."""
-    mt = TYPES[type_name] if type_name in TYPES else None
+    mt = TYPES.get(type_name)
     if mt is None:
         raise ValueError(f"unknown metamodule type {type_name!r}; valid: {', '.join(TYPES)}")
     steps = all_steps()

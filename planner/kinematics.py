@@ -27,15 +27,15 @@ FREE_PART = (7, 0)
 def rodrigues(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 3, 3) about a unit ``axis`` (3,) by ``angle`` (...) rad."""
     angle = np.asarray(angle, dtype=np.float64)
-    k = np.array(
-        [[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]]
-    )
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
     s = np.sin(angle)[..., None, None]
     c = np.cos(angle)[..., None, None]
     return np.eye(3) + s * k + (1.0 - c) * (k @ k)
 
 
-def joint_transform(mt: MetamoduleType, joint: int, angle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def joint_transform(
+    mt: MetamoduleType, joint: int, angle: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Home-frame rigid motion (R (..., 3, 3), t (..., 3)) of joint ``joint`` turned by ``angle``."""
     r = rodrigues(mt.axis_dirs[joint], angle)
     q = mt.axis_points[joint]
@@ -106,9 +106,7 @@ def part_poses(
         raise ValueError(f"fixed_end must be FOOT (0) or HEAD (1), got {fixed_end!r}")
     origin = home_centres[FIXED_PART[fixed_end]]
     rots = np.stack([m[0] for m in motions], axis=-3)
-    cent = np.stack(
-        [(m[0] @ home_centres[p])[...] + m[1] for p, m in enumerate(motions)], axis=-2
-    )
+    cent = np.stack([(m[0] @ home_centres[p])[...] + m[1] for p, m in enumerate(motions)], axis=-2)
     world_rot = anchor_rot @ rots
     world_pos = (anchor_rot @ (cent - origin)[..., None])[..., 0] + anchor_pos
     return PartPoses(world_rot, world_pos)

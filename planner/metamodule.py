@@ -85,8 +85,10 @@ def _module_faces(rot: np.ndarray) -> list[tuple[tuple[int, int, int], ...]]:
     a_inner = [(1, 0, 0), (0, -1, 0), (0, 0, -1)]
     b_inner = [(-1, 0, 0), (0, -1, 0), (0, 0, -1)]
     b_outer = [(1, 0, 0), (0, 1, 0), (0, 0, 1)]
-    return [tuple(tuple(int(v) for v in rot @ np.array(f)) for f in faces)
-            for faces in (a_outer, a_inner, b_inner, b_outer)]
+    return [
+        tuple(tuple(int(v) for v in rot @ np.array(f)) for f in faces)
+        for faces in (a_outer, a_inner, b_inner, b_outer)
+    ]
 
 
 def metamodule_type(name: str) -> MetamoduleType:

@@ -14,6 +14,7 @@ import sys
 COMMAND_MODULES: tuple[str, ...] = (
     "studio.commands.shapes",
     "studio.commands.studio",
+    "studio.commands.clouds",
 )
 """Modules that register sub-commands, in the order they appear in --help."""
 

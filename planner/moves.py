@@ -1,0 +1,233 @@
+"""The move generator: every caterpillar step a metamodule can take from where it stands.
+
+A metamodule stands on the connector under its fixed end. A move is a transition to another
+lattice configuration whose free end face lands on a connector (a floor plate or a dockable
+cell), with no part passing through a blocked cell or below the floor (the transition's
+collision cloud is free) and no self-collision. After the move the free end latches and the
+fixed end lets go: the roles swap (``Moves.state``). This is the hot path of the controllers
+and the recipe solver, so everything is vectorised over the 1295 target configurations.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.clouds import LOCAL_OFFSETS, cloud_table, row_index
+from planner.configurations import all_steps, config_table
+from planner.kinematics import FIXED_CUBE, FOOT, HEAD
+from planner.lattice import ROT_COMPOSE, ROTATIONS
+from planner.metamodule import FOOT_FACE, HEAD_FACE
+from planner.motion import duration_s
+from planner.occupancy import OccupancyGrid
+
+FREE_CUBE = (3, 0)
+"""Chain index of the free end's cube, by fixed end."""
+END_FACE = {FOOT: FOOT_FACE, HEAD: HEAD_FACE}
+
+
+@dataclass(frozen=True)
+class MetamoduleState:
+    """Where a metamodule stands: its configuration and the pose of its fixed end."""
+
+    type_name: str
+    config: int
+    """Lattice configuration index (planner.configurations)."""
+    fixed_end: int
+    """kinematics.FOOT (M1.A_outer fixed) or HEAD (M2.B_outer fixed)."""
+    rot: int
+    """Orientation of the fixed part's frame, index into lattice.ROTATIONS."""
+    cell: tuple[int, int, int]
+    """Cell of the fixed cube."""
+
+    def cells(self) -> np.ndarray:
+        """(4, 3) world cells of the four cubes in chain order (cube 0 = M1.A)."""
+        return _rotated_cells(self.type_name, self.fixed_end, self.rot)[self.config] + self.cell
+
+    def fixed_face(self) -> np.ndarray:
+        """Outward normal of the fixed end face (points at the connector it holds)."""
+        return ROTATIONS[self.rot] @ END_FACE[self.fixed_end]
+
+    def free_cell(self) -> np.ndarray:
+        return self.cells()[FREE_CUBE[self.fixed_end]]
+
+    def free_face(self) -> np.ndarray:
+        """World normal of the free end face."""
+        return _rotated_faces(self.type_name, self.fixed_end, self.rot)[self.config]
+
+    def swapped(self) -> MetamoduleState:
+        """The same pose held by the other end (after latching the free end)."""
+        table = config_table(self.type_name)
+        new_rot = int(ROT_COMPOSE[self.rot, table.free_rot[self.fixed_end, self.config]])
+        return MetamoduleState(
+            self.type_name,
+            self.config,
+            1 - self.fixed_end,
+            new_rot,
+            tuple(int(v) for v in self.free_cell()),
+        )
+
+
+@functools.cache
+def _rotated_cells(type_name: str, end: int, rot: int) -> np.ndarray:
+    cells = config_table(type_name).cells[end] @ ROTATIONS[rot].T
+    cells.setflags(write=False)
+    return cells
+
+
+@functools.cache
+def _rotated_faces(type_name: str, end: int, rot: int) -> np.ndarray:
+    faces = config_table(type_name).free_face[end] @ ROTATIONS[rot].T
+    faces.setflags(write=False)
+    return faces
+
+
+@functools.cache
+def _rotated_local(rot: int) -> np.ndarray:
+    off = LOCAL_OFFSETS @ ROTATIONS[rot].T
+    off.setflags(write=False)
+    return off
+
+
+@functools.cache
+def _steps() -> np.ndarray:
+    return all_steps()
+
+
+@functools.cache
+def _rows_from(type_name: str, end: int, config: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Table rows and durations of the transitions from ``config`` to every configuration, and
+    the targets (other than ``config``) reachable without self-collision."""
+    steps = _steps()
+    rows = row_index(end, steps[config][None, :], steps)
+    dur = duration_s(steps[config][None, :], steps)
+    ok = ~cloud_table(type_name).self_hit[end][rows]
+    ok[config] = False
+    for a in (rows, dur):
+        a.setflags(write=False)
+    return rows, dur, np.flatnonzero(ok)
+
+
+@functools.cache
+def _landing_groups(type_name: str, end: int, rot: int):
+    """Distinct (free cell offset, free face) pairs over all configurations, and each
+    configuration's pair: landing is checked once per distinct pair, not per configuration."""
+    cells = _rotated_cells(type_name, end, rot)[:, FREE_CUBE[end]]
+    faces = _rotated_faces(type_name, end, rot)
+    key = np.concatenate([cells, faces], axis=1)
+    uniq, inverse = np.unique(key, axis=0, return_inverse=True)
+    return uniq[:, :3], uniq[:, 3:], inverse.reshape(-1)
+
+
+@dataclass(frozen=True)
+class Moves:
+    """The feasible moves of one metamodule (K of them)."""
+
+    start: MetamoduleState
+    target: np.ndarray
+    """(K,) configuration each move ends in."""
+    cells: np.ndarray
+    """(K, 4, 3) world cells after the move, chain order."""
+    landing_cell: np.ndarray
+    """(K, 3) cell of the free end when it latches (the next fixed cell)."""
+    duration_s: np.ndarray
+    """(K,) time each move takes at the hardware speeds (s)."""
+    cloud_indptr: np.ndarray
+    """(K + 1,) move i's cloud is cloud_cells[cloud_indptr[i]:cloud_indptr[i + 1]]."""
+    cloud_cells: np.ndarray
+    """World cells of the clouds, concatenated."""
+
+    def __len__(self) -> int:
+        return len(self.target)
+
+    def cloud(self, i: int) -> np.ndarray:
+        """(n, 3) world cells move ``i`` touches."""
+        return self.cloud_cells[self.cloud_indptr[i] : self.cloud_indptr[i + 1]]
+
+    def state(self, i: int) -> MetamoduleState:
+        """Where the metamodule stands after move ``i``: held by the end that just latched."""
+        s = self.start
+        moved = MetamoduleState(s.type_name, int(self.target[i]), s.fixed_end, s.rot, s.cell)
+        return moved.swapped()
+
+
+def transition_cloud(start: MetamoduleState, target: int) -> np.ndarray:
+    """(n, 3) world cells touched going from ``start`` to configuration ``target`` (end fixed)."""
+    rows = _rows_from(start.type_name, start.fixed_end, start.config)[0]
+    tab = cloud_table(start.type_name)
+    r = rows[target]
+    lo, hi = tab.indptr[start.fixed_end][r], tab.indptr[start.fixed_end][r + 1]
+    return _rotated_local(start.rot)[tab.cells[start.fixed_end][lo:hi]] + start.cell
+
+
+def self_collides(start: MetamoduleState, target: int) -> bool:
+    """Whether the transition from ``start`` to configuration ``target`` hits itself."""
+    rows = _rows_from(start.type_name, start.fixed_end, start.config)[0]
+    return bool(cloud_table(start.type_name).self_hit[start.fixed_end][rows[target]])
+
+
+def _free_clouds(start: MetamoduleState, cand: np.ndarray, grid: OccupancyGrid):
+    """For candidate targets: which clouds are free of blocked cells, and the clouds."""
+    end = start.fixed_end
+    tab = cloud_table(start.type_name)
+    rows = _rows_from(start.type_name, end, start.config)[0]
+    r = rows[cand]
+    indptr, cells = tab.indptr[end], tab.cells[end]
+    starts = np.asarray(indptr[r])
+    lens = np.asarray(indptr[r + 1]) - starts
+    total = int(lens.sum())
+    seg = np.zeros(len(cand) + 1, dtype=np.int64)
+    np.cumsum(lens, out=seg[1:])
+    gather = np.arange(total) - np.repeat(seg[:-1] - starts, lens)
+    world = _rotated_local(start.rot)[np.asarray(cells[gather])] + start.cell
+    hit = grid.blocked(world)
+    bad = np.zeros(len(cand), dtype=bool)
+    if total:
+        bad = np.add.reduceat(hit, seg[:-1].clip(max=max(total - 1, 0))) > 0
+        bad &= lens > 0
+    return ~bad, world, seg
+
+
+def generate_moves(
+    start: MetamoduleState,
+    grid: OccupancyGrid,
+    targets: np.ndarray | None = None,
+    require_landing: bool = True,
+) -> Moves:
+    """Every feasible move of a metamodule standing as ``start`` in ``grid``.
+
+    ``grid`` holds what blocks this metamodule (its own cells must not be in it). ``targets``
+    restricts the configurations tried; ``require_landing=False`` also accepts moves whose free
+    end stays in the air (the final fold into a seed).
+    """
+    end = start.fixed_end
+    tname = start.type_name
+    rows, dur, cand = _rows_from(tname, end, start.config)
+    if targets is not None:
+        cand = np.intersect1d(cand, np.asarray(targets, dtype=np.int64))
+    if require_landing:
+        free_off, faces, group = _landing_groups(tname, end, start.rot)
+        lands = grid.is_connector(free_off + start.cell, faces)
+        cand = cand[lands[group[cand]]]
+    cells = _rotated_cells(tname, end, start.rot)[cand] + start.cell
+    free = cells[:, FREE_CUBE[end]]
+    ok, world, seg = _free_clouds(start, cand, grid)
+    lens = np.diff(seg)
+    indptr = np.zeros(int(ok.sum()) + 1, dtype=np.int64)
+    np.cumsum(lens[ok], out=indptr[1:])
+    world = world[np.repeat(ok, lens)]
+    return Moves(start, cand[ok], cells[ok], free[ok], dur[cand[ok]], indptr, world)
+
+
+__all__ = [
+    "FOOT",
+    "HEAD",
+    "FIXED_CUBE",
+    "MetamoduleState",
+    "Moves",
+    "generate_moves",
+    "self_collides",
+    "transition_cloud",
+]

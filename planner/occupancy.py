@@ -1,0 +1,91 @@
+"""What a metamodule knows of the space around it: blocked cells, dockable cells, floor connectors.
+
+A dense grid over a bounding box (cell units): the world. Cells outside the box are blocked (the
+world's bounds act as walls) and offer no connector; every cell below the floor is outside.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class OccupancyGrid:
+    """Blocked and dockable cells plus the connector floor, on a box [lo, lo + shape)."""
+
+    def __init__(self, lo: tuple[int, int, int], shape: tuple[int, int, int]) -> None:
+        self.lo = np.asarray(lo, dtype=np.int64)
+        self.shape = np.asarray(shape, dtype=np.int64)
+        if (self.shape <= 0).any():
+            raise ValueError(f"grid shape must be positive, got {tuple(shape)}")
+        self.count = np.zeros(tuple(self.shape), dtype=np.int16)
+        """How many things block each cell (so that overlapping blockers can be removed)."""
+        self.dockable = np.zeros(tuple(self.shape), dtype=np.int16)
+        """How many blockers of each cell offer connector faces (structure, walls with plates)."""
+        self.floor = np.zeros(tuple(self.shape[:2]), dtype=bool)
+        """Floor cells (i, j) with a connector plate on top (the structured area)."""
+
+    @classmethod
+    def around(cls, cells: np.ndarray, margin: int = 6, height: int = 12) -> OccupancyGrid:
+        """A grid covering ``cells`` (N, 3) with ``margin`` cells around and ``height`` above."""
+        c = np.asarray(cells, dtype=np.int64).reshape(-1, 3)
+        lo = c.min(axis=0) - margin
+        hi = c.max(axis=0) + margin + 1
+        lo[2] = 0
+        hi[2] = max(int(hi[2]), height)
+        return cls(tuple(lo), tuple(hi - lo))
+
+    def set_floor(self, i0: int, j0: int, i1: int, j1: int) -> None:
+        """Put connector plates on floor cells i0 <= i < i1, j0 <= j < j1."""
+        a = np.clip(np.array([i0, j0]) - self.lo[:2], 0, self.shape[:2])
+        b = np.clip(np.array([i1, j1]) - self.lo[:2], 0, self.shape[:2])
+        self.floor[a[0] : b[0], a[1] : b[1]] = True
+
+    def _local(self, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        loc = np.asarray(cells, dtype=np.int64) - self.lo
+        inside = (loc.astype(np.uint64) < self.shape.astype(np.uint64)).all(axis=-1)
+        return loc, inside
+
+    def _flat(self, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        loc, inside = self._local(cells)
+        flat = (loc[..., 0] * self.shape[1] + loc[..., 1]) * self.shape[2] + loc[..., 2]
+        return np.where(inside, flat, 0), inside
+
+    def add(self, cells: np.ndarray, dockable: bool = True, sign: int = 1) -> None:
+        """Block ``cells`` (N, 3) (sign -1 unblocks them); they must lie in the grid."""
+        loc, inside = self._local(np.asarray(cells).reshape(-1, 3))
+        if not inside.all():
+            bad = np.asarray(cells).reshape(-1, 3)[~inside][0].tolist()
+            raise ValueError(f"cell {bad} is outside the world grid")
+        np.add.at(self.count, tuple(loc.T), sign)
+        if dockable:
+            np.add.at(self.dockable, tuple(loc.T), sign)
+
+    def remove(self, cells: np.ndarray, dockable: bool = True) -> None:
+        """Undo add(cells, dockable)."""
+        self.add(cells, dockable, sign=-1)
+
+    def blocked(self, cells: np.ndarray) -> np.ndarray:
+        """Whether each cell (..., 3) is blocked (always, outside the world box)."""
+        flat, inside = self._flat(cells)
+        return (self.count.reshape(-1)[flat] > 0) | ~inside
+
+    def dock(self, cells: np.ndarray) -> np.ndarray:
+        """Whether each cell (..., 3) offers a connector face to a neighbour."""
+        flat, inside = self._flat(cells)
+        return (self.dockable.reshape(-1)[flat] > 0) & inside
+
+    def floor_connector(self, cells: np.ndarray) -> np.ndarray:
+        """Whether each cell (..., 3) at k = 0 sits on a floor connector plate."""
+        c = np.asarray(cells, dtype=np.int64)
+        loc = c[..., :2] - self.lo[:2]
+        inside = ((loc >= 0) & (loc < self.shape[:2])).all(axis=-1) & (c[..., 2] == 0)
+        out = np.zeros(c.shape[:-1], dtype=bool)
+        li = loc[inside]
+        out[inside] = self.floor[li[:, 0], li[:, 1]]
+        return out
+
+    def is_connector(self, cells: np.ndarray, faces: np.ndarray) -> np.ndarray:
+        """Whether an end face at ``cells`` pointing along ``faces`` (..., 3) can latch."""
+        faces = np.asarray(faces)
+        down = (faces == (0, 0, -1)).all(axis=-1)
+        return self.dock(np.asarray(cells) + faces) | (down & self.floor_connector(cells))

@@ -1,0 +1,127 @@
+"""The move generator against a slow, obvious reference, and the walking fact of DESIGN §4."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from planner.configurations import config_table
+from planner.kinematics import FOOT, HEAD
+from planner.lattice import ROT_COMPOSE, ROTATIONS
+from planner.metamodule import TYPE_NAMES
+from planner.moves import END_FACE, MetamoduleState, generate_moves, self_collides, transition_cloud
+from planner.occupancy import OccupancyGrid
+
+DOWN_ROTS = {end: [r for r in range(24) if (ROTATIONS[r] @ END_FACE[end] == (0, 0, -1)).all()]
+             for end in (FOOT, HEAD)}  # fmt: skip
+
+
+def standing_states(type_name: str, grid: OccupancyGrid, cell=(0, 0, 0)):
+    """States whose fixed end holds a floor plate and whose free end holds another."""
+    out = []
+    for end in (FOOT, HEAD):
+        for rot in DOWN_ROTS[end]:
+            for c in range(1296):
+                s = MetamoduleState(type_name, c, end, rot, cell)
+                if grid.blocked(s.cells()).any():
+                    continue
+                if grid.is_connector(s.free_cell()[None], s.free_face()[None])[0]:
+                    out.append(s)
+    return out
+
+
+def reference_moves(start: MetamoduleState, grid: OccupancyGrid) -> set[int]:
+    """Every target, checked one at a time with the plain per-transition functions."""
+    found = set()
+    for b in range(1296):
+        if b == start.config or self_collides(start, b):
+            continue
+        after = MetamoduleState(start.type_name, b, start.fixed_end, start.rot, start.cell)
+        if not grid.is_connector(after.free_cell()[None], after.free_face()[None])[0]:
+            continue
+        if grid.blocked(transition_cloud(start, b)).any():
+            continue
+        found.add(b)
+    return found
+
+
+@pytest.fixture(scope="module")
+def cluttered_grid():
+    rng = np.random.default_rng(7)
+    grid = OccupancyGrid((-10, -10, 0), (20, 20, 10))
+    grid.set_floor(-10, -10, 10, 10)
+    cells = rng.integers((-6, -6, 0), (6, 6, 3), size=(40, 3))
+    cells = cells[np.abs(cells).sum(axis=1) > 4]  # keep the origin's neighbourhood open
+    grid.add(cells, dockable=True)
+    return grid
+
+
+_STANDING: dict[str, list] = {}
+
+
+@settings(max_examples=25, deadline=None)
+@given(type_name=st.sampled_from(TYPE_NAMES), pick=st.integers(0, 10**6))
+def test_generator_matches_reference(type_name, pick, cluttered_grid):
+    if type_name not in _STANDING:
+        _STANDING[type_name] = standing_states(type_name, cluttered_grid)
+    states = _STANDING[type_name]
+    start = states[pick % len(states)]
+    moves = generate_moves(start, cluttered_grid)
+    assert set(moves.target.tolist()) == reference_moves(start, cluttered_grid)
+    for i in range(len(moves)):
+        assert np.array_equal(moves.cloud(i), transition_cloud(start, int(moves.target[i])))
+        after = moves.state(i)
+        assert after.fixed_end == 1 - start.fixed_end
+        assert np.array_equal(after.cells(), moves.cells[i])
+        # the end that latched now holds a connector, face first
+        assert cluttered_grid.is_connector(np.array([after.cell]), after.fixed_face()[None])[0]
+
+
+def test_no_part_below_floor_or_through_blocks(floor_grid):
+    start = standing_states("SRZ", floor_grid)[0]
+    moves = generate_moves(start, floor_grid)
+    assert len(moves) > 0
+    assert (moves.cloud_cells[:, 2] >= 0).all()
+    wall = OccupancyGrid(tuple(floor_grid.lo), tuple(floor_grid.shape))
+    wall.set_floor(-20, -20, 20, 20)
+    wall.add(np.array([[x, y, z] for x in range(-3, 4) for y in (2,) for z in range(4)]), False)
+    for i in range(len(moves2 := generate_moves(start, wall))):
+        assert not wall.blocked(moves2.cloud(i)).any()
+    assert len(moves2) < len(moves)
+
+
+def test_swap_keeps_world_pose():
+    s = MetamoduleState("SRS", 300, FOOT, 5, (2, 3, 0))
+    t = s.swapped()
+    assert np.array_equal(s.cells(), t.cells())
+    assert t.swapped() == s
+    table = config_table("SRS")
+    assert t.rot == ROT_COMPOSE[s.rot, table.free_rot[FOOT, 300]]
+
+
+def _floor_successors(type_name, state):
+    end, rot, cell = state
+    cells = config_table(type_name).cells[end] @ ROTATIONS[rot].T + cell
+    faces = config_table(type_name).free_face[end] @ ROTATIONS[rot].T
+    free = cells[:, 3 if end == FOOT else 0]
+    ok = (cells[:, :, 2] >= 0).all(1) & (free[:, 2] == 0) & (faces == (0, 0, -1)).all(1)
+    table = config_table(type_name)
+    for b in np.flatnonzero(ok):
+        yield 1 - end, int(ROT_COMPOSE[rot, table.free_rot[end, b]]), tuple(int(v) for v in free[b])
+
+
+@pytest.mark.parametrize("type_name", TYPE_NAMES)
+def test_ten_cells_any_direction_in_six_steps(type_name):
+    """DESIGN §4: checking end poses only, 10 cells in any axis direction take 6 steps."""
+    front = {(FOOT, r, (0, 0, 0)) for r in DOWN_ROTS[FOOT]}
+    seen = set(front)
+    first = {}
+    for step in range(1, 7):
+        front = {n for s in front for n in _floor_successors(type_name, s)} - seen
+        seen |= front
+        for _, _, cell in front:
+            first.setdefault(cell, step)
+    for target in [(10, 0, 0), (-10, 0, 0), (0, 10, 0), (0, -10, 0)]:
+        assert first.get(target) == 6
