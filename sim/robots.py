@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from planner.lattice import ROTATIONS
 from planner.metamodule import TYPE_NAMES
 from sim.model_builder import (
     MODULE_JOINT_SPEED,
@@ -111,31 +112,49 @@ def metamodule_robot(type_name: str) -> Robot:
     return robot_from_structure(metamodule_structure(type_name, type_name))
 
 
-QUAD6_LEG_ROT = {
-    +1: np.array([[0, 0, -1], [0, -1, 0], [-1, 0, 0]]).T,
-    -1: np.array([[0, 0, -1], [0, 1, 0], [1, 0, 0]]).T,
-}
-"""Rotation of a leg module (columns: images of module x, y, z): x points down, its A_outer +y
-face toward the spine, for a leg on the +y (key +1) or -y (-1) side."""
+def quad6_leg_rotation(end: int, side: int) -> np.ndarray:
+    """Rotation of a leg module at the spine's front (end -1) or back (+1) end on side +-1 (y).
+
+    The module's x axis points down, its hip joint (j1) axis is along +-(end, side, -1), so the
+    leg's foot cube sweeps the cone through down, sideways-out and lengthwise-out (never along
+    the spine), and one of its A_outer faces points at the spine.
+    """
+    want = np.array([end, side, -1])
+    for rot in ROTATIONS:
+        axis = rot @ np.array([-1, 1, 1])
+        faces = [rot @ np.array(f) for f in ((-1, 0, 0), (0, 1, 0), (0, 0, 1))]
+        if (
+            (rot @ np.array([1, 0, 0]) == [0, 0, -1]).all()
+            and (np.array_equal(axis, want) or np.array_equal(axis, -want))
+            and any(np.array_equal(f, [0, -side, 0]) for f in faces)
+        ):
+            return rot.astype(np.float64)
+    raise AssertionError("no leg rotation")  # pragma: no cover
 
 
 def quad6_structure() -> Structure:
     """Quad6: a two-module spine (PER-bolted) and four one-module legs hanging from its end cubes.
 
-    Spine S1 (cubes x = 0, 1) and S2 (x = 2, 3) at height 1 cell above the feet; legs FL/FR at
-    x = 0 and BL/BR at x = 3, on y = +1 (L) and y = -1 (R), each bolted by its A_outer to the
-    spine part owning that side face (S1.A_outer +y, S1.A_inner -y, S2.B_outer +y, S2.B_inner -y).
-    Actuated (six oscillators): S1.j3 and S2.j1 (the two outer joints at the spine's middle bolt,
-    the "waist"), and each leg's j1 (the hip: the outer joint of the leg's top cube).
+    Spine S1 (cubes x = 0, 1) and S2 (x = 2, 3) one cell above the feet; legs FL/FR at x = 0 and
+    BL/BR at x = 3, on y = +1 (L) and y = -1 (R), each bolted by its A_outer to the spine part
+    owning that side face (S1.A_outer +y, S1.A_inner -y, S2.B_outer +y, S2.B_inner -y).
+    Six oscillators: the spine's two centre joints S1.j2 and S2.j2 (each twists one leg pair about
+    the body stem) and each leg's hip j1 (outer joint of the leg's top cube, see
+    ``quad6_leg_rotation``). All other joints are rigid.
     """
     z = 1.0
-    spine1 = ModulePlacement("S1", np.eye(3), np.array([0.0, 0, z]), (False, False, True))
-    spine2 = ModulePlacement("S2", np.eye(3), np.array([2.0, 0, z]), (True, False, False))
+    spine1 = ModulePlacement("S1", np.eye(3), np.array([0.0, 0, z]), (False, True, False))
+    spine2 = ModulePlacement("S2", np.eye(3), np.array([2.0, 0, z]), (False, True, False))
     legs = [
         ModulePlacement(
-            name, QUAD6_LEG_ROT[side], np.array([x, float(side), z]), (True, False, False)
+            name, quad6_leg_rotation(end, side), np.array([x, float(side), z]), (True, False, False)
         )
-        for name, x, side in (("FL", 0.0, 1), ("FR", 0.0, -1), ("BL", 3.0, 1), ("BR", 3.0, -1))
+        for name, x, end, side in (
+            ("FL", 0.0, -1, 1),
+            ("FR", 0.0, -1, -1),
+            ("BL", 3.0, 1, 1),
+            ("BR", 3.0, 1, -1),
+        )
     ]
     bolts = (
         Bolt(0, 3, 1, 0),
