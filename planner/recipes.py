@@ -1,0 +1,263 @@
+"""Automatic seeding recipes (DESIGN §6): a voxel shape -> ordered, buildable metamodule seeds.
+
+solve_recipe checks the shape (recipes_errors), lists the placements of the type that fit
+(cover_placements), finds an exact cover whose support does not loop (cover), then orders the
+seeds so that every stage stands on the floor and every seed can still be reached and folded into
+(recipes_order). When a cover cannot be ordered it is forbidden and the next cover is tried,
+until the time limit.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.cover import (
+    FOUND,
+    INFEASIBLE,
+    CoverModel,
+    floor_distance,
+    max_partial_cover,
+    monotone_support,
+    support_cycles,
+)
+from planner.cover_placements import Candidates, CellIndex, candidates, placement_catalogue
+from planner.lattice import PITCH_M
+from planner.metamodule import TYPE_NAMES
+from planner.recipes_arrivals import seed_arrivals
+from planner.recipes_errors import (
+    RecipeError,
+    count_error,
+    floating_error,
+    normalize_cells,
+)
+from planner.recipes_order import order_seeds
+from planner.shapes import SHAPES
+
+Cell = tuple[int, int, int]
+
+
+@dataclass(frozen=True)
+class Seed:
+    """One metamodule of a recipe, in build order."""
+
+    order: int
+    shape: str
+    cells: tuple[Cell, Cell, Cell, Cell]
+    """The four cells, foot (cube 0, M1.A) first, head (cube 3, M2.B) last."""
+    foot_face: Cell
+    """Outward normal of the foot end face: (0, 0, -1) on the floor, else towards support."""
+    config: int
+    """Lattice configuration index (foot fixed)."""
+    foot_rot: int
+    """Index into lattice.ROTATIONS of the foot part."""
+    support: int
+    """Order of the seed whose cell the foot rests on, -1 for the floor."""
+    arrival: int
+    """A configuration the metamodule can arrive in (foot on the connector) and fold from."""
+
+    @property
+    def foot(self) -> Cell:
+        return self.cells[0]
+
+
+@dataclass(frozen=True)
+class Recipe:
+    name: str
+    type_name: str
+    pitch_m: float
+    seeds: tuple[Seed, ...]
+    solve_time_s: float = 0.0
+    solver: str = "cp-sat"
+
+    @property
+    def cells(self) -> list[Cell]:
+        """Every cell of the shape, sorted."""
+        return sorted(c for s in self.seeds for c in s.cells)
+
+    def shapes_used(self) -> dict[str, int]:
+        counts = {s: 0 for s in SHAPES}
+        for seed in self.seeds:
+            counts[seed.shape] += 1
+        return {s: n for s, n in counts.items() if n}
+
+
+def _removable(cells: np.ndarray, count: int) -> np.ndarray:
+    """Up to ``count`` cell indices, high ones first, that can go without stranding others."""
+    keep = np.ones(len(cells), dtype=bool)
+    out: list[int] = []
+    order = np.lexsort((cells[:, 1], cells[:, 0], -cells[:, 2]))
+    for i in order.tolist()[: 8 * count + 8]:
+        if len(out) == count:
+            break
+        keep[i] = False
+        rest = cells[keep]
+        if len(rest) and (floor_distance(rest, CellIndex(rest)) >= 0).all():
+            out.append(i)
+        else:
+            keep[i] = True
+    return np.array(out, dtype=np.int64)
+
+
+def check_shape(cells) -> np.ndarray:
+    """Normalised cells, or the first RecipeError a shape fails regardless of type."""
+    v = normalize_cells(cells)
+    dist = floor_distance(v, CellIndex(v))
+    err = floating_error(v, dist)
+    if err is None:
+        err = count_error(v, _removable(v, len(v) % 4) if len(v) % 4 else np.empty(0, int))
+    if err is not None:
+        raise err
+    return v
+
+
+@dataclass(frozen=True)
+class _Attempt:
+    recipe: Recipe | None
+    status: str  # "found", "infeasible", "timeout"
+    stuck_cells: tuple[Cell, ...] = ()
+    covers_tried: int = 0
+
+
+def _make_recipe(v, cand, chosen, order, arrival, type_name, name, t0) -> Recipe:
+    cat = placement_catalogue(type_name)
+    rank = {chosen[s]: k for k, s in enumerate(order)}
+    owner = {}
+    for p in chosen:
+        for c in cand.cell_idx[p].tolist():
+            owner[c] = p
+    seeds = []
+    for k, s in enumerate(order):
+        p = chosen[s]
+        e = int(cand.entry[p])
+        sup = int(cand.support[p])
+        face = cat.foot_face[e]
+        seeds.append(
+            Seed(
+                order=k,
+                shape=SHAPES[int(cat.shape[e])],
+                cells=tuple(tuple(int(x) for x in v[c]) for c in cand.cell_idx[p]),
+                foot_face=tuple(int(x) for x in face),
+                config=int(cat.config[e]),
+                foot_rot=int(cat.foot_rot[e]),
+                support=-1 if sup < 0 else rank[owner[sup]],
+                arrival=int(arrival[k]),
+            )
+        )
+    return Recipe(name, type_name, PITCH_M, tuple(seeds), time.perf_counter() - t0)
+
+
+def _try_covers(v, index, cand: Candidates, keep, type_name, name, t0, deadline) -> _Attempt:
+    """Covers from one candidate set, each ordered, until one orders or none is left."""
+    model = CoverModel(len(v), cand, keep)
+    arrivals_cache: dict[int, object] = {}
+    stuck: tuple[Cell, ...] = ()
+    tried = 0
+    while True:
+        res = model.solve(deadline - time.perf_counter())
+        if res.status != FOUND:
+            return _Attempt(None, res.status, stuck, tried)
+        cycles = support_cycles(cand, res.chosen, len(v))
+        if cycles:
+            for cyc in cycles:
+                model.add_nogood(cyc)
+            continue
+        tried += 1
+        chosen = list(res.chosen)
+        arr = []
+        for p in chosen:
+            if p not in arrivals_cache:
+                e = int(cand.entry[p])
+                cat = placement_catalogue(type_name)
+                arrivals_cache[p] = seed_arrivals(
+                    type_name, cand.foot[p], int(cat.foot_rot[e]), int(cat.config[e]),
+                    cand.cell_idx[p], index,
+                )
+            arr.append(arrivals_cache[p])
+        order = order_seeds(
+            v, cand.cell_idx[chosen], cand.support[chosen], arr, deadline
+        )
+        if order.order:
+            recipe = _make_recipe(v, cand, chosen, order.order, order.arrival, type_name, name, t0)
+            return _Attempt(recipe, FOUND, (), tried)
+        stuck = tuple(tuple(int(x) for x in v[c]) for s in order.stuck
+                      for c in cand.cell_idx[chosen[s]])
+        if order.timed_out:
+            return _Attempt(None, "timeout", stuck, tried)
+        model.add_nogood(chosen)
+
+
+def _solve(v: np.ndarray, type_name: str, deadline: float, name: str, t0: float) -> _Attempt:
+    index = CellIndex(v)
+    cand = candidates(v, type_name, index)
+    dist = floor_distance(v, index)
+    mono = monotone_support(cand, dist)
+    first = _try_covers(v, index, cand, mono, type_name, name, t0, deadline)
+    if first.status != INFEASIBLE:
+        return first
+    # the monotone restriction may have cut every cover: try all placements, loops cut lazily
+    full = _try_covers(v, index, cand, None, type_name, name, t0, deadline)
+    if full.status == INFEASIBLE and first.stuck_cells and not full.stuck_cells:
+        return _Attempt(None, INFEASIBLE, first.stuck_cells, first.covers_tried)
+    return full
+
+
+def _uncovered_hint(v: np.ndarray, type_name: str, limit_s: float) -> list[Cell]:
+    index = CellIndex(v)
+    cand = candidates(v, type_name, index)
+    hit = np.zeros(len(v), dtype=bool)
+    hit[cand.cell_idx.ravel()] = True
+    if not hit.all():
+        return [tuple(int(x) for x in c) for c in v[~hit]]
+    mono = monotone_support(cand, floor_distance(v, index))
+    left = max_partial_cover(len(v), cand, mono, limit_s)
+    return [] if left is None else [tuple(int(x) for x in c) for c in v[left]]
+
+
+def solve_recipe(cells, type_name: str, time_limit_s: float = 5.0, name: str = "design") -> Recipe:
+    """A seeding recipe for the voxel set ``cells`` built from ``type_name`` metamodules.
+
+    Raises RecipeError (code, message, cells, other_types) when there is none, or when the time
+    limit stopped the search first (code "timeout").
+    """
+    t0 = time.perf_counter()
+    if type_name not in TYPE_NAMES:
+        raise RecipeError("invalid", f"unknown metamodule type {type_name!r}; "
+                          f"valid: {', '.join(TYPE_NAMES)}")
+    v = check_shape(cells)
+    deadline = t0 + float(time_limit_s)
+    att = _solve(v, type_name, deadline, name, t0)
+    if att.recipe is not None:
+        return att.recipe
+    if att.status != INFEASIBLE:
+        raise RecipeError(
+            "timeout",
+            f"the solver ran out of time ({time_limit_s:g} s) before finding a recipe for "
+            f"{type_name}; that does not mean there is none: allow more time, or simplify "
+            "the shape",
+            att.stuck_cells,
+        )
+    # proved: no recipe with this type. Which cells are the trouble, and who can build it?
+    others = []
+    for t in TYPE_NAMES:
+        if t == type_name:
+            continue
+        start = time.perf_counter()
+        limit = min(2.0, max(0.5, time_limit_s / 3))
+        if _solve(v, t, start + limit, name, start).recipe is not None:
+            others.append(t)
+    if att.stuck_cells:
+        hint = list(att.stuck_cells)
+        why = ("every cover found leaves some seed that cannot be folded into once the seeds "
+               "before it are in place (highlighted)")
+    else:
+        hint = _uncovered_hint(v, type_name, min(1.0, max(0.2, time_limit_s / 5)))
+        why = (f"the shape cannot be cut into {type_name} metamodules standing on the floor or "
+               "on earlier seeds; the highlighted cells are left over by the largest partial "
+               "cover")
+    alt = (f"; types that can build it: {', '.join(others)}" if others
+           else "; no other type can build it either: change the highlighted cells")
+    raise RecipeError("type", f"{type_name} cannot build this shape: {why}{alt}", hint, others)
+
