@@ -15,6 +15,9 @@ COMMAND_MODULES: tuple[str, ...] = (
     "studio.commands.shapes",
     "studio.commands.studio",
     "studio.commands.clouds",
+    "studio.commands.gait",
+    "studio.commands.replay",
+    "studio.commands.fig10",
 )
 """Modules that register sub-commands, in the order they appear in --help."""
 

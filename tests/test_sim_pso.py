@@ -1,0 +1,105 @@
+"""The two-layer PSO, its mutation schedule, the baselines, and seeded reproducibility."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sim.baselines import cmaes, decode_modes, random_search
+from sim.cpg import LOCKED, OSCILLATION, ROTATION
+from sim.gait import SETTINGS, Layout
+from sim.optimize import replay, run_gait
+from sim.pso import MutationSchedule, PSOParams, mutate_modes, pso_step, two_layer_pso, wrapped_diff
+
+HYBRID = SETTINGS["hybrid"]
+
+
+def _toy(target_modes, target_u, periodic):
+    """Fitness peaked at one mode combination and one point; other combos are worse."""
+
+    def f(modes, u):
+        d = wrapped_diff(u, target_u, periodic)
+        match = (modes == target_modes).mean(axis=1)
+        return match * np.exp(-4.0 * (d**2).sum(axis=1))
+
+    return f
+
+
+def test_schedule_explores_early_and_converges_late():
+    s = MutationSchedule()
+    pe = [s.probabilities(x)[0] for x in (0.0, 0.5, 1.0)]
+    pl = [s.probabilities(x)[1] for x in (0.0, 0.5, 1.0)]
+    pg = [s.probabilities(x)[2] for x in (0.0, 0.5, 1.0)]
+    assert pe[0] > pe[1] > pe[2] and pg[0] < pg[1] < pg[2]
+    assert pl[1] > pl[0] and pl[1] > pl[2]
+    assert all(sum(s.probabilities(x)) <= 1 for x in np.linspace(0, 1, 21))
+
+
+def test_mutation_targets():
+    rng = np.random.default_rng(0)
+    modes = np.full((2000, 6), OSCILLATION)
+    local = np.full((2000, 6), ROTATION)
+    best = np.full(6, LOCKED)
+    out = mutate_modes(modes, HYBRID, local, best, (0.2, 0.3, 0.1), rng)
+    frac = [(out == m).mean() for m in (OSCILLATION, ROTATION, LOCKED)]
+    # kept 40 %; explore 20 % split over the two others; local 30 %; global 10 %
+    np.testing.assert_allclose(frac, [0.4, 0.1 + 0.3, 0.1 + 0.1], atol=0.02)
+    assert (mutate_modes(modes, (OSCILLATION,), local, best, (1, 0, 0), rng) == modes).all()
+
+
+def test_constriction_pso_converges_and_wraps_angles():
+    rng = np.random.default_rng(1)
+    periodic = np.array([False, True])
+    x = rng.random((20, 2))
+    v = np.zeros_like(x)
+    target = np.array([[0.3, 0.98]])
+    for _ in range(60):
+        x, v = pso_step(
+            x, v, x, np.repeat(target, 20, 0), *rng.random((2, 20, 2)), periodic, PSOParams()
+        )
+        assert (x >= 0).all() and (x <= 1).all()
+    assert np.abs(wrapped_diff(x, target, periodic)).max() < 0.05
+
+
+def test_two_layer_pso_finds_the_best_mode_combination():
+    layout = Layout(4, 3)
+    periodic = layout.periodic()
+    rng = np.random.default_rng(2)
+    target_modes = np.array([OSCILLATION, LOCKED, ROTATION, OSCILLATION])
+    target_u = rng.random(layout.dim)
+    f = _toy(target_modes, target_u, periodic)
+    runs = [
+        two_layer_pso(f, 4, periodic, HYBRID, 30, 60, np.random.default_rng(s)) for s in range(5)
+    ]
+    res = runs[0]
+    assert res.evaluations == 1800 and len(res.history) == 60
+    assert res.history == sorted(res.history)
+    # a stochastic search: the best of 81 combinations is found in most runs, near the optimum
+    found = [bool((r.modes == target_modes).all()) and r.fitness > 0.9 for r in runs]
+    assert sum(found) >= 4, [(r.modes, r.fitness) for r in runs]
+    again = two_layer_pso(f, 4, periodic, HYBRID, 30, 60, np.random.default_rng(0))
+    assert again.fitness == res.fitness and (again.u == res.u).all()
+
+
+def test_baselines_respect_the_budget_and_improve_on_a_toy():
+    layout = Layout(4, 3)
+    periodic = layout.periodic()
+    target_modes = np.array([OSCILLATION, LOCKED, ROTATION, OSCILLATION])
+    f = _toy(target_modes, np.full(layout.dim, 0.5), periodic)
+    c = cmaes(f, 4, periodic, HYBRID, 20, 40, np.random.default_rng(4))
+    r = random_search(f, 4, periodic, HYBRID, 20, 40, np.random.default_rng(4))
+    assert c.evaluations == r.evaluations == 800
+    assert c.fitness > 0.5 and r.fitness > 0
+    assert set(decode_modes(np.linspace(0, 1, 9)[None], HYBRID).ravel()) == set(HYBRID)
+
+
+def test_a_real_run_is_reproducible_and_replays_to_the_same_number():
+    from sim.evaluate import EpisodeSpec
+
+    ep = EpisodeSpec(duration=3.0, settle=1.0)
+    a = run_gait("PER", "hybrid", "pso", particles=6, iterations=3, seed=5, episode=ep)
+    b = run_gait("PER", "hybrid", "pso", particles=6, iterations=3, seed=5, episode=ep)
+    for k in ("joints", "couplings", "u", "validated", "history_cm_s"):
+        assert a[k] == b[k]
+    assert a["evaluations"] == 18 and len(a["validated"]["starts_cm_s"]) == 10
+    assert replay(a) == a["validated"]
+    assert replay(a, nthread=1) == a["validated"]
