@@ -200,8 +200,7 @@ class Library:
             else:
                 design_id = int(old[0])
                 con.execute(
-                    "UPDATE designs SET cells=?, recipe=?, gaits=?, places=?, updated=?"
-                    " WHERE id=?",
+                    "UPDATE designs SET cells=?, recipe=?, gaits=?, places=?, updated=? WHERE id=?",
                     (cells_s, recipe_s, gaits_s, places_s, now, design_id),
                 )
             row = con.execute(

@@ -185,7 +185,10 @@ def generate_recipe(
         out.error = _error_dict(exc)
     else:
         out.recipe = recipe
-        out.recipe_json = recipe_to_json(recipe)
+        try:
+            out.recipe_json = recipe_to_json(recipe)
+        except Unavailable:
+            out.recipe_json = None  # shown in the UI; files need planner.formats
     out.wall_s = time.perf_counter() - t0
     return out
 

@@ -15,8 +15,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--api-port", type=int, default=8000, help="REST API port (default 8000)")
     p.add_argument("--db", default=None, help=f"design library file (default {default_db_path()})")
     p.add_argument("--headless", action="store_true", help="run the REST API only, no UI")
-    p.add_argument("--no-environment", action="store_true",
-                   help="no HDRI lighting (faster in software-rendered browsers)")
+    p.add_argument(
+        "--no-environment",
+        action="store_true",
+        help="no HDRI lighting (faster in software-rendered browsers)",
+    )
     p.set_defaults(func=run)
 
 
@@ -29,8 +32,14 @@ def run(args: argparse.Namespace) -> int:
         if not 0 <= value <= 65535:
             raise UsageError(f"--{name.replace('_', '-')} must be 0..65535, got {value}")
     try:
-        studio = start_studio(args.host, args.port, args.api_port, args.db, args.headless,
-                              environment=not args.no_environment)
+        studio = start_studio(
+            args.host,
+            args.port,
+            args.api_port,
+            args.db,
+            args.headless,
+            environment=not args.no_environment,
+        )
     except OSError as exc:
         raise UsageError(str(exc)) from exc
     if studio.ui is not None:

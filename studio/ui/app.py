@@ -40,6 +40,10 @@ class StudioUI:
         if not environment:
             # the default HDRI stalls software-rendered (headless) browsers for seconds
             self.server.scene.configure_environment_map(None)
+            self.server.scene.add_light_ambient("/lights/ambient", intensity=1.2)
+            self.server.scene.add_light_directional(
+                "/lights/sun", intensity=2.0, position=(-6.0, -10.0, 14.0)
+            )
         self.bounds = bounds or Bounds()
         self.editor = VoxelEditor(bounds=self.bounds)
         self.library = library
@@ -57,8 +61,8 @@ class StudioUI:
         self.scene = DesignScene(self.server, self.bounds)
         self.worker = RecipeWorker(self._on_recipe, time_limit_s=recipe_time_limit_s)
         cx, cy = self.bounds.nx / 2, self.bounds.ny / 2
-        self.server.initial_camera.position = (cx + 9.0, cy - 12.0, 10.0)
-        self.server.initial_camera.look_at = (cx, cy, 1.5)
+        self.server.initial_camera.position = (cx + 5.0, cy - 9.0, 7.5)
+        self.server.initial_camera.look_at = (cx, cy, 1.0)
         self._build_panels()
         self.refresh()
 

@@ -20,6 +20,17 @@ HELP = (
 )
 
 
+def centred(cells: list[Cell], bounds) -> list[Cell]:
+    """``cells`` moved (in x and y) to the middle of the floor."""
+    if not cells:
+        return cells
+    lo = [min(c[a] for c in cells) for a in (0, 1)]
+    hi = [max(c[a] for c in cells) for a in (0, 1)]
+    dx = (bounds.nx - (hi[0] - lo[0] + 1)) // 2 - lo[0]
+    dy = (bounds.ny - (hi[1] - lo[1] + 1)) // 2 - lo[1]
+    return [(c[0] + dx, c[1] + dy, c[2]) for c in cells]
+
+
 class DesignPanel:
     def __init__(self, ui: StudioUI) -> None:
         self.ui = ui
@@ -28,8 +39,12 @@ class DesignPanel:
         self.tool = gui.add_dropdown("Tool", TOOLS, initial_value="Voxel")
         self.symmetry = gui.add_dropdown("Symmetry", SYMMETRIES, initial_value="Off")
         self.plane = gui.add_number(
-            "Mirror plane", initial_value=ui.bounds.nx // 2, min=0, max=max(ui.bounds.nx,
-            ui.bounds.ny), step=1, hint="even: plane on this grid line; odd: through this column",
+            "Mirror plane",
+            initial_value=ui.bounds.nx // 2,
+            min=0,
+            max=max(ui.bounds.nx, ui.bounds.ny),
+            step=1,
+            hint="even: plane on this grid line; odd: through this column",
         )
         with gui.add_folder("Edit"):
             row = gui.add_button_group("History", ("Undo", "Redo", "Clear"))
@@ -84,7 +99,7 @@ class DesignPanel:
     def load_template(self, name: str) -> None:
         try:
             tname, cells = service.load_template(name)
-            self.ui.load_cells(tname, cells)
+            self.ui.load_cells(tname, centred(cells, self.ui.bounds))
         except (service.BadInput, service.Unavailable, EditError) as exc:
             self.say(f"Could not load template: {exc}")
             return

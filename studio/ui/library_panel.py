@@ -62,8 +62,11 @@ class LibraryPanel:
         try:
             old = ui.library.find(name) if isinstance(name, str) else None
             d = ui.library.save(
-                name, cells, recipe=recipe,
-                gaits=old.gaits if old else None, places=old.places if old else None,
+                name,
+                cells,
+                recipe=recipe,
+                gaits=old.gaits if old else None,
+                places=old.places if old else None,
                 overwrite=True,
             )
         except LibraryError as exc:

@@ -20,9 +20,21 @@ ANCHOR_COLOUR = (255, 170, 0)
 FLOOR_COLOUR = (205, 210, 215)
 
 SEED_PALETTE: tuple[tuple[int, int, int], ...] = (
-    (31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
-    (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207),
-    (57, 59, 121), (99, 121, 57), (140, 109, 49), (132, 60, 57), (123, 65, 115),
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
+    (57, 59, 121),
+    (99, 121, 57),
+    (140, 109, 49),
+    (132, 60, 57),
+    (123, 65, 115),
 )
 
 
@@ -71,7 +83,7 @@ class DesignScene:
         )
         # connector sockets: one dot in the middle of each floor cell
         ii, jj = np.meshgrid(np.arange(b.nx), np.arange(b.ny), indexing="ij")
-        pts = np.stack([ii.ravel() + 0.5, jj.ravel() + 0.5, np.full(ii.size, 0.004)], axis=1)
+        pts = np.stack([ii.ravel() + 0.5, jj.ravel() + 0.5, np.full(ii.size, 0.01)], axis=1)
         scene.add_point_cloud(
             "/floor/connectors",
             points=pts.astype(np.float32),
@@ -81,8 +93,12 @@ class DesignScene:
         )
 
     def _batched(
-        self, name: str, cells: Sequence[Cell], colours: np.ndarray | tuple[int, int, int],
-        scale: float, opacity: float | None = None,
+        self,
+        name: str,
+        cells: Sequence[Cell],
+        colours: np.ndarray | tuple[int, int, int],
+        scale: float,
+        opacity: float | None = None,
     ) -> None:
         old = self._nodes.pop(name, None)
         if not cells:
@@ -104,9 +120,7 @@ class DesignScene:
         )
         self._nodes[name] = handle
 
-    def show_cells(
-        self, cells: Iterable[Cell], seeds: list[dict] | None = None
-    ) -> None:
+    def show_cells(self, cells: Iterable[Cell], seeds: list[dict] | None = None) -> None:
         """Voxels, coloured by seed (with the seed order on its foot) when a recipe exists."""
         cells = sorted(cells)
         for lab in self._labels:
@@ -136,8 +150,9 @@ class DesignScene:
         self._batched("/design/problems", sorted(cells), PROBLEM_COLOUR, 1.06, opacity=0.55)
 
     def show_anchor(self, cell: Cell | None) -> None:
-        self._batched("/design/anchor", [] if cell is None else [cell], ANCHOR_COLOUR, 1.08,
-                      opacity=0.5)
+        self._batched(
+            "/design/anchor", [] if cell is None else [cell], ANCHOR_COLOUR, 1.08, opacity=0.5
+        )
 
     def set_visible(self, visible: bool) -> None:
         for node in self._nodes.values():
