@@ -202,7 +202,8 @@ def build_end(type_name: str, end: int) -> tuple[np.ndarray, np.ndarray, np.ndar
         p3_rows = np.repeat(p3, N_PATH2)
         omega = w3[p3_rows] + np.tile(w2, len(p3))
         mask = _mark(c3, _grow(omega))
-        mask |= mask2[p3_rows] | mask1[p3_rows // 144]
+        by_p3 = mask.reshape(len(p3), N_PATH2, N_LOCAL)
+        by_p3 |= (mask2[p3] | mask1[p3 // 144])[:, None, :]
         mask[:, fixed_bit] = True
         lim = (1.0 - SELF_TOL) ** 2
         d_fixed = np.einsum("psi,psi->ps", c3, c3).min(axis=1)
