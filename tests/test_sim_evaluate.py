@@ -75,7 +75,8 @@ def test_collisions_score_zero():
     assert (res.speed[res.collided] > 0).any()
 
 
-def test_a_diverging_episode_is_detected_scored_zero_and_counted():
+def test_a_diverging_episode_is_detected_scored_zero_and_counted(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo logs the warning to MUJOCO_LOG.TXT in the cwd
     # a far too stiff servo at a far too long step blows up; MuJoCo resets it silently in rollout
     params = PhysicsParams(timestep=0.03, kp=3000.0, armature=0.0, kv=0.0, noload_factor=1e6)
     with Evaluator(get_robot("PER"), params, EpisodeSpec(duration=3.0, settle=1.0)) as ev:
