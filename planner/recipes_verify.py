@@ -1,0 +1,134 @@
+"""Check that a Recipe is buildable, seed by seed; used on import and by `roombots recipe --check`.
+
+Each seed must be a real placement of the type (its cells, shape and foot face follow from its
+configuration and foot rotation), no cell may be used twice, the foot must rest on the floor or
+on the seed named as support (which comes earlier), and the named arrival must be usable when
+the seed's turn comes (recipes_arrivals, recipes_order): its head on the floor or on an earlier
+seed, its pose and fold-in cloud clear of earlier seeds, its pose reachable from open space.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.configurations import config_table
+from planner.cover_placements import CellIndex
+from planner.kinematics import FOOT
+from planner.lattice import ROTATIONS
+from planner.metamodule import FOOT_FACE
+from planner.recipes_arrivals import bits, seed_arrivals
+from planner.recipes_order import OpenSpace
+from planner.shapes import SHAPES
+
+
+@dataclass(frozen=True)
+class Problem:
+    field: str
+    """Path of the offending field, e.g. "seeds[3].cells"."""
+    seed: int | None
+    message: str
+
+
+def placement_problem(type_name: str, seed) -> tuple[str, str] | None:
+    """(field, message) when a seed is not the placement its config and foot_rot give."""
+    table = config_table(type_name)
+    cells = np.asarray(seed.cells, dtype=np.int64)
+    rot = ROTATIONS[seed.foot_rot]
+    expect = table.cells[FOOT, seed.config] @ rot.T + cells[0]
+    if not (expect == cells).all():
+        return "cells", (
+            f"cells {cells.tolist()} are not configuration {seed.config} with foot rotation "
+            f"{seed.foot_rot} of {type_name} (that is {expect.tolist()})"
+        )
+    shape = SHAPES[int(table.shape[seed.config])]
+    if seed.shape != shape:
+        return "shape", f"shape is {seed.shape!r} but configuration {seed.config} is {shape!r}"
+    face = rot @ FOOT_FACE
+    if tuple(int(v) for v in face) != tuple(seed.foot_face):
+        return "foot_face", f"foot_face {list(seed.foot_face)} should be {face.tolist()}"
+    return None
+
+
+def verify_seeds(type_name: str, seeds: Sequence, shape_cells=None) -> list[Problem]:
+    """Every problem of a recipe's seeds, first ones first (empty: buildable as ordered).
+
+    ``shape_cells``, when given, must be exactly the cells the seeds cover.
+    """
+    problems: list[Problem] = []
+    for n, s in enumerate(seeds):
+        if s.order != n:
+            problems.append(Problem(f"seeds[{n}].order", n, f"order is {s.order}, expected {n}"))
+        bad = placement_problem(type_name, s)
+        if bad:
+            problems.append(Problem(f"seeds[{n}].{bad[0]}", n, bad[1]))
+    if problems:
+        return problems
+    owner: dict[tuple[int, ...], int] = {}
+    for n, s in enumerate(seeds):
+        for c in s.cells:
+            if c in owner:
+                problems.append(Problem(f"seeds[{n}].cells", n,
+                                        f"cell {list(c)} is also in seed {owner[c]}"))
+            owner.setdefault(tuple(c), n)
+    if problems:
+        return problems
+    all_cells = np.array(sorted(owner), dtype=np.int64)
+    if shape_cells is not None:
+        want = {tuple(int(v) for v in c) for c in shape_cells}
+        missing = sorted(want - set(owner))
+        extra = sorted(set(owner) - want)
+        if missing:
+            problems.append(Problem("seeds", None, f"cells of the shape no seed covers: "
+                                    f"{[list(c) for c in missing[:10]]}"))
+        if extra:
+            problems.append(Problem("seeds", None, f"seed cells outside the shape: "
+                                    f"{[list(c) for c in extra[:10]]}"))
+        if problems:
+            return problems
+    index = CellIndex(all_cells)
+    space = OpenSpace(all_cells)
+    placed = np.zeros(len(all_cells), dtype=bool)
+    placed_mask = 0
+    for n, s in enumerate(seeds):
+        foot = np.array(s.foot, dtype=np.int64)
+        face = np.array(s.foot_face, dtype=np.int64)
+        rest_on = tuple(int(v) for v in foot + face)
+        if s.support == -1:
+            if not (foot[2] == 0 and tuple(face) == (0, 0, -1)):
+                problems.append(Problem(f"seeds[{n}].support", n,
+                                        "support -1 means the floor, but the foot is not on it"))
+                return problems
+        elif not (0 <= s.support < n) or owner.get(rest_on) != s.support:
+            holder = owner.get(rest_on)
+            if holder is None or holder >= n:
+                msg = f"the foot rests on {list(rest_on)}, which is not a cell of an earlier seed"
+            else:
+                msg = f"the foot rests on seed {holder}, not on seed {s.support}"
+            problems.append(Problem(f"seeds[{n}].support", n, msg))
+            return problems
+        own = index.lookup(np.array(s.cells))
+        arr = seed_arrivals(type_name, foot, s.foot_rot, s.config, own, index)
+        if s.arrival not in arr.config:
+            problems.append(Problem(f"seeds[{n}].arrival", n,
+                                    f"configuration {s.arrival} cannot arrive and fold into this "
+                                    "seed (head off any connector, or it hits itself)"))
+            return problems
+        i = arr.config.index(s.arrival)
+        if arr.blocked[i] & placed_mask:
+            problems.append(Problem(f"seeds[{n}].arrival", n,
+                                    "folding in from the arrival pose crosses earlier seeds"))
+            return problems
+        if arr.need[i] & placed_mask != arr.need[i]:
+            problems.append(Problem(f"seeds[{n}].arrival", n,
+                                    "the arrival pose's head rests on a cell not yet placed"))
+            return problems
+        if not space.reachable(space.open_cells(placed), arr.cells[i]):
+            problems.append(Problem(f"seeds[{n}].arrival", n,
+                                    "the arrival pose is sealed off from open space"))
+            return problems
+        placed[own] = True
+        placed_mask |= bits(own)
+    return problems
