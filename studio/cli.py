@@ -15,6 +15,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "studio.commands.shapes",
     "studio.commands.studio",
     "studio.commands.clouds",
+    "studio.commands.recipe",
     "studio.commands.gait",
     "studio.commands.replay",
     "studio.commands.fig10",

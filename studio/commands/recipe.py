@@ -1,0 +1,127 @@
+"""`roombots recipe`: seeding recipes from a shape file or a template, and recipe file checks.
+
+    roombots recipe SHAPE.json --type T -o RECIPE.json
+    roombots recipe --template NAME --type T -o RECIPE.json
+    roombots recipe --check RECIPE.json [--shape SHAPE.json]
+    roombots recipe --list-templates
+
+--json prints a summary (or the error) as JSON. A shape without a recipe, a bad file or a time-out
+exits with status 2 and says what to fix; the cells to fix are listed too.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from planner.formats import (
+    FormatError,
+    load_recipe_file,
+    load_shape_file,
+    recipe_to_json,
+    save_json_file,
+)
+from planner.metamodule import TYPE_NAMES
+from planner.recipes import Recipe, solve_recipe
+from planner.recipes_errors import RecipeError
+from planner.templates import list_templates, load_template, template_description
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "recipe",
+        help="seeding recipe of a shape (or check a recipe file)",
+        description="Cut a voxel shape into metamodule seeds in a buildable order.",
+    )
+    p.add_argument("shape", nargs="?", help="shape file (roombots-shape JSON)")
+    p.add_argument("--template", help="use a furniture template instead of a shape file")
+    p.add_argument("--type", choices=TYPE_NAMES, help="metamodule type")
+    p.add_argument("-o", "--output", help="write the recipe file here")
+    p.add_argument("--time-limit", type=float, default=10.0, help="solver time limit (s)")
+    p.add_argument("--check", metavar="RECIPE", help="validate a recipe file")
+    p.add_argument("--shape-file", dest="shape_file", metavar="SHAPE",
+                   help="with --check: the recipe must cover exactly this shape")
+    p.add_argument("--list-templates", action="store_true", help="list the templates")
+    p.add_argument("--json", action="store_true", help="print a JSON summary")
+    p.set_defaults(func=run)
+
+
+def _summary(recipe: Recipe, **extra) -> dict:
+    return {
+        "name": recipe.name,
+        "type": recipe.type_name,
+        "seeds": len(recipe.seeds),
+        "cells": len(recipe.seeds) * 4,
+        "shapes": recipe.shapes_used(),
+        "solve_time_s": round(recipe.solve_time_s, 4),
+        **extra,
+    }
+
+
+def _fail(args, kind: str, message: str, data: dict) -> int:
+    if args.json:
+        print(json.dumps({"ok": False, "error": kind, **data}))
+    else:
+        print(f"roombots recipe: error: {message}", file=sys.stderr)
+        cells = data.get("cells") or []
+        if cells:
+            shown = ", ".join(str(list(c)) for c in cells[:20])
+            more = f" and {len(cells) - 20} more" if len(cells) > 20 else ""
+            print(f"  cells: {shown}{more}", file=sys.stderr)
+    return 2
+
+
+def _fail_format(args, exc: FormatError) -> int:
+    return _fail(args, "format", str(exc),
+                 {"field": exc.field, "seed": exc.seed, "message": str(exc)})
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.list_templates:
+        names = list_templates()
+        if args.json:
+            print(json.dumps({n: template_description(n) for n in names}))
+        else:
+            for n in names:
+                print(f"{n:8s} {template_description(n)}")
+        return 0
+    if args.check:
+        return _check(args)
+    if bool(args.shape) == bool(args.template):
+        return _fail(args, "usage", "give a shape file or --template NAME (one of them)", {})
+    if not args.type:
+        return _fail(args, "usage", f"--type is required ({', '.join(TYPE_NAMES)})", {})
+    try:
+        name, cells = load_template(args.template) if args.template else \
+            load_shape_file(args.shape)
+    except FormatError as exc:
+        return _fail_format(args, exc)
+    try:
+        recipe = solve_recipe(cells, args.type, args.time_limit, name)
+    except RecipeError as exc:
+        return _fail(args, exc.code, exc.message, exc.as_json())
+    if args.output:
+        save_json_file(args.output, recipe_to_json(recipe))
+    if args.json:
+        print(json.dumps({"ok": True, **_summary(recipe, output=args.output)}))
+    else:
+        shapes = ", ".join(f"{n} {s}" for s, n in recipe.shapes_used().items())
+        print(f"{recipe.name}: {len(recipe.seeds)} {recipe.type_name} seeds ({shapes}) "
+              f"in {recipe.solve_time_s:.2f} s" + (f" -> {args.output}" if args.output else ""))
+    return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    try:
+        shape_path = args.shape_file or args.shape
+        shape = load_shape_file(shape_path)[1] if shape_path else None
+        recipe = load_recipe_file(args.check, shape)
+    except FormatError as exc:
+        return _fail_format(args, exc)
+    if args.json:
+        print(json.dumps({"ok": True, "valid": True, **_summary(recipe, file=args.check)}))
+    else:
+        print(f"{args.check}: valid {recipe.type_name} recipe, {len(recipe.seeds)} seeds, "
+              "buildable in order")
+    return 0
