@@ -115,7 +115,10 @@ def list_templates() -> list[str]:
 def load_template(name: str) -> tuple[str, list[Cell]]:
     if name not in list_templates():
         raise BadInput(f"unknown template {name!r}; valid: {', '.join(list_templates())}")
-    mod = _module("planner.templates", "templates")
+    try:
+        mod = _module("planner.templates", "templates")
+    except Unavailable:
+        return shape_from_json((TEMPLATE_DIR / f"{name}.json").read_bytes())
     tname, cells = mod.load_template(name)
     return str(tname), [tuple(int(v) for v in c) for c in cells]  # type: ignore[misc]
 

@@ -136,9 +136,12 @@ def test_screenshot_is_not_blank(ui, page):
     from PIL import Image
 
     _reset(ui)
+    from studio.ui.design_panel import centred
+
     cells = service.load_template("chair")[1] if "chair" in service.list_templates() else [
-        (i, j, k) for i in range(8, 11) for j in range(8, 11) for k in range(2)
+        (i, j, k) for i in range(3) for j in range(3) for k in range(2)
     ]
+    cells = centred(cells, ui.bounds)
     ui.load_cells("chair", cells)
     ui.worker.wait_idle(30)
     page.get_by_text(f"{len(cells)} cells").first.wait_for(timeout=10_000)
@@ -150,4 +153,8 @@ def test_screenshot_is_not_blank(ui, page):
     colours = {tuple(c) for c in img.reshape(-1, 3)[::7]}
     assert len(colours) > 50
     DOCS.mkdir(exist_ok=True)
+    close = page.locator(".mantine-Notification-closeButton")
+    if close.count():
+        close.first.click()  # the "software WebGL" notice
+        time.sleep(0.5)
     page.screenshot(path=str(DOCS / "studio.png"))

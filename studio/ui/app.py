@@ -17,7 +17,7 @@ import viser
 from studio.editor import Bounds, Cell, VoxelEditor
 from studio.library import Library
 from studio.recipe_worker import RecipeWorker
-from studio.service import RecipeOutcome, seed_view
+from studio.service import RecipeOutcome, generate_recipe, seed_view
 from studio.ui.scene import DesignScene
 
 
@@ -65,6 +65,7 @@ class StudioUI:
         self.server.initial_camera.look_at = (cx, cy, 1.0)
         self._build_panels()
         self.refresh()
+        threading.Thread(target=warm_up, args=(self.type_name,), daemon=True).start()
 
     def _build_panels(self) -> None:
         from studio.ui import assembly_panel, design_panel, files_panel, library_panel, recipe_panel
@@ -156,6 +157,11 @@ class StudioUI:
     def close(self) -> None:
         self.worker.stop()
         self.server.stop()
+
+
+def warm_up(type_name: str) -> None:
+    """Build the solver's per-type tables once, so the first edit's recipe comes quickly."""
+    generate_recipe([(0, 0, 0), (1, 0, 0), (2, 0, 0), (3, 0, 0)], type_name, time_limit_s=60)
 
 
 def web_asset(path: str) -> Path:

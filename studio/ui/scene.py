@@ -27,7 +27,7 @@ SEED_PALETTE: tuple[tuple[int, int, int], ...] = (
     (148, 103, 189),
     (140, 86, 75),
     (227, 119, 194),
-    (127, 127, 127),
+    (255, 187, 120),
     (188, 189, 34),
     (23, 190, 207),
     (57, 59, 121),
@@ -83,7 +83,7 @@ class DesignScene:
         )
         # connector sockets: one dot in the middle of each floor cell
         ii, jj = np.meshgrid(np.arange(b.nx), np.arange(b.ny), indexing="ij")
-        pts = np.stack([ii.ravel() + 0.5, jj.ravel() + 0.5, np.full(ii.size, 0.01)], axis=1)
+        pts = np.stack([ii.ravel() + 0.5, jj.ravel() + 0.5, np.full(ii.size, 0.03)], axis=1)
         scene.add_point_cloud(
             "/floor/connectors",
             points=pts.astype(np.float32),
