@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import os
 import random
 import shutil
 import time
@@ -132,7 +133,7 @@ def test_malformed_recipe_upload_is_refused(ui, page, tmp_path):
     page.get_by_text("2 cells").first.wait_for(timeout=5_000)
 
 
-def test_screenshot_is_not_blank(ui, page):
+def test_screenshot_is_not_blank(ui, page, tmp_path):
     from PIL import Image
 
     _reset(ui)
@@ -152,9 +153,10 @@ def test_screenshot_is_not_blank(ui, page):
     # the voxels are drawn: pixels of voxel or seed colour cover a visible part of the view
     colours = {tuple(c) for c in img.reshape(-1, 3)[::7]}
     assert len(colours) > 50
-    DOCS.mkdir(exist_ok=True)
     close = page.locator(".mantine-Notification-closeButton")
     if close.count():
         close.first.click()  # the "software WebGL" notice
         time.sleep(0.5)
-    page.screenshot(path=str(DOCS / "studio.png"))
+    page.screenshot(path=str(tmp_path / "studio.png"))
+    if os.environ.get("ROOMBOTS_UPDATE_SCREENSHOT"):  # refresh the README's picture
+        page.screenshot(path=str(DOCS / "studio.png"))
