@@ -69,10 +69,13 @@ class AssemblyIn(Strict):
 
 
 class GaitIn(Strict):
-    robot: Annotated[str, Field(min_length=1, max_length=40)] = "PER"
-    modes: Literal["rotation", "hybrid_rotation", "oscillation", "hybrid"] = "hybrid"
-    budget: Annotated[int, Field(ge=1, le=100_000)] = 500
+    robot: Literal["module", "PAR", "PER", "SRS", "SRZ", "quad6"] = "PER"
+    mode: Literal["rotation", "hybrid-rotation", "oscillation", "hybrid"] = "hybrid"
+    optimizer: Literal["pso"] = "pso"
+    particles: Annotated[int, Field(ge=2, le=200)] = 12
+    iterations: Annotated[int, Field(ge=1, le=500)] = 20
     seed: Annotated[int, Field(ge=0, le=2**31 - 1)] = 0
+    duration: Annotated[float, Field(ge=3.0, le=30.0)] = 6.0
 
 
 class BodyLimit:

@@ -35,9 +35,8 @@ def assembly_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
 
 
 def gait_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
-    """params: robot, modes, budget (evaluations), seed."""
-    gaits = service._module("sim.gait", "gait optimisation")  # noqa: SLF001
-    return service.run_gait_optimisation(gaits, params, ctx.progress)
+    """params: robot, mode, particles, iterations, seed, duration (see service)."""
+    return service.run_gait_optimisation(params, ctx.progress)
 
 
 def register_default_kinds(jobs: JobManager) -> JobManager:

@@ -285,5 +285,28 @@ def assembly_progress_args(args: tuple, kwargs: dict) -> tuple[float, str, Any]:
     return fraction, str(message), data
 
 
-def run_gait_optimisation(module: ModuleType, params: dict[str, Any], progress: Any) -> dict:
-    raise Unavailable("gait optimisation is not wired into the studio yet")
+def run_gait_optimisation(params: dict[str, Any], progress: Any) -> dict:
+    """Optimise a gait with sim.optimize.run_gait; ``progress(fraction, message, data)``."""
+    opt = _module("sim.optimize", "gait optimisation")
+    from sim.evaluate import EpisodeSpec
+
+    iterations = int(params.get("iterations", 20))
+
+    def report(it: int, best: float) -> None:
+        progress((it + 1) / iterations, f"iteration {it + 1}/{iterations}: best "
+                 f"{best * 100:.2f} cm/s", {"iteration": it + 1, "best_cm_s": best * 100})
+
+    try:
+        return opt.run_gait(
+            str(params.get("robot", "PER")),
+            str(params.get("mode", "hybrid")),
+            str(params.get("optimizer", "pso")),
+            int(params.get("particles", 12)),
+            iterations,
+            int(params.get("seed", 0)),
+            EpisodeSpec(duration=float(params.get("duration", 6.0))),
+            nthread=int(params.get("threads", 1)),
+            progress=report,
+        )
+    except ValueError as exc:
+        raise BadInput(str(exc)) from exc

@@ -128,13 +128,17 @@ def test_jobs_queue_progress_cancel_and_failure(client):
     assert client.get("/api/jobs/nope").status_code == 404
 
 
-def test_gait_job_reports_its_error(client):
-    r = client.post("/api/jobs/gait", json={"robot": "PER", "budget": 10})
+def test_gait_job_runs_with_progress(client):
+    body = {"robot": "PER", "mode": "oscillation", "particles": 4, "iterations": 2,
+            "duration": 3.0}
+    r = client.post("/api/jobs/gait", json=body)
     assert r.status_code == 202
-    job = client.jobs.wait(r.json()["id"], 30)
-    assert job.state in ("done", "failed")
-    if job.state == "failed":
-        assert job.error
+    job = client.jobs.wait(r.json()["id"], 120)
+    assert job.state == "done", job.error
+    res = client.get(f"/api/jobs/{job.id}/result").json()
+    assert res["robot"] == "PER" and len(res["history_cm_s"]) == 2
+    assert res["validated"]["mean_cm_s"] >= 0
+    assert client.post("/api/jobs/gait", json={**body, "robot": "nope"}).status_code == 422
 
 
 def test_bad_recipe_refused(client):

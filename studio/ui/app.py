@@ -68,7 +68,14 @@ class StudioUI:
         threading.Thread(target=warm_up, args=(self.type_name,), daemon=True).start()
 
     def _build_panels(self) -> None:
-        from studio.ui import assembly_panel, design_panel, files_panel, library_panel, recipe_panel
+        from studio.ui import (
+            assembly_panel,
+            design_panel,
+            files_panel,
+            gait_panel,
+            library_panel,
+            recipe_panel,
+        )
 
         gui = self.server.gui
         self.status = gui.add_markdown("**0 cells**")
@@ -79,6 +86,8 @@ class StudioUI:
             self.recipe_panel = recipe_panel.RecipePanel(self)
         with tabs.add_tab("Assemble"):
             self.assembly_panel = assembly_panel.AssemblyPanel(self)
+        with tabs.add_tab("Gait"):
+            self.gait_panel = gait_panel.GaitPanel(self)
         with tabs.add_tab("Files"):
             self.files_panel = files_panel.FilesPanel(self)
         with tabs.add_tab("Library"):

@@ -85,3 +85,34 @@ class MetamoduleView:
     def remove(self) -> None:
         for h in self.handles:
             h.remove()
+
+
+class BodyView:
+    """Any set of module parts (MuJoCo bodies) drawn by mesh kind; ``update`` moves them all."""
+
+    def __init__(self, server: viser.ViserServer, name: str, kinds: tuple[str, ...]) -> None:
+        self.server = server
+        self.kinds = kinds
+        self.index = {k: np.array([i for i, x in enumerate(kinds) if x == k]) for k in PART_KINDS}
+        self.handles = {}
+        for k, idx in self.index.items():
+            if len(idx) == 0:
+                continue
+            self.handles[k] = server.scene.add_batched_meshes_trimesh(
+                f"{name}/{k}", part_mesh(k),
+                batched_wxyzs=np.tile(np.array([1.0, 0.0, 0.0, 0.0]), (len(idx), 1)),
+                batched_positions=np.zeros((len(idx), 3)), lod="off",
+                cast_shadow=False, receive_shadow=False,
+            )
+
+    def update(self, pos: np.ndarray, wxyz: np.ndarray) -> None:
+        """pos (B, 3) cells, wxyz (B, 4), in the order of ``kinds``."""
+        with self.server.atomic():
+            for k, handle in self.handles.items():
+                idx = self.index[k]
+                handle.batched_wxyzs = wxyz[idx]
+                handle.batched_positions = pos[idx]
+
+    def remove(self) -> None:
+        for h in self.handles.values():
+            h.remove()
