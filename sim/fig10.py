@@ -60,8 +60,9 @@ def campaign(
 ) -> list[RunSpec]:
     """Every run: PSO for each setting, and each baseline in the hybrid setting, seeds seed0+r."""
     out = []
-    for robot in robots:
-        for r in range(runs):
+    robots = tuple(robots)
+    for r in range(runs):  # run-major: a stopped campaign has every cell at the same depth
+        for robot in robots:
             for s in settings:
                 out.append(RunSpec(robot, s, "pso", seed0 + r, particles, iterations, duration))
             for b in baselines:
