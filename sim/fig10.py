@@ -60,7 +60,7 @@ def campaign(
 ) -> list[RunSpec]:
     """Every run: PSO for each setting, and each baseline in the hybrid setting, seeds seed0+r."""
     out = []
-    robots = tuple(robots)
+    robots, settings, baselines = tuple(robots), tuple(settings), tuple(baselines)
     for r in range(runs):  # run-major: a stopped campaign has every cell at the same depth
         for robot in robots:
             for s in settings:
