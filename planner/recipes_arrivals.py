@@ -101,26 +101,30 @@ def seed_arrivals(
     target = index.lookup(head + h_face)
     target_ok = on_floor | ((target >= 0) & ~np.isin(target, own))
     hit, offsets, seg = _cloud_rows(type_name, int(config))
-    cloud = offsets @ rot.T + foot
-    below = np.zeros(N_CONFIGS, dtype=bool)
-    np.logical_or.at(below, seg, cloud[:, 2] < 0)
-    below |= (a_cells[:, :, 2] < 0).any(axis=1)
-    usable = target_ok & ~below & ~hit
-    touched = np.zeros((N_CONFIGS, n_cells), dtype=bool)
-    ci = index.lookup(cloud)
-    keep = (ci >= 0) & usable[seg]
-    touched[seg[keep], ci[keep]] = True
-    ai = index.lookup(a_cells)
-    rows, cols = np.nonzero(ai >= 0)
-    touched[rows, ai[rows, cols]] = True
-    touched[:, own] = False
+    usable = target_ok & (a_cells[:, :, 2] >= 0).all(axis=1) & ~hit
+    pick = usable[seg]  # only the clouds of arrivals still in the running
+    seg = seg[pick]
+    cloud = offsets[pick] @ rot.T + foot
+    below = np.bincount(seg, weights=cloud[:, 2] < 0, minlength=N_CONFIGS) > 0
+    usable &= ~below
     size = np.bincount(seg, minlength=N_CONFIGS)
     ids = np.flatnonzero(usable)
     ids = ids[np.lexsort((ids, size[ids]))]  # smallest cloud first, then lowest index
+    row_of = np.full(N_CONFIGS, -1, dtype=np.int64)
+    row_of[ids] = np.arange(len(ids))
+    touched = np.zeros((len(ids), n_cells), dtype=bool)
+    ci = index.lookup(cloud)
+    r = row_of[seg]
+    keep = (ci >= 0) & (r >= 0)
+    touched[r[keep], ci[keep]] = True
+    ai = index.lookup(a_cells[ids])
+    rows, cols = np.nonzero(ai >= 0)
+    touched[rows, ai[rows, cols]] = True
+    touched[:, own] = False
     need = np.where(on_floor, -1, target)[ids]
     return Arrivals(
         tuple(int(a) for a in ids),
-        tuple(_row_masks(touched[ids])),
+        tuple(_row_masks(touched)),
         tuple(0 if t < 0 else 1 << int(t) for t in need.tolist()),
         tuple(a_cells[ids]),
     )

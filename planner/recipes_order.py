@@ -51,11 +51,15 @@ class OpenSpace:
         self.shape = tuple(int(d) for d in dims)
         self.local = cells - self.origin
 
-    def open_cells(self, placed: np.ndarray) -> np.ndarray:
-        """Bool grid: free cells connected to the box's sides or top, given placed cell flags."""
-        solid = np.zeros(self.shape, dtype=bool)
+    def solid(self, placed: np.ndarray) -> np.ndarray:
+        """Bool grid of the placed cells."""
+        grid = np.zeros(self.shape, dtype=bool)
         lp = self.local[placed]
-        solid[lp[:, 0], lp[:, 1], lp[:, 2]] = True
+        grid[lp[:, 0], lp[:, 1], lp[:, 2]] = True
+        return grid
+
+    def open_cells(self, solid: np.ndarray) -> np.ndarray:
+        """Bool grid: free cells connected to the box's sides or top."""
         free = ~solid
         reach = np.zeros_like(free)
         reach[0], reach[-1], reach[:, 0], reach[:, -1], reach[:, :, -1] = (True,) * 5
@@ -73,12 +77,27 @@ class OpenSpace:
                 return reach
             reach = grown
 
-    def reachable(self, open_grid: np.ndarray, pose: np.ndarray) -> bool:
-        loc = pose - self.origin
-        inside = ((loc >= 0) & (loc < self.shape)).all(axis=1)
+
+class WayIn:
+    """The way-in test for one stage, with the flood fill done only when it is needed."""
+
+    def __init__(self, space: OpenSpace, placed: np.ndarray) -> None:
+        self.space = space
+        self.solid = space.solid(placed)
+        self._open: np.ndarray | None = None
+
+    def reachable(self, pose: np.ndarray) -> bool:
+        """Whether the free cells ``pose`` (4, 3) touch the open space around the structure."""
+        loc = pose - self.space.origin
+        inside = ((loc >= 0) & (loc < self.space.shape)).all(axis=1)
         if not inside.all():
             return True  # outside the box is open space
-        return bool(open_grid[loc[:, 0], loc[:, 1], loc[:, 2]].any())
+        for i, j, k in loc.tolist():
+            if not self.solid[i, j, k:].any():
+                return True  # nothing above it: open to the top of the box
+        if self._open is None:
+            self._open = self.space.open_cells(self.solid)
+        return bool(self._open[loc[:, 0], loc[:, 1], loc[:, 2]].any())
 
 
 def order_seeds(
@@ -98,7 +117,7 @@ def order_seeds(
     parent = [int(owner[c]) if c >= 0 else -1 for c in support.tolist()]
     masks = [bits(row) for row in seed_cells.tolist()]
     space = OpenSpace(np.asarray(cells, dtype=np.int64))
-    max_nodes = max_nodes if max_nodes is not None else 50 * n_seeds + 100
+    max_nodes = max_nodes if max_nodes is not None else 20 * n_seeds + 50
     # the deepest dead end seen: (seeds left, the seeds that could not go on there)
     best_stuck: list[tuple[int, tuple[int, ...]]] = [(n_seeds + 1, tuple(range(n_seeds)))]
     nodes = [0]
@@ -143,9 +162,9 @@ def order_seeds(
                 best_stuck[0] = (len(rest), tuple(rest))
             return False
         ready.sort(key=lambda t: t[:3])
-        open_grid = space.open_cells(placed)
+        way_in = WayIn(space, placed)
         for _, _, s, valid in ready:
-            way = next((i for i in valid if space.reachable(open_grid, arrivals[s].cells[i])), None)
+            way = next((i for i in valid if way_in.reachable(arrivals[s].cells[i])), None)
             if way is None:
                 continue
             done.append(s)

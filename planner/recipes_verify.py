@@ -20,7 +20,7 @@ from planner.kinematics import FOOT
 from planner.lattice import ROTATIONS
 from planner.metamodule import FOOT_FACE
 from planner.recipes_arrivals import bits, seed_arrivals
-from planner.recipes_order import OpenSpace
+from planner.recipes_order import OpenSpace, WayIn
 from planner.shapes import SHAPES
 
 
@@ -125,7 +125,7 @@ def verify_seeds(type_name: str, seeds: Sequence, shape_cells=None) -> list[Prob
             problems.append(Problem(f"seeds[{n}].arrival", n,
                                     "the arrival pose's head rests on a cell not yet placed"))
             return problems
-        if not space.reachable(space.open_cells(placed), arr.cells[i]):
+        if not WayIn(space, placed).reachable(arr.cells[i]):
             problems.append(Problem(f"seeds[{n}].arrival", n,
                                     "the arrival pose is sealed off from open space"))
             return problems
