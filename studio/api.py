@@ -63,7 +63,7 @@ class DesignPatch(Strict):
 
 class AssemblyIn(Strict):
     recipe: dict[str, Any]
-    strategy: Literal["greedy", "slope", "step"] = "greedy"
+    strategy: Annotated[str, Field(min_length=1, max_length=40)] = "greedy"
     world: Literal["lattice", "mujoco"] = "lattice"
     seed: Annotated[int, Field(ge=0, le=2**31 - 1)] = 0
 
@@ -275,6 +275,11 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
 
     @app.post("/api/jobs/assembly", status_code=202)
     def start_assembly(body: AssemblyIn) -> dict[str, Any]:
+        strategies = service.assembly_strategies()
+        if body.strategy not in strategies:
+            raise HTTPException(
+                422, f"unknown strategy {body.strategy!r}; valid: {', '.join(strategies)}"
+            )
         try:
             service.recipe_from_json(body.recipe)
         except service.BadInput as exc:

@@ -13,25 +13,27 @@ from studio.jobs import JobContext, JobManager
 
 
 def assembly_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
-    """params: recipe (a recipe document), strategy, world, seed."""
+    """params: recipe (a recipe document), strategy, world, seed. Result: figures + trace."""
     recipe = service.recipe_from_json(params["recipe"])
     asm = service._module("planner.assembly", "assembly")  # noqa: SLF001
+    world = params.get("world", "lattice")
+    if world != "lattice":
+        raise service.Unavailable(f"the {world} assembly world is not available in this build")
 
     def progress(*args: Any, **kwargs: Any) -> None:
         fraction, message, data = service.assembly_progress_args(args, kwargs)
         ctx.progress(fraction, message, data)
 
-    kwargs: dict[str, Any] = {
-        "strategy": params.get("strategy", "greedy"),
-        "seed": int(params.get("seed", 0)),
-        "progress": progress,
-    }
-    world = params.get("world", "lattice")
-    if world != "lattice":
-        kwargs["world"] = world
-    result = asm.run_assembly(recipe, **kwargs)
-    out = result.as_json()
-    return out if isinstance(out, dict) else {"result": out}
+    result = asm.run_assembly(
+        recipe, strategy=str(params.get("strategy", "greedy")),
+        seed=int(params.get("seed", 0)), progress=progress,
+    )
+    out = result.as_json(with_trace=True)
+    out["type"] = recipe.type_name
+    out["strategy"] = str(params.get("strategy", "greedy"))
+    out["seed"] = int(params.get("seed", 0))
+    out["world"] = world
+    return out
 
 
 def gait_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:

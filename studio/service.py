@@ -274,15 +274,21 @@ def seed_view(recipe: Any) -> list[dict[str, Any]]:
 
 # --- assembly and gaits (adapters filled in as planner.assembly and sim land) ----------------
 def assembly_progress_args(args: tuple, kwargs: dict) -> tuple[float, str, Any]:
-    """Normalise what run_assembly passes to its progress callback to (fraction, msg, data)."""
-    fraction = kwargs.get("fraction", args[0] if args else 0.0)
-    message = kwargs.get("message", args[1] if len(args) > 1 else "")
-    data = kwargs.get("data", args[2] if len(args) > 2 else None)
+    """run_assembly's progress(filled, n_seeds, sim_time_s) as (fraction, message, data)."""
+    if len(args) >= 2:
+        filled, total = int(args[0]), max(int(args[1]), 1)
+        t = float(args[2]) if len(args) > 2 else 0.0
+        return (filled / total, f"{filled}/{total} seeds filled at t = {t:.0f} s",
+                {"filled": filled, "seeds": total, "sim_time_s": t})
+    fraction = float(args[0]) if args else float(kwargs.get("fraction", 0.0))
+    return fraction, str(kwargs.get("message", "")), kwargs.get("data")
+
+
+def assembly_strategies() -> tuple[str, ...]:
     try:
-        fraction = float(fraction)
-    except (TypeError, ValueError):
-        data, fraction = fraction, 0.0
-    return fraction, str(message), data
+        return tuple(_module("planner.force", "assembly").STRATEGIES)
+    except Unavailable:
+        return ("greedy", "slope", "step")
 
 
 def run_gait_optimisation(params: dict[str, Any], progress: Any) -> dict:

@@ -63,6 +63,7 @@ class StudioUI:
         cx, cy = self.bounds.nx / 2, self.bounds.ny / 2
         self.server.initial_camera.position = (cx + 5.0, cy - 9.0, 7.5)
         self.server.initial_camera.look_at = (cx, cy, 1.0)
+        _preload()
         self._build_panels()
         self.refresh()
         threading.Thread(target=warm_up, args=(self.type_name,), daemon=True).start()
@@ -166,6 +167,17 @@ class StudioUI:
     def close(self) -> None:
         self.worker.stop()
         self.server.stop()
+
+
+def _preload() -> None:
+    """Import MuJoCo-backed modules on this (main) thread: importing them first inside a
+    callback thread stalled behind the import lock while other threads were importing."""
+    import contextlib
+    import importlib
+
+    for name in ("sim.evaluate", "sim.optimize", "planner.assembly"):
+        with contextlib.suppress(ImportError):
+            importlib.import_module(name)
 
 
 def warm_up(type_name: str) -> None:

@@ -9,6 +9,7 @@ sim.meshes are in the module frame of their part, so M2's parts are turned by th
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 
 import numpy as np
 import trimesh
@@ -19,16 +20,21 @@ from planner.kinematics import FOOT, part_poses
 from planner.lattice import PITCH_M, ROTATIONS
 from planner.metamodule import TYPES
 
+MESH_DIR = Path(__file__).resolve().parents[2] / "web_assets" / "meshes"
+
 PART_KINDS = ("A_outer", "A_inner", "B_inner", "B_outer")
 """Mesh of each of the 4 parts of a module; metamodule part p uses PART_KINDS[p % 4]."""
 
 
 @functools.cache
 def part_mesh(kind: str) -> trimesh.Trimesh:
-    """The hemisphere mesh of ``kind`` in cell units (sim.meshes builds it in metres)."""
-    from sim.meshes import hemisphere
+    """The hemisphere mesh of ``kind`` in cell units (web_assets/meshes/<kind>.glb, metres)."""
+    path = MESH_DIR / f"{kind}.glb"
+    if not path.is_file():
+        from sim.meshes import mesh_path
 
-    mesh = hemisphere(kind, segments=24).copy()
+        path = mesh_path(kind)
+    mesh = trimesh.load(path, force="mesh")
     mesh.apply_scale(1.0 / PITCH_M)
     return mesh
 
