@@ -78,7 +78,16 @@ def main() -> int:
         print(f"\none {particles} x {iterations} optimisation (two-layer PSO, hybrid), wall time:")
     for name in [] if args.no_optimisation else args.robots:
         t0 = time.perf_counter()
-        rec = run_gait(name, "hybrid", "pso", particles, iterations, seed=0)
+
+        def progress(it: int, best: float, t0: float = t0, name: str = name) -> None:
+            if (it + 1) % 10 == 0:
+                el = time.perf_counter() - t0
+                print(
+                    f"  {name} iteration {it + 1}: {el:6.1f} s, best {best * 100:.2f} cm/s",
+                    flush=True,
+                )
+
+        rec = run_gait(name, "hybrid", "pso", particles, iterations, seed=0, progress=progress)
         wall = time.perf_counter() - t0
         v = rec["validated"]
         print(
