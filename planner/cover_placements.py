@@ -88,11 +88,11 @@ class CellIndex:
     def lookup(self, pts: np.ndarray) -> np.ndarray:
         """Index of each cell of ``pts`` (..., 3); -1 for cells not in the set."""
         local = np.asarray(pts, dtype=np.int64) - self.origin
-        inside = ((local >= 0) & (local < self.grid.shape)).all(axis=-1)
-        out = np.full(local.shape[:-1], -1, dtype=np.int64)
-        li = local[inside]
-        out[inside] = self.grid[li[..., 0], li[..., 1], li[..., 2]]
-        return out
+        dims = np.array(self.grid.shape)
+        inside = ((local >= 0) & (local < dims)).all(axis=-1)
+        c = np.clip(local, 0, dims - 1)
+        flat = (c[..., 0] * dims[1] + c[..., 1]) * dims[2] + c[..., 2]
+        return np.where(inside, self.grid.ravel().take(flat), -1)
 
 
 @dataclass(frozen=True)

@@ -38,6 +38,11 @@ class Arrivals:
     """Bit mask of the shape cell the arriving head rests on (0: it rests on the floor)."""
     cells: tuple[np.ndarray, ...]
     """(4, 3) world cells of each arrival pose (for the way-in check)."""
+    block_ptr: np.ndarray
+    """(n + 1,) arrival i blocks on cells block_idx[block_ptr[i]:block_ptr[i + 1]]."""
+    block_idx: np.ndarray
+    need_cell: np.ndarray
+    """(n,) the cell each arriving head rests on, -1 for the floor."""
 
 
 @functools.cache
@@ -122,9 +127,15 @@ def seed_arrivals(
     touched[rows, ai[rows, cols]] = True
     touched[:, own] = False
     need = np.where(on_floor, -1, target)[ids]
+    rows, cols = np.nonzero(touched)  # row-major: grouped by arrival
+    ptr = np.zeros(len(ids) + 1, dtype=np.int64)
+    np.cumsum(np.bincount(rows, minlength=len(ids)), out=ptr[1:])
     return Arrivals(
         tuple(int(a) for a in ids),
         tuple(_row_masks(touched)),
         tuple(0 if t < 0 else 1 << int(t) for t in need.tolist()),
         tuple(a_cells[ids]),
+        ptr,
+        cols.astype(np.int64),
+        need.astype(np.int64),
     )

@@ -51,6 +51,8 @@ class RecipeError(Exception):
 
 def normalize_cells(cells) -> np.ndarray:
     """(N, 3) int64 cells in a canonical (sorted) order, or RecipeError("invalid")."""
+    if isinstance(cells, set | frozenset | dict):
+        cells = list(cells)
     try:
         n = len(cells)
     except TypeError:

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.recipes_arrivals import Arrivals, bits
+from planner.recipes_arrivals import Arrivals
 
 MARGIN = 4
 """Free space kept around the structure's bounding box for the way-in flood fill."""
@@ -100,6 +100,28 @@ class WayIn:
         return bool(self._open[loc[:, 0], loc[:, 1], loc[:, 2]].any())
 
 
+class _ArrivalTable:
+    """Every arrival of every seed in flat arrays, with a count of placed cells blocking each."""
+
+    def __init__(self, n_cells: int, arrivals: list[Arrivals]) -> None:
+        sizes = np.array([len(a.config) for a in arrivals], dtype=np.int64)
+        self.base = np.concatenate([[0], np.cumsum(sizes)])
+        self.seed_of = np.repeat(np.arange(len(arrivals)), sizes)
+        self.need = np.concatenate([a.need_cell for a in arrivals] + [np.empty(0, np.int64)])
+        flat_ids = [np.repeat(self.base[s] + np.arange(len(a.config)), np.diff(a.block_ptr))
+                    for s, a in enumerate(arrivals)]
+        ids = np.concatenate(flat_ids + [np.empty(0, np.int64)])
+        cells = np.concatenate([a.block_idx for a in arrivals] + [np.empty(0, np.int64)])
+        order = np.argsort(cells, kind="stable")
+        self.hit_ids = ids[order]
+        self.hit_ptr = np.searchsorted(cells[order], np.arange(n_cells + 1))
+        self.count = np.zeros(len(self.seed_of), dtype=np.int64)
+
+    def hits(self, cell: int) -> np.ndarray:
+        """Flat ids of the arrivals that need ``cell`` free."""
+        return self.hit_ids[self.hit_ptr[cell] : self.hit_ptr[cell + 1]]
+
+
 def order_seeds(
     cells: np.ndarray,
     seed_cells: np.ndarray,
@@ -111,77 +133,83 @@ def order_seeds(
     """A build order of the seeds (``seed_cells`` (S, 4) cell indices, ``support`` (S,) cell
     index or -1 for the floor), or the seeds it got stuck on."""
     n_seeds = len(seed_cells)
-    owner = np.full(len(cells), -1, dtype=np.int64)
+    n_cells = len(cells)
+    owner = np.full(n_cells, -1, dtype=np.int64)
     for s, row in enumerate(seed_cells):
         owner[row] = s
-    parent = [int(owner[c]) if c >= 0 else -1 for c in support.tolist()]
-    masks = [bits(row) for row in seed_cells.tolist()]
+    parent = np.array([owner[c] if c >= 0 else -1 for c in support.tolist()], dtype=np.int64)
     space = OpenSpace(np.asarray(cells, dtype=np.int64))
+    table = _ArrivalTable(n_cells, arrivals)
+    seed_hits = [np.concatenate([table.hits(c) for c in row]) for row in seed_cells.tolist()]
     max_nodes = max_nodes if max_nodes is not None else 20 * n_seeds + 50
+    placed = np.zeros(n_cells + 1, dtype=bool)
+    placed[-1] = True  # need == -1 (the floor) always holds
+    done_seed = np.zeros(n_seeds + 1, dtype=bool)
+    done_seed[-1] = True  # parent == -1 (the floor) is always there
     # the deepest dead end seen: (seeds left, the seeds that could not go on there)
     best_stuck: list[tuple[int, tuple[int, ...]]] = [(n_seeds + 1, tuple(range(n_seeds)))]
     nodes = [0]
     timed_out = [False]
+    done: list[int] = []
+    chosen: list[int] = []
 
-    def alive(s: int, placed_mask: int) -> list[int]:
-        arr = arrivals[s]
-        return [i for i, b in enumerate(arr.blocked) if not b & placed_mask]
+    def place(s: int, sign: int) -> None:
+        for c in seed_cells[s].tolist():
+            table.count[table.hits(c)] += sign
+        placed[seed_cells[s]] = sign > 0
+        done_seed[s] = sign > 0
 
-    def dfs(done: list[int], chosen: list[int], placed_mask: int, placed: np.ndarray):
+    def dfs() -> bool:
         if len(done) == n_seeds:
             return True
         nodes[0] += 1
         if nodes[0] > max_nodes or time.perf_counter() > deadline:
             timed_out[0] = time.perf_counter() > deadline
             return False
-        done_set = set(done)
-        rest = [s for s in range(n_seeds) if s not in done_set]
-        live = {s: alive(s, placed_mask) for s in rest}
-        if any(not v for v in live.values()):
-            if len(rest) < best_stuck[0][0]:
-                best_stuck[0] = (len(rest), tuple(s for s in rest if not live[s]))
+        rest = ~done_seed[:n_seeds]
+        alive = table.count == 0
+        n_alive = np.bincount(table.seed_of, weights=alive, minlength=n_seeds)
+        dead = rest & (n_alive == 0)
+        if dead.any():
+            if int(rest.sum()) < best_stuck[0][0]:
+                best_stuck[0] = (int(rest.sum()), tuple(np.flatnonzero(dead).tolist()))
             return False
-        # cells every remaining arrival of q needs free: placing over them seals q
-        inter = {}
-        for q in rest:
-            m = -1
-            for i in live[q]:
-                m &= arrivals[q].blocked[i]
-            inter[q] = m
+        valid = alive & placed[table.need]
+        n_valid = np.bincount(table.seed_of, weights=valid, minlength=n_seeds)
+        ready_ids = np.flatnonzero(rest & done_seed[parent] & (n_valid > 0))
+        if not len(ready_ids):
+            if int(rest.sum()) < best_stuck[0][0]:
+                best_stuck[0] = (int(rest.sum()), tuple(np.flatnonzero(rest).tolist()))
+            return False
         ready = []
-        for s in rest:
-            if parent[s] >= 0 and parent[s] not in done_set:
-                continue
-            valid = [i for i in live[s] if arrivals[s].need[i] & placed_mask == arrivals[s].need[i]]
-            if not valid:
-                continue
-            kills = sum(1 for q in rest if q != s and inter[q] & masks[s])
-            ready.append((kills, len(valid), s, valid))
-        if not ready:
-            if len(rest) < best_stuck[0][0]:
-                best_stuck[0] = (len(rest), tuple(rest))
-            return False
-        ready.sort(key=lambda t: t[:3])
-        way_in = WayIn(space, placed)
-        for _, _, s, valid in ready:
-            way = next((i for i in valid if way_in.reachable(arrivals[s].cells[i])), None)
+        for s in ready_ids.tolist():
+            # seeds whose every remaining arrival needs one of s's cells free: s would seal them
+            h = seed_hits[s]
+            h = h[alive[h]]
+            per_q = np.bincount(table.seed_of[h], minlength=n_seeds)
+            sealed = rest & (per_q == n_alive)
+            sealed[s] = False
+            ready.append((int(sealed.sum()), int(n_valid[s]), s))
+        ready.sort()
+        way_in = WayIn(space, placed[:n_cells])
+        for _, _, s in ready:
+            lo, hi = table.base[s], table.base[s + 1]
+            way = next((int(i) for i in np.flatnonzero(valid[lo:hi])
+                        if way_in.reachable(arrivals[s].cells[i])), None)
             if way is None:
                 continue
             done.append(s)
             chosen.append(arrivals[s].config[way])
-            placed[seed_cells[s]] = True
-            if dfs(done, chosen, placed_mask | masks[s], placed):
+            place(s, +1)
+            if dfs():
                 return True
-            placed[seed_cells[s]] = False
+            place(s, -1)
             done.pop()
             chosen.pop()
             if nodes[0] > max_nodes or timed_out[0]:
                 return False
         return False
 
-    done: list[int] = []
-    chosen: list[int] = []
-    placed = np.zeros(len(cells), dtype=bool)
-    if dfs(done, chosen, 0, placed):
+    if dfs():
         return OrderResult(tuple(done), tuple(chosen), (), False)
     return OrderResult((), (), best_stuck[0][1], timed_out[0])
