@@ -23,7 +23,7 @@ from planner.cover import (
     monotone_support,
     support_cycles,
 )
-from planner.cover_placements import Candidates, CellIndex, candidates, placement_catalogue
+from planner.cover_placements import CellIndex, candidates, placement_catalogue
 from planner.lattice import PITCH_M
 from planner.metamodule import TYPE_NAMES
 from planner.recipes_arrivals import seed_arrivals
@@ -118,7 +118,8 @@ class _Attempt:
     recipe: Recipe | None
     status: str  # "found", "infeasible", "timeout"
     stuck_cells: tuple[Cell, ...] = ()
-    covers_tried: int = 0
+    covers_rejected: int = 0
+    """Covers found whose seeds could not be put in a buildable order."""
 
 
 def _make_recipe(v, cand, chosen, order, arrival, type_name, name, t0) -> Recipe:
@@ -149,59 +150,71 @@ def _make_recipe(v, cand, chosen, order, arrival, type_name, name, t0) -> Recipe
     return Recipe(name, type_name, PITCH_M, tuple(seeds), time.perf_counter() - t0)
 
 
-def _try_covers(v, index, cand: Candidates, keep, type_name, name, t0, deadline) -> _Attempt:
-    """Covers from one candidate set, each ordered, until one orders or none is left."""
-    model = CoverModel(len(v), cand, keep)
-    arrivals_cache: dict[int, object] = {}
-    stuck: tuple[Cell, ...] = ()
-    tried = 0
-    while True:
-        res = model.solve(deadline - time.perf_counter())
-        if res.status != FOUND:
-            return _Attempt(None, res.status, stuck, tried)
-        cycles = support_cycles(cand, res.chosen, len(v))
-        if cycles:
-            for cyc in cycles:
-                model.add_nogood(cyc)
-            continue
-        tried += 1
-        chosen = list(res.chosen)
-        arr = []
-        for p in chosen:
-            if p not in arrivals_cache:
-                e = int(cand.entry[p])
-                cat = placement_catalogue(type_name)
-                arrivals_cache[p] = seed_arrivals(
-                    type_name, cand.foot[p], int(cat.foot_rot[e]), int(cat.config[e]),
-                    cand.cell_idx[p], index,
-                )
-            arr.append(arrivals_cache[p])
-        order = order_seeds(
-            v, cand.cell_idx[chosen], cand.support[chosen], arr, deadline
-        )
-        if order.order:
-            recipe = _make_recipe(v, cand, chosen, order.order, order.arrival, type_name, name, t0)
-            return _Attempt(recipe, FOUND, (), tried)
-        stuck = tuple(tuple(int(x) for x in v[c]) for s in order.stuck
-                      for c in cand.cell_idx[chosen[s]])
-        if order.timed_out:
-            return _Attempt(None, "timeout", stuck, tried)
-        model.add_nogood(chosen)
+class _Search:
+    """What one solve learns across its cover attempts (explicit state, one per solve)."""
+
+    def __init__(self, v: np.ndarray, type_name: str, deadline: float) -> None:
+        self.v = v
+        self.type_name = type_name
+        self.deadline = deadline
+        self.index = CellIndex(v)
+        self.cand = candidates(v, type_name, self.index)
+        self.nogoods: list[list[int]] = []
+        """Covers that could not be ordered: never tried again, whichever model runs."""
+        self.arrivals: dict[int, object] = {}
+        self.stuck: tuple[Cell, ...] = ()
+
+    def seed_arrivals(self, p: int):
+        if p not in self.arrivals:
+            cat = placement_catalogue(self.type_name)
+            e = int(self.cand.entry[p])
+            self.arrivals[p] = seed_arrivals(
+                self.type_name, self.cand.foot[p], int(cat.foot_rot[e]), int(cat.config[e]),
+                self.cand.cell_idx[p], self.index,
+            )
+        return self.arrivals[p]
+
+    def try_covers(self, keep, name: str, t0: float) -> _Attempt:
+        """Covers from one candidate set, each ordered, until one orders or none is left."""
+        cand, v = self.cand, self.v
+        model = CoverModel(len(v), cand, keep)
+        allowed = set(np.flatnonzero(keep).tolist()) if keep is not None else None
+        for bad in self.nogoods:
+            if allowed is None or allowed.issuperset(bad):
+                model.add_nogood(bad)
+        while True:
+            res = model.solve(self.deadline - time.perf_counter())
+            if res.status != FOUND:
+                return _Attempt(None, res.status, self.stuck, len(self.nogoods))
+            cycles = support_cycles(cand, res.chosen, len(v))
+            if cycles:
+                for cyc in cycles:
+                    model.add_nogood(cyc)
+                continue
+            chosen = list(res.chosen)
+            arr = [self.seed_arrivals(p) for p in chosen]
+            order = order_seeds(v, cand.cell_idx[chosen], cand.support[chosen], arr,
+                                self.deadline)
+            if order.order:
+                recipe = _make_recipe(v, cand, chosen, order.order, order.arrival,
+                                      self.type_name, name, t0)
+                return _Attempt(recipe, FOUND, (), len(self.nogoods))
+            self.stuck = tuple(tuple(int(x) for x in v[c]) for s in order.stuck
+                               for c in cand.cell_idx[chosen[s]])
+            if order.timed_out:
+                return _Attempt(None, "timeout", self.stuck, len(self.nogoods))
+            self.nogoods.append(chosen)
+            model.add_nogood(chosen)
 
 
 def _solve(v: np.ndarray, type_name: str, deadline: float, name: str, t0: float) -> _Attempt:
-    index = CellIndex(v)
-    cand = candidates(v, type_name, index)
-    dist = floor_distance(v, index)
-    mono = monotone_support(cand, dist)
-    first = _try_covers(v, index, cand, mono, type_name, name, t0, deadline)
+    search = _Search(v, type_name, deadline)
+    mono = monotone_support(search.cand, floor_distance(v, search.index))
+    first = search.try_covers(mono, name, t0)
     if first.status != INFEASIBLE:
         return first
     # the monotone restriction may have cut every cover: try all placements, loops cut lazily
-    full = _try_covers(v, index, cand, None, type_name, name, t0, deadline)
-    if full.status == INFEASIBLE and first.stuck_cells and not full.stuck_cells:
-        return _Attempt(None, INFEASIBLE, first.stuck_cells, first.covers_tried)
-    return full
+    return search.try_covers(None, name, t0)
 
 
 def _uncovered_hint(v: np.ndarray, type_name: str, limit_s: float) -> list[Cell]:
@@ -239,25 +252,34 @@ def solve_recipe(cells, type_name: str, time_limit_s: float = 5.0, name: str = "
             "the shape",
             att.stuck_cells,
         )
-    # proved: no recipe with this type. Which cells are the trouble, and who can build it?
-    others = []
+    # no recipe with this type: proved when no cover exists; when covers exist but none could
+    # be ordered within the search budget, strong evidence. Which cells, and who can build it?
+    others, unknown = [], []
     for t in TYPE_NAMES:
         if t == type_name:
             continue
         start = time.perf_counter()
         limit = min(2.0, max(0.5, time_limit_s / 3))
-        if _solve(v, t, start + limit, name, start).recipe is not None:
+        other = _solve(v, t, start + limit, name, start)
+        if other.recipe is not None:
             others.append(t)
-    if att.stuck_cells:
+        elif other.status != INFEASIBLE:
+            unknown.append(t)
+    if att.covers_rejected:
         hint = list(att.stuck_cells)
-        why = ("every cover found leaves some seed that cannot be folded into once the seeds "
-               "before it are in place (highlighted)")
+        why = (f"{att.covers_rejected} way(s) to cut it into {type_name} metamodules were found, "
+               "but each leaves a seed that cannot be folded into once the seeds before it are "
+               "in place (highlighted)")
     else:
         hint = _uncovered_hint(v, type_name, min(1.0, max(0.2, time_limit_s / 5)))
         why = (f"the shape cannot be cut into {type_name} metamodules standing on the floor or "
                "on earlier seeds; the highlighted cells are left over by the largest partial "
                "cover")
-    alt = (f"; types that can build it: {', '.join(others)}" if others
-           else "; no other type can build it either: change the highlighted cells")
+    if others:
+        alt = f"; types that can build it: {', '.join(others)}"
+    else:
+        alt = "; no other type can build it either: change the highlighted cells"
+        if unknown:
+            alt = (f"; no other type found a recipe ({', '.join(unknown)} ran out of time): "
+                   "change the highlighted cells")
     raise RecipeError("type", f"{type_name} cannot build this shape: {why}{alt}", hint, others)
-
