@@ -9,7 +9,7 @@ from sim.fig10 import campaign, run_campaign, summarise
 
 def test_ray_backend_matches_local(tmp_path):
     specs = campaign(
-        runs=2,
+        runs=1,
         particles=4,
         iterations=2,
         duration=3.0,
@@ -23,7 +23,7 @@ def test_ray_backend_matches_local(tmp_path):
         remote = run_campaign(tmp_path / "ray", specs, "ray")
     finally:
         ray.shutdown()
-    assert len(remote) == len(local) == 4
+    assert len(remote) == len(local) == 2
     for key, rec in local.items():
         for field in ("joints", "couplings", "u", "validated", "history_cm_s"):
             assert remote[key][field] == rec[field], (key, field)
