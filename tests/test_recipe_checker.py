@@ -7,6 +7,7 @@ output is only trusted when this accepts it.
 
 from __future__ import annotations
 
+import functools
 from collections import deque
 
 import numpy as np
@@ -148,6 +149,62 @@ def check_recipe(recipe, shape_cells) -> None:
         for c in cells:
             owner[c] = n
         assert _connected_to_floor(placed), f"stage {n}: not connected to the floor"
+
+
+@functools.cache
+def _placement_shapes(type_name: str) -> frozenset:
+    """Distinct (cell offsets from the foot, foot face) over all configurations and rotations."""
+    table = config_table(type_name)
+    out = set()
+    for rot in ROTATIONS:
+        face = tuple(int(v) for v in rot @ np.array([-1, 0, 0]))
+        rotated = np.einsum("ij,cnj->cni", rot, table.cells[FOOT])
+        for cells in {tuple(map(tuple, c.tolist())) for c in rotated}:
+            out.add((cells, face))
+    return frozenset(out)
+
+
+def supported_cover_exists(type_name: str, shape_cells) -> bool:
+    """Brute force, for small shapes: is there an exact cover by placements of the type whose
+    feet rest on the floor or on other cells, with support that does not loop? (No ordering.)"""
+    want = {tuple(int(v) for v in c) for c in shape_cells}
+    places = set()
+    for foot in want:
+        for offsets, face in _placement_shapes(type_name):
+            cells = tuple(_add(foot, o) for o in offsets)
+            rest = _add(foot, face)
+            on_floor = foot[2] == 0 and face == (0, 0, -1)
+            if set(cells) <= want and (on_floor or (rest in want and rest not in cells)):
+                places.add((cells, None if on_floor else rest))
+    by_cell: dict = {}
+    for p in places:
+        for c in p[0]:
+            by_cell.setdefault(c, []).append(p)
+
+    def loop_free(chosen) -> bool:
+        owner = {c: i for i, p in enumerate(chosen) for c in p[0]}
+        for i in range(len(chosen)):
+            seen, j = set(), i
+            while chosen[j][1] is not None:
+                if j in seen:
+                    return False
+                seen.add(j)
+                j = owner[chosen[j][1]]
+        return True
+
+    def search(free: set, chosen: list) -> bool:
+        if not free:
+            return loop_free(chosen)
+        cell = min(free)
+        for p in by_cell.get(cell, []):
+            if set(p[0]) <= free:
+                chosen.append(p)
+                if search(free - set(p[0]), chosen):
+                    return True
+                chosen.pop()
+        return False
+
+    return search(set(want), [])
 
 
 # ------------------------------------------------------------------ the checker can fail

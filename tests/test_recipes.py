@@ -8,7 +8,7 @@ import random
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_recipe_checker import check_recipe
+from test_recipe_checker import check_recipe, supported_cover_exists
 
 from planner.recipes import solve_recipe
 from planner.recipes_errors import RecipeError
@@ -107,13 +107,20 @@ def test_type_error_names_other_types():
     assert err.cells and set(err.cells) <= set(cells)
 
 
-def test_no_type_can_build_a_lone_tower_of_two():
-    # 4 cells in a 2 x 2 square standing on edge on the floor: only a U covers it
+def test_brute_force_cover_check_can_say_both():
+    _, cells = load_template("cube16")
+    assert supported_cover_exists("PAR", cells)
+    assert not supported_cover_exists("PAR", [(0, 0, 0), (1, 0, 0), (0, 0, 1), (1, 0, 1)])
+
+
+def test_a_standing_square_needs_the_u_shape():
+    # 4 cells in a 2 x 2 square standing on the floor: only a U covers it, and PAR has no U
     cells = [(0, 0, 0), (1, 0, 0), (0, 0, 1), (1, 0, 1)]
     with pytest.raises(RecipeError) as e:
         solve_recipe(cells, "PAR")
     assert e.value.code == "type"
-    assert "PAR" not in e.value.other_types
+    assert e.value.other_types == ["PER", "SRS", "SRZ"]
+    assert sorted(e.value.cells) == sorted(cells)
 
 
 def test_timeout_is_not_infeasibility():
@@ -210,5 +217,8 @@ def test_random_blobs_get_a_checked_recipe_or_a_reason(cells, type_name):
         assert e.message
         assert set(e.cells) <= set(cells)
         assert type_name not in e.other_types
+        if e.code == "type" and "were found" not in e.message and len(cells) <= 16:
+            # the solver says no cover exists at all: brute force must agree
+            assert not supported_cover_exists(type_name, cells)
         return
     check_recipe(recipe, cells)
