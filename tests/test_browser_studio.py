@@ -32,12 +32,16 @@ if shutil.which(CHROMIUM) is None:  # `make test` installs it (scripts/install-s
 
 @pytest.fixture(scope="module")
 def ui(tmp_path_factory):
+    from studio.job_kinds import register_default_kinds
+    from studio.jobs import JobManager
     from studio.ui.app import StudioUI
 
     lib = Library(tmp_path_factory.mktemp("lib") / "designs.sqlite3")
-    app = StudioUI(port=random.randint(20000, 40000), library=lib, environment=False)
+    jobs = register_default_kinds(JobManager(max_running=1))
+    app = StudioUI(port=random.randint(20000, 40000), library=lib, jobs=jobs, environment=False)
     yield app
     app.close()
+    jobs.shutdown()
 
 
 @pytest.fixture(scope="module")
@@ -50,14 +54,23 @@ def browser():
         b.close()
 
 
-@pytest.fixture()
-def page(ui, browser):
-    pg = browser.new_page(viewport={"width": 1280, "height": 800})
+@pytest.fixture(scope="module")
+def shared_page(ui, browser):
+    pg = browser.new_page(viewport={"width": 960, "height": 640})
     pg.goto(f"http://127.0.0.1:{ui.port}/")
-    pg.wait_for_selector(CANVAS, timeout=30_000)
-    pg.get_by_text("Connected").wait_for(timeout=30_000)
+    pg.wait_for_selector(CANVAS, timeout=60_000)
+    pg.get_by_text("Connected").wait_for(timeout=60_000)
     yield pg
     pg.close()
+
+
+@pytest.fixture()
+def page(ui, shared_page):
+    """One page for the module (a software-rendered load is slow); each test starts empty."""
+    _reset(ui)
+    shared_page.get_by_role("tab", name="Design").click()
+    shared_page.get_by_text("0 cells").first.wait_for(timeout=20_000)
+    return shared_page
 
 
 def _reset(ui) -> None:
@@ -117,6 +130,26 @@ def test_chair_template_shows_recipe(ui, page):
     assert f"{n // 4} " in text
 
 
+def test_assemble_chair_shows_result(ui, page):
+    if "chair" not in service.list_templates() or not service.feature_status()["assembly"]:
+        pytest.skip("the chair template or planner.assembly is not in this checkout yet")
+    from studio.ui.design_panel import centred
+
+    _reset(ui)
+    ui.load_cells("chair", centred(service.load_template("chair")[1], ui.bounds))
+    page.get_by_text("Recipe: 10").first.wait_for(timeout=30_000)
+    page.get_by_role("tab", name="Assemble").click()
+    page.get_by_role("button", name="Assemble").click()
+    page.get_by_text("seeds filled;").first.wait_for(timeout=60_000)
+    job = ui.jobs.get(ui.assembly_panel.job_id)
+    assert job.state == "done"
+    text = page.get_by_text("seeds filled;").first.inner_text()
+    assert f"{job.result['moves_total']} moves" in text
+    assert ui.assembly_panel.timeline.n == len(job.result["starts"])
+    page.get_by_role("button", name="Close").click()
+    assert _wait(lambda: ui.assembly_panel.view is None)
+
+
 def test_malformed_recipe_upload_is_refused(ui, page, tmp_path):
     _reset(ui)
     with ui.lock:
@@ -159,4 +192,7 @@ def test_screenshot_is_not_blank(ui, page, tmp_path):
         time.sleep(0.5)
     page.screenshot(path=str(tmp_path / "studio.png"))
     if os.environ.get("ROOMBOTS_UPDATE_SCREENSHOT"):  # refresh the README's picture
+        page.set_viewport_size({"width": 1280, "height": 800})
+        time.sleep(3)
         page.screenshot(path=str(DOCS / "studio.png"))
+        page.set_viewport_size({"width": 960, "height": 640})
