@@ -6,7 +6,9 @@ toward that combination's best. Outer layer: after each iteration every joint of
 may mutate its mode, with exploration probability Pe (to another allowed mode, sigmoid falling),
 local Pl (to the mode in the particle's best-ever combination, Gaussian bump) and global Pg (to the
 mode in the swarm's best combination, sigmoid rising) over the run (Fig. 9). The paper gives the
-curves' shapes, not their numbers; ours are in ``MutationSchedule``.
+curves' shapes, not their numbers; ours are in ``MutationSchedule``. A particle that changes
+combination keeps its position and velocity; its own best restarts there, and while its new
+combination has no best yet its social pull is toward the swarm's best parameters.
 
 The search space is the unit cube of sim.gait.Layout; angle dimensions wrap (shortest difference).
 """
@@ -191,11 +193,10 @@ def two_layer_pso(
         moved = (new_modes != modes).any(axis=1)
         modes = new_modes
         own_x[moved], own_f[moved] = x[moved], -np.inf
-        v[moved] = 0.0
-        # inner layer: one constriction PSO per combination
+        # inner layer: one constriction PSO per combination (an unexplored one: swarm's best)
         p_best = np.array(
             [
-                combo_best.get(tuple(int(m) for m in modes[i]), (0.0, own_x[i]))[1]
+                combo_best.get(tuple(int(m) for m in modes[i]), (0.0, best.u))[1]
                 for i in range(particles)
             ]
         )
