@@ -118,13 +118,22 @@ def candidates(cells: np.ndarray, type_name: str, index: CellIndex | None = None
     cells = np.asarray(cells, dtype=np.int64).reshape(-1, 3)
     cat = placement_catalogue(type_name)
     index = index or CellIndex(cells)
-    world = cells[:, None, None, :] + cat.cells[None]  # (N, P, 4, 3)
+    parts = [_candidates(cells, start, cat, index) for start in range(0, len(cells), CHUNK)]
+    return Candidates(*(np.concatenate([p[i] for p in parts]) for i in range(4)))
+
+
+CHUNK = 128
+"""Foot cells handled at once (bounds the (feet, placements, 4, 3) work arrays)."""
+
+
+def _candidates(cells, start, cat, index):
+    feet = cells[start : start + CHUNK]
+    world = feet[:, None, None, :] + cat.cells[None]  # (n, P, 4, 3)
     idx = index.lookup(world)
     inside = (idx >= 0).all(axis=2)
-    nb = cells[:, None, :] + cat.foot_face[None]  # (N, P, 3)
-    nb_idx = index.lookup(nb)
-    on_floor = (cells[:, None, 2] == 0) & (cat.foot_face[None, :, 2] == -1)
+    nb_idx = index.lookup(feet[:, None, :] + cat.foot_face[None])  # (n, P)
+    on_floor = (feet[:, None, 2] == 0) & (cat.foot_face[None, :, 2] == -1)
     ok = inside & ((nb_idx >= 0) | on_floor)
     foot_i, entry = np.nonzero(ok)
     support = np.where(on_floor[foot_i, entry], -1, nb_idx[foot_i, entry])
-    return Candidates(entry, cells[foot_i], idx[foot_i, entry], support)
+    return entry, feet[foot_i], idx[foot_i, entry], support

@@ -18,6 +18,9 @@ MAX_CELLS = 2048
 """Largest shape accepted (512 metamodules): bigger ones are refused before any work."""
 MAX_COORD = 1000
 """|i|, |j| and k must stay within this many cells (110 m)."""
+MAX_SPAN = 256
+"""A shape may span at most this many cells (28 m) along each axis: the solver works on dense
+grids around the shape's bounding box."""
 
 
 class RecipeError(Exception):
@@ -67,6 +70,10 @@ def normalize_cells(cells) -> np.ndarray:
     if np.abs(arr).max() > MAX_COORD:
         raise RecipeError("invalid", f"cell coordinates must be within +-{MAX_COORD}")
     arr = arr.astype(np.int64)
+    span = arr.max(axis=0) - arr.min(axis=0) + 1
+    if span.max() > MAX_SPAN:
+        raise RecipeError("invalid", f"the shape spans {int(span.max())} cells; at most "
+                          f"{MAX_SPAN} ({MAX_SPAN * 0.11:.0f} m) along each axis")
     below = arr[arr[:, 2] < 0]
     if len(below):
         raise RecipeError("invalid", "cells below the floor (k < 0)", below.tolist())

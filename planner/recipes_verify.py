@@ -20,6 +20,7 @@ from planner.kinematics import FOOT
 from planner.lattice import ROTATIONS
 from planner.metamodule import FOOT_FACE
 from planner.recipes_arrivals import bits, seed_arrivals
+from planner.recipes_errors import MAX_SPAN
 from planner.recipes_order import OpenSpace, WayIn
 from planner.shapes import SHAPES
 
@@ -76,6 +77,11 @@ def verify_seeds(type_name: str, seeds: Sequence, shape_cells=None) -> list[Prob
     if problems:
         return problems
     all_cells = np.array(sorted(owner), dtype=np.int64)
+    span = all_cells.max(axis=0) - all_cells.min(axis=0) + 1
+    if span.max() > MAX_SPAN:
+        problems.append(Problem("seeds", None, f"the seeds span {int(span.max())} cells; at "
+                                f"most {MAX_SPAN} along each axis"))
+        return problems
     if shape_cells is not None:
         want = {tuple(int(v) for v in c) for c in shape_cells}
         missing = sorted(want - set(owner))

@@ -280,6 +280,18 @@ def test_arrival_that_crosses_earlier_seeds_is_rejected():
     assert "crosses earlier seeds" in str(e.value)
 
 
+def test_seeds_spread_far_apart_are_refused_quickly(golden_recipe):
+    def move_far(o):
+        seed = o["seeds"][3]
+        seed["cells"] = [[c[0] + 900, c[1] - 900, c[2]] for c in seed["cells"]]
+
+    t0 = time.perf_counter()
+    with pytest.raises(FormatError) as e:
+        recipe_from_json(edit(golden_recipe, move_far))
+    assert e.value.field == "seeds" and "span" in str(e.value)
+    assert time.perf_counter() - t0 < 0.5
+
+
 def test_recipe_must_cover_the_given_shape(golden_recipe):
     _, cells = load_template("cube16")
     recipe_from_json(golden_recipe, cells)

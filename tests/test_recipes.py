@@ -147,6 +147,18 @@ def test_invalid_shapes(cells, fragment):
     assert e.value.code == "invalid" and fragment in e.value.message
 
 
+def test_a_shape_spread_over_the_whole_range_is_refused_quickly():
+    import time
+
+    cells = [(-1000, 0, 0), (-999, 0, 0), (-998, 0, 0), (-997, 0, 0),
+             (1000, 1000, 0), (1000, 1000, 1), (1000, 1000, 2), (1000, 1000, 3)]
+    t0 = time.perf_counter()
+    with pytest.raises(RecipeError) as e:
+        solve_recipe(cells, "SRZ")
+    assert e.value.code == "invalid" and "spans" in e.value.message
+    assert time.perf_counter() - t0 < 0.5
+
+
 def test_unknown_type():
     with pytest.raises(RecipeError) as e:
         solve_recipe(box(4, 1, 1), "XYZ")
