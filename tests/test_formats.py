@@ -285,6 +285,7 @@ def test_seeds_spread_far_apart_are_refused_quickly(golden_recipe):
         seed = o["seeds"][3]
         seed["cells"] = [[c[0] + 900, c[1] - 900, c[2]] for c in seed["cells"]]
 
+    recipe_from_json(golden_recipe)  # load the tables first: the refusal is what is timed
     t0 = time.perf_counter()
     with pytest.raises(FormatError) as e:
         recipe_from_json(edit(golden_recipe, move_far))
