@@ -11,10 +11,11 @@ Rules for seed s to be placed next (the placed set P grows one seed at a time):
    box's sides and top). This is cheap and guarantees only that the pose is not sealed in a
    cavity; the walk there is the reconfiguration controller's job.
 
-Placing a seed never helps rule 3 and only hurts rule 2's "miss P" part, so the search is a
-depth-first search that prefers the seed whose placement seals no other seed's last arrivals and
-that has the fewest arrivals left itself, and it backtracks when some unplaced seed has no
-arrival left. It is bounded by a deadline.
+Placing a seed gives others support and heads a place to rest, but it can only take arrivals and
+ways in away. So the search is depth first and prefers the seed whose cells seal no other seed
+(take away all its remaining arrivals), then the seed with the fewest arrivals left, then the
+lowest index; it backtracks as soon as some unplaced seed has no arrival left, and is bounded by
+a node budget and the deadline.
 """
 
 from __future__ import annotations
@@ -25,9 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.recipes_arrivals import Arrivals
-
-MARGIN = 4
-"""Free space kept around the structure's bounding box for the way-in flood fill."""
+from planner.recipes_wayin import OpenSpace, WayIn
 
 
 @dataclass(frozen=True)
@@ -39,65 +38,6 @@ class OrderResult:
     stuck: tuple[int, ...]
     """When no order was found: seeds left unplaced at the deepest point of the search."""
     timed_out: bool
-
-
-class OpenSpace:
-    """Flood fill of the free cells reachable from outside the structure's box."""
-
-    def __init__(self, cells: np.ndarray) -> None:
-        self.origin = cells.min(axis=0) - MARGIN
-        self.origin[2] = 0  # nothing below the floor
-        dims = cells.max(axis=0) - self.origin + MARGIN + 1
-        self.shape = tuple(int(d) for d in dims)
-        self.local = cells - self.origin
-
-    def solid(self, placed: np.ndarray) -> np.ndarray:
-        """Bool grid of the placed cells."""
-        grid = np.zeros(self.shape, dtype=bool)
-        lp = self.local[placed]
-        grid[lp[:, 0], lp[:, 1], lp[:, 2]] = True
-        return grid
-
-    def open_cells(self, solid: np.ndarray) -> np.ndarray:
-        """Bool grid: free cells connected to the box's sides or top."""
-        free = ~solid
-        reach = np.zeros_like(free)
-        reach[0], reach[-1], reach[:, 0], reach[:, -1], reach[:, :, -1] = (True,) * 5
-        reach &= free
-        while True:
-            grown = reach.copy()
-            grown[1:] |= reach[:-1]
-            grown[:-1] |= reach[1:]
-            grown[:, 1:] |= reach[:, :-1]
-            grown[:, :-1] |= reach[:, 1:]
-            grown[:, :, 1:] |= reach[:, :, :-1]
-            grown[:, :, :-1] |= reach[:, :, 1:]
-            grown &= free
-            if (grown == reach).all():
-                return reach
-            reach = grown
-
-
-class WayIn:
-    """The way-in test for one stage, with the flood fill done only when it is needed."""
-
-    def __init__(self, space: OpenSpace, placed: np.ndarray) -> None:
-        self.space = space
-        self.solid = space.solid(placed)
-        self._open: np.ndarray | None = None
-
-    def reachable(self, pose: np.ndarray) -> bool:
-        """Whether the free cells ``pose`` (4, 3) touch the open space around the structure."""
-        loc = pose - self.space.origin
-        inside = ((loc >= 0) & (loc < self.space.shape)).all(axis=1)
-        if not inside.all():
-            return True  # outside the box is open space
-        for i, j, k in loc.tolist():
-            if not self.solid[i, j, k:].any():
-                return True  # nothing above it: open to the top of the box
-        if self._open is None:
-            self._open = self.space.open_cells(self.solid)
-        return bool(self._open[loc[:, 0], loc[:, 1], loc[:, 2]].any())
 
 
 class _ArrivalTable:

@@ -21,7 +21,7 @@ from planner.lattice import ROTATIONS
 from planner.metamodule import FOOT_FACE
 from planner.recipes_arrivals import bits, seed_arrivals
 from planner.recipes_errors import MAX_SPAN
-from planner.recipes_order import OpenSpace, WayIn
+from planner.recipes_wayin import OpenSpace, WayIn
 from planner.shapes import SHAPES
 
 
