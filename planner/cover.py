@@ -14,7 +14,9 @@ loop (seed A resting on B resting on A is held up by nothing). Two ways to get t
   one parent, the seed holding its foot), forbid each loop, solve again (``support_cycles``).
 
 A model with integer levels per cell is exact too, but measured 20x slower; it is kept out.
-The search runs on one worker with a fixed seed, so the same input gives the same cover.
+The search runs on one worker with a fixed seed, and its phases are bounded by deterministic
+work, not wall time, so the same input gives the same cover (unless the wall-clock limit stops
+it).
 """
 
 from __future__ import annotations
@@ -119,20 +121,36 @@ class CoverModel:
         t0 = time.perf_counter()
         if self.uncoverable():
             return CoverResult(INFEASIBLE, (), time.perf_counter() - t0)
-        if time_limit_s <= 0:
-            return CoverResult(TIMEOUT, (), 0.0)
-        solver = cp_model.CpSolver()
-        solver.parameters.max_time_in_seconds = float(time_limit_s)
-        solver.parameters.num_workers = 1
-        solver.parameters.random_seed = 0
-        status = solver.solve(self.model)
-        wall = time.perf_counter() - t0
-        if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
-            chosen = tuple(p for p in self.ids.tolist() if solver.boolean_value(self.x[p]))
-            return CoverResult(FOUND, chosen, wall)
-        if status == cp_model.INFEASIBLE:
-            return CoverResult(INFEASIBLE, (), wall)
-        return CoverResult(TIMEOUT, (), wall)
+        for params, work in PHASES:
+            left = time_limit_s - (time.perf_counter() - t0)
+            if left <= 0:
+                break
+            solver = cp_model.CpSolver()
+            solver.parameters.max_time_in_seconds = float(left)
+            if work is not None:
+                solver.parameters.max_deterministic_time = work
+            solver.parameters.num_workers = 1
+            solver.parameters.random_seed = 0
+            for key, value in params.items():
+                setattr(solver.parameters, key, value)
+            status = solver.solve(self.model)
+            if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+                chosen = tuple(p for p in self.ids.tolist() if solver.boolean_value(self.x[p]))
+                return CoverResult(FOUND, chosen, time.perf_counter() - t0)
+            if status == cp_model.INFEASIBLE:
+                return CoverResult(INFEASIBLE, (), time.perf_counter() - t0)
+        return CoverResult(TIMEOUT, (), time.perf_counter() - t0)
+
+
+PHASES: tuple[tuple[dict, float | None], ...] = (
+    ({"linearization_level": 2}, 0.25),
+    ({}, None),
+)
+"""CP-SAT runs per solve: (parameters, deterministic work budget or None for the rest of the
+time). With the LP relaxation at level 2 CP-SAT proves most impossible shapes at once (a 64-cell
+blob: 0.1 s instead of 4 s), but it is 2-3x slower at finding covers of big shapes, which the
+default parameters do best; so a short LP run comes first. The budget is CP-SAT's deterministic
+time, not wall time, so which phase answers does not depend on the machine's load."""
 
 
 def max_partial_cover(

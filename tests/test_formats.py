@@ -220,7 +220,8 @@ BAD_RECIPES = [
      "not configuration"),
     (set_seed(3, "shape", "I"), "seeds[3].shape", 3, "configuration"),
     (set_seed(3, "foot_face", [0, 0, 1]), "seeds[3].foot_face", 3, "should be"),
-    (set_seed(3, "support", 0), "seeds[3].support", 3, "not a cell of an earlier seed"),
+    (set_seed(3, "support", -1), "seeds[3].support", 3, "not on it"),
+    (set_seed(3, "support", 1), "seeds[3].support", 3, "rests on seed 2, not on seed 1"),
     (set_seed(3, "support", -1.5), "seeds[3].support", 3, "integer"),
 ]
 
