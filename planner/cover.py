@@ -143,7 +143,7 @@ class CoverModel:
 
 
 PHASES: tuple[tuple[dict, float | None], ...] = (
-    ({"linearization_level": 2}, 0.25),
+    ({"linearization_level": 2}, 0.1),
     ({}, None),
 )
 """CP-SAT runs per solve: (parameters, deterministic work budget or None for the rest of the

@@ -271,7 +271,7 @@ def solve_recipe(cells, type_name: str, time_limit_s: float = 5.0, name: str = "
                "but each leaves a seed that cannot be folded into once the seeds before it are "
                "in place (highlighted)")
     else:
-        hint = _uncovered_hint(v, type_name, min(1.0, max(0.2, time_limit_s / 5)))
+        hint = _uncovered_hint(v, type_name, min(0.5, max(0.2, time_limit_s / 10)))
         why = (f"the shape cannot be cut into {type_name} metamodules standing on the floor or "
                "on earlier seeds; the highlighted cells are left over by the largest partial "
                "cover")
