@@ -233,9 +233,13 @@ def solve_recipe(cells, type_name: str, time_limit_s: float = 5.0, name: str = "
     """A seeding recipe for the voxel set ``cells`` built from ``type_name`` metamodules.
 
     Raises RecipeError (code, message, cells, other_types) when there is none, or when the time
-    limit stopped the search first (code "timeout").
+    limit stopped the search first (code "timeout"). The limit bounds the search; a shape the
+    type cannot build takes longer, since the other types are tried and the cells to highlight
+    are computed (up to about 2 s per type and 0.5 s more).
     """
     t0 = time.perf_counter()
+    if not isinstance(time_limit_s, int | float) or not 0 <= time_limit_s <= 3600:
+        raise RecipeError("invalid", f"time_limit_s must be 0 to 3600 s, got {time_limit_s!r}")
     if type_name not in TYPE_NAMES:
         raise RecipeError("invalid", f"unknown metamodule type {type_name!r}; "
                           f"valid: {', '.join(TYPE_NAMES)}")

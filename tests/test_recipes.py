@@ -159,6 +159,13 @@ def test_a_shape_spread_over_the_whole_range_is_refused_quickly():
     assert time.perf_counter() - t0 < 0.5
 
 
+@pytest.mark.parametrize("limit", [float("nan"), -1.0, 1e9, "5"])
+def test_bad_time_limits(limit):
+    with pytest.raises(RecipeError) as e:
+        solve_recipe(box(4, 1, 1), "SRZ", time_limit_s=limit)
+    assert e.value.code == "invalid" and "time_limit_s" in e.value.message
+
+
 def test_unknown_type():
     with pytest.raises(RecipeError) as e:
         solve_recipe(box(4, 1, 1), "XYZ")
