@@ -58,7 +58,7 @@ class StudioUI:
         self.listeners: list[Callable[[], None]] = []
         """Called (outside the lock) after the design or its recipe changed."""
         self.last_result_at = 0.0
-        self.scene = DesignScene(self.server, self.bounds)
+        self.scene = DesignScene(self.server, self.bounds, shadows=environment)
         self.worker = RecipeWorker(self._on_recipe, time_limit_s=recipe_time_limit_s)
         cx, cy = self.bounds.nx / 2, self.bounds.ny / 2
         self.server.initial_camera.position = (cx + 5.0, cy - 9.0, 7.5)
@@ -175,9 +175,13 @@ def _preload() -> None:
     import contextlib
     import importlib
 
-    for name in ("sim.evaluate", "sim.optimize", "planner.assembly"):
+    for name in ("sim.evaluate", "sim.optimize", "sim.meshes", "planner.assembly"):
         with contextlib.suppress(ImportError):
             importlib.import_module(name)
+    from studio.ui.metamodules import PART_KINDS, part_mesh
+
+    for kind in PART_KINDS:
+        part_mesh(kind)
 
 
 def warm_up(type_name: str) -> None:

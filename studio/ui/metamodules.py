@@ -22,19 +22,27 @@ from planner.metamodule import TYPES
 
 MESH_DIR = Path(__file__).resolve().parents[2] / "web_assets" / "meshes"
 
+SEGMENTS = 16
+
 PART_KINDS = ("A_outer", "A_inner", "B_inner", "B_outer")
 """Mesh of each of the 4 parts of a module; metamodule part p uses PART_KINDS[p % 4]."""
 
 
 @functools.cache
 def part_mesh(kind: str) -> trimesh.Trimesh:
-    """The hemisphere mesh of ``kind`` in cell units (web_assets/meshes/<kind>.glb, metres)."""
-    path = MESH_DIR / f"{kind}.glb"
-    if not path.is_file():
-        from sim.meshes import mesh_path
+    """The hemisphere mesh of ``kind`` in cell units (sim.meshes builds it in metres).
 
-        path = mesh_path(kind)
-    mesh = trimesh.load(path, force="mesh")
+    Built with 16 segments (134 triangles, against 742 in the 48-segment GLB files): software
+    renderers in headless browsers draw 50 metamodules smoothly only with the coarser mesh.
+    Falls back to web_assets/meshes/<kind>.glb when sim/ cannot be imported.
+    """
+    try:
+        from sim.meshes import hemisphere
+
+        mesh = hemisphere(kind, segments=SEGMENTS)
+    except ImportError:
+        mesh = trimesh.load(MESH_DIR / f"{kind}.glb", force="mesh")
+    mesh = mesh.copy()
     mesh.apply_scale(1.0 / PITCH_M)
     return mesh
 

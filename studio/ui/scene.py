@@ -54,9 +54,11 @@ def _centres(cells: Sequence[Cell]) -> np.ndarray:
 class DesignScene:
     """Owns the design's scene nodes; every ``show_*`` call replaces what it drew before."""
 
-    def __init__(self, server: viser.ViserServer, bounds: Bounds) -> None:
+    def __init__(self, server: viser.ViserServer, bounds: Bounds, shadows: bool = True) -> None:
         self.server = server
         self.bounds = bounds
+        self.shadows = shadows
+        """Off for software-rendered (headless) browsers: shadow maps cost most of a frame."""
         self._labels: list[viser.LabelHandle] = []
         self._nodes: dict[str, object] = {}
         self.draw_floor()
@@ -65,13 +67,14 @@ class DesignScene:
         b = self.bounds
         scene = self.server.scene
         scene.set_up_direction("+z")
-        scene.add_box(
-            "/floor/slab",
-            color=FLOOR_COLOUR,
-            dimensions=(b.nx, b.ny, 0.1),
-            position=(b.nx / 2, b.ny / 2, -0.05),
-            cast_shadow=False,
-        )
+        if self.shadows:  # a solid slab; software renderers get the grid's own plane instead
+            scene.add_box(
+                "/floor/slab",
+                color=FLOOR_COLOUR,
+                dimensions=(b.nx, b.ny, 0.1),
+                position=(b.nx / 2, b.ny / 2, -0.05),
+                cast_shadow=False,
+            )
         scene.add_grid(
             "/floor/grid",
             width=b.nx,
@@ -79,7 +82,9 @@ class DesignScene:
             cell_size=1.0,
             section_size=5.0,
             position=(b.nx / 2, b.ny / 2, 0.002),
-            shadow_opacity=0.2,
+            shadow_opacity=0.2 if self.shadows else 0.0,
+            plane_color=FLOOR_COLOUR,
+            plane_opacity=0.0 if self.shadows else 1.0,
         )
         # connector sockets: one dot in the middle of each floor cell
         ii, jj = np.meshgrid(np.arange(b.nx), np.arange(b.ny), indexing="ij")
@@ -117,6 +122,8 @@ class DesignScene:
             opacity=opacity,
             lod="off",
             flat_shading=True,
+            cast_shadow=self.shadows,
+            receive_shadow=self.shadows,
         )
         self._nodes[name] = handle
 
