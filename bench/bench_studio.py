@@ -164,8 +164,9 @@ def main() -> int:
             page.set_viewport_size({"width": 960, "height": 640})
 
             pages = [page]
-            for _ in range(args.clients - 1):
-                pg = ctx.new_page()
+            for _ in range(args.clients - 1):  # one browser context (window) per client
+                other = browser.new_context(viewport={"width": 960, "height": 640})
+                pg = other.new_page()
                 pg.goto(f"http://127.0.0.1:{ui.port}/")
                 pg.wait_for_selector(CANVAS, state="attached", timeout=120_000)
                 pages.append(pg)

@@ -149,7 +149,7 @@ class AssemblyPanel:
         if segs:
             self._trace_node = self.ui.server.scene.add_line_segments(
                 "/assembly/traces", points=np.concatenate(segs).astype(np.float32),
-                colors=np.concatenate(cols), line_width=3.0,
+                colors=np.concatenate(cols), thickness=3.0, thickness_units="screen",
             )
 
     def show_time(self, t: float) -> None:

@@ -1,0 +1,174 @@
+"""The studio's UI session without a browser: a real viser server driven through its panels."""
+
+from __future__ import annotations
+
+import json
+import random
+import time
+
+import numpy as np
+import pytest
+
+from studio import service
+from studio.editor import Symmetry
+from studio.library import Library
+from studio.ui.design_panel import centred
+
+
+@pytest.fixture(scope="module")
+def ui(tmp_path_factory):
+    from studio.job_kinds import register_default_kinds
+    from studio.jobs import JobManager
+    from studio.ui.app import StudioUI
+
+    jobs = register_default_kinds(JobManager(max_running=1))
+    lib = Library(tmp_path_factory.mktemp("lib") / "designs.sqlite3")
+    app = StudioUI(port=random.randint(40001, 60000), library=lib, jobs=jobs,
+                   environment=False)
+    yield app
+    app.close()
+    jobs.shutdown()
+
+
+def _settle(ui) -> None:
+    assert ui.worker.wait_idle(60)
+    time.sleep(0.05)
+
+
+def test_clicks_box_and_symmetry(ui):
+    ui.design_panel._history("Clear")
+    dp = ui.design_panel
+    dp.tool.value = "Voxel"
+    hit = dp.click((5.5, 5.5, 10.0), (0, 0, -1), remove=False)
+    assert hit is not None and ui.editor.cells == {(5, 5, 0)}
+    dp.click((5.5, 5.5, 10.0), (0, 0, -1), remove=False)  # on top of it
+    assert ui.editor.cells == {(5, 5, 0), (5, 5, 1)}
+    dp.click((5.5, 5.5, 10.0), (0, 0, -1), remove=True)
+    assert ui.editor.cells == {(5, 5, 0)}
+    dp.tool.value = "Box"
+    dp.click((2.5, 2.5, 10.0), (0, 0, -1), remove=False)  # first corner: floor (2, 2)
+    assert dp.anchor == (2, 2, 0)
+    dp.click((3.5, 4.5, 10.0), (0, 0, -1), remove=False)
+    assert {(2, 2, 0), (3, 4, 0), (2, 3, 0)} <= ui.editor.cells and ui.editor.count == 7
+    dp.tool.value = "Voxel"
+    dp.symmetry.value = "Mirror x (even)"
+    dp.plane.value = 10
+    dp.click((8.5, 1.5, 10.0), (0, 0, -1), remove=False)
+    assert (8, 1, 0) in ui.editor.cells and (11, 1, 0) in ui.editor.cells
+    dp.symmetry.value = "Off"
+    assert ui.editor.symmetry is None
+    ui.editor.set_symmetry(Symmetry(0, 10))
+    ui.editor.set_symmetry(None)
+
+
+def test_live_recipe_and_problems(ui):
+    ui.load_cells("chair", centred(service.load_template("chair")[1], ui.bounds))
+    _settle(ui)
+    assert ui.recipe_is_current() and ui.outcome.ok
+    assert "Recipe: 10" in ui.status.content
+    assert "| 1 |" in ui.recipe_panel.seeds.content
+    # one cell too many: a count problem, in words, with cells to highlight
+    x = ui.bounds.nx // 2
+    with ui.lock:
+        ui.editor.add([(x, 1, 0)])
+    ui.edited()
+    _settle(ui)
+    assert not ui.outcome.ok and ui.outcome.error["code"] == "count"
+    assert "Cell count" in ui.status.content and "highlighted" in ui.status.content
+    assert ui.outcome.error["cells"]
+    ui.design_panel._history("Undo")
+    _settle(ui)
+    assert ui.outcome.ok
+    ui.recipe_panel.type.value = "PER"  # PER cannot build the chair
+    _settle(ui)
+    assert ui.type_name == "PER" and ui.outcome.error["code"] == "type"
+    assert "Types that can build it" in ui.status.content
+    ui.recipe_panel.type.value = "SRZ"
+    _settle(ui)
+    assert ui.outcome.ok
+
+
+def test_recipe_upload_roundtrip_and_refusal(ui):
+    ui.load_cells("chair", centred(service.load_template("chair")[1], ui.bounds))
+    _settle(ui)
+    doc = ui.outcome.recipe_json
+    cells = ui.editor.cells
+    fp = ui.files_panel
+    assert not fp.upload_recipe(b'{"format": "roombots-recipe", "version": 1}')
+    assert "refused" in fp.message.content and ui.editor.cells == cells
+    bad = json.loads(json.dumps(doc))
+    bad["seeds"][3]["cells"][0] = [99, 99, 99]
+    assert not fp.upload_recipe(json.dumps(bad).encode())
+    assert "seeds[3]" in fp.message.content and ui.editor.cells == cells
+    ui.design_panel._history("Clear")
+    assert fp.upload_recipe(json.dumps(doc).encode())
+    assert ui.editor.cells == cells and ui.imported_recipe
+    assert "from file" in ui.status.content
+    assert not fp.upload_shape(b"not json")
+    assert fp.upload_shape(json.dumps(service.shape_to_json("tiny", [(1, 1, 0)])).encode())
+    assert ui.editor.cells == {(1, 1, 0)}
+
+
+def test_library_panel_save_open_rename_delete(ui):
+    lp = ui.library_panel
+    ui.load_cells("stool", centred(service.load_template("stool")[1], ui.bounds))
+    _settle(ui)
+    assert lp.save_current("my stool")
+    design = ui.library.find("my stool")
+    assert design is not None and design.recipe is not None
+    lp.px.value, lp.py.value = 3, 4
+    lp._add_place()
+    assert ui.library.get(design.id).places == [{"x": 3, "y": 4, "rot_deg": 0}]
+    ui.design_panel._history("Clear")
+    lp._action("Open")
+    assert ui.editor.count == len(design.cells)
+    lp.name.value = "stool 2"
+    lp._action("Rename")
+    assert ui.library.get(design.id).name == "stool 2"
+    lp._action("Delete")
+    assert ui.library.find("stool 2") is None
+    assert not lp.save_current("")  # refused, nothing saved
+    assert ui.library.list() == []
+
+
+def test_assembly_replay_matches_trace(ui):
+    if not service.feature_status()["assembly"]:
+        pytest.skip("planner.assembly is not in this checkout yet")
+    ui.load_cells("cube16", centred(service.load_template("cube16")[1], ui.bounds))
+    _settle(ui)
+    ap = ui.assembly_panel
+    ap.start()
+    job = ui.jobs.wait(ap.job_id, 120)
+    assert job.state == "done", job.error
+    end = time.monotonic() + 30
+    while ap.timeline is None and time.monotonic() < end:
+        time.sleep(0.05)
+    tl = ap.timeline
+    assert tl is not None and tl.n == len(job.result["starts"])
+    assert f"{job.result['moves_total']} moves" in ap.message.content
+    # the replayed cube centres land on the recorded cells at the end of every transition
+    for rec in job.result["trace"][:: max(1, len(job.result["trace"]) // 20)]:
+        _, pos = tl.poses(rec["t_end"])
+        got = np.rint(pos[rec["metamodule"], ::2] - 0.5).astype(int).tolist()
+        assert got == rec["cells_after"]
+    ap._replay("Close")
+    assert ap.view is None
+
+
+def test_gait_job_and_playback(ui):
+    gp = ui.gait_panel
+    gp.particles.value, gp.iterations.value = 4, 2
+    gp.setting.value = "oscillation"
+    gp.start()
+    job = ui.jobs.wait(gp.job_id, 180)
+    assert job.state == "done", job.error
+    end = time.monotonic() + 10
+    while gp.record is None and time.monotonic() < end:
+        time.sleep(0.05)
+    assert gp.record is not None and "validated" in gp.message.content
+    assert len(gp._history) == 2
+    assert gp._ensure_frames()
+    f = gp.frames
+    assert f.pos.shape[1] == 8 and np.isfinite(f.pos).all() and len(f.times) > 10
+    assert not gp.load_file(b'{"robot": "PER"}')
+    assert "refused" in gp.message.content
