@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+PAD = 1
+
 
 class OccupancyGrid:
     """Blocked and dockable cells plus the connector floor, on a box [lo, lo + shape)."""
@@ -17,10 +19,18 @@ class OccupancyGrid:
         self.shape = np.asarray(shape, dtype=np.int64)
         if (self.shape <= 0).any():
             raise ValueError(f"grid shape must be positive, got {tuple(shape)}")
-        self.count = np.zeros(tuple(self.shape), dtype=np.int16)
+        # a blocked, undockable border of PAD cells lets lookups clip instead of testing bounds
+        padded = tuple(int(v) for v in self.shape + 2 * PAD)
+        self._count = np.ones(padded, dtype=np.int16)
+        self._dock = np.zeros(padded, dtype=np.int16)
+        inner = tuple(slice(PAD, PAD + int(n)) for n in self.shape)
+        self.count = self._count[inner]
         """How many things block each cell (so that overlapping blockers can be removed)."""
-        self.dockable = np.zeros(tuple(self.shape), dtype=np.int16)
+        self._count[inner] = 0
+        self.dockable = self._dock[inner]
         """How many blockers of each cell offer connector faces (structure, walls with plates)."""
+        self._strides = np.array([padded[1] * padded[2], padded[2], 1], dtype=np.int64)
+        self._hi = np.array(padded, dtype=np.int64) - 1
         self.floor = np.zeros(tuple(self.shape[:2]), dtype=bool)
         """Floor cells (i, j) with a connector plate on top (the structured area)."""
 
@@ -45,10 +55,10 @@ class OccupancyGrid:
         inside = (loc.astype(np.uint64) < self.shape.astype(np.uint64)).all(axis=-1)
         return loc, inside
 
-    def _flat(self, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        loc, inside = self._local(cells)
-        flat = (loc[..., 0] * self.shape[1] + loc[..., 1]) * self.shape[2] + loc[..., 2]
-        return np.where(inside, flat, 0), inside
+    def _flat(self, cells: np.ndarray) -> np.ndarray:
+        """Index into the padded arrays; cells outside the box land on the border."""
+        loc = np.clip(np.asarray(cells, dtype=np.int64) - self.lo + PAD, 0, self._hi)
+        return loc @ self._strides
 
     def add(self, cells: np.ndarray, dockable: bool = True, sign: int = 1) -> None:
         """Block ``cells`` (N, 3) (sign -1 unblocks them); they must lie in the grid."""
@@ -66,13 +76,11 @@ class OccupancyGrid:
 
     def blocked(self, cells: np.ndarray) -> np.ndarray:
         """Whether each cell (..., 3) is blocked (always, outside the world box)."""
-        flat, inside = self._flat(cells)
-        return (self.count.reshape(-1)[flat] > 0) | ~inside
+        return self._count.reshape(-1)[self._flat(cells)] > 0
 
     def dock(self, cells: np.ndarray) -> np.ndarray:
         """Whether each cell (..., 3) offers a connector face to a neighbour."""
-        flat, inside = self._flat(cells)
-        return (self.dockable.reshape(-1)[flat] > 0) & inside
+        return self._dock.reshape(-1)[self._flat(cells)] > 0
 
     def floor_connector(self, cells: np.ndarray) -> np.ndarray:
         """Whether each cell (..., 3) at k = 0 sits on a floor connector plate."""

@@ -1,0 +1,445 @@
+"""The reconfiguration controller of one metamodule, written once for every world (DESIGN §2, §7).
+
+It knows the static environment, the recipe, what it hears (status messages within range, kept
+for one step; seed messages from everyone) and itself. The world calls ``decide`` when the
+metamodule is idle and ``moved`` when a transition has finished; a decision is a Move or a
+Wait, plus the messages to broadcast before acting. Nothing here knows how a world executes a
+move: the lattice world schedules an event, the MuJoCo world drives joints and welds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planner.force import OUR_STRATEGY, PAUSE_CELLS, RANGE_CELLS, STRATEGIES, force_vector
+from planner.messages import (
+    Message,
+    Move,
+    Release,
+    Reserve,
+    SeedFilled,
+    SeedTaken,
+    Status,
+    Wait,
+)
+from planner.moves import MetamoduleState, generate_moves
+from planner.occupancy import OccupancyGrid
+from planner.seeds import APPROACH_DEPTH, approach_map, fold_plan, foldable_poses
+
+RETRY_S = 1.0
+"""How long to wait before trying again when blocked (s)."""
+MAX_TURNS = 2
+"""Turns (foot kept) in a row while looking for a way closer to a seed."""
+UNJAM_S = 40.0
+"""Our strategy: after this long without a step, take a random feasible step (s)."""
+
+
+def fold_cloud(type_name: str, seed) -> np.ndarray:
+    """Cells the recipe's suggested fold into ``seed`` sweeps (its arrival configuration)."""
+    from planner.moves import transition_cloud
+
+    start = MetamoduleState(type_name, seed.arrival, 0, seed.foot_rot, tuple(seed.foot))
+    return transition_cloud(start, seed.config)
+
+
+def _cells(arr: np.ndarray) -> tuple:
+    return tuple(tuple(int(v) for v in c) for c in np.asarray(arr).reshape(-1, 3))
+
+
+class Controller:
+    """One metamodule's distributed controller."""
+
+    def __init__(
+        self,
+        mm_id: int,
+        state: MetamoduleState,
+        recipe,
+        strategy: str,
+        static: OccupancyGrid,
+        rng: np.random.Generator,
+    ) -> None:
+        if strategy not in STRATEGIES:
+            raise ValueError(f"unknown strategy {strategy!r}; valid: {', '.join(STRATEGIES)}")
+        self.id = mm_id
+        self.state = state
+        self.recipe = recipe
+        self.strategy = strategy
+        self.rng = rng
+        self.view = OccupancyGrid(tuple(static.lo), tuple(static.shape))
+        self.view.count[:] = static.count
+        self.view.dockable[:] = static.dockable
+        self.view.floor[:] = static.floor
+        self.heard: dict[int, tuple[float, Status]] = {}
+        self.reserved: dict[int, Reserve] = {}
+        self.taken: dict[int, int] = {}
+        self.filled: set[int] = set()
+        self.last_decide = -np.inf
+        self.last_step = 0.0
+        self.previous_cell: tuple | None = None
+        self.seed: int | None = None
+        """The seed this metamodule has taken and is folding into."""
+        self.done = False
+        self.last_reason = "starting"
+        self.force = np.zeros(3)
+        self._reserve_time = 0.0
+        self._blocking = np.zeros((0, 3), dtype=np.int64)
+        self._turns = 0
+        self.clear: dict[int, set] = {}
+        """Cells seed takers asked to be kept free for their fold, by seed."""
+        self._paused_on: dict[int, float] = {}
+        """Greedy: the status message (its time) of each neighbour we last paused for."""
+
+    # ---------------------------------------------------------------- hearing
+    def receive(self, msg: Message, now: float) -> None:
+        if isinstance(msg, Status):
+            if msg.sender != self.id:
+                self.heard[msg.sender] = (now, msg)
+        elif isinstance(msg, SeedTaken):
+            self.taken[msg.seed] = msg.sender
+            self.clear[msg.seed] = set(msg.clear)
+        elif isinstance(msg, SeedFilled):
+            self.clear.pop(msg.seed, None)
+            if msg.seed not in self.filled:
+                self.filled.add(msg.seed)
+                self.view.add(np.array(msg.cells), dockable=True)
+            self.heard.pop(msg.sender, None)
+        elif isinstance(msg, Reserve):
+            if msg.sender != self.id:
+                self.reserved[msg.sender] = msg
+        elif isinstance(msg, Release):
+            self.reserved.pop(msg.sender, None)
+
+    # ---------------------------------------------------------------- seeds
+    def active_seed(self) -> int | None:
+        """The lowest-order seed nobody has taken."""
+        for s in self.recipe.seeds:
+            if s.order not in self.taken:
+                return s.order
+        return None
+
+    def seed_ready(self, order: int) -> bool:
+        """Seeds activate in recipe order: every earlier seed must be filled."""
+        return all(s.order in self.filled for s in self.recipe.seeds if s.order < order)
+
+    def target_seed(self, neighbours: list[Status]) -> int | None:
+        return self.active_seed()
+
+    def rank(self, neighbours: list[Status]) -> int:
+        """Ours: place among the metamodules heard, by distance to the active seed (then id)."""
+        mine = self._seed_distance(self.active_seed())
+        return sum(
+            1 for n in neighbours if not n.done and (n.seed_distance, n.sender) < (mine, self.id)
+        )
+
+    def _seed(self, order: int):
+        return self.recipe.seeds[order]
+
+    def _seed_distance(self, order: int | None) -> float:
+        if order is None:
+            return float("inf")
+        return float(np.linalg.norm(np.subtract(self._seed(order).foot, self.state.cell)))
+
+    # ---------------------------------------------------------------- deciding
+    def status(self, now: float) -> Status:
+        return Status(
+            self.id,
+            now,
+            tuple(int(v) for v in self.state.cell),
+            _cells(self.state.cells()),
+            self._seed_distance(self.active_seed()) if not self.done else float("inf"),
+            self.done,
+        )
+
+    def _neighbours(self, now: float) -> list[Status]:
+        # one-step memory: only what was heard since the previous decision (ours keeps each
+        # neighbour's last status until a newer one replaces it: stale gaps caused collisions)
+        if self.strategy != OUR_STRATEGY:
+            self.heard = {
+                m.sender: (t, m) for (t, m) in self.heard.values() if t >= self.last_decide
+            }
+        fresh = [m for (_, m) in self.heard.values()]
+        foot = np.asarray(self.state.cell)
+        return [m for m in fresh if np.linalg.norm(np.subtract(m.foot, foot)) <= RANGE_CELLS]
+
+    def _blockers(self, neighbours: list[Status], now: float) -> np.ndarray:
+        cells = [c for n in neighbours for c in n.cells]
+        if self.strategy == OUR_STRATEGY:
+            for r in list(self.reserved.values()):
+                if r.until < now:
+                    self.reserved.pop(r.sender, None)
+                else:
+                    cells.extend(r.cells)
+        return np.array(cells, dtype=np.int64).reshape(-1, 3)
+
+    def decide(self, now: float) -> tuple[Move | Wait, list[Message]]:
+        """What to do now, and what to broadcast before doing it."""
+        if self.done:
+            return Wait(np.inf, "done"), []
+        neighbours = self._neighbours(now)
+        self.last_decide = now
+        out: list[Message] = [self.status(now)]
+        blockers = self._blockers(neighbours, now)
+        own = set(_cells(self.state.cells()))
+        blockers = np.array([c for c in _cells(blockers) if c not in own], dtype=np.int64)
+        blockers = blockers.reshape(-1, 3)
+        inside = self._inside(blockers)
+        self._blocking = blockers[inside]
+        self.view.add(self._blocking, dockable=False)
+        try:
+            decision = self._decide(now, neighbours, out)
+        finally:
+            self.view.remove(self._blocking, dockable=False)
+        if isinstance(decision, Wait):
+            self.last_reason = decision.reason
+        elif decision.confirm:
+            self._reserve_time = now
+            out.append(Reserve(self.id, now, frozenset(_cells(decision.cloud)), now + 3600.0))
+        return decision, out
+
+    def _inside(self, cells: np.ndarray) -> np.ndarray:
+        loc = cells - self.view.lo
+        return ((loc >= 0) & (loc < self.view.shape)).all(axis=1)
+
+    def _decide(self, now: float, neighbours: list[Status], out: list) -> Move | Wait:
+        confirm = self.strategy == OUR_STRATEGY
+        if self.seed is not None:
+            return self._fold(now, confirm)
+        target = self.target_seed(neighbours)
+        if target is None:
+            return Wait(RETRY_S, "no seed left")
+        clear = set().union(*self.clear.values()) if self.clear else set()
+        own = set(_cells(self.state.cells()))
+        if own & clear:
+            return self._evacuate(clear, target)
+        if not self.seed_ready(target):
+            # the force field has no sink until the seed being folded into is filled
+            return Wait(RETRY_S, f"seed {target} not active yet")
+        seed = self._seed(target)
+        poses = self._poses(target)
+        here = (self.state.fixed_end, self.state.rot)
+        if tuple(self.state.cell) == tuple(seed.foot) and here in poses:
+            if self.seed_ready(target) and target == self.active_seed():
+                self.seed = target
+                self.taken[target] = self.id
+                out.append(SeedTaken(self.id, now, target, frozenset(self._fold_cells())))
+                return self._fold(now, confirm)
+            return Wait(RETRY_S, f"on seed {target}'s connector, waiting for it to activate")
+        if self.strategy == "greedy":
+            # pause for a close higher-priority neighbour; its next status message releases us
+            foot = np.asarray(self.state.cell)
+            for n in neighbours:
+                close = np.linalg.norm(np.subtract(n.foot, foot)) <= PAUSE_CELLS
+                fresh = self._paused_on.get(n.sender, -1.0) < n.time
+                if close and fresh and not n.done and n.sender < self.id:
+                    self._paused_on[n.sender] = n.time
+                    return Wait(RETRY_S, f"paused by metamodule {n.sender} (higher priority)")
+        # ours: only the metamodule closest to the seed goes in; the others keep out of the
+        # goal and of the seed's fold, at a stand-off
+        later = confirm and self.rank(neighbours) > 0
+        keepout = self._goal_keepout(target) if later else None
+        if clear:
+            extra = np.array(sorted(clear), dtype=np.int64).reshape(-1, 3)
+            extra = extra[self._inside(extra)]
+            keepout = extra if keepout is None else np.concatenate([keepout, extra])
+        if keepout is not None and len(keepout):
+            self.view.add(keepout, dockable=False)
+        try:
+            moves = generate_moves(self.state, self.view)
+        finally:
+            if keepout is not None and len(keepout):
+                self.view.remove(keepout, dockable=False)
+        if len(moves) == 0:
+            return Wait(RETRY_S, "no feasible move")
+        foot = np.asarray(self.state.cell, dtype=np.float64)
+        nb = np.array([n.foot for n in neighbours if not n.done], dtype=np.float64)
+        strategy = "slope" if confirm else self.strategy
+        self.force = force_vector(foot, np.array([seed.foot], float), nb, strategy)
+        landing = moves.landing_cell.astype(np.float64)
+        norm = np.linalg.norm(self.force)
+        direction = self.force / norm if norm > 0 else self.force
+        score = (landing - foot) @ direction
+        if self.previous_cell is not None:
+            back = (moves.landing_cell == self.previous_cell).all(axis=1)
+            score = score - 0.5 * back
+        near = np.abs(moves.landing_cell - np.asarray(seed.foot)).sum(axis=1) <= 8
+        best_d = None
+        if near.any():
+            # close in, follow the seed's approach map (fewest steps to an arrival pose)
+            earlier = tuple(c for s in self.recipe.seeds[:target] for c in s.cells)
+            steps = approach_map(self.recipe.type_name, seed.cells, seed.foot_face, earlier)
+            here_d = steps.get((self.state.fixed_end, self.state.rot, tuple(self.state.cell)))
+            cache: dict = {}
+            arrivals = []
+            for i in np.flatnonzero(near):
+                after = moves.state(int(i))
+                d = steps.get((after.fixed_end, after.rot, after.cell))
+                if d == 0:
+                    arrivals.append((int(i), after))
+                elif d is not None:
+                    score[i] += 20.0 * (APPROACH_DEPTH + 1 - d)
+                    best_d = d if best_d is None else min(best_d, d)
+            # arriving is only worth it in a configuration the fold can start from: check the
+            # most promising arrivals until one passes
+            for i, after in sorted(arrivals, key=lambda a: -score[a[0]]):
+                if fold_plan(after, self.view, poses[(after.fixed_end, after.rot)], cache):
+                    score[i] += 20.0 * (APPROACH_DEPTH + 1)
+                    best_d = 0
+                    break
+            stuck = here_d is not None and (best_d is None or best_d >= here_d)
+            if not later and here_d is not None and stuck and self._turns < MAX_TURNS:
+                turn = self._turn_towards(steps, here_d, poses, cache)
+                if turn is not None:
+                    return turn
+        if later:
+            far = np.linalg.norm(moves.landing_cell - np.asarray(seed.foot), axis=1) >= 4
+            if not far.any() or score[far].max() <= 0:
+                return Wait(RETRY_S, f"standing off seed {target}: another metamodule is closer")
+            score = np.where(far, score, -np.inf)
+        score = score + 1e-3 * self.rng.random(len(score))
+        if confirm and now - self.last_step > UNJAM_S:
+            pick = int(self.rng.integers(len(moves)))
+        else:
+            pick = int(np.argmax(score))
+        return Move(
+            int(moves.target[pick]),
+            "step",
+            moves.cloud(pick),
+            float(moves.duration_s[pick]),
+            moves.state(pick),
+            self.force.copy(),
+            confirm,
+        )
+
+    def _turn_towards(self, steps: dict, here_d: int, poses: dict, cache: dict) -> Move | None:
+        """On the approach map but with no step closer: turn (foot kept) into a configuration
+        from which a step closer is free, trying turns in a seeded random order."""
+        turns = generate_moves(self.state, self.view, require_landing=False)
+        for i in self.rng.permutation(len(turns))[:40]:
+            turned = MetamoduleState(
+                self.state.type_name, int(turns.target[i]), self.state.fixed_end,
+                self.state.rot, self.state.cell,
+            )
+            nxt = generate_moves(turned, self.view)
+            for k in range(len(nxt)):
+                after = nxt.state(k)
+                d = steps.get((after.fixed_end, after.rot, after.cell))
+                if d == 0 and fold_plan(after, self.view, poses[(after.fixed_end, after.rot)], cache) is None:
+                    continue
+                if d is not None and d < here_d:
+                    self._turns += 1
+                    return self._foot_move(turns, int(i), fold=False, confirm=self.strategy == OUR_STRATEGY)
+        return None
+
+    def _goal_keepout(self, target: int) -> np.ndarray:
+        """Ours: cells of seeds not yet filled stay free, and so does the fold-in cloud of the
+        active seed, which another metamodule is to take."""
+        cells = [c for s in self.recipe.seeds if s.order not in self.filled for c in s.cells]
+        active = self.active_seed()
+        if active is not None and active != target:
+            cells.extend(_cells(fold_cloud(self.recipe.type_name, self._seed(active))))
+        own = set(_cells(self.state.cells()))
+        arr = np.array([c for c in cells if c not in own], dtype=np.int64).reshape(-1, 3)
+        return arr[self._inside(arr)]
+
+    def _poses(self, order: int) -> dict:
+        """Arrival poses on seed ``order``'s connector from which it can be folded into."""
+        seed = self._seed(order)
+        earlier = tuple(c for s in self.recipe.seeds[:order] for c in s.cells)
+        return foldable_poses(self.recipe.type_name, seed.cells, seed.foot_face, earlier)
+
+    def _fold(self, now: float, confirm: bool) -> Move | Wait:
+        """Fold into the taken seed, turning first (foot kept) if the direct fold is blocked."""
+        targets = self._poses(self.seed)[(self.state.fixed_end, self.state.rot)]
+        plan = fold_plan(self.state, self.view, targets)
+        if plan is None:
+            return Wait(RETRY_S, f"cannot fold into seed {self.seed}: cloud blocked")
+        moves, i, final = plan
+        return self._foot_move(moves, i, fold=final, confirm=confirm)
+
+    def _fold_cells(self) -> set:
+        """Cells the fold sweeps, planned against the structure alone (no neighbours)."""
+        targets = self._poses(self.seed)[(self.state.fixed_end, self.state.rot)]
+        self.view.remove(self._blocking, dockable=False)
+        try:
+            return self._plan_cells(targets)
+        finally:
+            self.view.add(self._blocking, dockable=False)
+
+    def _plan_cells(self, targets) -> set:
+        plan = fold_plan(self.state, self.view, targets)
+        if plan is None:
+            return set(_cells(self._seed(self.seed).cells))
+        moves, i, final = plan
+        cells = set(_cells(moves.cloud(i)))
+        if not final:
+            turned = MetamoduleState(
+                self.state.type_name, int(moves.target[i]), self.state.fixed_end,
+                self.state.rot, self.state.cell,
+            )
+            rest = fold_plan(turned, self.view, targets)
+            if rest is not None:
+                cells |= set(_cells(rest[0].cloud(rest[1])))
+        return cells | set(_cells(self._seed(self.seed).cells))
+
+    def _evacuate(self, clear: set, target: int) -> Move | Wait:
+        """Step out of cells a seed taker needs: fewest body cells left inside, then farthest."""
+        moves = generate_moves(self.state, self.view)
+        if len(moves) == 0:
+            return Wait(RETRY_S, "in the way of a fold, with no step out")
+        inside = np.array([len(set(_cells(c)) & clear) for c in moves.cells])
+        away = np.linalg.norm(moves.landing_cell - np.asarray(self._seed(target).foot), axis=1)
+        score = away - 10.0 * inside + 1e-3 * self.rng.random(len(moves))
+        pick = int(np.argmax(score))
+        return Move(
+            int(moves.target[pick]), "step", moves.cloud(pick), float(moves.duration_s[pick]),
+            moves.state(pick), np.zeros(3), self.strategy == OUR_STRATEGY,
+        )
+
+    def _foot_move(self, moves, i: int, fold: bool, confirm: bool) -> Move:
+        """A transition with the fixed end kept (no latch): the fold or a turn before it."""
+        after = MetamoduleState(
+            self.state.type_name,
+            int(moves.target[i]),
+            self.state.fixed_end,
+            self.state.rot,
+            self.state.cell,
+        )
+        kind = "fold" if fold else "turn"
+        return Move(
+            int(moves.target[i]), kind, moves.cloud(i), float(moves.duration_s[i]), after,
+            np.zeros(3), confirm,
+        )
+
+    def confirm(self, move: Move, now: float) -> tuple[bool, list[Message]]:
+        """Ours: go ahead unless an earlier reservation (or a tie with a lower id) overlaps."""
+        mine = set(_cells(move.cloud))
+        me = (self._reserve_time, self.id)
+        for r in self.reserved.values():
+            if r.until >= now and (r.time, r.sender) < me and r.cells & mine:
+                return False, [Release(self.id, now)]
+        return True, []
+
+    # ---------------------------------------------------------------- after moving
+    def moved(self, move: Move, now: float) -> list[Message]:
+        """The transition finished: the new end latched (or the fold is complete)."""
+        out: list[Message] = []
+        if move.kind == "step":
+            self.previous_cell = tuple(self.state.cell)
+            self._turns = 0
+        self.state = move.after
+        self.last_step = now
+        if move.fold:
+            self.done = True
+            out.append(SeedFilled(self.id, now, self.seed, _cells(self.state.cells())))
+            self.filled.add(self.seed)
+        if move.confirm:
+            out.append(Release(self.id, now))
+        out.append(self.status(now))
+        return out
+
+    def bumped(self, now: float) -> list[Message]:
+        """The world stopped the transition (a collision): the metamodule stays where it was."""
+        msgs: list[Message] = [self.status(now)]
+        if self.strategy == OUR_STRATEGY:
+            msgs.append(Release(self.id, now))
+        return msgs

@@ -1,0 +1,325 @@
+"""The fast lattice world: event-driven, asynchronous execution of the controllers (DESIGN §7).
+
+Each transition takes its hardware duration times a random factor plus a random latch pause,
+drawn from the seeded generator, so steps interleave as on the real robots. The world is the
+ground truth: it delivers broadcasts (status within range, after a latency), records a
+collision whenever a starting transition's cloud overlaps a cell another metamodule occupies or
+is sweeping (and stops that transition, so no two metamodules ever share a cell), detects
+dead-locks (no seed taken or filled for a while) and writes the trace.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planner.controller import RETRY_S, Controller
+from planner.force import RANGE_CELLS
+from planner.messages import Message, Move, Release, Reserve, SeedFilled, SeedTaken, Status, Wait
+from planner.moves import MetamoduleState
+from planner.occupancy import OccupancyGrid
+
+RESERVE_RANGE_CELLS = 9.0
+"""Reservation messages reach this far: two clouds can share a cell up to ~8.7 cells apart."""
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    """Timing and limits of a lattice world (seconds of simulated time)."""
+
+    latency_s: float = 0.05
+    """Broadcast delivery delay."""
+    duration_jitter: tuple[float, float] = (0.9, 1.4)
+    """A transition takes its hardware duration times a factor drawn uniformly from this."""
+    latch_s: tuple[float, float] = (0.3, 1.2)
+    """Random pause after each transition (latching, sensing, computing)."""
+    deadlock_s: float = 300.0
+    """No seed taken or filled for this long is a dead-lock."""
+    max_time_s: float = 20000.0
+
+
+@dataclass
+class TransitionRecord:
+    """One transition in the trace."""
+
+    t_start: float
+    t_end: float
+    metamodule: int
+    kind: str
+    start: dict
+    target: int
+    cells_before: list
+    cells_after: list
+    force: list
+    collided: bool = False
+
+    def as_json(self) -> dict:
+        return dict(self.__dict__)
+
+
+@dataclass
+class AssemblyResult:
+    success: bool
+    moves_total: int
+    moves_per_metamodule: list[int]
+    collisions: int
+    deadlock: bool | str
+    sim_time_s: float
+    wall_time_s: float
+    seeds_filled: int
+    trace: list[TransitionRecord] = field(default_factory=list, repr=False)
+    final_cells: list = field(default_factory=list, repr=False)
+    starts: list = field(default_factory=list, repr=False)
+
+    def as_json(self, with_trace: bool = False) -> dict:
+        out = {
+            "success": self.success,
+            "moves_total": self.moves_total,
+            "moves_per_metamodule": self.moves_per_metamodule,
+            "collisions": self.collisions,
+            "deadlock": self.deadlock,
+            "sim_time_s": round(self.sim_time_s, 3),
+            "wall_time_s": round(self.wall_time_s, 3),
+            "seeds_filled": self.seeds_filled,
+        }
+        if with_trace:
+            out["starts"] = self.starts
+            out["trace"] = [r.as_json() for r in self.trace]
+        return out
+
+
+def state_json(s: MetamoduleState) -> dict:
+    return {
+        "type": s.type_name,
+        "config": s.config,
+        "fixed_end": s.fixed_end,
+        "rot": s.rot,
+        "cell": [int(v) for v in s.cell],
+    }
+
+
+class LatticeWorld:
+    """Runs one assembly of ``recipe`` by metamodules starting at ``starts``."""
+
+    def __init__(
+        self,
+        recipe,
+        starts: list[MetamoduleState],
+        strategy: str,
+        grid: OccupancyGrid,
+        rng: np.random.Generator,
+        config: WorldConfig | None = None,
+        check: bool = False,
+    ) -> None:
+        self.recipe = recipe
+        self.grid = grid
+        self.rng = rng
+        self.cfg = WorldConfig() if config is None else config
+        self.check = check
+        child = rng.spawn(len(starts))
+        self.ctl = [Controller(i, s, recipe, strategy, grid, child[i]) for i, s in enumerate(starts)]
+        self.cells = [set(map(tuple, s.cells().tolist())) for s in starts]
+        self.motion: dict[int, tuple[float, set, Move]] = {}
+        self.queue: list = []
+        self.seq = itertools.count()
+        self.now = 0.0
+        self.collisions = 0
+        self.collision_log: list[dict] = []
+        self.moves = [0] * len(starts)
+        self.trace: list[TransitionRecord] = []
+        self.last_progress = 0.0
+        self.filled: list[int] = []
+        self.starts = [state_json(s) for s in starts]
+        self._check_start()
+
+    def _check_start(self) -> None:
+        seen: dict = {}
+        for i, cells in enumerate(self.cells):
+            for c in cells:
+                if c in seen:
+                    raise ValueError(f"metamodules {seen[c]} and {i} both start in cell {list(c)}")
+                if self.grid.blocked(np.array([c]))[0]:
+                    raise ValueError(f"metamodule {i} starts in blocked cell {list(c)}")
+                seen[c] = i
+        for i, c in enumerate(self.ctl):
+            s = c.state
+            if not self.grid.is_connector(np.array([s.cell]), s.fixed_face()[None])[0]:
+                raise ValueError(f"metamodule {i} does not start on a connector at {list(s.cell)}")
+
+    # ------------------------------------------------------------------ events
+    def _push(self, t: float, kind: str, mm: int, payload=None) -> None:
+        heapq.heappush(self.queue, (t, next(self.seq), kind, mm, payload))
+
+    def _broadcast(self, sender: int, msgs: list[Message]) -> None:
+        foot = np.asarray(self.ctl[sender].state.cell)
+        for msg in msgs:
+            if isinstance(msg, (SeedTaken, SeedFilled)):
+                reach = np.inf
+            elif isinstance(msg, (Reserve, Release)):
+                reach = RESERVE_RANGE_CELLS
+            else:
+                reach = RANGE_CELLS
+            for j, other in enumerate(self.ctl):
+                if j == sender:
+                    continue
+                if reach < np.inf and np.linalg.norm(np.subtract(other.state.cell, foot)) > reach:
+                    continue
+                self._push(self.now + self.cfg.latency_s, "deliver", j, msg)
+
+    def _pause(self) -> float:
+        return float(self.rng.uniform(*self.cfg.latch_s))
+
+    def _decide(self, i: int) -> None:
+        c = self.ctl[i]
+        if c.done:
+            return
+        decision, msgs = c.decide(self.now)
+        self._broadcast(i, msgs)
+        if isinstance(decision, Wait):
+            self._push(self.now + decision.seconds * float(self.rng.uniform(0.8, 1.2)), "decide", i)
+        elif decision.confirm:
+            self._push(self.now + 2 * self.cfg.latency_s + 1e-6, "confirm", i, decision)
+        else:
+            self._start(i, decision)
+
+    def _confirm(self, i: int, move: Move) -> None:
+        go, msgs = self.ctl[i].confirm(move, self.now)
+        self._broadcast(i, msgs)
+        if go:
+            self._start(i, move)
+        else:
+            self._push(self.now + RETRY_S * float(self.rng.uniform(0.3, 1.0)), "decide", i)
+
+    def _start(self, i: int, move: Move) -> None:
+        cloud = set(map(tuple, move.cloud.tolist()))
+        foot = np.asarray(self.ctl[i].state.cell)
+        for j, other in enumerate(self.ctl):
+            if j == i or np.abs(np.subtract(other.state.cell, foot)).max() > 10:
+                continue
+            busy = self.motion[j][1] if j in self.motion else self.cells[j]
+            if cloud & busy:
+                self.collisions += 1
+                self.collision_log.append(
+                    {"time": self.now, "metamodules": [i, j], "cells": sorted(cloud & busy)}
+                )
+                self.trace.append(self._record(i, move, self.now, collided=True))
+                self._broadcast(i, self.ctl[i].bumped(self.now))
+                self._push(self.now + RETRY_S + self._pause(), "decide", i)
+                return
+        dur = move.duration_s * float(self.rng.uniform(*self.cfg.duration_jitter))
+        self.motion[i] = (self.now, cloud, move)
+        self._push(self.now + dur, "done", i, move)
+
+    def _record(self, i: int, move: Move, t_end: float, collided: bool = False) -> TransitionRecord:
+        c = self.ctl[i]
+        return TransitionRecord(
+            self.motion[i][0] if i in self.motion else self.now,
+            t_end,
+            i,
+            move.kind,
+            state_json(c.state),
+            move.target,
+            sorted(map(list, self.cells[i])),
+            move.after.cells().tolist(),
+            [round(float(v), 4) for v in move.force],
+            collided,
+        )
+
+    def _done(self, i: int, move: Move) -> None:
+        self.trace.append(self._record(i, move, self.now))
+        del self.motion[i]
+        c = self.ctl[i]
+        was_taken = len(c.taken)
+        msgs = c.moved(move, self.now)
+        self.cells[i] = set(map(tuple, c.state.cells().tolist()))
+        self.moves[i] += 1
+        if move.fold:
+            self.filled.append(c.seed)
+            self.grid.add(np.array(sorted(self.cells[i])), dockable=True)
+            self.last_progress = self.now
+        if len(c.taken) != was_taken:
+            self.last_progress = self.now
+        self._broadcast(i, msgs)
+        if self.check:
+            self._check_invariants()
+        if not c.done:
+            self._push(self.now + self._pause(), "decide", i)
+
+    def _check_invariants(self) -> None:
+        owner: dict = {}
+        for i, cells in enumerate(self.cells):
+            for cell in cells:
+                if cell in owner:
+                    raise AssertionError(f"metamodules {owner[cell]} and {i} share cell {cell}")
+                owner[cell] = i
+        for i, c in enumerate(self.ctl):
+            if c.done:
+                continue
+            s = c.state
+            floor = s.cell[2] == 0 and tuple(s.fixed_face()) == (0, 0, -1) and self.grid.floor_connector(np.array([s.cell]))[0]
+            dock = self.grid.dock(np.array([np.add(s.cell, s.fixed_face())]))[0]
+            if not (floor or dock):
+                raise AssertionError(f"metamodule {i} is not attached at {s.cell}")
+        if self.filled != sorted(self.filled) or self.filled != list(range(len(self.filled))):
+            raise AssertionError(f"seeds filled out of order: {self.filled}")
+
+    # ------------------------------------------------------------------ running
+    def run(self, progress=None) -> AssemblyResult:
+        t_wall = time.perf_counter()
+        for i in range(len(self.ctl)):
+            self._push(float(self.rng.uniform(0.0, 1.0)), "decide", i)
+        n_seeds = len(self.recipe.seeds)
+        deadlock: bool | str = False
+        while self.queue:
+            t, _, kind, i, payload = heapq.heappop(self.queue)
+            if t - self.last_progress > self.cfg.deadlock_s:
+                deadlock = self._deadlock_reason()
+                self.now = self.last_progress + self.cfg.deadlock_s
+                break
+            if t > self.cfg.max_time_s:
+                deadlock = f"time limit of {self.cfg.max_time_s:.0f} s reached"
+                break
+            self.now = t
+            if kind == "deliver":
+                self.ctl[i].receive(payload, t)
+            elif kind == "decide":
+                self._decide(i)
+            elif kind == "confirm":
+                self._confirm(i, payload)
+            elif kind == "done":
+                self._done(i, payload)
+                if progress is not None:
+                    progress(len(self.filled), n_seeds, self.now)
+            if len(self.filled) == n_seeds:
+                break
+        success = len(self.filled) == n_seeds
+        final = sorted(tuple(c) for i in range(len(self.ctl)) if self.ctl[i].done for c in self.cells[i])
+        return AssemblyResult(
+            success,
+            sum(self.moves),
+            list(self.moves),
+            self.collisions,
+            False if success else (deadlock or "no events left"),
+            self.now,
+            time.perf_counter() - t_wall,
+            len(self.filled),
+            self.trace,
+            [list(c) for c in final],
+            self.starts,
+        )
+
+    def _deadlock_reason(self) -> str:
+        waiting = {}
+        for i, c in enumerate(self.ctl):
+            if not c.done:
+                waiting.setdefault(c.last_reason, []).append(i)
+        parts = [f"{', '.join(map(str, ids))}: {why}" for why, ids in waiting.items()]
+        nxt = len(self.filled)
+        return f"no progress for {self.cfg.deadlock_s:.0f} s at seed {nxt} ({'; '.join(parts)})"
+
+
+__all__ = ["AssemblyResult", "LatticeWorld", "Status", "TransitionRecord", "WorldConfig"]

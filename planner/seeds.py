@@ -1,0 +1,150 @@
+"""What a recipe's seed asks of an arriving metamodule: the poses it may arrive in and fold from."""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from planner.kinematics import FOOT, HEAD
+from planner.lattice import ROTATIONS
+from planner.moves import END_FACE, _rotated_cells
+
+
+@functools.cache
+def fold_targets(type_name: str, cells: tuple, foot_face: tuple) -> dict[tuple[int, int], tuple]:
+    """For a seed's cells (foot first) and foot face: every (fixed end, rotation) of a
+    metamodule standing on the seed's foot connector from which some configuration covers the
+    seed's cells in order, and those configurations."""
+    want = np.asarray(cells, dtype=np.int64)
+    rel = want - want[0]
+    out: dict[tuple[int, int], tuple] = {}
+    for end in (FOOT, HEAD):
+        for rot in range(24):
+            if not (ROTATIONS[rot] @ END_FACE[end] == np.asarray(foot_face)).all():
+                continue
+            c = _rotated_cells(type_name, end, rot)
+            ordered = c if end == FOOT else c[:, ::-1]
+            match = np.flatnonzero((ordered == rel).all(axis=(1, 2)))
+            if len(match):
+                out[(end, rot)] = tuple(int(m) for m in match)
+    return out
+
+
+@functools.cache
+def pre_arrival_poses(
+    type_name: str, cells: tuple, foot_face: tuple, poses: tuple
+) -> frozenset[tuple[int, int, tuple[int, int, int]]]:
+    """Fixed-end poses (end, rotation, cell) one step before arriving on the seed in one of the
+    arrival ``poses`` (end, rotation): a metamodule
+    held there can land its free end on the seed's foot connector in an arrival pose (end poses
+    only; the cloud is checked when the step is taken)."""
+    from planner.moves import MetamoduleState
+
+    foot = tuple(int(v) for v in cells[0])
+    out = set()
+    for end, rot in poses:
+        for b in range(1296):
+            before = MetamoduleState(type_name, b, end, rot, foot).swapped()
+            if (before.cells()[:, 2] < 0).any():
+                continue
+            out.add((before.fixed_end, before.rot, tuple(int(v) for v in before.cell)))
+    return frozenset(out)
+
+
+def fold_plan(state, grid, targets, cache: dict | None = None) -> tuple | None:
+    """How to fold a metamodule standing on a seed's connector into one of ``targets``.
+
+    Returns (moves, index, final): move ``index`` of ``moves`` either is the fold (final) or a
+    turn, foot kept, into a configuration from which the fold's cloud is free. Clouds are
+    symmetric, so the configurations that fold into b are those reachable from b (``cache``
+    keeps those per folded state while ``grid`` does not change). None when no fold of at most
+    two transitions is free in ``grid``.
+    """
+    from planner.moves import MetamoduleState, generate_moves
+
+    targets = np.asarray(targets, dtype=np.int64)
+    direct = generate_moves(state, grid, targets=targets, require_landing=False)
+    if len(direct):
+        return direct, 0, True
+    cache = {} if cache is None else cache
+    entry = set()
+    for b in targets.tolist():
+        folded = MetamoduleState(state.type_name, b, state.fixed_end, state.rot, state.cell)
+        if folded not in cache:
+            back = generate_moves(folded, grid, require_landing=False)
+            cache[folded] = dict(zip(back.target.tolist(), back.duration_s.tolist(), strict=True))
+        entry |= set(cache[folded])
+    if not entry:
+        return None
+    here = generate_moves(state, grid, targets=np.array(sorted(entry)), require_landing=False)
+    if not len(here):
+        return None
+    return here, int(np.argmin(here.duration_s)), False
+
+
+@functools.cache
+def foldable_poses(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple) -> dict:
+    """fold_targets restricted to the arrival poses from which the seed's cells can be folded
+    into with the ``earlier`` seeds' cells already in place (and nothing else around)."""
+    from planner.moves import MetamoduleState, generate_moves
+    from planner.occupancy import OccupancyGrid
+
+    every = np.array(list(cells) + list(earlier), dtype=np.int64)
+    grid = OccupancyGrid.around(every, margin=6)
+    lo, hi = grid.lo, grid.lo + grid.shape
+    grid.set_floor(int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1]))
+    if earlier:
+        grid.add(np.array(earlier, dtype=np.int64), dockable=True)
+    foot = tuple(int(v) for v in cells[0])
+    out = {}
+    for (end, rot), targets in fold_targets(type_name, cells, foot_face).items():
+        for b in targets:
+            folded = MetamoduleState(type_name, b, end, rot, foot)
+            if len(generate_moves(folded, grid, require_landing=False)):
+                out[(end, rot)] = targets
+                break
+    return out
+
+
+APPROACH_DEPTH = 4
+"""Steps of the seed-approach map (backward search from the arrival poses)."""
+
+
+@functools.cache
+def approach_map(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple) -> dict:
+    """Fewest caterpillar steps from a fixed-end pose (end, rotation, cell) to an arrival pose on
+    the seed's connector, up to APPROACH_DEPTH, with the ``earlier`` seeds in place (end poses
+    only: clouds and neighbours are checked when a step is taken). Arrival poses map to 0."""
+    from planner.configurations import config_table
+    from planner.lattice import ROT_COMPOSE
+    from planner.moves import FREE_CUBE, _rotated_cells
+    from planner.occupancy import OccupancyGrid
+
+    every = np.array(list(cells) + list(earlier), dtype=np.int64)
+    grid = OccupancyGrid.around(every, margin=10)
+    lo, hi = grid.lo, grid.lo + grid.shape
+    grid.set_floor(int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1]))
+    if earlier:
+        grid.add(np.array(earlier, dtype=np.int64), dockable=True)
+    table = config_table(type_name)
+    foot = tuple(int(v) for v in cells[0])
+    poses = foldable_poses(type_name, cells, foot_face, earlier)
+    dist = {(e, r, foot): 0 for (e, r) in poses}
+    front = list(dist)
+    for depth in range(1, APPROACH_DEPTH + 1):
+        nxt = []
+        for e, r, c in front:
+            body = _rotated_cells(type_name, e, r) + c
+            ok = ~grid.blocked(body).any(axis=1)
+            new_cell = body[:, FREE_CUBE[e]]
+            new_rot = ROT_COMPOSE[r, table.free_rot[e]]
+            new_face = np.einsum("nij,j->ni", ROTATIONS[new_rot], END_FACE[1 - e])
+            ok &= grid.is_connector(new_cell, new_face)
+            for b in np.flatnonzero(ok):
+                q = (1 - e, int(new_rot[b]), tuple(int(v) for v in new_cell[b]))
+                if q not in dist:
+                    dist[q] = depth
+                    nxt.append(q)
+        front = nxt
+    return dist
