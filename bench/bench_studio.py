@@ -154,24 +154,30 @@ def main() -> int:
             while ui.assembly_panel.timeline is None:
                 time.sleep(0.1)
             ui.assembly_panel.speed.value = "10x"
-            for w, h in ((960, 640), (480, 320)):
-                page.set_viewport_size({"width": w, "height": h})
-                time.sleep(1)
-                server, rendered = stream_fps(ui, page, args.seconds)
-                print(f"assembly stream, {n} metamodules, 1 headless client {w}x{h}: server "
-                      f"sent {server:.1f} frames/s, browser rendered {rendered:.1f} frames/s "
-                      f"(target >= 30)")
-            page.set_viewport_size({"width": 960, "height": 640})
-
+            server, rendered = stream_fps(ui, page, args.seconds)
+            print(f"assembly stream, {n} metamodules, 1 headless client 960x640: server "
+                  f"sent {server:.1f} frames/s, browser rendered {rendered:.1f} frames/s "
+                  f"(target >= 30)")
+            ctx.close()  # every client renders every update: measure one at a time
+            low_ctx = browser.new_context(viewport={"width": 960, "height": 640})
+            low_ctx.add_init_script(COUNTERS)
+            low = low_ctx.new_page()  # viser's half-resolution mode for software renderers
+            low.goto(f"http://127.0.0.1:{ui.port}/?fixedDpr=0.5")
+            low.wait_for_selector(CANVAS, timeout=120_000)
+            time.sleep(2)
+            server, rendered = stream_fps(ui, low, args.seconds)
+            print(f"same, 960x640 at ?fixedDpr=0.5: server sent {server:.1f} frames/s, "
+                  f"browser rendered {rendered:.1f} frames/s")
+            page = low
             pages = [page]
             for _ in range(args.clients - 1):  # one browser context (window) per client
                 other = browser.new_context(viewport={"width": 960, "height": 640})
                 pg = other.new_page()
-                pg.goto(f"http://127.0.0.1:{ui.port}/")
+                pg.goto(f"http://127.0.0.1:{ui.port}/?fixedDpr=0.5")
                 pg.wait_for_selector(CANVAS, state="attached", timeout=120_000)
                 pages.append(pg)
             server, rendered = stream_fps(ui, page, args.seconds)
-            print(f"assembly stream with {len(pages)} clients: server sent {server:.1f} "
+            print(f"assembly stream with {len(pages)} clients (fixedDpr=0.5): server sent {server:.1f} "
                   f"frames/s, client 1 rendered {rendered:.1f} frames/s")
             ui.assembly_panel._replay("Close")
             ui.load_cells("chair", centred(service.load_template("chair")[1], ui.bounds))

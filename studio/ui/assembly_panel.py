@@ -113,10 +113,11 @@ class AssemblyPanel:
         from studio.ui.metamodules import MetamoduleView
 
         self.result = res
-        self.timeline = AssemblyTimeline(res["type"], res)
+        tl = AssemblyTimeline(res["type"], res)
         self.close_view()
-        self.view = MetamoduleView(self.ui.server, "/assembly/mm", res["type"], self.timeline.n)
-        lo, hi = self.timeline.extent()
+        self.timeline = None
+        self.view = MetamoduleView(self.ui.server, "/assembly/mm", res["type"], tl.n)
+        lo, hi = tl.extent()
         b = self.ui.bounds
         lo = np.minimum(lo, 0) - 2
         hi = np.maximum(hi, [b.nx, b.ny, 0]) + 2
@@ -125,12 +126,13 @@ class AssemblyPanel:
             0.08), position=((hi[0] + lo[0]) / 2, (hi[1] + lo[1]) / 2, -0.06),
             cast_shadow=False,
         ))
-        self._show_traces()
-        self.time.max = max(round(self.timeline.duration, 1), 0.1)
+        self.time.max = max(round(tl.duration, 1), 0.1)
         self.time.disabled = False
         self.ui.scene.set_visible(False)
-        self.show_time(0.0)
+        self.view.update(*tl.poses(0.0))
         self.say(result_figures(res))
+        self.timeline = tl  # last: readers seeing a timeline also see its figures
+        self._show_traces()
 
     def _show_traces(self) -> None:
         node = getattr(self, "_trace_node", None)
