@@ -15,6 +15,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "studio.commands.shapes",
     "studio.commands.studio",
     "studio.commands.clouds",
+    "studio.commands.assemble",
+    "studio.commands.table1",
     "studio.commands.recipe",
     "studio.commands.gait",
     "studio.commands.replay",

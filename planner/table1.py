@@ -1,0 +1,132 @@
+"""The paper's Table I experiment: 4 metamodules ~20 cells from a 16-cell cube-like goal, 3
+initial conditions, 4 types x the paper's 3 strategies (36 runs), plus ours beside them."""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+from planner.force import OUR_STRATEGY, PAPER_STRATEGIES
+from planner.metamodule import TYPE_NAMES
+
+CONDITIONS = (0, 1, 2)
+STRATEGY_COLUMNS = (*PAPER_STRATEGIES, OUR_STRATEGY)
+
+PAPER = {
+    # (moves per metamodule, result) per condition; result: "ok", "*" dead-lock, or collisions
+    ("PAR", "greedy"): [(33, "*"), (27, "ok"), (44, "*")],
+    ("PAR", "slope"): [(66, "*"), (38, 2), (31, "*")],
+    ("PAR", "step"): [(61, "*"), (37, 2), (47, "*")],
+    ("PER", "greedy"): [(31, "*"), (23, "ok"), (25, "*")],
+    ("PER", "slope"): [(39, "*"), (24, 1), (26, "ok")],
+    ("PER", "step"): [(29, "ok"), (27, 1), (20, "ok")],
+    ("SRS", "greedy"): [(18, "ok"), (22, "ok"), (22, "ok")],
+    ("SRS", "slope"): [(38, "*"), (26, 3), (28, 5)],
+    ("SRS", "step"): [(26, "ok"), (27, "ok"), (27, 1)],
+    ("SRZ", "greedy"): [(24, "ok"), (23, 1), (22, "ok")],
+    ("SRZ", "slope"): [(23, "ok"), (24, "ok"), (26, "ok")],
+    ("SRZ", "step"): [(34, 1), (23, "ok"), (25, "ok")],
+}
+"""Table I of the paper (blank result cells of the source read as successes)."""
+
+
+def _run(job: tuple[str, str, int]) -> dict:
+    from planner.assembly import run_assembly
+    from planner.recipes import solve_recipe
+    from planner.templates import load_template
+
+    type_name, strategy, condition = job
+    _, cells = load_template("cube16")
+    recipe = solve_recipe(cells, type_name)
+    r = run_assembly(recipe, strategy, seed=condition, condition=condition)
+    n = len(r.moves_per_metamodule)
+    return {
+        "type": type_name,
+        "strategy": strategy,
+        "condition": condition,
+        "success": r.success,
+        "moves_mean": r.moves_total / n,
+        "moves_total": r.moves_total,
+        "collisions": r.collisions,
+        "deadlock": r.deadlock,
+        "sim_time_s": r.sim_time_s,
+        "wall_time_s": r.wall_time_s,
+        "trace": [
+            {"t": t.t_start, "mm": t.metamodule, "cell": t.start["cell"], "force": t.force}
+            for t in r.trace
+            if t.kind == "step" and not t.collided
+        ],
+    }
+
+
+def run_table1(workers: int | None = None, progress=None) -> list[dict]:
+    """Every run of the experiment (48: 4 types x 4 strategies x 3 conditions), in order."""
+    jobs = [(t, s, c) for t in TYPE_NAMES for s in STRATEGY_COLUMNS for c in CONDITIONS]
+    workers = workers or min(2, os.cpu_count() or 1)
+    out = []
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            for res in pool.map(_run, jobs):
+                out.append(res)
+                if progress:
+                    progress(len(out), len(jobs))
+    else:
+        for job in jobs:
+            out.append(_run(job))
+            if progress:
+                progress(len(out), len(jobs))
+    return out
+
+
+def _cell(success: bool, collisions: int, deadlock) -> str:
+    if not success:
+        return "*"
+    return str(collisions) if collisions else "ok"
+
+
+def table1_markdown(runs: list[dict]) -> str:
+    """The table laid out like the paper's: per type, per strategy, per condition, moves per
+    metamodule and the result (ok, * for a dead-lock, or the number of collisions)."""
+    by = {(r["type"], r["strategy"], r["condition"]): r for r in runs}
+    lines = [
+        "# Table I, regenerated",
+        "",
+        "Each cell: average moves per metamodule / result (`ok` = assembled without collision,",
+        "a number = assembled with that many collisions, `*` = dead-lock). Ours and the paper's",
+        "(in brackets) side by side; `reserve` is our strategy, which the paper does not have.",
+        "",
+    ]
+    header = "| type | " + " | ".join(
+        f"{s} exp{3 * k + c + 1}" for k, s in enumerate(STRATEGY_COLUMNS) for c in CONDITIONS
+    ) + " |"
+    lines += [header, "|" + "---|" * (1 + len(STRATEGY_COLUMNS) * len(CONDITIONS))]
+    for t in TYPE_NAMES:
+        cells = []
+        for s in STRATEGY_COLUMNS:
+            for c in CONDITIONS:
+                r = by.get((t, s, c))
+                ours = f"{r['moves_mean']:.0f} / {_cell(r['success'], r['collisions'], r['deadlock'])}" if r else "-"
+                paper = PAPER.get((t, s))
+                if paper:
+                    m, res = paper[c]
+                    ours += f" ({m} / {res})"
+                cells.append(ours)
+        lines.append(f"| {t} | " + " | ".join(cells) + " |")
+    lines += ["", "## Summary", "", "| strategy | assembled | collision-free | moves/metamodule | collisions | paper assembled |", "|---|---|---|---|---|---|"]
+    for s in STRATEGY_COLUMNS:
+        rs = [r for r in runs if r["strategy"] == s]
+        ok = sum(r["success"] for r in rs)
+        free = sum(r["success"] and r["collisions"] == 0 for r in rs)
+        moves = np.mean([r["moves_mean"] for r in rs if r["success"]]) if ok else float("nan")
+        coll = sum(r["collisions"] for r in rs)
+        paper = [res for (t, st), v in PAPER.items() if st == s for (_, res) in v]
+        pap = f"{sum(x != '*' for x in paper)} of {len(paper)}" if paper else "-"
+        lines.append(f"| {s} | {ok} of {len(rs)} | {free} of {len(rs)} | {moves:.1f} | {coll} | {pap} |")
+    lines += ["", "| type | assembled (paper's 3 strategies) | paper |", "|---|---|---|"]
+    for t in TYPE_NAMES:
+        rs = [r for r in runs if r["type"] == t and r["strategy"] in PAPER_STRATEGIES]
+        paper = [res for (tt, st), v in PAPER.items() if tt == t for (_, res) in v]
+        lines.append(f"| {t} | {sum(r['success'] for r in rs)} of {len(rs)} | {sum(x != '*' for x in paper)} of {len(paper)} |")
+    return "\n".join(lines) + "\n"

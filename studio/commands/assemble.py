@@ -1,0 +1,123 @@
+"""`roombots assemble RECIPE.json`: assemble a recipe by the distributed controllers.
+
+Bad input (unreadable or invalid recipe or start file, unknown strategy) exits with status 2
+and a message naming the problem; nothing is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+
+import numpy as np
+
+from planner.assembly import load_starts, run_assembly
+from planner.force import STRATEGIES
+from planner.formats import FormatError, load_json_file, recipe_from_json
+from studio.cli import UsageError
+
+WORLDS = ("lattice",)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("assemble", help="assemble a recipe by force-field guided metamodules")
+    p.add_argument("recipe", help="recipe file (roombots-recipe JSON)")
+    p.add_argument("--strategy", default="reserve", choices=STRATEGIES)
+    p.add_argument("--world", default="lattice", choices=WORLDS)
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seeds", type=int, default=None, help="run seeds 0..N-1 and summarise")
+    p.add_argument("--start", help="start file (roombots-start JSON); default: rows at -x")
+    p.add_argument("--condition", type=int, default=0, help="shift of the default start rows")
+    p.add_argument("--trace", help="write the trace (every transition) to this JSON file")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=run)
+
+
+def load_recipe(path: str):
+    try:
+        return recipe_from_json(load_json_file(path))
+    except FormatError as exc:
+        raise UsageError(f"{path}: {exc}") from exc
+    except OSError as exc:
+        raise UsageError(f"cannot read {path}: {exc.strerror or exc}") from exc
+
+
+def run(args: argparse.Namespace) -> int:
+    recipe = load_recipe(args.recipe)
+    starts = None
+    if args.start:
+        try:
+            starts = load_starts(args.start, recipe.type_name)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from exc
+        if len(starts) < len(recipe.seeds):
+            raise UsageError(
+                f"start file has {len(starts)} metamodules; the recipe's {len(recipe.seeds)} "
+                "seeds need at least as many"
+            )
+    if args.seeds is not None and not 1 <= args.seeds <= 10000:
+        raise UsageError(f"--seeds must be 1..10000, got {args.seeds}")
+    try:
+        if args.seeds is None:
+            result = run_assembly(
+                recipe, args.strategy, args.seed, starts, args.condition, progress=_bar()
+            )
+        else:
+            return _many(args, recipe, starts)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from exc
+    if args.trace:
+        pathlib.Path(args.trace).write_text(json.dumps(result.as_json(with_trace=True)))
+    out = result.as_json()
+    if args.json:
+        print(json.dumps(out))
+    else:
+        for key, value in out.items():
+            print(f"{key}: {value}")
+    return 0
+
+
+def _bar():
+    from tqdm import tqdm
+
+    bar = tqdm(total=None, unit="seed", desc="seeds filled", file=sys.stderr, leave=False)
+
+    def progress(filled: int, total: int, t: float) -> None:
+        bar.total = total
+        bar.n = filled
+        bar.set_postfix_str(f"t={t:.0f} s")
+        bar.refresh()
+
+    return progress
+
+
+def _many(args, recipe, starts) -> int:
+    from tqdm import tqdm
+
+    results = []
+    for seed in tqdm(range(args.seeds), desc="assemblies", file=sys.stderr, leave=False):
+        results.append(run_assembly(recipe, args.strategy, seed, starts, args.condition))
+    ok = np.array([r.success for r in results])
+    moves = np.array([r.moves_total for r in results], dtype=float)
+    coll = np.array([r.collisions for r in results], dtype=float)
+    summary = {
+        "runs": len(results),
+        "strategy": args.strategy,
+        "success_rate": float(ok.mean()),
+        "moves_mean": float(moves.mean()),
+        "moves_std": float(moves.std()),
+        "collisions_mean": float(coll.mean()),
+        "collisions_std": float(coll.std()),
+        "collision_free_rate": float((coll == 0).mean()),
+        "deadlocks": [r.deadlock for r in results if r.deadlock],
+    }
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(f"{summary['runs']} runs, strategy {args.strategy}")
+        print(f"  success rate: {100 * summary['success_rate']:.1f} %")
+        print(f"  moves: {summary['moves_mean']:.1f} +- {summary['moves_std']:.1f}")
+        print(f"  collisions: {summary['collisions_mean']:.2f} +- {summary['collisions_std']:.2f}")
+    return 0
