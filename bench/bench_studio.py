@@ -170,15 +170,21 @@ def main() -> int:
                   f"browser rendered {rendered:.1f} frames/s")
             page = low
             pages = [page]
-            for _ in range(args.clients - 1):  # one browser context (window) per client
+            for k in range(args.clients - 1):  # one browser context (window) per client
                 other = browser.new_context(viewport={"width": 960, "height": 640})
                 pg = other.new_page()
+                t0 = time.perf_counter()
                 pg.goto(f"http://127.0.0.1:{ui.port}/?fixedDpr=0.5")
-                pg.wait_for_selector(CANVAS, state="attached", timeout=120_000)
+                try:
+                    pg.wait_for_selector(CANVAS, state="attached", timeout=90_000)
+                except Exception:  # noqa: BLE001 - a figure, not a crash
+                    print(f"client {k + 2} did not show the scene within 90 s")
+                    continue
+                print(f"client {k + 2} loaded in {time.perf_counter() - t0:.1f} s")
                 pages.append(pg)
             server, rendered = stream_fps(ui, page, args.seconds)
-            print(f"assembly stream with {len(pages)} clients (fixedDpr=0.5): server sent {server:.1f} "
-                  f"frames/s, client 1 rendered {rendered:.1f} frames/s")
+            print(f"assembly stream with {len(pages)} clients (fixedDpr=0.5): server sent "
+                  f"{server:.1f} frames/s, client 1 rendered {rendered:.1f} frames/s")
             ui.assembly_panel._replay("Close")
             ui.load_cells("chair", centred(service.load_template("chair")[1], ui.bounds))
             ui.worker.wait_idle(60)
