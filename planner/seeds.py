@@ -132,19 +132,27 @@ def approach_map(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple)
     poses = foldable_poses(type_name, cells, foot_face, earlier)
     dist = {(e, r, foot): 0 for (e, r) in poses}
     front = list(dist)
+    ends_faces = {e: np.einsum("nij,j->ni", ROTATIONS, END_FACE[e]) for e in (FOOT, HEAD)}
     for depth in range(1, APPROACH_DEPTH + 1):
-        nxt = []
-        for e, r, c in front:
-            body = _rotated_cells(type_name, e, r) + c
-            ok = ~grid.blocked(body).any(axis=1)
-            new_cell = body[:, FREE_CUBE[e]]
-            new_rot = ROT_COMPOSE[r, table.free_rot[e]]
-            new_face = np.einsum("nij,j->ni", ROTATIONS[new_rot], END_FACE[1 - e])
-            ok &= grid.is_connector(new_cell, new_face)
-            for b in np.flatnonzero(ok):
-                q = (1 - e, int(new_rot[b]), tuple(int(v) for v in new_cell[b]))
+        found: dict[tuple, None] = {}
+        for e in (FOOT, HEAD):
+            group = [(r, c) for (ee, r, c) in front if ee == e]
+            if not group:
+                continue
+            # every pose of this end at once: (G, 1296) candidate landings
+            bodies = np.stack([_rotated_cells(type_name, e, r) for r, _ in group])
+            bodies = bodies + np.array([c for _, c in group])[:, None, None, :]
+            ok = ~grid.blocked(bodies).any(axis=2)
+            new_cell = bodies[:, :, FREE_CUBE[e]]
+            rots = np.array([r for r, _ in group])
+            new_rot = ROT_COMPOSE[rots[:, None], table.free_rot[e][None, :]]
+            ok &= grid.is_connector(new_cell, ends_faces[1 - e][new_rot])
+            key = np.concatenate([new_rot[ok][:, None], new_cell[ok]], axis=1)
+            for row in np.unique(key, axis=0).tolist():
+                q = (1 - e, row[0], (row[1], row[2], row[3]))
                 if q not in dist:
-                    dist[q] = depth
-                    nxt.append(q)
-        front = nxt
+                    found[q] = None
+        for q in found:
+            dist[q] = depth
+        front = list(found)
     return dist

@@ -50,4 +50,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # run the imported module's main, so that commands and this entry share one UsageError
+    from studio.cli import main as _main
+
+    sys.exit(_main())

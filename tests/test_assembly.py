@@ -1,0 +1,137 @@
+"""The distributed assembly in the lattice world: strategies, determinism, invariants, inputs."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from planner.assembly import default_starts, load_starts, run_assembly
+from planner.force import alpha, force_vector
+from planner.recipes import solve_recipe
+from planner.templates import load_template
+
+
+@pytest.fixture(scope="module")
+def cube_recipe():
+    _, cells = load_template("cube16")
+    return solve_recipe(cells, "SRZ")
+
+
+def test_alpha_of_each_strategy():
+    d = np.array([0.0, 2.0, 4.0, 6.0, 8.0, 10.0])
+    assert alpha("greedy", d).tolist() == [0.0] * 6
+    assert alpha("step", d).tolist() == [1.0] * 6
+    assert alpha("slope", d).tolist() == [1.0, 1.0, 1.0, 0.5, 0.0, 0.0]
+    assert alpha("slope-as-printed", d).tolist() == [-1.0, -0.5, 0.0, 0.5, 1.0, 1.5]
+    with pytest.raises(ValueError, match="valid"):
+        alpha("nope", d)
+
+
+def test_seeds_attract_and_neighbours_repel():
+    foot = np.array([0, 0, 0])
+    pull = force_vector(foot, np.array([[10, 0, 0]]), np.zeros((0, 3)), "step")
+    assert pull.tolist() == [1.0, 0.0, 0.0]
+    both = force_vector(foot, np.array([[10, 0, 0]]), np.array([[0, 3, 0]]), "step")
+    np.testing.assert_allclose(both, [1.0, -1.0, 0.0])
+    greedy = force_vector(foot, np.array([[10, 0, 0]]), np.array([[0, 3, 0]]), "greedy")
+    np.testing.assert_allclose(greedy, [1.0, 0.0, 0.0])
+
+
+def test_same_seed_same_trace(cube_recipe):
+    a = run_assembly(cube_recipe, "reserve", seed=3).as_json(with_trace=True)
+    b = run_assembly(cube_recipe, "reserve", seed=3).as_json(with_trace=True)
+    a.pop("wall_time_s")
+    b.pop("wall_time_s")
+    assert json.dumps(a) == json.dumps(b)
+
+
+
+@pytest.mark.parametrize(("strategy", "seed"), [("reserve", 0), ("greedy", 1), ("slope", 2)])
+def test_invariants_hold(cube_recipe, strategy, seed):
+    # check=True makes the world assert after every transition: no shared cell, every
+    # metamodule held by its fixed end on a connector, seeds filled in recipe order
+    r = run_assembly(cube_recipe, strategy, seed=seed, check=True)
+    assert r.seeds_filled == len(r.final_cells) // 4
+    if r.success:
+        assert sorted(map(tuple, r.final_cells)) == sorted(cube_recipe.cells)
+        assert r.deadlock is False
+    else:
+        assert isinstance(r.deadlock, str) and r.deadlock
+    assert r.moves_total == sum(r.moves_per_metamodule)
+    assert len(r.moves_per_metamodule) == 4
+
+
+def test_our_strategy_assembles_the_cube(cube_recipe):
+    results = [run_assembly(cube_recipe, "reserve", seed=s) for s in (1, 2)]
+    assert all(r.success for r in results)
+    assert results[0].as_json(with_trace=True)["trace"] != results[1].as_json(with_trace=True)["trace"]
+
+
+def test_default_starts_are_about_twenty_cells_away(cube_recipe):
+    starts = default_starts(cube_recipe)
+    assert len(starts) == 4
+    feet = np.array([s.cell for s in starts])
+    goal = np.array([s.foot for s in cube_recipe.seeds])
+    d = np.abs(feet[:, None, :] - goal[None, :, :]).sum(axis=2).min(axis=1)
+    assert (d >= 17).all() and (d <= 24).all()
+    assert (np.array([s.cells()[:, 2] for s in starts]) == [0, 1, 2, 3]).all()
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        ("not json", "start file"),
+        ('{"format": "x", "version": 1}', "format"),
+        ('{"format": "roombots-start", "version": 2, "metamodules": []}', "version"),
+        ('{"format": "roombots-start", "version": 1, "metamodules": []}', "metamodules"),
+        ('{"format": "roombots-start", "version": 1, "metamodules": [{"foot": [1, 2]}]}', r"metamodules\[0\]\.foot"),
+        ('{"format": "roombots-start", "version": 1, "metamodules": [{"foot": [1, 2, 0], "config": 5000}]}', r"metamodules\[0\]\.config"),
+    ],
+)
+def test_bad_start_files_are_rejected(tmp_path, content, message):
+    path = tmp_path / "start.json"
+    path.write_text(content)
+    with pytest.raises(ValueError, match=message):
+        load_starts(path, "SRZ")
+
+
+def test_start_in_a_blocked_cell_is_rejected(cube_recipe):
+    starts = default_starts(cube_recipe)
+    starts[1] = starts[0]
+    with pytest.raises(ValueError, match="both start"):
+        run_assembly(cube_recipe, "greedy", starts=starts)
+
+
+def _cli(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "studio.cli", *args], capture_output=True, text=True, timeout=300
+    )
+
+
+def test_cli_assemble_writes_result_and_trace(tmp_path, cube_recipe):
+    from planner.formats import recipe_to_json
+
+    rec = tmp_path / "cube.json"
+    rec.write_text(json.dumps(recipe_to_json(cube_recipe)))
+    trace = tmp_path / "trace.json"
+    p = _cli("assemble", str(rec), "--seed", "1", "--json", "--trace", str(trace))
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    for key in ("success", "moves_total", "moves_per_metamodule", "collisions", "deadlock",
+                "sim_time_s", "wall_time_s"):
+        assert key in out
+    assert out["success"] is True
+    assert len(json.loads(trace.read_text())["trace"]) >= out["moves_total"]
+
+
+def test_cli_assemble_rejects_bad_input(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "roombots-recipe", "version": 1}')
+    p = _cli("assemble", str(bad))
+    assert p.returncode == 2 and "bad.json" in p.stderr
+    p = _cli("assemble", str(bad), "--strategy", "fastest")
+    assert p.returncode == 2 and "greedy" in p.stderr
