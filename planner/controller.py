@@ -28,6 +28,8 @@ from planner.seeds import APPROACH_DEPTH, approach_map, fold_plan, foldable_pose
 
 RETRY_S = 1.0
 """How long to wait before trying again when blocked (s)."""
+MEMORY_S = 5.0
+"""Our strategy: how long a neighbour's last status is kept (s); retries come every ~1 s."""
 MAX_TURNS = 2
 """Turns (foot kept) in a row while looking for a way closer to a seed."""
 UNJAM_S = 40.0
@@ -152,11 +154,10 @@ class Controller:
 
     def _neighbours(self, now: float) -> list[Status]:
         # one-step memory: only what was heard since the previous decision (ours keeps each
-        # neighbour's last status until a newer one replaces it: stale gaps caused collisions)
-        if self.strategy != OUR_STRATEGY:
-            self.heard = {
-                m.sender: (t, m) for (t, m) in self.heard.values() if t >= self.last_decide
-            }
+        # neighbour's last status for MEMORY_S: a neighbour standing still sends a status only
+        # when it retries, and forgetting it in between caused collisions)
+        oldest = now - MEMORY_S if self.strategy == OUR_STRATEGY else self.last_decide
+        self.heard = {m.sender: (t, m) for (t, m) in self.heard.values() if t >= oldest}
         fresh = [m for (_, m) in self.heard.values()]
         foot = np.asarray(self.state.cell)
         return [m for m in fresh if np.linalg.norm(np.subtract(m.foot, foot)) <= RANGE_CELLS]
