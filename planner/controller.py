@@ -355,6 +355,8 @@ class Controller:
         if plan is None:
             return Wait(RETRY_S, f"cannot fold into seed {self.seed}: cloud blocked")
         moves, i, final = plan
+        if moves is None:  # arrived folded: done on the spot
+            return Move(self.state.config, "fold", self.state.cells(), 0.0, self.state, np.zeros(3), False)
         return self._foot_move(moves, i, fold=final, confirm=confirm)
 
     def _fold_cells(self) -> set:
@@ -371,6 +373,8 @@ class Controller:
         if plan is None:
             return set(_cells(self._seed(self.seed).cells))
         moves, i, final = plan
+        if moves is None:
+            return set(_cells(self._seed(self.seed).cells))
         cells = set(_cells(moves.cloud(i)))
         if not final:
             turned = MetamoduleState(

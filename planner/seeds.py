@@ -56,7 +56,8 @@ def fold_plan(state, grid, targets, cache: dict | None = None) -> tuple | None:
     """How to fold a metamodule standing on a seed's connector into one of ``targets``.
 
     Returns (moves, index, final): move ``index`` of ``moves`` either is the fold (final) or a
-    turn, foot kept, into a configuration from which the fold's cloud is free. Clouds are
+    turn, foot kept, into a configuration from which the fold's cloud is free; (None, None,
+    True) when the metamodule already stands in one of ``targets``. Clouds are
     symmetric, so the configurations that fold into b are those reachable from b (``cache``
     keeps those per folded state while ``grid`` does not change). None when no fold of at most
     two transitions is free in ``grid``.
@@ -64,6 +65,8 @@ def fold_plan(state, grid, targets, cache: dict | None = None) -> tuple | None:
     from planner.moves import MetamoduleState, generate_moves
 
     targets = np.asarray(targets, dtype=np.int64)
+    if state.config in targets:
+        return None, None, True  # it arrived in the seed's configuration: nothing to fold
     direct = generate_moves(state, grid, targets=targets, require_landing=False)
     if len(direct):
         return direct, 0, True

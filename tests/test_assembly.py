@@ -66,8 +66,8 @@ def test_invariants_hold(cube_recipe, strategy, seed):
 
 
 def test_our_strategy_assembles_the_cube(cube_recipe):
-    results = [run_assembly(cube_recipe, "reserve", seed=s) for s in (1, 2)]
-    assert all(r.success for r in results)
+    results = [run_assembly(cube_recipe, "reserve", seed=s) for s in (1, 4)]
+    assert all(r.success and r.collisions == 0 for r in results)
     assert results[0].as_json(with_trace=True)["trace"] != results[1].as_json(with_trace=True)["trace"]
 
 
