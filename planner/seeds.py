@@ -133,10 +133,30 @@ def approach_map(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple)
     table = config_table(type_name)
     foot = tuple(int(v) for v in cells[0])
     poses = foldable_poses(type_name, cells, foot_face, earlier)
+    from planner.moves import MetamoduleState, generate_moves
+
     dist = {(e, r, foot): 0 for (e, r) in poses}
-    front = list(dist)
     ends_faces = {e: np.einsum("nij,j->ni", ROTATIONS, END_FACE[e]) for e in (FOOT, HEAD)}
-    for depth in range(1, APPROACH_DEPTH + 1):
+    # one step out: only landings in a configuration whose fold is free (the seed's own
+    # configurations, or one a single transition from them) lead anywhere
+    front = []
+    for (e, r), targets in poses.items():
+        good = set(targets)
+        for b in targets:
+            folded = MetamoduleState(type_name, b, e, r, foot)
+            good |= set(generate_moves(folded, grid, require_landing=False).target.tolist())
+        for b in sorted(good):
+            q = MetamoduleState(type_name, b, e, r, foot).swapped()
+            body = q.cells()
+            if grid.blocked(body).any():
+                continue
+            if not grid.is_connector(np.array([q.cell]), q.fixed_face()[None])[0]:
+                continue
+            key = (q.fixed_end, q.rot, tuple(int(v) for v in q.cell))
+            if key not in dist:
+                dist[key] = 1
+                front.append(key)
+    for depth in range(2, APPROACH_DEPTH + 1):
         found: dict[tuple, None] = {}
         for e in (FOOT, HEAD):
             group = [(r, c) for (ee, r, c) in front if ee == e]
