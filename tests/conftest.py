@@ -19,3 +19,12 @@ def floor_grid():
     grid = OccupancyGrid((-20, -20, 0), (40, 40, 12))
     grid.set_floor(-20, -20, 20, 20)
     return grid
+
+
+@pytest.fixture(scope="session", autouse=True)
+def cloud_tables():
+    """Build the collision-cloud tables once, before any test times a solve or an assembly
+    (a fresh clone has no cache; building them takes ~20 s on two cores)."""
+    from planner.clouds import build_tables
+
+    build_tables(workers=2)

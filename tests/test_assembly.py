@@ -18,7 +18,7 @@ from planner.templates import load_template
 @pytest.fixture(scope="module")
 def cube_recipe():
     _, cells = load_template("cube16")
-    return solve_recipe(cells, "SRZ")
+    return solve_recipe(cells, "SRZ", time_limit_s=30.0)
 
 
 def test_alpha_of_each_strategy():
