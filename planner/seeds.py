@@ -6,9 +6,11 @@ import functools
 
 import numpy as np
 
+from planner.configurations import config_table
 from planner.kinematics import FOOT, HEAD
-from planner.lattice import ROTATIONS
-from planner.moves import END_FACE, _rotated_cells
+from planner.lattice import ROT_COMPOSE, ROTATIONS
+from planner.moves import END_FACE, FREE_CUBE, MetamoduleState, _rotated_cells, generate_moves
+from planner.occupancy import OccupancyGrid
 
 
 @functools.cache
@@ -31,27 +33,6 @@ def fold_targets(type_name: str, cells: tuple, foot_face: tuple) -> dict[tuple[i
     return out
 
 
-@functools.cache
-def pre_arrival_poses(
-    type_name: str, cells: tuple, foot_face: tuple, poses: tuple
-) -> frozenset[tuple[int, int, tuple[int, int, int]]]:
-    """Fixed-end poses (end, rotation, cell) one step before arriving on the seed in one of the
-    arrival ``poses`` (end, rotation): a metamodule
-    held there can land its free end on the seed's foot connector in an arrival pose (end poses
-    only; the cloud is checked when the step is taken)."""
-    from planner.moves import MetamoduleState
-
-    foot = tuple(int(v) for v in cells[0])
-    out = set()
-    for end, rot in poses:
-        for b in range(1296):
-            before = MetamoduleState(type_name, b, end, rot, foot).swapped()
-            if (before.cells()[:, 2] < 0).any():
-                continue
-            out.add((before.fixed_end, before.rot, tuple(int(v) for v in before.cell)))
-    return frozenset(out)
-
-
 def fold_plan(state, grid, targets, cache: dict | None = None) -> tuple | None:
     """How to fold a metamodule standing on a seed's connector into one of ``targets``.
 
@@ -62,8 +43,6 @@ def fold_plan(state, grid, targets, cache: dict | None = None) -> tuple | None:
     keeps those per folded state while ``grid`` does not change). None when no fold of at most
     two transitions is free in ``grid``.
     """
-    from planner.moves import MetamoduleState, generate_moves
-
     targets = np.asarray(targets, dtype=np.int64)
     if state.config in targets:
         return None, None, True  # it arrived in the seed's configuration: nothing to fold
@@ -86,19 +65,22 @@ def fold_plan(state, grid, targets, cache: dict | None = None) -> tuple | None:
     return here, int(np.argmin(here.duration_s)), False
 
 
-@functools.cache
-def foldable_poses(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple) -> dict:
-    """fold_targets restricted to the arrival poses from which the seed's cells can be folded
-    into with the ``earlier`` seeds' cells already in place (and nothing else around)."""
-    from planner.moves import MetamoduleState, generate_moves
-    from planner.occupancy import OccupancyGrid
-
+def structure_grid(cells: tuple, earlier: tuple, margin: int) -> OccupancyGrid:
+    """A connector floor around a seed with the ``earlier`` seeds' cells in place (dockable)."""
     every = np.array(list(cells) + list(earlier), dtype=np.int64)
-    grid = OccupancyGrid.around(every, margin=6)
+    grid = OccupancyGrid.around(every, margin=margin)
     lo, hi = grid.lo, grid.lo + grid.shape
     grid.set_floor(int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1]))
     if earlier:
         grid.add(np.array(earlier, dtype=np.int64), dockable=True)
+    return grid
+
+
+@functools.cache
+def foldable_poses(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple) -> dict:
+    """fold_targets restricted to the arrival poses from which the seed's cells can be folded
+    into with the ``earlier`` seeds' cells already in place (and nothing else around)."""
+    grid = structure_grid(cells, earlier, margin=6)
     foot = tuple(int(v) for v in cells[0])
     out = {}
     for (end, rot), targets in fold_targets(type_name, cells, foot_face).items():
@@ -119,22 +101,10 @@ def approach_map(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple)
     """Fewest caterpillar steps from a fixed-end pose (end, rotation, cell) to an arrival pose on
     the seed's connector, up to APPROACH_DEPTH, with the ``earlier`` seeds in place (end poses
     only: clouds and neighbours are checked when a step is taken). Arrival poses map to 0."""
-    from planner.configurations import config_table
-    from planner.lattice import ROT_COMPOSE
-    from planner.moves import FREE_CUBE, _rotated_cells
-    from planner.occupancy import OccupancyGrid
-
-    every = np.array(list(cells) + list(earlier), dtype=np.int64)
-    grid = OccupancyGrid.around(every, margin=10)
-    lo, hi = grid.lo, grid.lo + grid.shape
-    grid.set_floor(int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1]))
-    if earlier:
-        grid.add(np.array(earlier, dtype=np.int64), dockable=True)
+    grid = structure_grid(cells, earlier, margin=10)
     table = config_table(type_name)
     foot = tuple(int(v) for v in cells[0])
     poses = foldable_poses(type_name, cells, foot_face, earlier)
-    from planner.moves import MetamoduleState, generate_moves
-
     dist = {(e, r, foot): 0 for (e, r) in poses}
     ends_faces = {e: np.einsum("nij,j->ni", ROTATIONS, END_FACE[e]) for e in (FOOT, HEAD)}
     # one step out: only landings in a configuration whose fold is free (the seed's own
