@@ -22,7 +22,7 @@ from planner.messages import (
     Status,
     Wait,
 )
-from planner.moves import MetamoduleState, generate_moves
+from planner.moves import MetamoduleState, generate_moves, landing_cells
 from planner.occupancy import OccupancyGrid
 from planner.seeds import APPROACH_DEPTH, approach_map, fold_plan, foldable_poses
 
@@ -259,6 +259,13 @@ class Controller:
         norm = np.linalg.norm(self.force)
         direction = self.force / norm if norm > 0 else self.force
         score = (landing - foot) @ direction
+        # one step of look-ahead (end poses only): a step that leads nowhere along the force
+        # loses to one that opens a second good step, which keeps metamodules such as PAR
+        # from swinging between two cells
+        for i in range(len(moves)):
+            nxt = landing_cells(moves.state(i), self.view)
+            if len(nxt):
+                score[i] += 0.5 * max(0.0, float(((nxt - landing[i]) @ direction).max()))
         if self.previous_cell is not None:
             back = (moves.landing_cell == self.previous_cell).all(axis=1)
             score = score - 0.5 * back

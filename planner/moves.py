@@ -231,3 +231,16 @@ __all__ = [
     "self_collides",
     "transition_cloud",
 ]
+
+
+def landing_cells(start: MetamoduleState, grid: OccupancyGrid) -> np.ndarray:
+    """(K, 3) cells the free end can latch on from ``start``, checking end poses only (no
+    clouds): a cheap look-ahead for choosing among moves."""
+    end = start.fixed_end
+    free_off, faces, group = _landing_groups(start.type_name, end, start.rot)
+    lands = grid.is_connector(free_off + start.cell, faces)
+    cand = _rows_from(start.type_name, end, start.config)[2]
+    cand = cand[lands[group[cand]]]
+    cells = _rotated_cells(start.type_name, end, start.rot)[cand] + start.cell
+    cells = cells[~grid.blocked(cells).any(axis=1)]
+    return cells[:, FREE_CUBE[end]]
