@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.configurations import all_steps
 from planner.kinematics import FOOT, HEAD, joint_transform
 from planner.metamodule import STEP_RAD, STEPS_PER_TURN, TYPE_NAMES, TYPES
 from planner.motion import step_delta
@@ -236,9 +237,7 @@ class CloudTable:
 
     def rows(self, end: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Rows of transitions between configuration indices a and b (broadcast)."""
-        from planner.configurations import all_steps
-
-        steps = _STEPS if _STEPS is not None else all_steps()
+        steps = _steps()
         return row_index(end, steps[np.asarray(a)], steps[np.asarray(b)])
 
     def cloud_offsets(self, end: int, a: int, b: int) -> np.ndarray:
@@ -267,7 +266,9 @@ class CloudTable:
         }
 
 
-_STEPS: np.ndarray | None = None
+@functools.cache
+def _steps() -> np.ndarray:
+    return all_steps()
 
 
 def cache_dir() -> pathlib.Path:
@@ -342,13 +343,8 @@ def _save(type_name: str, parts: dict) -> None:
 @functools.cache
 def cloud_table(type_name: str) -> CloudTable:
     """The cloud table of ``type_name``, loaded from the cache or built (and cached) first."""
-    global _STEPS
     if type_name not in TYPES:
         raise ValueError(f"unknown metamodule type {type_name!r}; valid: {', '.join(TYPE_NAMES)}")
-    if _STEPS is None:
-        from planner.configurations import all_steps
-
-        _STEPS = all_steps()
     path = _table_path(type_name)
     if not (path / "done").exists():
         build_tables((type_name,))
