@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.clouds import cloud_table
 from planner.cover import (
     FOUND,
     INFEASIBLE,
@@ -243,6 +244,9 @@ def solve_recipe(cells, type_name: str, time_limit_s: float = 5.0, name: str = "
     if type_name not in TYPE_NAMES:
         raise RecipeError("invalid", f"unknown metamodule type {type_name!r}; "
                           f"valid: {', '.join(TYPE_NAMES)}")
+    # the one-time load (or first build) of the cloud table is not part of the search
+    cloud_table(type_name)
+    t0 = time.perf_counter()
     v = check_shape(cells)
     deadline = t0 + float(time_limit_s)
     att = _solve(v, type_name, deadline, name, t0)
