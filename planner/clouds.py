@@ -237,7 +237,7 @@ class CloudTable:
 
     def rows(self, end: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Rows of transitions between configuration indices a and b (broadcast)."""
-        steps = _steps()
+        steps = all_steps()
         return row_index(end, steps[np.asarray(a)], steps[np.asarray(b)])
 
     def cloud_offsets(self, end: int, a: int, b: int) -> np.ndarray:
@@ -264,11 +264,6 @@ class CloudTable:
             "mean_cloud_cells": float(sizes.mean()),
             "max_cloud_cells": int(sizes.max()),
         }
-
-
-@functools.cache
-def _steps() -> np.ndarray:
-    return all_steps()
 
 
 def cache_dir() -> pathlib.Path:

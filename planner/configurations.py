@@ -21,10 +21,13 @@ N_CONFIGS = int(np.prod(STEPS_PER_TURN))
 """1296 lattice configurations per metamodule type."""
 
 
+@functools.cache
 def all_steps() -> np.ndarray:
-    """(1296, 6) joint steps of every configuration, in index order."""
+    """(1296, 6) joint steps of every configuration, in index order (read-only, shared)."""
     grids = np.meshgrid(*[np.arange(n) for n in STEPS_PER_TURN], indexing="ij")
-    return np.stack([g.ravel() for g in grids], axis=1)
+    steps = np.stack([g.ravel() for g in grids], axis=1)
+    steps.setflags(write=False)
+    return steps
 
 
 def config_index(steps: np.ndarray) -> np.ndarray:
@@ -90,7 +93,7 @@ def config_table(type_name: str) -> ConfigTable:
             for p in range(8):
                 rotation_index(poses.rot[c, p])
     shape = classify_paths(cells[FOOT])
-    for arr in (steps, angles, cells, free_rot, free_face, shape):
+    for arr in (angles, cells, free_rot, free_face, shape):
         arr.setflags(write=False)
     return ConfigTable(type_name, steps, angles, cells, free_rot, free_face, shape)
 

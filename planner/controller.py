@@ -22,7 +22,7 @@ from planner.messages import (
     Status,
     Wait,
 )
-from planner.moves import MetamoduleState, generate_moves, landing_cells
+from planner.moves import MetamoduleState, generate_moves, landing_cells, transition_cloud
 from planner.occupancy import OccupancyGrid
 from planner.seeds import APPROACH_DEPTH, approach_map, fold_plan, foldable_poses
 
@@ -38,8 +38,6 @@ UNJAM_S = 40.0
 
 def fold_cloud(type_name: str, seed) -> np.ndarray:
     """Cells the recipe's suggested fold into ``seed`` sweeps (its arrival configuration)."""
-    from planner.moves import transition_cloud
-
     start = MetamoduleState(type_name, seed.arrival, 0, seed.foot_rot, tuple(seed.foot))
     return transition_cloud(start, seed.config)
 
@@ -183,7 +181,7 @@ class Controller:
         own = set(_cells(self.state.cells()))
         blockers = np.array([c for c in _cells(blockers) if c not in own], dtype=np.int64)
         blockers = blockers.reshape(-1, 3)
-        inside = self._inside(blockers)
+        inside = self.view.inside(blockers)
         self._blocking = blockers[inside]
         self.view.add(self._blocking, dockable=False)
         try:
@@ -196,10 +194,6 @@ class Controller:
             self._reserve_time = now
             out.append(Reserve(self.id, now, frozenset(_cells(decision.cloud)), now + 3600.0))
         return decision, out
-
-    def _inside(self, cells: np.ndarray) -> np.ndarray:
-        loc = cells - self.view.lo
-        return ((loc >= 0) & (loc < self.view.shape)).all(axis=1)
 
     def _decide(self, now: float, neighbours: list[Status], out: list) -> Move | Wait:
         confirm = self.strategy == OUR_STRATEGY
@@ -240,7 +234,7 @@ class Controller:
         keepout = self._goal_keepout(target) if later else None
         if clear:
             extra = np.array(sorted(clear), dtype=np.int64).reshape(-1, 3)
-            extra = extra[self._inside(extra)]
+            extra = extra[self.view.inside(extra)]
             keepout = extra if keepout is None else np.concatenate([keepout, extra])
         if keepout is not None and len(keepout):
             self.view.add(keepout, dockable=False)
@@ -347,7 +341,7 @@ class Controller:
             cells.extend(_cells(fold_cloud(self.recipe.type_name, self._seed(active))))
         own = set(_cells(self.state.cells()))
         arr = np.array([c for c in cells if c not in own], dtype=np.int64).reshape(-1, 3)
-        return arr[self._inside(arr)]
+        return arr[self.view.inside(arr)]
 
     def _poses(self, order: int) -> dict:
         """Arrival poses on seed ``order``'s connector from which it can be folded into."""

@@ -260,9 +260,7 @@ class LatticeWorld:
             if c.done:
                 continue
             s = c.state
-            floor = s.cell[2] == 0 and tuple(s.fixed_face()) == (0, 0, -1) and self.grid.floor_connector(np.array([s.cell]))[0]
-            dock = self.grid.dock(np.array([np.add(s.cell, s.fixed_face())]))[0]
-            if not (floor or dock):
+            if not self.grid.is_connector(np.array([s.cell]), s.fixed_face()[None])[0]:
                 raise AssertionError(f"metamodule {i} is not attached at {s.cell}")
         if self.filled != sorted(self.filled) or self.filled != list(range(len(self.filled))):
             raise AssertionError(f"seeds filled out of order: {self.filled}")

@@ -92,15 +92,10 @@ def _rotated_local(rot: int) -> np.ndarray:
 
 
 @functools.cache
-def _steps() -> np.ndarray:
-    return all_steps()
-
-
-@functools.cache
 def _rows_from(type_name: str, end: int, config: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Table rows and durations of the transitions from ``config`` to every configuration, and
     the targets (other than ``config``) reachable without self-collision."""
-    steps = _steps()
+    steps = all_steps()
     rows = row_index(end, steps[config][None, :], steps)
     dur = duration_s(steps[config][None, :], steps)
     ok = ~cloud_table(type_name).self_hit[end][rows]
@@ -119,6 +114,13 @@ def _landing_groups(type_name: str, end: int, rot: int):
     key = np.concatenate([cells, faces], axis=1)
     uniq, inverse = np.unique(key, axis=0, return_inverse=True)
     return uniq[:, :3], uniq[:, 3:], inverse.reshape(-1)
+
+
+def _landing(start: MetamoduleState, grid: OccupancyGrid, cand: np.ndarray) -> np.ndarray:
+    """The target configurations among ``cand`` whose free end face lands on a connector."""
+    free_off, faces, group = _landing_groups(start.type_name, start.fixed_end, start.rot)
+    lands = grid.is_connector(free_off + start.cell, faces)
+    return cand[lands[group[cand]]]
 
 
 @dataclass(frozen=True)
@@ -204,13 +206,11 @@ def generate_moves(
     """
     end = start.fixed_end
     tname = start.type_name
-    rows, dur, cand = _rows_from(tname, end, start.config)
+    _, dur, cand = _rows_from(tname, end, start.config)
     if targets is not None:
         cand = np.intersect1d(cand, np.asarray(targets, dtype=np.int64))
     if require_landing:
-        free_off, faces, group = _landing_groups(tname, end, start.rot)
-        lands = grid.is_connector(free_off + start.cell, faces)
-        cand = cand[lands[group[cand]]]
+        cand = _landing(start, grid, cand)
     cells = _rotated_cells(tname, end, start.rot)[cand] + start.cell
     free = cells[:, FREE_CUBE[end]]
     ok, world, seg = _free_clouds(start, cand, grid)
@@ -237,10 +237,7 @@ def landing_cells(start: MetamoduleState, grid: OccupancyGrid) -> np.ndarray:
     """(K, 3) cells the free end can latch on from ``start``, checking end poses only (no
     clouds): a cheap look-ahead for choosing among moves."""
     end = start.fixed_end
-    free_off, faces, group = _landing_groups(start.type_name, end, start.rot)
-    lands = grid.is_connector(free_off + start.cell, faces)
-    cand = _rows_from(start.type_name, end, start.config)[2]
-    cand = cand[lands[group[cand]]]
+    cand = _landing(start, grid, _rows_from(start.type_name, end, start.config)[2])
     cells = _rotated_cells(start.type_name, end, start.rot)[cand] + start.cell
     cells = cells[~grid.blocked(cells).any(axis=1)]
     return cells[:, FREE_CUBE[end]]

@@ -55,6 +55,10 @@ class OccupancyGrid:
         inside = (loc.astype(np.uint64) < self.shape.astype(np.uint64)).all(axis=-1)
         return loc, inside
 
+    def inside(self, cells: np.ndarray) -> np.ndarray:
+        """Whether each cell (..., 3) lies in the world box."""
+        return self._local(cells)[1]
+
     def _flat(self, cells: np.ndarray) -> np.ndarray:
         """Index into the padded arrays; cells outside the box land on the border."""
         loc = np.clip(np.asarray(cells, dtype=np.int64) - self.lo + PAD, 0, self._hi)
