@@ -122,14 +122,19 @@ def run_assembly(
     obstacles=None,
     check: bool = False,
     progress=None,
+    on_transition=None,
 ) -> AssemblyResult:
-    """Assemble ``recipe`` in the lattice world; same inputs and seed give the same result."""
+    """Assemble ``recipe`` in the lattice world; same inputs and seed give the same result.
+
+    ``on_transition(record)`` is called with every TransitionRecord as it is computed."""
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; valid: {', '.join(STRATEGIES)}")
     starts = default_starts(recipe, condition=condition) if starts is None else starts
     if len(starts) < len(recipe.seeds):
-        raise ValueError(f"{len(recipe.seeds)} seeds need at least as many metamodules, got {len(starts)}")
+        raise ValueError(
+            f"{len(recipe.seeds)} seeds need at least as many metamodules, got {len(starts)}"
+        )
     grid = world_grid(recipe, starts, obstacles)
     config = WorldConfig() if config is None else config
     world = LatticeWorld(recipe, starts, strategy, grid, np.random.default_rng(seed), config, check)
-    return world.run(progress)
+    return world.run(progress, on_transition)

@@ -121,7 +121,9 @@ class LatticeWorld:
         self.cfg = WorldConfig() if config is None else config
         self.check = check
         child = rng.spawn(len(starts))
-        self.ctl = [Controller(i, s, recipe, strategy, grid, child[i]) for i, s in enumerate(starts)]
+        self.ctl = [
+            Controller(i, s, recipe, strategy, grid, child[i]) for i, s in enumerate(starts)
+        ]
         self.cells = [set(map(tuple, s.cells().tolist())) for s in starts]
         self.motion: dict[int, tuple[float, set, Move]] = {}
         self.queue: list = []
@@ -134,6 +136,7 @@ class LatticeWorld:
         self.last_progress = 0.0
         self.filled: list[int] = []
         self.starts = [state_json(s) for s in starts]
+        self.on_transition = None
         self._check_start()
 
     def _check_start(self) -> None:
@@ -206,7 +209,7 @@ class LatticeWorld:
                 self.collision_log.append(
                     {"time": self.now, "metamodules": [i, j], "cells": sorted(cloud & busy)}
                 )
-                self.trace.append(self._record(i, move, self.now, collided=True))
+                self._emit(self._record(i, move, self.now, collided=True))
                 self._broadcast(i, self.ctl[i].bumped(self.now))
                 self._push(self.now + RETRY_S + self._pause(), "decide", i)
                 return
@@ -229,8 +232,13 @@ class LatticeWorld:
             collided,
         )
 
+    def _emit(self, record: TransitionRecord) -> None:
+        self.trace.append(record)
+        if self.on_transition is not None:
+            self.on_transition(record)
+
     def _done(self, i: int, move: Move) -> None:
-        self.trace.append(self._record(i, move, self.now))
+        self._emit(self._record(i, move, self.now))
         del self.motion[i]
         c = self.ctl[i]
         was_taken = len(c.taken)
@@ -266,7 +274,10 @@ class LatticeWorld:
             raise AssertionError(f"seeds filled out of order: {self.filled}")
 
     # ------------------------------------------------------------------ running
-    def run(self, progress=None) -> AssemblyResult:
+    def run(self, progress=None, on_transition=None) -> AssemblyResult:
+        """Runs to the end; ``progress(filled, n_seeds, now)`` after each transition,
+        ``on_transition(record)`` with each TransitionRecord as soon as it is known (for streaming)."""
+        self.on_transition = on_transition
         t_wall = time.perf_counter()
         for i in range(len(self.ctl)):
             self._push(float(self.rng.uniform(0.0, 1.0)), "decide", i)
@@ -295,7 +306,9 @@ class LatticeWorld:
             if len(self.filled) == n_seeds:
                 break
         success = len(self.filled) == n_seeds
-        final = sorted(tuple(c) for i in range(len(self.ctl)) if self.ctl[i].done for c in self.cells[i])
+        final = sorted(
+            tuple(c) for i in range(len(self.ctl)) if self.ctl[i].done for c in self.cells[i]
+        )
         return AssemblyResult(
             success,
             sum(self.moves),

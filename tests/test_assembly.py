@@ -49,7 +49,6 @@ def test_same_seed_same_trace(cube_recipe):
     assert json.dumps(a) == json.dumps(b)
 
 
-
 @pytest.mark.parametrize(("strategy", "seed"), [("reserve", 0), ("greedy", 1), ("slope", 2)])
 def test_invariants_hold(cube_recipe, strategy, seed):
     # check=True makes the world assert after every transition: no shared cell, every
@@ -73,7 +72,9 @@ def test_our_strategy_assembles_the_cube(cube_recipe):
     assert sum(r.collisions for r in results) <= 4
     greedy = [run_assembly(cube_recipe, "greedy", seed=s) for s in range(2)]
     assert sum(r.collisions for r in greedy) > sum(r.collisions for r in results[:2])
-    assert results[0].as_json(with_trace=True)["trace"] != results[1].as_json(with_trace=True)["trace"]
+    assert (
+        results[0].as_json(with_trace=True)["trace"] != results[1].as_json(with_trace=True)["trace"]
+    )
 
 
 def test_default_starts_are_about_twenty_cells_away(cube_recipe):
@@ -93,8 +94,14 @@ def test_default_starts_are_about_twenty_cells_away(cube_recipe):
         ('{"format": "x", "version": 1}', "format"),
         ('{"format": "roombots-start", "version": 2, "metamodules": []}', "version"),
         ('{"format": "roombots-start", "version": 1, "metamodules": []}', "metamodules"),
-        ('{"format": "roombots-start", "version": 1, "metamodules": [{"foot": [1, 2]}]}', r"metamodules\[0\]\.foot"),
-        ('{"format": "roombots-start", "version": 1, "metamodules": [{"foot": [1, 2, 0], "config": 5000}]}', r"metamodules\[0\]\.config"),
+        (
+            '{"format": "roombots-start", "version": 1, "metamodules": [{"foot": [1, 2]}]}',
+            r"metamodules\[0\]\.foot",
+        ),
+        (
+            '{"format": "roombots-start", "version": 1, "metamodules": [{"foot": [1, 2, 0], "config": 5000}]}',
+            r"metamodules\[0\]\.config",
+        ),
     ],
 )
 def test_bad_start_files_are_rejected(tmp_path, content, message):
@@ -126,8 +133,15 @@ def test_cli_assemble_writes_result_and_trace(tmp_path, cube_recipe):
     p = _cli("assemble", str(rec), "--seed", "1", "--json", "--trace", str(trace))
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
-    for key in ("success", "moves_total", "moves_per_metamodule", "collisions", "deadlock",
-                "sim_time_s", "wall_time_s"):
+    for key in (
+        "success",
+        "moves_total",
+        "moves_per_metamodule",
+        "collisions",
+        "deadlock",
+        "sim_time_s",
+        "wall_time_s",
+    ):
         assert key in out
     assert out["success"] is True
     assert len(json.loads(trace.read_text())["trace"]) >= out["moves_total"]
@@ -140,3 +154,10 @@ def test_cli_assemble_rejects_bad_input(tmp_path):
     assert p.returncode == 2 and "bad.json" in p.stderr
     p = _cli("assemble", str(bad), "--strategy", "fastest")
     assert p.returncode == 2 and "greedy" in p.stderr
+
+
+def test_on_transition_streams_the_trace_in_order(cube_recipe):
+    seen = []
+    r = run_assembly(cube_recipe, "reserve", seed=1, on_transition=seen.append)
+    assert seen == r.trace
+    assert len(seen) >= r.moves_total
