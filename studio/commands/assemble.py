@@ -17,8 +17,9 @@ from planner.assembly import load_starts, run_assembly
 from planner.force import STRATEGIES
 from planner.formats import FormatError, load_json_file, recipe_from_json
 from studio.cli import UsageError
+from studio.commands import assemble_mujoco
 
-WORLDS = ("lattice",)
+WORLDS = ("lattice", "mujoco")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -32,6 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--condition", type=int, default=0, help="shift of the default start rows")
     p.add_argument("--trace", help="write the trace (every transition) to this JSON file")
     p.add_argument("--json", action="store_true", help="print JSON")
+    assemble_mujoco.add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -59,6 +61,8 @@ def run(args: argparse.Namespace) -> int:
             )
     if args.seeds is not None and not 1 <= args.seeds <= 10000:
         raise UsageError(f"--seeds must be 1..10000, got {args.seeds}")
+    if args.world == "mujoco":
+        return assemble_mujoco.run(args, recipe, starts)
     try:
         if args.seeds is None:
             result = run_assembly(

@@ -1,0 +1,56 @@
+"""Numbers of the physical assembly world (issue 6), kept apart from the locomotion defaults.
+
+The locomotion models (sim.model_builder.PhysicsParams) use soft servos (kp 60) and default
+welds; assembly needs a latched metamodule to hold its pose within a few millimetres, so it has
+stiffer servos and welds (docs/mujoco_assembly.md gives the measurements behind each number).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.model_builder import PhysicsParams
+
+
+@dataclass(frozen=True)
+class AssemblyPhysics:
+    """Physics, docking tolerances and timing of the MuJoCo assembly world (SI units)."""
+
+    timestep: float = 0.004
+    """Physics step (s)."""
+    kp: float = 1000.0
+    """Position servo stiffness (N m / rad); torque stays limited to the hardware 7 / 5 N m."""
+    kv: float = 2.0
+    """Position servo velocity gain (N m s / rad): damps the swing of cantilevered parts."""
+    weld_solref: tuple[float, float] = (0.008, 1.0)
+    """Weld time constant (s, >= 2 timesteps or MuJoCo clamps it) and damping ratio."""
+    weld_solimp: tuple[float, float, float, float, float] = (0.95, 0.99, 0.001, 0.5, 2.0)
+    """Weld impedance (MuJoCo solimp)."""
+    latch_pos_tol_m: float = 0.012
+    """An end face latches only when its cube centre is this close to the connector's (m)."""
+    latch_angle_tol_rad: float = float(np.radians(8.0))
+    """... and its orientation this close to the lattice orientation (rad)."""
+    servo_tol_rad: float = float(np.radians(2.0))
+    """A joint has reached its target when within this angle (rad)."""
+    servo_timeout_s: float = 2.0
+    """Time after the trajectory's end for the joints (and a step's free end) to arrive (s)."""
+    topple_tol_m: float = 0.03
+    """A standing metamodule whose part is this far from its lattice pose has toppled (m)."""
+    contact_depth_m: float = 0.0005
+    """Penetration (m) from which a contact between two metamodules is a collision."""
+    check_every: int = 5
+    """Physics steps between checks of motions, contacts and welds."""
+    latch_s: tuple[float, float] = (0.3, 1.2)
+    """Time the connector takes to latch (uniform, seeded) before the old end lets go (s)."""
+    latency_s: float = 0.05
+    """Broadcast delivery delay (s), as in the lattice world."""
+    deadlock_s: float = 300.0
+    """No seed taken or filled for this long (physics time) is a dead-lock (s)."""
+    max_time_s: float = 3000.0
+    """Physics time limit of one run (s)."""
+
+    def model_params(self) -> PhysicsParams:
+        """The model builder's parameters with this world's timestep and servo gains."""
+        return PhysicsParams(timestep=self.timestep, kp=self.kp, kv=self.kv)

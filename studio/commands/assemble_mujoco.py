@@ -1,0 +1,94 @@
+"""`roombots assemble RECIPE.json --world mujoco`: the physical assembly (sim.assembly_world).
+
+With ``--seeds N`` it runs both worlds for seeds 0..N-1 and reports whether they agree on
+success, and why they differ where they do (sim.assembly_compare).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+
+from studio.cli import UsageError
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--frames", help="--world mujoco: write the pose stream to this .npz file")
+    p.add_argument(
+        "--frame-rate", type=float, default=30.0, help="--world mujoco: frames per second (30)"
+    )
+    p.add_argument(
+        "--max-time",
+        type=float,
+        default=None,
+        help="--world mujoco: physics time limit in seconds (default 3000)",
+    )
+
+
+def run(args: argparse.Namespace, recipe, starts) -> int:
+    from sim.assembly_compare import compare_worlds
+    from sim.assembly_params import AssemblyPhysics
+    from sim.assembly_world import run_mujoco_assembly
+
+    if not 0 < args.frame_rate <= 1000:
+        raise UsageError(f"--frame-rate must be in (0, 1000], got {args.frame_rate}")
+    physics = None
+    if args.max_time is not None:
+        if not args.max_time > 0:
+            raise UsageError(f"--max-time must be positive, got {args.max_time}")
+        physics = AssemblyPhysics(max_time_s=args.max_time)
+    if args.frames and args.seeds is not None:
+        raise UsageError("--frames writes one run: give --seed, not --seeds")
+    try:
+        if args.seeds is not None:
+            summary = compare_worlds(
+                recipe,
+                args.strategy,
+                range(args.seeds),
+                starts,
+                args.condition,
+                physics,
+                progress=lambda row: print(
+                    f"seed {row.seed}: lattice {row.lattice['success']}, mujoco "
+                    f"{row.mujoco['success']}",
+                    file=sys.stderr,
+                ),
+            )
+            _print_summary(summary, args.json)
+            return 0
+        result = run_mujoco_assembly(
+            recipe,
+            args.strategy,
+            args.seed,
+            starts,
+            args.condition,
+            physics=physics,
+            frame_rate_hz=args.frame_rate,
+            frames_path=args.frames,
+        )
+    except ValueError as exc:
+        raise UsageError(str(exc)) from exc
+    if args.trace:
+        pathlib.Path(args.trace).write_text(json.dumps(result.as_json(with_trace=True)))
+    out = result.as_json()
+    if args.json:
+        print(json.dumps(out))
+    else:
+        for key, value in out.items():
+            print(f"{key}: {value}")
+    return 0
+
+
+def _print_summary(summary: dict, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(summary))
+        return
+    print(f"{summary['runs']} seeds, {summary['type']} {summary['recipe']}, {summary['strategy']}")
+    print(f"  lattice success: {100 * summary['lattice_success']:.0f} %")
+    print(f"  mujoco success:  {100 * summary['mujoco_success']:.0f} %")
+    print(f"  agreement:       {100 * summary['agreement']:.0f} %")
+    for row in summary["rows"]:
+        if not row["agree"]:
+            print(f"  seed {row['seed']}: {row['why']}")
