@@ -1,9 +1,12 @@
 """Locomotion benchmark: our evaluation path against raw batched MuJoCo, CPG share, optimisations.
 
 Prints, for a metamodule (PER) and Quad6:
-- evaluations/s of the whole path (CPG targets, speed limit, rollout, fitness) and of raw
-  ``mujoco.rollout`` on the same model, the same episodes and the same controls; the ratio;
+- evaluations/s of the whole path (CPG targets, speed limit, segmented rollout, fitness) with
+  early stopping off, and of raw ``mujoco.rollout`` on the same model, the same episodes and the
+  same controls (one uninterrupted call); the ratio (median of 5 interleaved repeats, min-max);
 - the CPG's share of the path's time;
+- the path with early stopping of collided episodes on (what the optimiser uses), and the share
+  of physics steps it saved on these random gaits;
 - the wall time of one 50 x 100 two-layer PSO optimisation (hybrid setting), validation included.
 
 ``--quick`` shrinks the optimisations to 10 x 5 (for a smoke run).
@@ -22,37 +25,58 @@ from sim.optimize import run_gait
 from sim.robots import get_robot
 
 
-def throughput(robot_name: str, batch: int = 50, repeats: int = 3, nthread: int = 2) -> dict:
+def throughput(robot_name: str, batch: int = 50, repeats: int = 5, nthread: int = 2) -> dict:
+    """Side by side, interleaved, ``repeats`` times: our path without and with early stopping,
+    and raw rollout of the same episodes (targets precomputed, one uninterrupted call)."""
     robot = get_robot(robot_name)
     rng = np.random.default_rng(0)
-    with Evaluator(robot, nthread=nthread) as ev:
+    with (
+        Evaluator(robot, nthread=nthread, early_stop=False) as ev,
+        Evaluator(robot, nthread=nthread) as ev_stop,
+    ):
         gaits = [
             (rng.integers(0, 3, (batch, robot.n_joints)), rng.random((batch, ev.layout.dim)))
             for _ in range(repeats)
         ]
         states = ev.initial_states(batch)
         ctrls = [ev.targets(m, u, states) for m, u in gaits]
-        ev.evaluate(*gaits[0])  # warm up the pool
-        t_ours = t_cpg = t_raw = 0.0
+        ev.evaluate(*gaits[0])  # warm up the pools
+        ev_stop.evaluate(*gaits[0])
+        ratio, ratio_stop, share, ours, raw, stop, saved = [], [], [], [], [], [], []
         for (m, u), ctrl in zip(gaits, ctrls, strict=True):
             t0 = time.perf_counter()
             ev.evaluate(m, u)
-            t_ours += time.perf_counter() - t0
-            t0 = time.perf_counter()
-            ev.targets(m, u, states)
-            t_cpg += time.perf_counter() - t0
+            t_ours = time.perf_counter() - t0
             t0 = time.perf_counter()
             ev.physics(states, ctrl)  # raw batched MuJoCo: rollout only, same episodes
-            t_raw += time.perf_counter() - t0
-        n = batch * repeats
+            t_raw = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            res = ev_stop.evaluate(m, u)
+            t_stop = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            ev.targets(m, u, states)
+            t_cpg = time.perf_counter() - t0
+            ratio.append(t_raw / t_ours)
+            ratio_stop.append(t_raw / t_stop)
+            share.append(t_cpg / t_ours)
+            ours.append(batch / t_ours)
+            raw.append(batch / t_raw)
+            stop.append(batch / t_stop)
+            saved.append(1.0 - res.steps.sum() / (batch * ev.nstep))
+        med = np.median
         return {
             "robot": robot_name,
             "episode_s": ev.episode.duration,
             "steps": ev.nstep,
-            "ours_eval_s": n / t_ours,
-            "raw_eval_s": n / t_raw,
-            "ratio": t_raw / t_ours,
-            "cpg_share": t_cpg / t_ours,
+            "ours_eval_s": med(ours),
+            "raw_eval_s": med(raw),
+            "stop_eval_s": med(stop),
+            "ratio": med(ratio),
+            "ratio_min": min(ratio),
+            "ratio_max": max(ratio),
+            "ratio_stop": med(ratio_stop),
+            "steps_saved": med(saved),
+            "cpg_share": med(share),
         }
 
 
@@ -65,13 +89,18 @@ def main() -> int:
     args = ap.parse_args()
     particles, iterations = (10, 5) if args.quick else (50, 100)
     if not args.no_throughput:
-        print("evaluation throughput, 2 threads, batches of 50 random hybrid gaits")
-        print(f"{'robot':7s} {'ours ev/s':>10s} {'raw ev/s':>10s} {'ratio':>7s} {'CPG share':>10s}")
+        print("evaluation throughput, 2 threads, batches of 50 random hybrid gaits, median of 5")
+        print(
+            f"{'robot':7s} {'raw ev/s':>9s} {'ours ev/s':>10s} {'ratio':>7s} {'(min-max)':>13s}"
+            f" {'CPG share':>9s} {'+early stop ev/s':>17s} {'ratio':>7s} {'steps saved':>11s}"
+        )
     for name in [] if args.no_throughput else args.robots:
         r = throughput(name)
         print(
-            f"{name:7s} {r['ours_eval_s']:10.1f} {r['raw_eval_s']:10.1f} {r['ratio']:7.1%} "
-            f"{r['cpg_share']:10.1%}   ({r['episode_s']} s episodes, {r['steps']} steps)",
+            f"{name:7s} {r['raw_eval_s']:9.1f} {r['ours_eval_s']:10.1f} {r['ratio']:7.1%} "
+            f"({r['ratio_min']:5.1%}-{r['ratio_max']:5.1%}) {r['cpg_share']:9.1%} "
+            f"{r['stop_eval_s']:17.1f} {r['ratio_stop']:7.1%} {r['steps_saved']:11.1%}"
+            f"   ({r['episode_s']} s episodes, {r['steps']} steps)",
             flush=True,
         )
     if not args.no_optimisation:

@@ -91,6 +91,59 @@ def outputs(modes: np.ndarray, state: CPGState, offset: np.ndarray) -> np.ndarra
     return np.where(modes == OSCILLATION, osc, np.where(modes == ROTATION, state.phi, offset))
 
 
+@dataclass(frozen=True)
+class CPGProgram:
+    """What stays fixed while a batch of networks runs: modes and the per-edge/joint constants."""
+
+    net: CPGNetwork
+    modes: np.ndarray
+    """(P, n) int joint modes."""
+    big_r: np.ndarray
+    """(P, n) target amplitude of eq. 4 (rad), see ``coupling_amplitude``."""
+    offset: np.ndarray
+    """(P, n) offsets X (rad)."""
+    psi: np.ndarray
+    """(P, n, n) antisymmetric phase biases (rad)."""
+    weights: np.ndarray
+    """(n, n) coupling weights (1/s)."""
+
+
+def cpg_program(
+    net: CPGNetwork,
+    modes: np.ndarray,
+    amplitude: np.ndarray,
+    offset: np.ndarray,
+    psi_edges: np.ndarray,
+) -> CPGProgram:
+    """modes (P, n) int, amplitude R (P, n) rad, offset X (P, n) rad, psi_edges (P, E) rad."""
+    modes = np.asarray(modes)
+    return CPGProgram(
+        net,
+        modes,
+        coupling_amplitude(modes, np.asarray(amplitude, dtype=np.float64)),
+        np.asarray(offset, dtype=np.float64),
+        net.psi_matrix(psi_edges),
+        net.weights(),
+    )
+
+
+def initial_state(p: int, n: int) -> CPGState:
+    """Phase 0, amplitude 0 (amplitudes ramp up at rate a)."""
+    return CPGState(np.zeros((p, n)), np.zeros((p, n)))
+
+
+def run_segment(
+    prog: CPGProgram, state: CPGState, dt: float, nstep: int
+) -> tuple[np.ndarray, CPGState]:
+    """Targets (P, nstep, n) (rad) for ``nstep`` steps of ``dt`` (s) from ``state``, and the state
+    after them; running two segments back to back gives exactly one segment of the sum."""
+    out = np.empty(prog.modes.shape[:1] + (nstep, prog.net.n))
+    for t in range(nstep):
+        out[:, t] = outputs(prog.modes, state, prog.offset)
+        state = cpg_step(prog.net, state, prog.big_r, prog.psi, prog.weights, dt)
+    return out, state
+
+
 def run_cpg(
     net: CPGNetwork,
     modes: np.ndarray,
@@ -107,20 +160,13 @@ def run_cpg(
     modes (P, n) int, amplitude R (P, n) rad, offset X (P, n) rad, psi_edges (P, E) rad.
     Starts from phase ``phi0`` and amplitude ``r0`` (default 0). Row t is the output at t * dt.
     """
-    modes = np.asarray(modes)
-    p = modes.shape[0]
-    big_r = coupling_amplitude(modes, np.asarray(amplitude, dtype=np.float64))
-    psi = net.psi_matrix(psi_edges)
-    weights = net.weights()
+    prog = cpg_program(net, modes, amplitude, offset, psi_edges)
+    p = prog.modes.shape[0]
     state = CPGState(
         np.zeros((p, net.n)) if phi0 is None else np.array(phi0, dtype=np.float64),
         np.zeros((p, net.n)) if r0 is None else np.array(r0, dtype=np.float64),
     )
-    out = np.empty((p, nstep, net.n))
-    for t in range(nstep):
-        out[:, t] = outputs(modes, state, offset)
-        state = cpg_step(net, state, big_r, psi, weights, dt)
-    return out
+    return run_segment(prog, state, dt, nstep)[0]
 
 
 def rate_limit(

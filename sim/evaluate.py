@@ -1,11 +1,16 @@
-"""Batched gait evaluation: CPG targets first, then the physics with ``mujoco.rollout``.
+"""Batched gait evaluation: CPG targets, then the physics with ``mujoco.rollout``.
 
-The controller is open loop, so each episode's joint targets are computed before its physics.
-A batch is split into chunks; while one chunk's physics runs on the rollout thread pool (which
-releases the GIL), the next chunk's CPG runs in Python. Fitness is the centre of mass's net
-horizontal speed between the settling time and the end (m/s); 0 for an episode with
-module–module contact; 0 (and counted) for an episode that diverged: MuJoCo resets a diverging
-state silently inside rollout, which shows as the clock going backwards, or non-finite values.
+The controller is open loop, so targets never depend on the physics. An episode is run in time
+segments (``EpisodeSpec.segment``): while one segment's physics runs on the rollout thread pool
+(which releases the GIL), the next segment's CPG targets are computed in Python; after each
+segment, episodes that have had a module–module contact or diverged are stopped, since their
+fitness is 0 whatever follows. Every segment starts with a zero solver warm start, so results
+depend on neither the batch, the thread count nor which episodes were stopped.
+
+Fitness is the centre of mass's net horizontal speed between the settling time and the end (m/s);
+0 for an episode with module–module contact; 0 (and counted) for an episode that diverged: MuJoCo
+resets a diverging state silently inside rollout, which shows as the clock going backwards, or
+non-finite values.
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from sim.cpg import CPGNetwork, rate_limit, run_cpg
+from sim.cpg import CPGNetwork, cpg_program, initial_state, rate_limit, run_cpg, run_segment
 from sim.gait import Layout
 from sim.model_builder import PhysicsParams
 from sim.robots import Robot
@@ -37,6 +42,8 @@ class EpisodeSpec:
     """CPG integration and servo-target period (s); targets are held between updates."""
     perturb: float = 1e-3
     """Standard deviation (rad) of the joint-angle perturbation of validation starts."""
+    segment: float = 0.5
+    """Physics segment (s): collided or diverged episodes stop at the end of the segment."""
 
 
 @dataclass(frozen=True)
@@ -46,27 +53,38 @@ class EvalResult:
     fitness: np.ndarray
     """(P,) fitness (m/s): net horizontal COM speed after settling, 0 if collided or diverged."""
     speed: np.ndarray
-    """(P,) the speed before penalties (m/s; 0 where diverged)."""
+    """(P,) the speed before penalties (m/s; 0 where diverged or stopped early)."""
     collided: np.ndarray
     """(P,) bool, module–module contact at some step."""
     diverged: np.ndarray
     """(P,) bool, clock went backwards or state not finite (MuJoCo warning)."""
+    steps: np.ndarray | None = None
+    """(P,) physics steps simulated (fewer than the episode's where stopped early)."""
+
+
+def _broken(sens: np.ndarray, timestep: float, clock0: np.ndarray | None = None) -> np.ndarray:
+    """(P,) bool: traces (P, T, 5) whose clock goes backwards (also against ``clock0`` (P,), the
+    previous segment's last time) or that hold non-finite or absurd values."""
+    clock = sens[:, :, 0]
+    if clock0 is not None:
+        clock = np.concatenate([clock0[:, None], clock], axis=1)
+    finite = np.isfinite(sens).all(axis=(1, 2))
+    backwards = (np.diff(clock, axis=1) < 0.5 * timestep).any(axis=1)
+    return backwards | ~finite | (np.abs(sens[:, :, 1:4]) > 100.0).any(axis=(1, 2))
 
 
 def fitness_from_sensors(sens: np.ndarray, timestep: float, episode: EpisodeSpec) -> EvalResult:
     """Fitness of episodes from their sensor traces (P, nstep, 5): clock, com (3), self contact."""
-    clock = sens[:, :, 0]
     com = sens[:, :, 1:4]
-    finite = np.isfinite(sens).all(axis=(1, 2))
-    backwards = (np.diff(clock, axis=1) < 0.5 * timestep).any(axis=1)
-    diverged = backwards | ~finite | (np.abs(com) > 100.0).any(axis=(1, 2))
+    diverged = _broken(sens, timestep)
     i0 = int(round(episode.settle / timestep))
     disp = com[:, -1, :2] - com[:, i0, :2]
     speed = np.linalg.norm(disp, axis=1) / (episode.duration - episode.settle)
     speed = np.where(diverged | ~np.isfinite(speed), 0.0, speed)
     collided = (sens[:, :, 4] > 0).any(axis=1) & ~diverged
     fit = np.where(collided | diverged, 0.0, speed)
-    return EvalResult(fit, speed, collided, diverged)
+    steps = np.full(sens.shape[0], sens.shape[1])
+    return EvalResult(fit, speed, collided, diverged, steps)
 
 
 class Evaluator:
@@ -78,14 +96,15 @@ class Evaluator:
         params: PhysicsParams | None = None,
         episode: EpisodeSpec | None = None,
         nthread: int = 2,
-        chunks: int = 2,
+        early_stop: bool = True,
     ) -> None:
         self.robot = robot
         self.params = params or PhysicsParams()
         self.episode = episode or EpisodeSpec()
         self.model = robot.compile(self.params)
         self.nthread = nthread
-        self.chunks = chunks
+        self.early_stop = early_stop
+        """Stop collided/diverged episodes after their segment (off: only to time the cost)."""
         self.datas = [mujoco.MjData(self.model) for _ in range(max(nthread, 1))]
         self.pool = rollout.Rollout(nthread=nthread)
         self._exec = ThreadPoolExecutor(max_workers=1)
@@ -95,6 +114,7 @@ class Evaluator:
         self.sub = max(1, int(round(self.episode.control_dt / dt)))
         self.nstep = int(round(self.episode.duration / dt))
         self.ncontrol = -(-self.nstep // self.sub)
+        self.seg_control = max(1, int(round(self.episode.segment / self.episode.control_dt)))
         d = self.datas[0]
         mujoco.mj_resetData(self.model, d)
         mujoco.mj_forward(self.model, d)
@@ -133,18 +153,19 @@ class Evaluator:
         lim = rate_limit(raw, start, self.robot.joint_speed, cdt)
         return np.repeat(lim, self.sub, axis=1)[:, : self.nstep]
 
-    def physics(self, states: np.ndarray, ctrl: np.ndarray) -> np.ndarray:
-        """Sensor traces (P, nstep, 5) of episodes from ``states`` under ``ctrl``."""
-        n = states.shape[0]
-        _, sens = self.pool.rollout(
+    def physics(self, states: np.ndarray, ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Sensor traces (P, T, 5) and final states (P, nstate) of episodes from ``states`` under
+        ``ctrl`` (P, T, nu), T steps in one uninterrupted rollout from a zero warm start."""
+        n, nstep = ctrl.shape[:2]
+        state, sens = self.pool.rollout(
             self.model,
             self.datas,
             states,
             ctrl,
-            nstep=self.nstep,
+            nstep=nstep,
             initial_warmstart=np.zeros((n, self.model.nv)),
         )
-        return sens
+        return sens, state[:, -1]
 
     def evaluate(
         self, modes: np.ndarray, u: np.ndarray, rng: np.random.Generator | None = None
@@ -154,20 +175,62 @@ class Evaluator:
         u = np.atleast_2d(np.asarray(u, dtype=np.float64))
         n = modes.shape[0]
         states = self.initial_states(n, rng)
-        bounds = np.linspace(0, n, min(self.chunks, n) + 1).astype(int)
-        parts = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
-        sens = []
-        pending = None
-        for s in parts:
-            ctrl = self.targets(modes[s], u[s], states[s])
-            if pending is not None:
-                sens.append(pending.result())
-            pending = self._exec.submit(self.physics, states[s], ctrl)
-        sens.append(pending.result())
-        res = fitness_from_sensors(np.concatenate(sens), self.model.opt.timestep, self.episode)
-        self.diverged_total += int(res.diverged.sum())
+        dt = self.model.opt.timestep
+        cdt = self.sub * dt
+        amp, off, psi = self.layout.decode(u)
+        prog = cpg_program(self.net, modes, amp, off, psi)
+        cpg = initial_state(n, self.net.n)
+        cur = states[:, 1 + self.hinge_qpos]
+        sens = np.full((n, self.nstep, self.model.nsensordata), np.nan)
+        alive = np.arange(n)
+        stopped = np.zeros(n, bool)
+        collided = np.zeros(n, bool)
+        diverged = np.zeros(n, bool)
+        steps = np.zeros(n, int)
+        clock = states[:, 0] - dt  # the clock sensor reads the time before each step
+
+        def segment_ctrl(kn: int) -> np.ndarray:
+            nonlocal cpg, cur
+            raw, cpg = run_segment(prog, cpg, cdt, kn)
+            lim = rate_limit(raw, cur, self.robot.joint_speed, cdt)
+            cur = lim[:, -1]
+            return np.repeat(lim, self.sub, axis=1)
+
+        k0 = 0
+        ctrl = segment_ctrl(min(self.seg_control, self.ncontrol))
+        while k0 < self.ncontrol and len(alive):
+            a = k0 * self.sub
+            b = min(a + ctrl.shape[1], self.nstep)
+            job = self._exec.submit(self.physics, states[alive], ctrl[alive, : b - a])
+            k1 = k0 + self.seg_control
+            if k1 < self.ncontrol:  # the next segment's targets, while this one's physics runs
+                nxt = segment_ctrl(min(self.seg_control, self.ncontrol - k1))
+            blk, final = job.result()
+            sens[alive, a:b] = blk
+            states[alive] = final
+            steps[alive] = b
+            bad = _broken(blk, dt, clock[alive])
+            clock[alive] = blk[:, -1, 0]
+            diverged[alive] |= bad
+            collided[alive] |= (blk[:, :, 4] > 0).any(axis=1) & ~bad & ~diverged[alive]
+            if self.early_stop:
+                stopped[alive] = collided[alive] | diverged[alive]
+                alive = alive[~stopped[alive]]
+            k0 = k1
+            if k1 < self.ncontrol:
+                ctrl = nxt
+        done = ~stopped
+        res = fitness_from_sensors(sens[done], dt, self.episode)
+        fit = np.zeros(n)
+        speed = np.zeros(n)
+        fit[done], speed[done] = res.fitness, res.speed
+        collided[done], diverged[done] = res.collided, res.diverged
+        collided &= ~diverged
+        fit[collided | diverged] = 0.0
+        out = EvalResult(fit, speed, collided, diverged, steps)
+        self.diverged_total += int(out.diverged.sum())
         self.evaluations += n
-        return res
+        return out
 
     def validate(
         self, modes: np.ndarray, u: np.ndarray, rng: np.random.Generator, starts: int = 10

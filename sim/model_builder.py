@@ -49,8 +49,10 @@ MODULE_JOINT_SPEED = SPEED_RAD_S[:3]
 class PhysicsParams:
     """Numbers of the physics model (SI units unless said)."""
 
-    timestep: float = 0.004
-    """Physics step (s); 0.0025 or less is needed only for stiff docking welds (DESIGN §4)."""
+    timestep: float = 0.02 / 3
+    """Physics step (s): 3 per 0.02 s control period. Gait speeds at this step agree with
+    0.004 s and 0.002 s as closely as those two agree with each other (docs/locomotion.md);
+    0.0025 or less is needed only for stiff docking welds (DESIGN §4)."""
     part_mass: float = MODULE_MASS_KG / 4
     """Mass of one hemisphere (kg)."""
     collision_radius: float = 0.48

@@ -20,6 +20,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from sim.cpg import LOCKED as LOCKED_MODE
+from sim.cpg import OSCILLATION as OSC_MODE
+
 
 def _sigmoid(z: np.ndarray | float) -> np.ndarray:
     return 1.0 / (1.0 + np.exp(-np.asarray(z, dtype=np.float64)))
@@ -99,6 +102,32 @@ def pso_step(
     return x, v
 
 
+def initial_modes(
+    allowed: tuple[int, ...],
+    particles: int,
+    n_joints: int,
+    pure_share: float,
+    rng: np.random.Generator,
+    osc_weight: float = 1.0,
+) -> np.ndarray:
+    """(P, J) starting modes: ``pure_share`` of the particles start in the uniform combinations
+    (every joint oscillating, or every joint rotating: the pure settings the hybrid one
+    contains), oscillation weighted ``osc_weight`` : 1 against rotation; the rest uniform over
+    all combinations (the paper's initialisation)."""
+    allowed_arr = np.array(sorted(allowed))
+    modes = allowed_arr[rng.integers(0, len(allowed_arr), (particles, n_joints))]
+    pure = [int(m) for m in allowed_arr if m != LOCKED_MODE]  # all-locked cannot move
+    if len(allowed_arr) > 1 and pure:
+        n_pure = int(round(pure_share * particles))
+        w = np.array([osc_weight if m == OSC_MODE else 1.0 for m in pure])
+        counts = np.floor(w / w.sum() * n_pure + 0.5).astype(int)
+        start = 0
+        for m, c in zip(pure, counts, strict=True):
+            modes[start : start + c] = m
+            start += c
+    return modes
+
+
 def mutate_modes(
     modes: np.ndarray,
     allowed: tuple[int, ...],
@@ -106,13 +135,34 @@ def mutate_modes(
     best: np.ndarray,
     probs: tuple[float, float, float],
     rng: np.random.Generator,
+    per_particle: bool = False,
 ) -> np.ndarray:
-    """Outer layer: mutate every joint of every particle (P, J) by (Pe, Pl, Pg)."""
+    """Outer layer: mutate the modes (P, J) of the particles by (Pe, Pl, Pg).
+
+    Per joint (``per_particle`` False): each joint independently takes another allowed mode
+    (Pe), its mode in ``local`` (P, J) (Pl) or in ``best`` (J,) (Pg). Per particle: each particle
+    with Pe changes one random joint to another allowed mode, with Pl moves to its ``local``
+    combination, with Pg to the ``best`` one."""
     if len(allowed) == 1:
         return modes.copy()
     pe, pl, pg = probs
-    u = rng.random(modes.shape)
     allowed_arr = np.array(allowed)
+    if per_particle:
+        p, j = modes.shape
+        u = rng.random(p)
+        joint = rng.integers(0, j, p)
+        pick = rng.integers(0, len(allowed) - 1, p)
+        cur_idx = np.searchsorted(allowed_arr, modes[np.arange(p), joint])
+        other = allowed_arr[np.where(pick >= cur_idx, pick + 1, pick)]
+        out = modes.copy()
+        ex = u < pe
+        out[np.nonzero(ex)[0], joint[ex]] = other[ex]
+        lo = (u >= pe) & (u < pe + pl)
+        out[lo] = local[lo]
+        gl = (u >= pe + pl) & (u < pe + pl + pg)
+        out[gl] = best[None, :]
+        return out
+    u = rng.random(modes.shape)
     # exploration: a uniformly chosen allowed mode other than the current one
     pick = rng.integers(0, len(allowed) - 1, modes.shape)
     cur_idx = np.searchsorted(allowed_arr, modes)
@@ -152,15 +202,23 @@ def two_layer_pso(
     prm: PSOParams | None = None,
     schedule: MutationSchedule | None = None,
     progress: Callable[[int, float], None] | None = None,
+    pure_share: float = 0.0,
+    elitism: bool = True,
+    per_particle: bool = False,
+    osc_weight: float = 1.0,
 ) -> OptResult:
-    """Run the two-layer PSO for ``iterations`` x ``particles`` evaluations."""
+    """Run the two-layer PSO for ``iterations`` x ``particles`` evaluations.
+
+    ``pure_share``: share of the particles started in the uniform mode combinations (see
+    ``initial_modes``); with ``elitism`` the particle that holds the swarm's best is not mutated,
+    so the best combination always keeps a particle searching it."""
     prm = prm or PSOParams()
     schedule = schedule or MutationSchedule()
     dim = len(periodic)
     allowed = tuple(sorted(allowed))
     x = rng.random((particles, dim))
     v = rng.uniform(-0.1, 0.1, (particles, dim))
-    modes = np.array(allowed)[rng.integers(0, len(allowed), (particles, n_joints))]
+    modes = initial_modes(allowed, particles, n_joints, pure_share, rng, osc_weight)
     own_x = x.copy()
     own_f = np.full(particles, -np.inf)
     hist_modes = modes.copy()
@@ -188,8 +246,10 @@ def two_layer_pso(
         # outer layer: move particles between combinations
         s = it / max(iterations - 1, 1)
         new_modes = mutate_modes(
-            modes, allowed, hist_modes, best.modes, schedule.probabilities(s), rng
+            modes, allowed, hist_modes, best.modes, schedule.probabilities(s), rng, per_particle
         )
+        if elitism:
+            new_modes[int(np.argmax(own_f))] = modes[int(np.argmax(own_f))]
         moved = (new_modes != modes).any(axis=1)
         modes = new_modes
         own_x[moved], own_f[moved] = x[moved], -np.inf

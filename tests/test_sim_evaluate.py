@@ -29,10 +29,12 @@ def test_batched_evaluation_matches_a_plain_step_loop():
         data = mujoco.MjData(model)
         sens = np.empty((6, ev.nstep, model.nsensordata))
         contacts = np.zeros(6, bool)
+        seg = ev.seg_control * ev.sub
         for p in range(6):
             mujoco.mj_setState(model, data, states[p], STATE_SPEC)
-            data.qacc_warmstart[:] = 0
             for t in range(ev.nstep):
+                if t % seg == 0:  # each physics segment starts from a zero warm start
+                    data.qacc_warmstart[:] = 0
                 data.ctrl[:] = ctrl[p, t]
                 mujoco.mj_step(model, data)
                 sens[p, t] = data.sensordata
@@ -42,6 +44,11 @@ def test_batched_evaluation_matches_a_plain_step_loop():
         oracle = fitness_from_sensors(sens, model.opt.timestep, EPISODE)
     np.testing.assert_allclose(res.fitness, oracle.fitness, rtol=1e-9, atol=1e-12)
     np.testing.assert_array_equal(res.collided, oracle.collided)
+    assert res.collided.any() and not res.collided.all()
+    # collided episodes stop at the end of their segment, the others run to the end
+    assert (res.steps[~res.collided] == ev.nstep).all()
+    assert (res.steps[res.collided] < ev.nstep).any()
+    np.testing.assert_allclose(res.speed[~res.collided], oracle.speed[~res.collided], rtol=1e-9)
     # the contact sensor flags exactly the episodes with a module-module contact
     np.testing.assert_array_equal(oracle.collided, contacts)
     assert not oracle.diverged.any()
@@ -59,8 +66,11 @@ def test_same_gaits_same_fitness_on_one_or_two_threads():
             out.append(ev.evaluate(modes, u, np.random.default_rng(3)).fitness)
     np.testing.assert_array_equal(out[0], out[2])
     np.testing.assert_array_equal(out[1], out[3])
-    with Evaluator(robot, episode=EPISODE, chunks=1) as ev:  # chunking does not matter either
-        np.testing.assert_array_equal(out[0], ev.evaluate(modes, u).fitness)
+    # stopping collided episodes early does not change any fitness
+    with Evaluator(robot, episode=EPISODE, early_stop=False) as ev:
+        res = ev.evaluate(modes, u)
+        np.testing.assert_array_equal(out[0], res.fitness)
+        assert (res.steps == ev.nstep).all()
 
 
 def test_collisions_score_zero():
@@ -72,7 +82,10 @@ def test_collisions_score_zero():
         res = ev.evaluate(modes, u)
     assert res.collided.any() and (~res.collided).any()
     assert (res.fitness[res.collided] == 0).all()
-    assert (res.speed[res.collided] > 0).any()
+    with Evaluator(robot, episode=EPISODE, early_stop=False) as ev:
+        full = ev.evaluate(modes, u)
+    np.testing.assert_array_equal(full.collided, res.collided)
+    assert (full.speed[full.collided] > 0).any()  # they moved, but score 0
 
 
 def test_a_diverging_episode_is_detected_scored_zero_and_counted(tmp_path, monkeypatch):

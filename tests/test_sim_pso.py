@@ -8,7 +8,15 @@ from sim.baselines import cmaes, decode_modes, random_search
 from sim.cpg import LOCKED, OSCILLATION, ROTATION
 from sim.gait import SETTINGS, Layout
 from sim.optimize import replay, run_gait
-from sim.pso import MutationSchedule, PSOParams, mutate_modes, pso_step, two_layer_pso, wrapped_diff
+from sim.pso import (
+    MutationSchedule,
+    PSOParams,
+    initial_modes,
+    mutate_modes,
+    pso_step,
+    two_layer_pso,
+    wrapped_diff,
+)
 
 HYBRID = SETTINGS["hybrid"]
 
@@ -44,6 +52,59 @@ def test_mutation_targets():
     # kept 40 %; explore 20 % split over the two others; local 30 %; global 10 %
     np.testing.assert_allclose(frac, [0.4, 0.1 + 0.3, 0.1 + 0.1], atol=0.02)
     assert (mutate_modes(modes, (OSCILLATION,), local, best, (1, 0, 0), rng) == modes).all()
+
+
+def test_per_particle_mutation_moves_one_joint_or_whole_combinations():
+    rng = np.random.default_rng(0)
+    modes = np.full((3000, 6), OSCILLATION)
+    local = np.full((3000, 6), ROTATION)
+    best = np.full(6, LOCKED)
+    out = mutate_modes(modes, HYBRID, local, best, (0.2, 0.3, 0.1), rng, per_particle=True)
+    changed = (out != modes).sum(axis=1)
+    np.testing.assert_allclose((changed == 1).mean(), 0.2, atol=0.025)  # explore: one joint
+    np.testing.assert_allclose((out == ROTATION).all(axis=1).mean(), 0.3, atol=0.025)
+    np.testing.assert_allclose((out == LOCKED).all(axis=1).mean(), 0.1, atol=0.02)
+    np.testing.assert_allclose((changed == 0).mean(), 0.4, atol=0.025)
+
+
+def test_initial_modes_seed_the_pure_settings():
+    rng = np.random.default_rng(0)
+    m = initial_modes(HYBRID, 40, 6, 0.5, rng, osc_weight=3.0)
+    osc = (m == OSCILLATION).all(axis=1)
+    rot = (m == ROTATION).all(axis=1)
+    assert osc[:15].all() and rot[15:20].all()
+    assert len({tuple(r) for r in m[20:]}) > 15  # the rest uniform over the 729 combinations
+    hr = initial_modes(SETTINGS["hybrid-rotation"], 10, 6, 0.5, rng)
+    assert (hr[:5] == ROTATION).all() and set(hr.ravel()) <= {ROTATION, LOCKED}
+    assert (initial_modes(SETTINGS["oscillation"], 10, 6, 0.5, rng) == OSCILLATION).all()
+
+
+def test_elitism_keeps_the_best_combination_searched():
+    layout = Layout(4, 3)
+    periodic = layout.periodic()
+    target_modes = np.array([OSCILLATION, LOCKED, ROTATION, OSCILLATION])
+    f0 = _toy(target_modes, np.full(layout.dim, 0.5), periodic)
+
+    def kept(elitism: bool) -> bool:
+        calls = []
+
+        def f(modes, u):
+            fit = f0(modes, u)
+            calls.append((modes.copy(), fit))
+            return fit
+
+        two_layer_pso(f, 4, periodic, HYBRID, 20, 30, np.random.default_rng(3), elitism=elitism)
+        best_f, best_m, ok = -1.0, None, True
+        for modes, fit in calls:
+            if best_m is not None:
+                ok &= bool((modes == best_m).all(axis=1).any())
+            i = int(np.argmax(fit))
+            if fit[i] > best_f:
+                best_f, best_m = fit[i], modes[i]
+        return ok
+
+    assert kept(True)
+    assert not kept(False)  # without it the best combination is sometimes left empty
 
 
 def test_constriction_pso_converges_and_wraps_angles():
