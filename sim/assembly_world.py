@@ -88,6 +88,8 @@ class MujocoAssemblyResult:
     """Why the run was stopped by a physical failure (toppled metamodule), else None."""
     placement_error_mm: float | None = None
     """Largest distance of a placed metamodule's cube centre from its recipe cell (mm)."""
+    physics_wall_s: float = 0.0
+    """Wall time spent stepping the physics (s); the rest is controllers and the world."""
     trace: list[TransitionRecord] = field(default_factory=list, repr=False)
     final_cells: list = field(default_factory=list, repr=False)
     final_states: list = field(default_factory=list, repr=False)
@@ -114,6 +116,7 @@ class MujocoAssemblyResult:
             "placement_error_mm": (
                 None if self.placement_error_mm is None else round(self.placement_error_mm, 3)
             ),
+            "physics_wall_s": round(self.physics_wall_s, 3),
         }
         if with_trace:
             out["starts"] = self.starts
@@ -178,6 +181,8 @@ class MujocoWorld:
         self.servo_failures = 0
         self.failure: str | None = None
         self.max_weld_error = 0.0
+        self.step_wall_s = 0.0
+        """Wall time spent in mj_step (s): the physics share of the run's cost."""
         self.starts = [state_json(s) for s in starts]
         self.result: MujocoAssemblyResult | None = None
         for i, s in enumerate(starts):
@@ -502,7 +507,9 @@ class MujocoWorld:
                 next_frame += self.frame_dt
             if self.motions:
                 self._drive(now)
+            t_step = time.perf_counter()
             mujoco.mj_step(m, d)
+            self.step_wall_s += time.perf_counter() - t_step
             step += 1
             if step % cfg.check_every == 0:
                 self._check(float(d.time))
@@ -529,6 +536,7 @@ class MujocoWorld:
             self.servo_failures,
             self.failure,
             self.placement_error_mm(),
+            self.step_wall_s,
             self.trace,
             [list(c) for c in final],
             [state_json(c.state) for c in self.ctl],
