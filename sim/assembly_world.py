@@ -37,6 +37,7 @@ from planner.lattice_world import RESERVE_RANGE_CELLS, TransitionRecord, state_j
 from planner.messages import Message, Move, Release, Reserve, SeedFilled, SeedTaken, Wait
 from planner.motion import joint_deltas
 from planner.moves import MetamoduleState
+from sim.assembly_checks import placement_errors
 from sim.assembly_params import AssemblyPhysics
 from sim.assembly_scene import OBSTACLE_OWNER, Scene, build_scene
 from sim.docking import END_PART, mat_quat, pose_error, state_body_poses, weld_data
@@ -566,8 +567,6 @@ class MujocoWorld:
     def placement_error_mm(self) -> float | None:
         """Largest distance (mm) of a placed metamodule's cube centre from the centre of the
         nearest of its seed's cells; None when nothing is placed."""
-        from sim.assembly_checks import placement_errors
-
         errs = placement_errors(self)
         return None if not errs else 1e3 * max(errs.values())
 

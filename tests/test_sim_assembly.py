@@ -109,6 +109,50 @@ def test_a_step_into_another_metamodule_is_a_collision_and_is_reversed(cube_reci
     assert any(e["kind"] == "collision" and e["other"] == 1 for e in world.events)
 
 
+def test_a_latch_off_its_connector_fails_and_is_reversed(cube_recipe):
+    s0 = _standing((-10, 0, 0))
+    world = MujocoWorld(cube_recipe, [s0], "reserve", np.random.default_rng(0))
+    good = _step(s0, world.ctl[0].view, lambda m: np.argmax(m.landing_cell[:, 0]))
+    # the world is told the free end lands one cell further than the joints take it
+    after = good.after
+    wrong = MetamoduleState(
+        after.type_name,
+        after.config,
+        after.fixed_end,
+        after.rot,
+        (after.cell[0] + 1, after.cell[1], after.cell[2]),
+    )
+    move = Move(good.target, "step", good.cloud, good.duration_s, wrong, np.zeros(3))
+    assert world.execute(0, move) == "latch_failed"
+    assert world.failed_latches == 1 and world.ctl[0].state == s0
+    ev = [e for e in world.events if e["kind"] == "latch_failed"]
+    assert len(ev) == 1 and ev[0]["error_mm"] > 100
+    assert world.data.eq_active[world.scene.weld[0]].tolist() == [1, 0]  # never latched
+
+
+def test_a_servo_too_weak_for_the_load_is_reported(cube_recipe):
+    s0 = _standing((-10, 0, 0))
+    world = MujocoWorld(cube_recipe, [s0], "reserve", np.random.default_rng(0))
+    world.model.actuator_forcerange[world.scene.act[0]] = [-0.2, 0.2]  # 0.2 N m servos
+    move = _step(s0, world.ctl[0].view, lambda m: np.argmax(m.landing_cell[:, 0]))
+    assert world.execute(0, move) == "servo_failed"
+    assert world.servo_failures == 1
+    assert any(e["kind"] == "servo_failed" for e in world.events)
+
+
+def test_a_toppled_metamodule_stops_the_run(cube_recipe):
+    s0 = _standing((-10, 0, 0))
+    world = MujocoWorld(cube_recipe, [s0], "reserve", np.random.default_rng(0))
+    world._check_pose(0)
+    assert world.failure is None
+    world.data.eq_active[world.scene.weld[0, 0]] = 0  # the foot lets go
+    world.data.qvel[0] = 0.5  # a push along x (the only free joint's dofs come first)
+    mujoco.mj_step(world.model, world.data, nstep=500)
+    world._check_pose(0)
+    assert world.failure is not None and "toppled" in world.failure
+    assert world.events[-1]["kind"] == "toppled"
+
+
 @pytest.mark.parametrize("type_name", TYPE_NAMES)
 def test_every_assembly_model_compiles_and_steps_without_warnings(type_name):
     _, cells = load_template("cube16")
