@@ -37,13 +37,13 @@ def main(cap_s: float = CAP_S, agree: int = 0) -> None:
     print(f"load average {os.getloadavg()[0]:.2f} (2 shared cores); physics capped at {cap_s} s")
     print(
         f"{'N':>3} {'template':>8} {'phys s':>7} {'wall s':>7} {'RTF':>6} {'RTF phys':>8} "
-        f"{'filled':>6} {'coll':>4} {'weld mm':>7} {'target':>6}"
+        f"{'filled':>6} {'coll':>4} {'weld mm':>7} {'target':>6} {'lattice':>7}"
     )
     for n, name in CASES:
         _, cells = load_template(name)
         recipe = solve_recipe(cells, "SRZ", time_limit_s=30.0)
         starts = default_starts(recipe, n=n)
-        run_assembly(recipe, "reserve", 0, starts)  # warm the controllers' caches
+        lat = run_assembly(recipe, "reserve", 0, starts)  # also warms the controllers' caches
         r = run_mujoco_assembly(
             recipe, "reserve", 0, starts, physics=AssemblyPhysics(max_time_s=cap_s)
         )
@@ -53,7 +53,8 @@ def main(cap_s: float = CAP_S, agree: int = 0) -> None:
         print(
             f"{n:>3} {name:>8} {r.physics_time_s:>7.1f} {r.wall_time_s:>7.1f} "
             f"{r.real_time_factor:>6.1f} {rtf_phys:>8.1f} {r.seeds_filled:>3}/{len(recipe.seeds):<2} "
-            f"{r.collisions:>4} {r.max_weld_error_mm:>7.2f} {mark:>6}",
+            f"{r.collisions:>4} {r.max_weld_error_mm:>7.2f} {mark:>6} "
+            f"{lat.seeds_filled:>3}/{len(recipe.seeds):<2}",
             flush=True,
         )
     if agree:

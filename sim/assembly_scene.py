@@ -77,11 +77,15 @@ def build_scene(
     physics: AssemblyPhysics | None = None,
     plate_cells: np.ndarray | None = None,
     obstacles: np.ndarray | None = None,
+    floor_box: tuple[int, int, int, int] | None = None,
 ) -> Scene:
     """Compile the scene of ``n`` metamodules of ``type_name`` (posed later by the world).
 
-    ``plate_cells`` (K, 2) floor cells (i, j) that get a visible connector plate (visual only,
-    no collision cost); ``obstacles`` (M, 3) cells filled by a fixed box each.
+    ``plate_cells`` (K, 2) floor cells (i, j) that get a visible connector plate box;
+    ``floor_box`` (i0, j0, i1, j1) the connector floor, drawn as one checker-textured plane
+    with a square per cell (a box per cell of a large floor cost 25 % of the physics step:
+    MuJoCo places every geom each step); ``obstacles`` (M, 3) cells filled by a fixed box each.
+    Plates and the checker are visual only (contype 0).
     """
     if type_name not in TYPE_NAMES:
         raise ValueError(f"unknown metamodule type {type_name!r}; valid: {', '.join(TYPE_NAMES)}")
@@ -102,6 +106,8 @@ def build_scene(
             group=1,
             rgba=[0.55, 0.6, 0.68, 1],
         )
+    if floor_box is not None:
+        _add_checker(spec, *floor_box)
     obst = np.zeros((0, 3)) if obstacles is None else np.asarray(obstacles).reshape(-1, 3)
     for k, c in enumerate(obst):
         spec.worldbody.add_geom(
@@ -156,6 +162,33 @@ def build_scene(
         np.array([[model.actuator(j).id for j in joint_names(i)] for i in range(n)]),
         np.array([[model.eq(f"{mm_name(i)}.{e}").id for e in ("foot", "head")] for i in range(n)]),
         owner,
+    )
+
+
+def _add_checker(spec: mujoco.MjSpec, i0: int, j0: int, i1: int, j1: int) -> None:
+    """A visual plane over cells [i0, i1) x [j0, j1) whose checker squares are the cells."""
+    # whole texture tiles (2 x 2 squares) from a cell corner, so squares land on cells
+    w, h = 2 * ((i1 - i0 + 1) // 2), 2 * ((j1 - j0 + 1) // 2)
+    spec.add_texture(
+        name="connectors",
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        width=64,
+        height=64,
+        rgb1=[0.62, 0.66, 0.72],
+        rgb2=[0.5, 0.54, 0.6],
+    )
+    mat = spec.add_material(name="connectors", texrepeat=[w / 2, h / 2], texuniform=False)
+    mat.textures[int(mujoco.mjtTextureRole.mjTEXROLE_RGB)] = "connectors"
+    spec.worldbody.add_geom(
+        name="connector_floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[0.5 * w * PITCH_M, 0.5 * h * PITCH_M, 0.01],
+        pos=[(i0 + 0.5 * w) * PITCH_M, (j0 + 0.5 * h) * PITCH_M, 0.0002],
+        material="connectors",
+        contype=0,
+        conaffinity=0,
+        group=1,
     )
 
 

@@ -154,9 +154,15 @@ class MujocoWorld:
             Controller(i, s, recipe, strategy, self.grid, child[i]) for i, s in enumerate(starts)
         ]
         self._check_start(starts)
-        plates = np.argwhere(self.grid.floor) + self.grid.lo[:2]
         obst = None if obstacles is None else np.asarray(obstacles).reshape(-1, 3)
-        self.scene: Scene = build_scene(recipe.type_name, len(starts), self.cfg, plates, obst)
+        self.scene: Scene = build_scene(
+            recipe.type_name,
+            len(starts),
+            self.cfg,
+            _plate_cells(self.grid, recipe),
+            obst,
+            _floor_box(self.grid),
+        )
         self.model = self.scene.model
         self._weld_flat = self.scene.weld.reshape(-1)
         self._end_bodies = self.scene.part_body[:, [0, 7]].reshape(-1)
@@ -580,6 +586,24 @@ class MujocoWorld:
             f"no progress for {self.cfg.deadlock_s:.0f} s at seed {len(self.filled)} "
             f"({'; '.join(parts)})"
         )
+
+
+def _floor_box(grid) -> tuple[int, int, int, int] | None:
+    """Bounding box (i0, j0, i1, j1) of the grid's connector floor."""
+    cells = np.argwhere(grid.floor)
+    if not len(cells):
+        return None
+    lo, hi = cells.min(axis=0) + grid.lo[:2], cells.max(axis=0) + grid.lo[:2] + 1
+    return int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1])
+
+
+def _plate_cells(grid, recipe, margin: int = 2) -> np.ndarray:
+    """Connector cells within ``margin`` of the furniture's footprint: they get plate boxes."""
+    foot = np.array(recipe.cells)[:, :2]
+    lo, hi = foot.min(axis=0) - margin, foot.max(axis=0) + margin
+    cells = np.argwhere(grid.floor) + grid.lo[:2]
+    keep = ((cells >= lo) & (cells <= hi)).all(axis=1)
+    return cells[keep]
 
 
 def run_mujoco_assembly(
