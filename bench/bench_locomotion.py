@@ -3,7 +3,7 @@
 Prints, for a metamodule (PER) and Quad6:
 - evaluations/s of the whole path (CPG targets, speed limit, segmented rollout, fitness) with
   early stopping off, and of raw ``mujoco.rollout`` on the same model, the same episodes and the
-  same controls (one uninterrupted call); the ratio (median of 5 interleaved repeats, min-max);
+  same controls (one uninterrupted call, or the same segments: the faster); the ratio (median of 5 interleaved repeats, min-max);
 - the CPG's share of the path's time;
 - the path with early stopping of collided episodes on (what the optimiser uses), and the share
   of physics steps it saved on these random gaits;
@@ -25,9 +25,17 @@ from sim.optimize import run_gait
 from sim.robots import get_robot
 
 
+def raw_segments(ev: Evaluator, states: np.ndarray, ctrl: np.ndarray) -> None:
+    """Raw rollout of the episodes in the evaluator's time segments, states chained."""
+    seg = ev.seg_control * ev.sub
+    for a in range(0, ev.nstep, seg):
+        _, states = ev.physics(states, ctrl[:, a : a + seg])
+
+
 def throughput(robot_name: str, batch: int = 50, repeats: int = 5, nthread: int = 2) -> dict:
     """Side by side, interleaved, ``repeats`` times: our path without and with early stopping,
-    and raw rollout of the same episodes (targets precomputed, one uninterrupted call)."""
+    and raw rollout of the same episodes with the targets precomputed, both as one uninterrupted
+    call and in the path's segments (the faster of the two is the baseline)."""
     robot = get_robot(robot_name)
     rng = np.random.default_rng(0)
     with (
@@ -51,11 +59,15 @@ def throughput(robot_name: str, batch: int = 50, repeats: int = 5, nthread: int 
             ev.physics(states, ctrl)  # raw batched MuJoCo: rollout only, same episodes
             t_raw = time.perf_counter() - t0
             t0 = time.perf_counter()
+            raw_segments(ev, states, ctrl)  # raw, in the path's segments: no CPG, no fitness
+            t_seg = time.perf_counter() - t0
+            t0 = time.perf_counter()
             res = ev_stop.evaluate(m, u)
             t_stop = time.perf_counter() - t0
             t0 = time.perf_counter()
             ev.targets(m, u, states)
             t_cpg = time.perf_counter() - t0
+            t_raw = min(t_raw, t_seg)  # the faster way to run the raw physics is the baseline
             ratio.append(t_raw / t_ours)
             ratio_stop.append(t_raw / t_stop)
             share.append(t_cpg / t_ours)
@@ -107,6 +119,7 @@ def main() -> int:
         print(f"\none {particles} x {iterations} optimisation (two-layer PSO, hybrid), wall time:")
     for name in [] if args.no_optimisation else args.robots:
         t0 = time.perf_counter()
+        c0 = time.process_time()
 
         def progress(it: int, best: float, t0: float = t0, name: str = name) -> None:
             if (it + 1) % 10 == 0:
@@ -118,9 +131,11 @@ def main() -> int:
 
         rec = run_gait(name, "hybrid", "pso", particles, iterations, seed=0, progress=progress)
         wall = time.perf_counter() - t0
+        cpu = time.process_time() - c0
         v = rec["validated"]
         print(
-            f"{name:7s} {wall:7.1f} s  validated {v['mean_cm_s']:.2f} +- {v['spread_cm_s']:.2f} "
+            f"{name:7s} {wall:7.1f} s wall, {cpu:7.1f} s CPU (/2 = {cpu / 2:.0f} s on two free "
+            f"cores)  validated {v['mean_cm_s']:.2f} +- {v['spread_cm_s']:.2f} "
             f"cm/s, {rec['diverged_episodes']} diverged episodes",
             flush=True,
         )

@@ -32,11 +32,11 @@ def _sigmoid(z: np.ndarray | float) -> np.ndarray:
 class MutationSchedule:
     """Per-joint mutation probabilities over run progress s in [0, 1] (Fig. 9)."""
 
-    pe_max: float = 0.25
+    pe_max: float = 0.1
     """Exploration probability at the start."""
     pe_mid: float = 0.35
     """Progress at which Pe has fallen to half."""
-    pl_max: float = 0.15
+    pl_max: float = 0.1
     """Peak of the local probability."""
     pl_mid: float = 0.5
     """Progress of the local peak."""
@@ -44,7 +44,7 @@ class MutationSchedule:
     """Standard deviation of the local bump (progress units)."""
     pg_max: float = 0.3
     """Global probability at the end."""
-    pg_mid: float = 0.7
+    pg_mid: float = 0.6
     """Progress at which Pg has risen to half."""
     steepness: float = 0.08
     """Sigmoid scale (progress units)."""
@@ -202,16 +202,20 @@ def two_layer_pso(
     prm: PSOParams | None = None,
     schedule: MutationSchedule | None = None,
     progress: Callable[[int, float], None] | None = None,
-    pure_share: float = 0.0,
+    pure_share: float = 0.5,
     elitism: bool = True,
-    per_particle: bool = False,
-    osc_weight: float = 1.0,
+    per_particle: bool = True,
+    osc_weight: float = 3.0,
 ) -> OptResult:
     """Run the two-layer PSO for ``iterations`` x ``particles`` evaluations.
 
-    ``pure_share``: share of the particles started in the uniform mode combinations (see
-    ``initial_modes``); with ``elitism`` the particle that holds the swarm's best is not mutated,
-    so the best combination always keeps a particle searching it."""
+    ``pure_share``: share of the particles started in the uniform mode combinations,
+    oscillation weighted ``osc_weight`` : 1 against rotation (``initial_modes``; the paper starts
+    all uniformly: ``pure_share=0``); with ``elitism`` the particle that holds the swarm's best is
+    not mutated, so the best combination always keeps a particle searching it;
+    ``per_particle``: mutation probabilities per particle, exploration changing one joint (the
+    paper's per-joint probabilities: False). The defaults are what found the faster gaits for
+    PER and SRZ in our physics (docs/locomotion.md)."""
     prm = prm or PSOParams()
     schedule = schedule or MutationSchedule()
     dim = len(periodic)

@@ -19,6 +19,7 @@ from sim.pso import (
 )
 
 HYBRID = SETTINGS["hybrid"]
+PAPER_SCHEDULE = MutationSchedule(pe_max=0.25, pl_max=0.15, pg_mid=0.7)
 
 
 def _toy(target_modes, target_u, periodic):
@@ -128,8 +129,11 @@ def test_two_layer_pso_finds_the_best_mode_combination():
     target_modes = np.array([OSCILLATION, LOCKED, ROTATION, OSCILLATION])
     target_u = rng.random(layout.dim)
     f = _toy(target_modes, target_u, periodic)
+    # the paper's variant: uniform start, per-joint mutation probabilities
+    paper = dict(pure_share=0.0, per_particle=False, osc_weight=1.0, schedule=PAPER_SCHEDULE)
     runs = [
-        two_layer_pso(f, 4, periodic, HYBRID, 30, 60, np.random.default_rng(s)) for s in range(5)
+        two_layer_pso(f, 4, periodic, HYBRID, 30, 60, np.random.default_rng(s), **paper)
+        for s in range(5)
     ]
     res = runs[0]
     assert res.evaluations == 1800 and len(res.history) == 60
@@ -137,8 +141,15 @@ def test_two_layer_pso_finds_the_best_mode_combination():
     # a stochastic search: the best of 81 combinations is found in most runs, near the optimum
     found = [bool((r.modes == target_modes).all()) and r.fitness > 0.9 for r in runs]
     assert sum(found) >= 4, [(r.modes, r.fitness) for r in runs]
-    again = two_layer_pso(f, 4, periodic, HYBRID, 30, 60, np.random.default_rng(0))
+    again = two_layer_pso(f, 4, periodic, HYBRID, 30, 60, np.random.default_rng(0), **paper)
     assert again.fitness == res.fitness and (again.u == res.u).all()
+    # the defaults (seeded in the pure settings, one-joint exploration) explore combinations
+    # more slowly on this toy, whose optimum is a mixed combination, but still find it
+    runs = [
+        two_layer_pso(f, 4, periodic, HYBRID, 30, 60, np.random.default_rng(s)) for s in range(5)
+    ]
+    found = [bool((r.modes == target_modes).all()) and r.fitness > 0.9 for r in runs]
+    assert sum(found) >= 1, [(r.modes, r.fitness) for r in runs]
 
 
 def test_baselines_respect_the_budget_and_improve_on_a_toy():
