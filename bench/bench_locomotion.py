@@ -9,7 +9,10 @@ Prints, for a metamodule (PER) and Quad6:
   of physics steps it saved on these random gaits;
 - the wall time of one 50 x 100 two-layer PSO optimisation (hybrid setting), validation included.
 
-``--quick`` shrinks the optimisations to 10 x 5 (for a smoke run).
+- the physics step check: the same random gaits at steps 0.002 ... 0.01 s, speeds correlated
+  against 0.004 s.
+
+``--quick`` shrinks the optimisations to 10 x 5 and the step check to 20 gaits (a smoke run).
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ import time
 import numpy as np
 
 from sim.evaluate import Evaluator
+from sim.model_builder import PhysicsParams
 from sim.optimize import run_gait
 from sim.robots import get_robot
 
@@ -92,11 +96,35 @@ def throughput(robot_name: str, batch: int = 50, repeats: int = 5, nthread: int 
         }
 
 
+def timestep_check(robot_name: str, n: int, steps=(0.002, 0.004, 0.005, 0.02 / 3, 0.01)) -> None:
+    """The same ``n`` random gaits at several physics steps: collisions and speeds against 0.004 s
+    (the step used before): does the step change the physics beyond its own chaos?"""
+    robot = get_robot(robot_name)
+    rng = np.random.default_rng(5)
+    modes = rng.integers(0, 3, (n, robot.n_joints))
+    u = rng.random((n, 2 * robot.n_joints + len(robot.edges)))
+    res = {}
+    for dt in steps:
+        with Evaluator(robot, PhysicsParams(timestep=dt)) as ev:
+            res[dt] = ev.evaluate(modes, u)
+    ref = res[0.004]
+    for dt, r in res.items():
+        ok = ~ref.collided & ~r.collided
+        corr = float(np.corrcoef(r.speed[ok], ref.speed[ok])[0, 1])
+        print(
+            f"{robot_name:7s} step {dt:.5f} s: collided {r.collided.mean():4.0%} "
+            f"(same as 0.004 s: {np.mean(r.collided == ref.collided):4.0%}), mean speed "
+            f"{r.speed[ok].mean() * 100:5.2f} cm/s, correlation with 0.004 s {corr:.3f}",
+            flush=True,
+        )
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="10 x 5 optimisations")
     ap.add_argument("--no-throughput", action="store_true")
     ap.add_argument("--no-optimisation", action="store_true")
+    ap.add_argument("--no-timestep", action="store_true", help="skip the physics step check")
     ap.add_argument("--robots", nargs="+", default=["PER", "quad6"])
     args = ap.parse_args()
     particles, iterations = (10, 5) if args.quick else (50, 100)
@@ -115,6 +143,10 @@ def main() -> int:
             f"   ({r['episode_s']} s episodes, {r['steps']} steps)",
             flush=True,
         )
+    if not args.no_timestep:
+        print("\nphysics step: the same random gaits (100 PER, 60 Quad6) at several steps")
+        timestep_check("PER", 20 if args.quick else 100)
+        timestep_check("quad6", 20 if args.quick else 60)
     if not args.no_optimisation:
         print(f"\none {particles} x {iterations} optimisation (two-layer PSO, hybrid), wall time:")
     for name in [] if args.no_optimisation else args.robots:
