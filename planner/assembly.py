@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import pathlib
@@ -16,6 +17,7 @@ from planner.lattice_world import AssemblyResult, LatticeWorld, WorldConfig
 from planner.metamodule import FOOT_FACE
 from planner.moves import MetamoduleState
 from planner.occupancy import OccupancyGrid
+from planner.seeds import approach_map
 
 START_DISTANCE = 18
 """Default start: this many cells in -x from the goal's near edge (~20 Manhattan to seeds)."""
@@ -112,6 +114,67 @@ def load_starts(path: str | pathlib.Path, type_name: str) -> list[MetamoduleStat
     return out
 
 
+def _opens_to_floor(steps: dict, lo: np.ndarray, hi: np.ndarray) -> bool:
+    """Whether an approach map holds a floor pose outside the goal's box (x, y)."""
+    for _, _, c in steps:
+        if c[2] == 0 and not (lo[0] <= c[0] <= hi[0] and lo[1] <= c[1] <= hi[1]):
+            return True
+    return False
+
+
+def approach_order(recipe, budget: int | None = None):
+    """The recipe with its seeds reordered, if needed, so that each seed's approach map (with
+    the seeds before it in place) reaches the open floor: a depth-first search that keeps the
+    recipe's order wherever it works and every seed after its support. Precomputed, like the
+    recipe; the controllers only read the order. The recipe unchanged when it already works or
+    no such order is found within ``budget`` map look-ups."""
+    seeds = recipe.seeds
+    cells = np.array(recipe.cells)
+    lo, hi = cells.min(axis=0)[:2], cells.max(axis=0)[:2]
+    budget = 4 * len(seeds) + 8 if budget is None else budget
+    tried = [0]
+    memo: dict = {}
+
+    def opens(k: int, placed: tuple) -> bool:
+        earlier = tuple(c for i in placed for c in seeds[i].cells)
+        key = (k, frozenset(placed))
+        if key not in memo:
+            tried[0] += 1
+            s = seeds[k]
+            memo[key] = _opens_to_floor(
+                approach_map(recipe.type_name, s.cells, s.foot_face, earlier), lo, hi
+            )
+        return memo[key]
+
+    order: list[int] = []
+
+    def dfs() -> bool:
+        if len(order) == len(seeds):
+            return True
+        for k in range(len(seeds)):
+            if k in order or (seeds[k].support >= 0 and seeds[k].support not in order):
+                continue
+            if tried[0] >= budget:
+                return False
+            if opens(k, tuple(order)):
+                order.append(k)
+                if dfs():
+                    return True
+                order.pop()
+        return False
+
+    if not dfs() or order == list(range(len(seeds))):
+        return recipe
+    new = {old: i for i, old in enumerate(order)}
+    renumbered = tuple(
+        dataclasses.replace(
+            seeds[old], order=i, support=new[seeds[old].support] if seeds[old].support >= 0 else -1
+        )
+        for i, old in enumerate(order)
+    )
+    return dataclasses.replace(recipe, seeds=renumbered)
+
+
 def run_assembly(
     recipe,
     strategy: str = "reserve",
@@ -123,12 +186,16 @@ def run_assembly(
     check: bool = False,
     progress=None,
     on_transition=None,
+    reorder: bool = True,
 ) -> AssemblyResult:
     """Assemble ``recipe`` in the lattice world; same inputs and seed give the same result.
 
-    ``on_transition(record)`` is called with every TransitionRecord as it is computed."""
+    ``on_transition(record)`` is called with every TransitionRecord as it is computed.
+    ``reorder``: build in approach_order(recipe) (seeds filled in that order)."""
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; valid: {', '.join(STRATEGIES)}")
+    if reorder:
+        recipe = approach_order(recipe)
     starts = default_starts(recipe, condition=condition) if starts is None else starts
     if len(starts) < len(recipe.seeds):
         raise ValueError(

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from planner.floor_steps import floor_steps
 from planner.force import OUR_STRATEGY, PAUSE_CELLS, RANGE_CELLS, STRATEGIES, force_vector
 from planner.messages import (
     Message,
@@ -24,7 +25,7 @@ from planner.messages import (
 )
 from planner.moves import MetamoduleState, generate_moves, landing_cells, transition_cloud
 from planner.occupancy import OccupancyGrid
-from planner.seeds import APPROACH_DEPTH, approach_map, fold_plan, foldable_poses
+from planner.seeds import approach_map, approach_states, fold_plan, foldable_poses
 
 RETRY_S = 1.0
 """How long to wait before trying again when blocked (s)."""
@@ -34,6 +35,16 @@ MAX_TURNS = 2
 """Turns (foot kept) in a row while looking for a way closer to a seed."""
 UNJAM_S = 40.0
 """Our strategy: after this long without a step, take a random feasible step (s)."""
+WAYPOINT_CELLS = 7.0
+"""Ours, on open floor: steps are counted to a waypoint this far on towards the seed (cells)."""
+CHAIN_BONUS = 30.0
+"""Score of landing in a configuration the approach map holds at that pose (one step closer is
+20): the map's chain of configurations down to the seed is free step by step."""
+HOLD_FACTOR = 2.0
+HOLD_SLACK_S = 2.0
+"""Our strategy: a reservation lapses HOLD_FACTOR x the move's hardware duration plus
+HOLD_SLACK_S after it is made, even if its Release never arrives (the sender may have moved
+out of range before releasing)."""
 
 
 def fold_cloud(type_name: str, seed) -> np.ndarray:
@@ -192,7 +203,8 @@ class Controller:
             self.last_reason = decision.reason
         elif decision.confirm:
             self._reserve_time = now
-            out.append(Reserve(self.id, now, frozenset(_cells(decision.cloud)), now + 3600.0))
+            until = now + HOLD_FACTOR * decision.duration_s + HOLD_SLACK_S
+            out.append(Reserve(self.id, now, frozenset(_cells(decision.cloud)), until))
         return decision, out
 
     def _decide(self, now: float, neighbours: list[Status], out: list) -> Move | Wait:
@@ -253,42 +265,111 @@ class Controller:
         norm = np.linalg.norm(self.force)
         direction = self.force / norm if norm > 0 else self.force
         score = (landing - foot) @ direction
-        # one step of look-ahead (end poses only): a step that leads nowhere along the force
-        # loses to one that opens a second good step, which keeps metamodules such as PAR
-        # from swinging between two cells
-        for i in range(len(moves)):
-            nxt = landing_cells(moves.state(i), self.view)
-            if len(nxt):
-                score[i] += 0.5 * max(0.0, float(((nxt - landing[i]) @ direction).max()))
+        # the seed's approach map (fewest feasible steps to an arrival pose, computed once per
+        # seed from the recipe and the earlier seeds) wins wherever it reaches
+        earlier = tuple(c for s in self.recipe.seeds[:target] for c in s.cells)
+        steps = approach_map(self.recipe.type_name, seed.cells, seed.foot_face, earlier)
+        here_d = steps.get((self.state.fixed_end, self.state.rot, tuple(self.state.cell)))
+        held = self._map_configs()
+        dist = np.full(len(moves), -1)
+        chained = np.zeros(len(moves), dtype=bool)
+        after = [moves.state(int(i)) for i in range(len(moves))]
+        for i, a in enumerate(after):
+            key = (a.fixed_end, a.rot, a.cell)
+            dist[i] = steps.get(key, -1)
+            # landing in a configuration the map holds there: its next step closer is free
+            chained[i] = a.config in held.get(key, ())
+        mapped = here_d is not None or (dist >= 0).any()
+        if not mapped and confirm:
+            # ours: steps to the seed's cell on open floor (the floor table sees a turn-around
+            # that the force alone does not), the force (with its repulsion) breaking ties
+            # a waypoint at most WAYPOINT_CELLS on towards the seed, the same for every
+            # candidate of this decision (so that their estimates compare exactly)
+            seed_type = self.recipe.type_name
+            off = np.subtract(seed.foot[:2], self.state.cell[:2]).astype(float)
+            length = float(np.linalg.norm(off))
+            way = np.asarray(self.state.cell[:2]) + np.rint(
+                off * min(1.0, WAYPOINT_CELLS / max(length, 1e-9))
+            ).astype(int)
+            here_h = (
+                floor_steps(
+                    seed_type,
+                    self.state.fixed_end,
+                    self.state.rot,
+                    (way - np.asarray(self.state.cell[:2]))[None],
+                )[0]
+                if self.state.cell[2] == 0
+                else np.inf
+            )
+            h = np.array(
+                [
+                    floor_steps(
+                        seed_type, a.fixed_end, a.rot, (way - np.asarray(a.cell[:2]))[None]
+                    )[0]
+                    if a.cell[2] == 0
+                    else np.inf
+                    for a in after
+                ]
+            )
+            if np.isfinite(h).any():
+                ref = here_h if np.isfinite(here_h) else float(np.min(h))
+                score = np.where(np.isfinite(h), ref - h, -50.0) + 0.25 * score
+        elif not mapped:
+            # one step of look-ahead (end poses only): a step that leads nowhere along the
+            # force loses to one that opens a second good step, which keeps metamodules such as
+            # PAR from swinging between two cells
+            for i in range(len(moves)):
+                nxt = landing_cells(after[i], self.view)
+                if len(nxt):
+                    score[i] += 0.5 * max(0.0, float(((nxt - landing[i]) @ direction).max()))
         if self.previous_cell is not None:
             back = (moves.landing_cell == self.previous_cell).all(axis=1)
             score = score - 0.5 * back
-        near = np.abs(moves.landing_cell - np.asarray(seed.foot)).sum(axis=1) <= 8
         best_d = None
-        if near.any():
-            # close in, follow the seed's approach map (fewest steps to an arrival pose)
-            earlier = tuple(c for s in self.recipe.seeds[:target] for c in s.cells)
-            steps = approach_map(self.recipe.type_name, seed.cells, seed.foot_face, earlier)
-            here_d = steps.get((self.state.fixed_end, self.state.rot, tuple(self.state.cell)))
+        if mapped:
+            top = max(steps.values()) + 1
             cache: dict = {}
             arrivals = []
-            for i in np.flatnonzero(near):
-                after = moves.state(int(i))
-                d = steps.get((after.fixed_end, after.rot, after.cell))
+            for i in np.flatnonzero(dist >= 0):
+                d = int(dist[i])
                 if d == 0:
-                    arrivals.append((int(i), after))
-                elif d is not None:
-                    score[i] += 20.0 * (APPROACH_DEPTH + 1 - d)
+                    arrivals.append(int(i))
+                else:
+                    score[i] += 20.0 * (top - d) + CHAIN_BONUS * chained[i]
                     best_d = d if best_d is None else min(best_d, d)
             # arriving is only worth it in a configuration the fold can start from: check the
             # most promising arrivals until one passes
-            for i, after in sorted(arrivals, key=lambda a: -score[a[0]]):
-                if fold_plan(after, self.view, poses[(after.fixed_end, after.rot)], cache):
-                    score[i] += 20.0 * (APPROACH_DEPTH + 1)
+            for i in sorted(arrivals, key=lambda k: -score[k]):
+                a = after[i]
+                if fold_plan(a, self.view, poses[(a.fixed_end, a.rot)], cache):
+                    score[i] += 20.0 * (top + 1)
                     best_d = 0
                     break
+            here_key = (self.state.fixed_end, self.state.rot, tuple(self.state.cell))
+            chain_here = held.get(here_key, ())
+            closer = dist >= 0
+            if here_d is not None:
+                closer &= dist < here_d
+            if (
+                not later
+                and here_d is not None
+                and here_d > 0
+                and chain_here
+                and self.state.config not in chain_here
+                and not (closer & chained).any()
+                and self._turns < MAX_TURNS
+            ):
+                # off the map's chain: turn (foot kept) into a configuration it holds here
+                turns = generate_moves(
+                    self.state, self.view, targets=np.array(chain_here), require_landing=False
+                )
+                if len(turns):
+                    self._turns += 1
+                    return self._foot_move(
+                        turns, int(np.argmin(turns.duration_s)), fold=False, confirm=confirm
+                    )
             stuck = here_d is not None and (best_d is None or best_d >= here_d)
-            if not later and here_d is not None and stuck and self._turns < MAX_TURNS:
+            if not later and stuck and self._turns < MAX_TURNS:
                 turn = self._turn_towards(steps, here_d, poses, cache)
                 if turn is not None:
                     return turn
@@ -314,23 +395,43 @@ class Controller:
 
     def _turn_towards(self, steps: dict, here_d: int, poses: dict, cache: dict) -> Move | None:
         """On the approach map but with no step closer: turn (foot kept) into a configuration
-        from which a step closer is free, trying turns in a seeded random order."""
+        from which a step closer is free: first those the map found here, then others in a
+        seeded random order."""
+        here = (self.state.fixed_end, self.state.rot, tuple(self.state.cell))
+        known = np.array(self._map_configs().get(here, ()), dtype=np.int64)
         turns = generate_moves(self.state, self.view, require_landing=False)
-        for i in self.rng.permutation(len(turns))[:40]:
+        first = np.flatnonzero(np.isin(turns.target, known))
+        rest = self.rng.permutation(np.flatnonzero(~np.isin(turns.target, known)))[:40]
+        for i in np.concatenate([first, rest]).astype(int):
             turned = MetamoduleState(
-                self.state.type_name, int(turns.target[i]), self.state.fixed_end,
-                self.state.rot, self.state.cell,
+                self.state.type_name,
+                int(turns.target[i]),
+                self.state.fixed_end,
+                self.state.rot,
+                self.state.cell,
             )
             nxt = generate_moves(turned, self.view)
             for k in range(len(nxt)):
                 after = nxt.state(k)
                 d = steps.get((after.fixed_end, after.rot, after.cell))
-                if d == 0 and fold_plan(after, self.view, poses[(after.fixed_end, after.rot)], cache) is None:
+                if (
+                    d == 0
+                    and fold_plan(after, self.view, poses[(after.fixed_end, after.rot)], cache)
+                    is None
+                ):
                     continue
                 if d is not None and d < here_d:
                     self._turns += 1
-                    return self._foot_move(turns, int(i), fold=False, confirm=self.strategy == OUR_STRATEGY)
+                    return self._foot_move(
+                        turns, int(i), fold=False, confirm=self.strategy == OUR_STRATEGY
+                    )
         return None
+
+    def _map_configs(self) -> dict:
+        target = self.active_seed()
+        seed = self._seed(target)
+        earlier = tuple(c for s in self.recipe.seeds[:target] for c in s.cells)
+        return approach_states(self.recipe.type_name, seed.cells, seed.foot_face, earlier)[1]
 
     def _goal_keepout(self, target: int) -> np.ndarray:
         """Ours: cells of seeds not yet filled stay free, and so does the fold-in cloud of the
@@ -357,7 +458,9 @@ class Controller:
             return Wait(RETRY_S, f"cannot fold into seed {self.seed}: cloud blocked")
         moves, i, final = plan
         if moves is None:  # arrived folded: done on the spot
-            return Move(self.state.config, "fold", self.state.cells(), 0.0, self.state, np.zeros(3), False)
+            return Move(
+                self.state.config, "fold", self.state.cells(), 0.0, self.state, np.zeros(3), False
+            )
         return self._foot_move(moves, i, fold=final, confirm=confirm)
 
     def _fold_cells(self) -> set:
@@ -379,8 +482,11 @@ class Controller:
         cells = set(_cells(moves.cloud(i)))
         if not final:
             turned = MetamoduleState(
-                self.state.type_name, int(moves.target[i]), self.state.fixed_end,
-                self.state.rot, self.state.cell,
+                self.state.type_name,
+                int(moves.target[i]),
+                self.state.fixed_end,
+                self.state.rot,
+                self.state.cell,
             )
             rest = fold_plan(turned, self.view, targets)
             if rest is not None:
@@ -397,8 +503,13 @@ class Controller:
         score = away - 10.0 * inside + 1e-3 * self.rng.random(len(moves))
         pick = int(np.argmax(score))
         return Move(
-            int(moves.target[pick]), "step", moves.cloud(pick), float(moves.duration_s[pick]),
-            moves.state(pick), np.zeros(3), self.strategy == OUR_STRATEGY,
+            int(moves.target[pick]),
+            "step",
+            moves.cloud(pick),
+            float(moves.duration_s[pick]),
+            moves.state(pick),
+            np.zeros(3),
+            self.strategy == OUR_STRATEGY,
         )
 
     def _foot_move(self, moves, i: int, fold: bool, confirm: bool) -> Move:
@@ -412,8 +523,13 @@ class Controller:
         )
         kind = "fold" if fold else "turn"
         return Move(
-            int(moves.target[i]), kind, moves.cloud(i), float(moves.duration_s[i]), after,
-            np.zeros(3), confirm,
+            int(moves.target[i]),
+            kind,
+            moves.cloud(i),
+            float(moves.duration_s[i]),
+            after,
+            np.zeros(3),
+            confirm,
         )
 
     def confirm(self, move: Move, now: float) -> tuple[bool, list[Message]]:
@@ -422,6 +538,10 @@ class Controller:
         me = (self._reserve_time, self.id)
         for r in self.reserved.values():
             if r.until >= now and (r.time, r.sender) < me and r.cells & mine:
+                return False, [Release(self.id, now)]
+        # a neighbour heard only after deciding (at the start everyone decides at once)
+        for t, n in self.heard.values():
+            if t >= self._reserve_time and not n.done and set(n.cells) & mine:
                 return False, [Release(self.id, now)]
         return True, []
 

@@ -25,6 +25,9 @@ from planner.occupancy import OccupancyGrid
 
 RESERVE_RANGE_CELLS = 9.0
 """Reservation messages reach this far: two clouds can share a cell up to ~8.7 cells apart."""
+RELEASE_RANGE_CELLS = RESERVE_RANGE_CELLS + 4.0
+"""A Release goes out after the move, from the new fixed end (at most ~3 cells on): it must
+reach everyone who heard the Reserve."""
 
 
 @dataclass(frozen=True)
@@ -162,8 +165,10 @@ class LatticeWorld:
         for msg in msgs:
             if isinstance(msg, (SeedTaken, SeedFilled)):
                 reach = np.inf
-            elif isinstance(msg, (Reserve, Release)):
+            elif isinstance(msg, Reserve):
                 reach = RESERVE_RANGE_CELLS
+            elif isinstance(msg, Release):
+                reach = RELEASE_RANGE_CELLS
             else:
                 reach = RANGE_CELLS
             for j, other in enumerate(self.ctl):

@@ -6,10 +6,15 @@ import functools
 
 import numpy as np
 
-from planner.configurations import config_table
+from planner.approach import expand
 from planner.kinematics import FOOT, HEAD
-from planner.lattice import ROT_COMPOSE, ROTATIONS
-from planner.moves import END_FACE, FREE_CUBE, MetamoduleState, _rotated_cells, generate_moves
+from planner.lattice import ROTATIONS
+from planner.moves import (
+    END_FACE,
+    MetamoduleState,
+    _rotated_cells,
+    generate_moves,
+)
 from planner.occupancy import OccupancyGrid
 
 
@@ -92,60 +97,78 @@ def foldable_poses(type_name: str, cells: tuple, foot_face: tuple, earlier: tupl
     return out
 
 
-APPROACH_DEPTH = 4
-"""Steps of the seed-approach map (backward search from the arrival poses)."""
+MAP_MARGIN = 3
+"""The approach map covers fixed-end cells within this many cells (x, y) of the seed's cells."""
+MAP_HEADROOM = 3
+"""... and up to this many cells above the highest cell of the seed and the earlier seeds."""
+
+
+def approach_map(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple) -> dict:
+    """approach_states' distances: pose -> fewest steps to an arrival pose."""
+    return approach_states(type_name, cells, foot_face, earlier)[0]
 
 
 @functools.cache
-def approach_map(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple) -> dict:
-    """Fewest caterpillar steps from a fixed-end pose (end, rotation, cell) to an arrival pose on
-    the seed's connector, up to APPROACH_DEPTH, with the ``earlier`` seeds in place (end poses
-    only: clouds and neighbours are checked when a step is taken). Arrival poses map to 0."""
-    grid = structure_grid(cells, earlier, margin=10)
-    table = config_table(type_name)
+def approach_states(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple):
+    """(distances, configurations). Distances: fewest caterpillar steps from a fixed-end pose (end, rotation, cell) to an arrival pose on
+    the seed's connector, with the ``earlier`` seeds in place and nothing else around.
+
+    A breadth-first search outward from the arrival poses in their fold-ready configurations,
+    over feasible moves (landing on a connector, collision cloud free of the structure: clouds
+    are symmetric, so a step found outward can be taken inward), one representative
+    configurations per pose (approach.PER_POSE; configurations[pose] holds them: from one of them
+    a step to a pose one closer is free). It covers every pose reachable within MAP_MARGIN cells of the seed
+    (poses found just outside are kept, not expanded). Computed once per seed and cached; a
+    recipe may carry it, a controller only reads it. Arrival poses map to 0.
+    """
+    every = np.array(list(cells) + list(earlier), dtype=np.int64)
+    grid = structure_grid(cells, earlier, margin=MAP_MARGIN + 4)
+    seed = np.asarray(cells, dtype=np.int64)
+    lo = seed.min(axis=0) - MAP_MARGIN
+    hi = seed.max(axis=0) + MAP_MARGIN
+    top = int(every[:, 2].max()) + MAP_HEADROOM
     foot = tuple(int(v) for v in cells[0])
     poses = foldable_poses(type_name, cells, foot_face, earlier)
-    dist = {(e, r, foot): 0 for (e, r) in poses}
-    ends_faces = {e: np.einsum("nij,j->ni", ROTATIONS, END_FACE[e]) for e in (FOOT, HEAD)}
-    # one step out: only landings in a configuration whose fold is free (the seed's own
-    # configurations, or one a single transition from them) lead anywhere
-    front = []
+    dist: dict[tuple, int] = {(e, r, foot): 0 for (e, r) in poses}
+    # the fold-ready states: the seed's own configurations, or one turn (foot kept) from them
+    front: list[MetamoduleState] = []
     for (e, r), targets in poses.items():
         good = set(targets)
         for b in targets:
             folded = MetamoduleState(type_name, b, e, r, foot)
             good |= set(generate_moves(folded, grid, require_landing=False).target.tolist())
-        for b in sorted(good):
-            q = MetamoduleState(type_name, b, e, r, foot).swapped()
-            body = q.cells()
-            if grid.blocked(body).any():
-                continue
-            if not grid.is_connector(np.array([q.cell]), q.fixed_face()[None])[0]:
-                continue
-            key = (q.fixed_end, q.rot, tuple(int(v) for v in q.cell))
-            if key not in dist:
-                dist[key] = 1
-                front.append(key)
-    for depth in range(2, APPROACH_DEPTH + 1):
-        found: dict[tuple, None] = {}
-        for e in (FOOT, HEAD):
-            group = [(r, c) for (ee, r, c) in front if ee == e]
-            if not group:
-                continue
-            # every pose of this end at once: (G, 1296) candidate landings
-            bodies = np.stack([_rotated_cells(type_name, e, r) for r, _ in group])
-            bodies = bodies + np.array([c for _, c in group])[:, None, None, :]
-            ok = ~grid.blocked(bodies).any(axis=2)
-            new_cell = bodies[:, :, FREE_CUBE[e]]
-            rots = np.array([r for r, _ in group])
-            new_rot = ROT_COMPOSE[rots[:, None], table.free_rot[e][None, :]]
-            ok &= grid.is_connector(new_cell, ends_faces[1 - e][new_rot])
-            key = np.concatenate([new_rot[ok][:, None], new_cell[ok]], axis=1)
-            for row in np.unique(key, axis=0).tolist():
-                q = (1 - e, row[0], (row[1], row[2], row[3]))
-                if q not in dist:
-                    found[q] = None
-        for q in found:
-            dist[q] = depth
-        front = list(found)
-    return dist
+        front += [MetamoduleState(type_name, b, e, r, foot) for b in sorted(good)]
+    # visited poses in a dense array over the grid box: most landings of a step are poses
+    # already found, and only the new ones need their collision clouds checked
+    seen = np.zeros((2, 24, *(int(v) for v in grid.shape)), dtype=bool)
+    for e, r, c in dist:
+        seen[(e, r, *(np.asarray(c) - grid.lo))] = True
+    front = {
+        e: (
+            np.array([q.rot for q in front if q.fixed_end == e], dtype=np.int64),
+            np.array([q.cell for q in front if q.fixed_end == e], dtype=np.int64).reshape(-1, 3),
+            np.array([q.config for q in front if q.fixed_end == e], dtype=np.int64),
+        )
+        for e in (FOOT, HEAD)
+    }
+    held: dict[tuple, list] = {}
+    depth = 0
+    while any(len(f[0]) for f in front.values()):
+        depth += 1
+        found = {}
+        for e, (rots, at, configs) in front.items():
+            if depth > 1:
+                keep = (
+                    (at[:, :2] >= lo[:2]).all(axis=1)
+                    & (at[:, :2] <= hi[:2]).all(axis=1)
+                    & (at[:, 2] <= top)
+                )
+                rots, at, configs = rots[keep], at[keep], configs[keep]
+            found[1 - e] = expand(type_name, e, rots, at, configs, grid, seen)
+        for e, (rots, at, cfg) in found.items():
+            for r, c, b in zip(rots.tolist(), at.tolist(), cfg.tolist(), strict=True):
+                key = (e, r, (c[0], c[1], c[2]))
+                dist[key] = depth
+                held.setdefault(key, []).append(b)
+        front = found
+    return dist, {k: tuple(v) for k, v in held.items()}

@@ -1,0 +1,126 @@
+"""One layer of the seed-approach search, over many poses at once.
+
+The approach map (planner.seeds.approach_map) is a breadth-first search over fixed-end poses;
+doing it one pose at a time with generate_moves costs ~1 ms per pose in numpy call overhead.
+Here a whole front is expanded in a few array operations: every candidate step of every pose,
+the landing and end-pose check, the novelty test against the poses already found, and only for
+the new ones the collision cloud.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from planner.clouds import cloud_table
+from planner.configurations import config_table
+from planner.lattice import ROT_COMPOSE
+from planner.moves import FREE_CUBE, _rotated_cells, _rotated_faces, _rotated_local, _rows_from
+from planner.occupancy import OccupancyGrid
+
+PER_POSE = 4
+"""States (configurations) kept per newly found pose."""
+CHUNK = 128
+"""Poses expanded per array batch (bounds the memory of one batch to some tens of MB)."""
+
+
+@functools.cache
+def _stacks(type_name: str, end: int) -> tuple[np.ndarray, np.ndarray]:
+    """(24, 1296, 4, 3) cells and (24, 1296, 3) free faces of every configuration, per rotation."""
+    cells = np.stack([_rotated_cells(type_name, end, r) for r in range(24)])
+    faces = np.stack([_rotated_faces(type_name, end, r) for r in range(24)])
+    return cells, faces
+
+
+@functools.cache
+def _local_stack() -> np.ndarray:
+    return np.stack([_rotated_local(r) for r in range(24)])
+
+
+def expand(
+    type_name: str,
+    end: int,
+    rots: np.ndarray,
+    cells: np.ndarray,
+    configs: np.ndarray,
+    grid: OccupancyGrid,
+    seen: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The poses one feasible step away from the poses (``end`` fixed, ``rots`` (F,), ``cells``
+    (F, 3), ``configs`` (F,)) that ``seen`` (2, 24, *grid.shape) does not hold yet.
+
+    Returns their (rot, cell, config), held by the other end, one per new pose (the first
+    found), and marks them in ``seen``. A step is feasible when its free end lands on a
+    connector, its end pose and its collision cloud miss the blocked cells of ``grid``.
+    """
+    out = []
+    for a in range(0, len(rots), CHUNK):
+        out.append(
+            _expand(
+                type_name,
+                end,
+                rots[a : a + CHUNK],
+                cells[a : a + CHUNK],
+                configs[a : a + CHUNK],
+                grid,
+                seen,
+            )
+        )
+    if not out:
+        return np.zeros(0, np.int64), np.zeros((0, 3), np.int64), np.zeros(0, np.int64)
+    return tuple(np.concatenate(x) for x in zip(*out, strict=True))
+
+
+def _expand(type_name, end, rots, cells, configs, grid, seen):
+    body_of, face_of = _stacks(type_name, end)
+    table = config_table(type_name)
+    per = [_rows_from(type_name, end, int(c)) for c in configs.tolist()]
+    lens = np.array([len(p[2]) for p in per])
+    owner = np.repeat(np.arange(len(per)), lens)
+    tgt = np.concatenate([p[2] for p in per])
+    rot = rots[owner]
+    base = cells[owner]
+    body = body_of[rot, tgt] + base[:, None, :]
+    free = body[:, FREE_CUBE[end]]
+    ok = grid.is_connector(free, face_of[rot, tgt]) & ~grid.blocked(body).any(axis=1)
+    new_rot = ROT_COMPOSE[rot, table.free_rot[end][tgt]]
+    loc = free - grid.lo
+    ok &= (loc >= 0).all(axis=1) & (loc < grid.shape).all(axis=1)
+    idx = np.flatnonzero(ok)
+    li = loc[idx]
+    novel = ~seen[1 - end, new_rot[idx], li[:, 0], li[:, 1], li[:, 2]]
+    idx = idx[novel]
+    if not len(idx):
+        return np.zeros(0, np.int64), np.zeros((0, 3), np.int64), np.zeros(0, np.int64)
+    # collision clouds of the surviving candidates only
+    rows = np.stack([p[0] for p in per])[owner[idx], tgt[idx]]
+    tab = cloud_table(type_name)
+    indptr, local = tab.indptr[end], tab.cells[end]
+    starts = np.asarray(indptr[rows])
+    n = np.asarray(indptr[rows + 1]) - starts
+    seg = np.zeros(len(idx) + 1, dtype=np.int64)
+    np.cumsum(n, out=seg[1:])
+    gather = np.arange(int(seg[-1])) - np.repeat(seg[:-1] - starts, n)
+    world = _local_stack()[np.repeat(rot[idx], n), np.asarray(local[gather])]
+    world = world + np.repeat(base[idx], n, axis=0)
+    hit = grid.blocked(world).astype(np.int64)
+    bad = np.zeros(len(idx), dtype=bool)
+    if len(world):
+        sums = np.add.reduceat(hit, seg[:-1].clip(max=len(world) - 1))
+        bad = (sums > 0) & (n > 0)
+    idx = idx[~bad]
+    # up to PER_POSE states per new pose (the first candidates that reach it, in distinct
+    # configurations): the configuration a metamodule lands in decides which steps it has next
+    li = loc[idx]
+    flat = np.ravel_multi_index((new_rot[idx], li[:, 0], li[:, 1], li[:, 2]), seen.shape[1:])
+    _, distinct = np.unique(flat * 1296 + tgt[idx], return_index=True)
+    idx, flat = idx[np.sort(distinct)], flat[np.sort(distinct)]
+    order = np.argsort(flat, kind="stable")
+    sf = flat[order]
+    start = np.flatnonzero(np.r_[True, sf[1:] != sf[:-1]])
+    rank = np.arange(len(sf)) - np.repeat(start, np.diff(np.r_[start, len(sf)]))
+    idx = idx[np.sort(order[rank < PER_POSE])]
+    li = loc[idx]
+    seen[1 - end, new_rot[idx], li[:, 0], li[:, 1], li[:, 2]] = True
+    return new_rot[idx], free[idx], tgt[idx]
