@@ -206,6 +206,7 @@ def two_layer_pso(
     elitism: bool = True,
     per_particle: bool = True,
     osc_weight: float = 3.0,
+    lone_pull: bool = True,
 ) -> OptResult:
     """Run the two-layer PSO for ``iterations`` x ``particles`` evaluations.
 
@@ -257,11 +258,19 @@ def two_layer_pso(
         moved = (new_modes != modes).any(axis=1)
         modes = new_modes
         own_x[moved], own_f[moved] = x[moved], -np.inf
-        # inner layer: one constriction PSO per combination (an unexplored one: swarm's best)
+        # inner layer: one constriction PSO per combination. A particle alone in its combination
+        # would be pulled only toward itself (its own best is the combination's), so its
+        # velocity would just decay: it and a combination with no best yet follow the swarm's best
+        keys = [tuple(int(m) for m in modes[i]) for i in range(particles)]
+        members: dict[tuple[int, ...], int] = {}
+        for k in keys:
+            members[k] = members.get(k, 0) + 1
         p_best = np.array(
             [
-                combo_best.get(tuple(int(m) for m in modes[i]), (0.0, best.u))[1]
-                for i in range(particles)
+                combo_best[k][1]
+                if k in combo_best and (members[k] > 1 or not lone_pull)
+                else best.u
+                for k in keys
             ]
         )
         r1, r2 = rng.random((2, particles, dim))

@@ -86,7 +86,7 @@ def test_elitism_keeps_the_best_combination_searched():
     target_modes = np.array([OSCILLATION, LOCKED, ROTATION, OSCILLATION])
     f0 = _toy(target_modes, np.full(layout.dim, 0.5), periodic)
 
-    def kept(elitism: bool) -> bool:
+    def kept(elitism: bool, seed: int = 0) -> bool:
         calls = []
 
         def f(modes, u):
@@ -94,7 +94,7 @@ def test_elitism_keeps_the_best_combination_searched():
             calls.append((modes.copy(), fit))
             return fit
 
-        two_layer_pso(f, 4, periodic, HYBRID, 20, 30, np.random.default_rng(3), elitism=elitism)
+        two_layer_pso(f, 4, periodic, HYBRID, 20, 30, np.random.default_rng(seed), elitism=elitism)
         best_f, best_m, ok = -1.0, None, True
         for modes, fit in calls:
             if best_m is not None:
@@ -104,8 +104,9 @@ def test_elitism_keeps_the_best_combination_searched():
                 best_f, best_m = fit[i], modes[i]
         return ok
 
-    assert kept(True)
-    assert not kept(False)  # without it the best combination is sometimes left empty
+    assert all(kept(True, seed) for seed in range(3))
+    # without it the best combination is sometimes left empty
+    assert not all(kept(False, seed) for seed in range(3))
 
 
 def test_constriction_pso_converges_and_wraps_angles():
