@@ -37,6 +37,12 @@ UNJAM_S = 40.0
 """Our strategy: after this long without a step, take a random feasible step (s)."""
 WAYPOINT_CELLS = 7.0
 """Ours, on open floor: steps are counted to a waypoint this far on towards the seed (cells)."""
+LOCAL_STEPS = 3
+"""Within this many steps of an arrival (by the approach map) the controller plans exactly."""
+LOCAL_NODES = 150
+"""Move generations one exact plan may use."""
+LOCAL_TURNS = 12
+"""Turns (foot kept) tried before the plan, besides those the map holds."""
 CHAIN_BONUS = 30.0
 """Score of landing in a configuration the approach map holds at that pose (one step closer is
 20): the map's chain of configurations down to the seed is free step by step."""
@@ -347,6 +353,12 @@ class Controller:
                     break
             here_key = (self.state.fixed_end, self.state.rot, tuple(self.state.cell))
             chain_here = held.get(here_key, ())
+            if not later and here_d is not None and 0 < here_d <= LOCAL_STEPS:
+                # close in, plan the last steps exactly on what this metamodule knows (its own
+                # configuration, the structure, its neighbours): the map counts poses only
+                plan = self._local_plan(steps, poses, cache, chain_here, confirm)
+                if plan is not None:
+                    return plan
             closer = dist >= 0
             if here_d is not None:
                 closer &= dist < here_d
@@ -426,6 +438,82 @@ class Controller:
                         turns, int(i), fold=False, confirm=self.strategy == OUR_STRATEGY
                     )
         return None
+
+    def _local_plan(self, steps: dict, poses: dict, cache: dict, chain_here, confirm: bool):
+        """The first transition of a sequence of at most LOCAL_STEPS steps, each to a pose the
+        approach map puts closer, ending in a fold-ready arrival; a turn (foot kept) first
+        if no sequence starts from the present configuration. None when none is found within
+        LOCAL_NODES move generations."""
+        budget = [LOCAL_NODES]
+        seen: set = set()
+
+        def reaches(q: MetamoduleState, d: int) -> bool:
+            if d == 0:
+                return fold_plan(q, self.view, poses[(q.fixed_end, q.rot)], cache) is not None
+            if budget[0] <= 0:
+                return False
+            budget[0] -= 1
+            moves = generate_moves(q, self.view)
+            for k in self._closer(moves, steps, d):
+                a = moves.state(k)
+                key = (a.fixed_end, a.rot, a.cell, a.config)
+                if key in seen:
+                    continue
+                seen.add(key)
+                if reaches(a, steps[key[:3]]):
+                    return True
+            return False
+
+        here_d = steps[(self.state.fixed_end, self.state.rot, tuple(self.state.cell))]
+        moves = generate_moves(self.state, self.view)
+        for k in self._closer(moves, steps, here_d):
+            a = moves.state(k)
+            if reaches(a, steps[(a.fixed_end, a.rot, a.cell)]):
+                return Move(
+                    int(moves.target[k]),
+                    "step",
+                    moves.cloud(k),
+                    float(moves.duration_s[k]),
+                    a,
+                    self.force.copy(),
+                    confirm,
+                )
+        if self._turns >= MAX_TURNS:
+            return None
+        turns = generate_moves(self.state, self.view, require_landing=False)
+        known = np.isin(turns.target, np.array(chain_here, dtype=np.int64))
+        order = np.concatenate(
+            [np.flatnonzero(known), self.rng.permutation(np.flatnonzero(~known))[:LOCAL_TURNS]]
+        )
+        for i in order.astype(int):
+            turned = MetamoduleState(
+                self.state.type_name,
+                int(turns.target[i]),
+                self.state.fixed_end,
+                self.state.rot,
+                self.state.cell,
+            )
+            nxt = generate_moves(turned, self.view)
+            for k in self._closer(nxt, steps, here_d):
+                a = nxt.state(k)
+                if reaches(a, steps[(a.fixed_end, a.rot, a.cell)]):
+                    self._turns += 1
+                    return self._foot_move(turns, i, fold=False, confirm=confirm)
+            if budget[0] <= 0:
+                break
+        return None
+
+    @staticmethod
+    def _closer(moves, steps: dict, d: int) -> list[int]:
+        """Indices of ``moves`` that land on a pose the map puts closer than ``d``, closest
+        first."""
+        out = []
+        for k in range(len(moves)):
+            a = moves.state(k)
+            dk = steps.get((a.fixed_end, a.rot, a.cell))
+            if dk is not None and dk < d:
+                out.append((dk, k))
+        return [k for _, k in sorted(out)]
 
     def _map_configs(self) -> dict:
         target = self.active_seed()
