@@ -29,6 +29,7 @@ TARGET = {4: 10.0, 16: 1.0}
 
 def main(cap_s: float = CAP_S, agree: int = 0) -> None:
     from planner.assembly import default_starts, run_assembly
+    from planner.lattice_world import WorldConfig
     from planner.recipes import solve_recipe
     from planner.templates import load_template
     from sim.assembly_params import AssemblyPhysics
@@ -43,7 +44,8 @@ def main(cap_s: float = CAP_S, agree: int = 0) -> None:
         _, cells = load_template(name)
         recipe = solve_recipe(cells, "SRZ", time_limit_s=30.0)
         starts = default_starts(recipe, n=n)
-        lat = run_assembly(recipe, "reserve", 0, starts)  # also warms the controllers' caches
+        # the lattice run, capped alike, also warms the controllers' caches
+        lat = run_assembly(recipe, "reserve", 0, starts, config=WorldConfig(max_time_s=cap_s))
         r = run_mujoco_assembly(
             recipe, "reserve", 0, starts, physics=AssemblyPhysics(max_time_s=cap_s)
         )
