@@ -5,7 +5,9 @@ metamodules), table (16 seeds, 16 metamodules). Each run is capped at CAP_S of p
 the benchmark stays short; the figure is physics time / wall time of the whole run (controllers
 included) and, beside it, of the physics stepping alone. The controllers' per-seed caches are
 warmed first by a lattice-world run of the same recipe (a cold first run pays them once per
-process). Targets: RTF >= 10 for 4 metamodules, >= 1 for 16.
+process). Targets: RTF >= 10 for 4 metamodules, >= 1 for 16. The lattice world's RTF of the same
+recipe, measured in the same process just before, is the side-by-side baseline (the machine is
+shared: absolute figures move with its load).
 
     .venv/bin/python bench/bench_mujoco_assembly.py [--cap SECONDS] [--agree N]
 
@@ -38,7 +40,7 @@ def main(cap_s: float = CAP_S, agree: int = 0) -> None:
     print(f"load average {os.getloadavg()[0]:.2f} (2 shared cores); physics capped at {cap_s} s")
     print(
         f"{'N':>3} {'template':>8} {'phys s':>7} {'wall s':>7} {'RTF':>6} {'RTF phys':>8} "
-        f"{'filled':>6} {'coll':>4} {'weld mm':>7} {'target':>6} {'lattice':>7}"
+        f"{'filled':>6} {'coll':>4} {'weld mm':>7} {'target':>6} {'lattice':>7} {'lat RTF':>7}"
     )
     for n, name in CASES:
         _, cells = load_template(name)
@@ -56,7 +58,8 @@ def main(cap_s: float = CAP_S, agree: int = 0) -> None:
             f"{n:>3} {name:>8} {r.physics_time_s:>7.1f} {r.wall_time_s:>7.1f} "
             f"{r.real_time_factor:>6.1f} {rtf_phys:>8.1f} {r.seeds_filled:>3}/{len(recipe.seeds):<2} "
             f"{r.collisions:>4} {r.max_weld_error_mm:>7.2f} {mark:>6} "
-            f"{lat.seeds_filled:>3}/{len(recipe.seeds):<2}",
+            f"{lat.seeds_filled:>3}/{len(recipe.seeds):<2} "
+            f"{lat.sim_time_s / max(lat.wall_time_s, 1e-9):>7.1f}",
             flush=True,
         )
     if agree:
