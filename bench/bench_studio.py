@@ -1,7 +1,15 @@
-"""Studio figures: edit -> recipe latency on a chair, assembly stream fps in headless chromium,
-responsiveness with 5 browser clients.
+"""Studio figures, ours against the old path side by side in one run: edit -> recipe latency on a
+chair (server side and until visible in the browser), drawn frames per second of the assembly
+stream of 8 metamodules in headless chromium (while the run is computed, and replaying), and 5
+browser clients at once.
 
-Run: .venv/bin/python bench/bench_studio.py [--edits 20] [--seconds 5]
+The old path is the studio before the stream work: the default light's cascaded shadow maps on,
+chromium's default WebGL antialiasing, the design floor's grid shader under the metamodules, and
+one batched mesh per part kind (4 nodes, 8 messages a frame). Ours: no shadow maps,
+``--webgl-antialiasing-mode=none``, a plain floor slab with line segments, one batched mesh for
+all parts (1 node, one atomic update a frame) with the low-poly hemisphere.
+
+Run: .venv/bin/python bench/bench_studio.py [--edits 20] [--seconds 5] [--clients 5]
 Prints one line per figure (and the machine load, since the 2 cores are shared).
 """
 
@@ -16,6 +24,8 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from studio import service  # noqa: E402
@@ -25,31 +35,56 @@ from studio.ui.app import StudioUI  # noqa: E402
 from studio.ui.design_panel import centred  # noqa: E402
 
 CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync",
-        "--no-first-run", "--disable-background-timer-throttling",
-        "--disable-renderer-backgrounding", "--disable-backgrounding-occluded-windows"]
+ARGS_OLD = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-dev-shm-usage",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-background-timer-throttling",
+    "--disable-renderer-backgrounding",
+    "--disable-backgrounding-occluded-windows",
+]
+ARGS = [*ARGS_OLD, "--webgl-antialiasing-mode=none"]
 CANVAS = 'canvas[data-engine^="three.js"]'
+VIEWPORT = {"width": 960, "height": 640}
 
 # counts animation frames in which WebGL drew something (viser renders on demand, so these are
-# the frames the user sees change); viser's websocket lives in a worker, so updates received
-# are not counted in the page
+# the frames the user sees change), and the longest gap between two of them
 COUNTERS = """
-window.__draws = 0; window.__frames = 0;
+window.__draws = 0; window.__frames = 0; window.__last = 0; window.__gap = 0;
 const proto = WebGL2RenderingContext.prototype;
 for (const name of ["drawElements", "drawArrays", "drawElementsInstanced", "drawArraysInstanced"]) {
   const orig = proto[name];
   proto[name] = function(...a) { window.__draws++; return orig.apply(this, a); };
 }
-(function tick() {
-  if (window.__draws > 0) { window.__frames++; window.__draws = 0; }
+(function tick(now) {
+  if (window.__draws > 0) {
+    window.__frames++; window.__draws = 0;
+    if (window.__last) window.__gap = Math.max(window.__gap, now - window.__last);
+    window.__last = now;
+  }
   requestAnimationFrame(tick);
 })();
 """
+RESET = "() => { window.__frames = 0; window.__gap = 0; window.__last = 0; }"
+READ = "() => [window.__frames, window.__gap]"
 
 
 def load() -> str:
     return " ".join(f"{v:.1f}" for v in os.getloadavg())
+
+
+def _toggle_edit(ui: StudioUI, n: int) -> None:
+    b = ui.bounds
+    with ui.lock:
+        if n % 2 == 0:  # a 4-cell line on the floor in front of the chair: 11 seeds
+            ui.editor.box((b.nx // 2 - 2, 2, 0), (b.nx // 2 + 1, 2, 0))
+        else:
+            ui.editor.undo()
+    ui.edited()
 
 
 def edit_latency(ui: StudioUI, edits: int) -> list[float]:
@@ -57,35 +92,24 @@ def edit_latency(ui: StudioUI, edits: int) -> list[float]:
     got = threading.Event()
     ui.listeners.append(lambda: got.set() if ui.recipe_is_current() else None)
     lat = []
-    b = ui.bounds
     for n in range(edits):
         got.clear()
         t0 = time.perf_counter()
-        with ui.lock:
-            if n % 2 == 0:  # a 4-cell line on the floor in front of the chair: 11 seeds
-                ui.editor.box((b.nx // 2 - 2, 2, 0), (b.nx // 2 + 1, 2, 0))
-            else:
-                ui.editor.undo()
-        ui.edited()
+        _toggle_edit(ui, n)
         if not got.wait(30):
             raise RuntimeError("no recipe within 30 s")
         lat.append(time.perf_counter() - t0)
         assert ui.outcome is not None and ui.outcome.ok, ui.outcome and ui.outcome.error
+    ui.listeners.pop()
     return lat
 
 
 def browser_latency(ui: StudioUI, pages, edits: int) -> list[float]:
     """Seconds from an edit until every page shows the new recipe summary."""
     lat = []
-    b = ui.bounds
     for n in range(edits):
         t0 = time.perf_counter()
-        with ui.lock:
-            if n % 2 == 0:
-                ui.editor.box((b.nx // 2 - 2, 2, 0), (b.nx // 2 + 1, 2, 0))
-            else:
-                ui.editor.undo()
-        ui.edited()
+        _toggle_edit(ui, n)
         want = "Recipe: 11" if n % 2 == 0 else "Recipe: 10"
         for p in pages:
             p.get_by_text(want).first.wait_for(timeout=30_000)
@@ -93,18 +117,27 @@ def browser_latency(ui: StudioUI, pages, edits: int) -> list[float]:
     return lat
 
 
-def stream_fps(ui: StudioUI, page, seconds: float) -> tuple[float, float]:
-    """(server frames/s sent, browser frames/s rendered) while replaying an assembly."""
-    ap = ui.assembly_panel
-    page.evaluate("() => { window.__frames = 0; }")
-    f0 = ap.frames_shown
-    ap.time.value = 0.0
-    ap._replay("Play")
+def drawn(pages, seconds: float) -> list[tuple[float, float]]:
+    """(frames/s drawn, longest gap between frames in s) of each page over ``seconds``."""
+    for p in pages:
+        p.evaluate(RESET)
     time.sleep(seconds)
-    ap._replay("Pause")
-    server = (ap.frames_shown - f0) / seconds
-    frames = page.evaluate("() => window.__frames")
-    return server, frames / seconds
+    out = []
+    for p in pages:
+        frames, gap = p.evaluate(READ)
+        out.append((frames / seconds, gap / 1000.0))
+    return out
+
+
+def open_page(browser, port: int, timeout_ms: int = 90_000):
+    ctx = browser.new_context(viewport=VIEWPORT)
+    ctx.add_init_script(COUNTERS)
+    page = ctx.new_page()
+    t0 = time.perf_counter()
+    page.goto(f"http://127.0.0.1:{port}/")
+    page.wait_for_selector(CANVAS, timeout=timeout_ms)
+    page.get_by_text("Connected").first.wait_for(timeout=timeout_ms)
+    return ctx, page, time.perf_counter() - t0
 
 
 def eight_metamodule_recipe_cells() -> list[tuple[int, int, int]]:
@@ -112,6 +145,141 @@ def eight_metamodule_recipe_cells() -> list[tuple[int, int, int]]:
     cube = service.load_template("cube16")[1]
     w = max(c[0] for c in cube) + 1
     return cube + [(c[0] + w, c[1], c[2]) for c in cube]
+
+
+def old_scene(ui: StudioUI, on: bool) -> None:
+    """Switch the design scene between the old path (shadow maps, viser's grid with its opaque
+    plane under the voxels) and ours (no shadow maps, the floor as line segments)."""
+    from studio.ui.scene import FLOOR_COLOUR
+
+    scene = ui.server.scene
+    scene.configure_default_lights(enabled=True, cast_shadow=on)
+    if on:
+        b = ui.bounds
+        ui._old_grid = scene.add_grid(  # type: ignore[attr-defined]
+            "/old/grid",
+            width=b.nx,
+            height=b.ny,
+            cell_size=1.0,
+            section_size=5.0,
+            position=(b.nx / 2, b.ny / 2, 0.002),
+            shadow_opacity=0.0,
+            plane_color=FLOOR_COLOUR,
+            plane_opacity=1.0,
+        )
+    elif getattr(ui, "_old_grid", None) is not None:
+        ui._old_grid.remove()  # type: ignore[attr-defined]
+        ui._old_grid = None  # type: ignore[attr-defined]
+
+
+class OldMetamoduleView:
+    """The old path's view: one batched mesh node per part kind (16-segment meshes)."""
+
+    def __init__(self, server, type_name: str, n: int) -> None:
+        from studio.ui.metamodules import PART_KINDS, part_mesh
+
+        self.server, self.type_name, self.n = server, type_name, n
+        self.handles = [
+            server.scene.add_batched_meshes_trimesh(
+                f"/old/mm/{kind}",
+                part_mesh(kind),
+                batched_wxyzs=np.tile([1.0, 0, 0, 0], (2 * n, 1)),
+                batched_positions=np.zeros((2 * n, 3)),
+                lod="off",
+                cast_shadow=False,
+                receive_shadow=False,
+            )
+            for kind in PART_KINDS
+        ]
+
+    def update(self, rot: np.ndarray, pos: np.ndarray) -> None:
+        import viser.transforms as vtf
+
+        from studio.ui.metamodules import display_rotations
+
+        rot = display_rotations(self.type_name, rot)
+        wxyz = vtf.SO3.from_matrix(rot.reshape(-1, 3, 3)).wxyz.reshape(self.n, 8, 4)
+        with self.server.atomic():
+            for k, handle in enumerate(self.handles):
+                parts = [k, k + 4]
+                handle.batched_wxyzs = wxyz[:, parts].reshape(-1, 4)
+                handle.batched_positions = pos[:, parts].reshape(-1, 3)
+
+    def remove(self) -> None:
+        for h in self.handles:
+            h.remove()
+
+
+def old_stream(ui: StudioUI, page, res: dict, seconds: float) -> tuple[float, float, float]:
+    """The old path replaying ``res`` at 10x: (updates/s sent, frames/s drawn, longest gap)."""
+    from studio.assembly_playback import AssemblyTimeline
+
+    tl = AssemblyTimeline(res["type"], res)
+    view = OldMetamoduleView(ui.server, res["type"], tl.n)
+    lo, hi = tl.extent()
+    b = ui.bounds
+    lo, hi = np.minimum(lo, 0) - 2, np.maximum(hi, [b.nx, b.ny, 0]) + 2
+    floor = ui.server.scene.add_box(
+        "/old/floor",
+        color=(215, 218, 222),
+        dimensions=(hi[0] - lo[0], hi[1] - lo[1], 0.08),
+        position=((hi[0] + lo[0]) / 2, (hi[1] + lo[1]) / 2, -0.06),
+        cast_shadow=False,
+    )
+    ui.scene.set_visible(False)
+    stop = threading.Event()
+    sent = [0]
+
+    def loop() -> None:
+        t, last = 0.0, time.monotonic()
+        while not stop.is_set():
+            now = time.monotonic()
+            t = (t + (now - last) * 10.0) % max(tl.duration, 1.0)
+            last = now
+            view.update(*tl.poses(t))
+            sent[0] += 1
+            time.sleep(max(0.0, 1 / 30 - (time.monotonic() - now)))
+
+    th = threading.Thread(target=loop, daemon=True)
+    th.start()
+    time.sleep(1.0)
+    s0 = sent[0]
+    ((fps, gap),) = drawn([page], seconds)
+    rate = (sent[0] - s0) / seconds
+    stop.set()
+    th.join()
+    view.remove()
+    floor.remove()
+    ui.scene.set_visible(True)
+    return rate, fps, gap
+
+
+def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float):
+    """Ours: press Assemble and measure while the run is computed, then while replaying.
+    Returns ((updates/s, [(fps, gap) per page]) computing, (updates/s, [...]) replaying, result)."""
+    ap = ui.assembly_panel
+    ap.speed.value = "10x"
+    ap.start()
+    end = time.monotonic() + 60
+    while ap.frames_while_computing < 2 and time.monotonic() < end:
+        time.sleep(0.05)
+    f0 = ap.frames_shown
+    computing = drawn(pages, seconds)
+    rate_c = (ap.frames_shown - f0) / seconds
+    still = ui.jobs.get(ap.job_id).state == "running"
+    job = jobs.wait(ap.job_id, 600)
+    while ap.timeline is None:
+        time.sleep(0.1)
+    ap._replay("Pause")
+    time.sleep(0.3)
+    ap._t = 0.0
+    ap._replay("Play")
+    time.sleep(1.0)
+    f0 = ap.frames_shown
+    replay = drawn(pages, seconds)
+    rate_r = (ap.frames_shown - f0) / seconds
+    ap._replay("Pause")
+    return (rate_c, computing, still), (rate_r, replay), job.result
 
 
 def main() -> int:
@@ -124,76 +292,101 @@ def main() -> int:
 
     jobs = register_default_kinds(JobManager(1))
     ui = StudioUI(port=random.randint(20000, 40000), jobs=jobs, environment=False)
+    chair = centred(service.load_template("chair")[1], ui.bounds)
     try:
         print(f"load average at start: {load()}")
-        ui.load_cells("chair", centred(service.load_template("chair")[1], ui.bounds))
+        ui.load_cells("chair", chair)
         ui.worker.wait_idle(60)
         lat = edit_latency(ui, args.edits)
-        print(f"edit -> recipe (chair, 40/44 cells, SRZ), server side: median "
-              f"{statistics.median(lat):.3f} s, max {max(lat):.3f} s over {len(lat)} edits "
-              f"(target < 0.5 s)")
+        print(
+            f"edit -> recipe (chair, 40/44 cells, SRZ), server side: median "
+            f"{statistics.median(lat):.3f} s, max {max(lat):.3f} s over {len(lat)} edits "
+            f"(target < 0.5 s)"
+        )
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-            ctx = browser.new_context(viewport={"width": 960, "height": 640})
-            ctx.add_init_script(COUNTERS)
-            page = ctx.new_page()
-            page.goto(f"http://127.0.0.1:{ui.port}/")
-            page.wait_for_selector(CANVAS, timeout=60_000)
-            page.get_by_text("Recipe: 10").first.wait_for(timeout=60_000)
-            lat = browser_latency(ui, [page], max(4, args.edits // 2))
-            print(f"edit -> recipe visible in 1 browser: median {statistics.median(lat):.3f} s, "
-                  f"max {max(lat):.3f} s")
+            old_b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS_OLD)
+            new_b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+            n_edits = 2 * max(2, args.edits // 4)  # even: each run ends on the chair
 
-            cells = centred(eight_metamodule_recipe_cells(), ui.bounds)
-            ui.load_cells("two cubes", cells)
+            old_scene(ui, True)
+            octx, opage, _ = open_page(old_b, ui.port)
+            opage.get_by_text("Recipe: 10").first.wait_for(timeout=60_000)
+            old_lat = browser_latency(ui, [opage], n_edits)
+            old_scene(ui, False)
+            nctx, npage, _ = open_page(new_b, ui.port)
+            npage.get_by_text("Recipe: 10").first.wait_for(timeout=60_000)
+            octx.close()
+            new_lat = browser_latency(ui, [npage], n_edits)
+            print(
+                f"edit -> recipe visible in 1 browser: ours median "
+                f"{statistics.median(new_lat):.3f} s (max {max(new_lat):.3f}), old path median "
+                f"{statistics.median(old_lat):.3f} s (max {max(old_lat):.3f}), {n_edits} edits "
+                f"each (target < 0.5 s); load {load()}"
+            )
+
+            ui.load_cells("two cubes", centred(eight_metamodule_recipe_cells(), ui.bounds))
             ui.worker.wait_idle(60)
             assert ui.outcome is not None and ui.outcome.ok, ui.outcome and ui.outcome.error
             n = len(ui.outcome.recipe.seeds)
-            ui.assembly_panel.start()
-            jobs.wait(ui.assembly_panel.job_id, 300)
-            while ui.assembly_panel.timeline is None:
-                time.sleep(0.1)
-            ui.assembly_panel.speed.value = "10x"
-            server, rendered = stream_fps(ui, page, args.seconds)
-            print(f"assembly stream, {n} metamodules, 1 headless client 960x640: server "
-                  f"sent {server:.1f} frames/s, browser rendered {rendered:.1f} frames/s "
-                  f"(target >= 30)")
-            ctx.close()  # every client renders every update: measure one at a time
-            low_ctx = browser.new_context(viewport={"width": 960, "height": 640})
-            low_ctx.add_init_script(COUNTERS)
-            low = low_ctx.new_page()  # viser's half-resolution mode for software renderers
-            low.goto(f"http://127.0.0.1:{ui.port}/?fixedDpr=0.5")
-            low.wait_for_selector(CANVAS, timeout=120_000)
-            time.sleep(2)
-            server, rendered = stream_fps(ui, low, args.seconds)
-            print(f"same, 960x640 at ?fixedDpr=0.5: server sent {server:.1f} frames/s, "
-                  f"browser rendered {rendered:.1f} frames/s")
-            page = low
-            pages = [page]
-            for k in range(args.clients - 1):  # one browser context (window) per client
-                other = browser.new_context(viewport={"width": 960, "height": 640})
-                pg = other.new_page()
-                t0 = time.perf_counter()
-                pg.goto(f"http://127.0.0.1:{ui.port}/?fixedDpr=0.5")
-                try:
-                    pg.wait_for_selector(CANVAS, state="attached", timeout=90_000)
-                except Exception:  # noqa: BLE001 - a figure, not a crash
-                    print(f"client {k + 2} did not show the scene within 90 s")
-                    continue
-                print(f"client {k + 2} loaded in {time.perf_counter() - t0:.1f} s")
-                pages.append(pg)
-            server, rendered = stream_fps(ui, page, args.seconds)
-            print(f"assembly stream with {len(pages)} clients (fixedDpr=0.5): server sent "
-                  f"{server:.1f} frames/s, client 1 rendered {rendered:.1f} frames/s")
+            (rate_c, comp, still), (rate_r, rep), res = new_stream(ui, jobs, [npage], args.seconds)
             ui.assembly_panel._replay("Close")
-            ui.load_cells("chair", centred(service.load_template("chair")[1], ui.bounds))
+            nctx.close()
+            old_scene(ui, True)
+            octx, opage, _ = open_page(old_b, ui.port)
+            rate_o, fps_o, gap_o = old_stream(ui, opage, res, args.seconds)
+            octx.close()
+            old_scene(ui, False)
+            print(f"assembly stream, {n} metamodules, 1 headless client 960x640:")
+            print(
+                f"  ours while computing{'' if still else ' (the run ended during it)'}: "
+                f"sent {rate_c:.1f} updates/s, drawn {comp[0][0]:.1f} frames/s, longest gap "
+                f"{comp[0][1]:.2f} s"
+            )
+            print(
+                f"  ours replaying: sent {rate_r:.1f} updates/s, drawn {rep[0][0]:.1f} frames/s, "
+                f"longest gap {rep[0][1]:.2f} s"
+            )
+            print(
+                f"  old path replaying: sent {rate_o:.1f} updates/s, drawn {fps_o:.1f} frames/s, "
+                f"longest gap {gap_o:.2f} s   (target >= 30 frames/s); load {load()}"
+            )
+
+            pages, ctxs = [], []
+            for k in range(args.clients):  # one browser context (window) per client
+                try:
+                    ctx, pg, dt = open_page(new_b, ui.port)
+                except Exception:  # noqa: BLE001 - a figure, not a crash
+                    print(f"client {k + 1} did not show the scene within 90 s")
+                    continue
+                print(f"client {k + 1} loaded in {dt:.1f} s")
+                pages.append(pg)
+                ctxs.append(ctx)
+            ui.assembly_panel.show_result(res)
+            ui.assembly_panel._t = 0.0
+            ui.assembly_panel._replay("Play")
+            time.sleep(1.0)
+            f0 = ui.assembly_panel.frames_shown
+            many = drawn(pages, args.seconds)
+            rate = (ui.assembly_panel.frames_shown - f0) / args.seconds
+            ui.assembly_panel._replay("Close")
+            print(
+                f"assembly replay with {len(pages)} clients: sent {rate:.1f} updates/s; drawn "
+                f"frames/s per client {', '.join(f'{f:.1f}' for f, _ in many)}; longest gap "
+                f"{max(g for _, g in many):.2f} s"
+            )
+            ui.load_cells("chair", chair)
             ui.worker.wait_idle(60)
             for pg in pages:
                 pg.get_by_text("Recipe: 10").first.wait_for(timeout=60_000)
             lat = browser_latency(ui, pages, 4)
-            print(f"edit -> recipe visible in all {len(pages)} browsers: median "
-                  f"{statistics.median(lat):.3f} s, max {max(lat):.3f} s")
-            browser.close()
+            print(
+                f"edit -> recipe visible in all {len(pages)} browsers: median "
+                f"{statistics.median(lat):.3f} s, max {max(lat):.3f} s"
+            )
+            for ctx in ctxs:
+                ctx.close()
+            old_b.close()
+            new_b.close()
         print(f"load average at end: {load()}")
     finally:
         ui.close()

@@ -9,13 +9,14 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from fastapi import FastAPI, HTTPException, Path, Request
+from fastapi import FastAPI, HTTPException, Path, Query, Request
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from planner.metamodule import TYPE_NAMES
 from studio import service
+from studio.job_kinds import mujoco_world_available
 from studio.jobs import FAILED, JobError, JobManager
 from studio.library import Library, LibraryError, NotFound
 
@@ -69,7 +70,9 @@ class AssemblyIn(Strict):
 
 
 class GaitIn(Strict):
-    robot: Literal["module", "PAR", "PER", "SRS", "SRZ", "quad6"] = "PER"
+    robot: Literal["module", "PAR", "PER", "SRS", "SRZ", "quad6", "design"] = "PER"
+    """"design": the structure built from ``recipe`` (studio.design_robot)."""
+    recipe: dict[str, Any] | None = None
     mode: Literal["rotation", "hybrid-rotation", "oscillation", "hybrid"] = "hybrid"
     optimizer: Literal["pso"] = "pso"
     particles: Annotated[int, Field(ge=2, le=200)] = 12
@@ -127,6 +130,19 @@ def _cells(cells: list[list[int]]) -> list[tuple[int, int, int]]:
         return service.parse_cells(cells)
     except service.BadInput as exc:
         raise _bad(exc) from exc
+
+
+def _jsonable(item: Any) -> Any:
+    """A stream item with numpy arrays as (rounded) lists."""
+    import numpy as np
+
+    if isinstance(item, dict):
+        return {k: _jsonable(v) for k, v in item.items()}
+    if isinstance(item, list | tuple):
+        return [_jsonable(v) for v in item]
+    if isinstance(item, np.ndarray):
+        return np.round(item.astype(np.float64), 5).tolist()
+    return item
 
 
 def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BODY_BYTES) -> FastAPI:
@@ -284,11 +300,26 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
             service.recipe_from_json(body.recipe)
         except service.BadInput as exc:
             raise _bad(exc) from exc
+        if body.world == "mujoco" and not mujoco_world_available():
+            raise HTTPException(
+                422, "world 'mujoco' is not available in this build (sim.assembly_world is missing)"
+            )
         return _submit("assembly", body.model_dump())
 
     @app.post("/api/jobs/gait", status_code=202)
     def start_gait(body: GaitIn) -> dict[str, Any]:
-        return _submit("gait", body.model_dump())
+        params = body.model_dump()
+        recipe = params.pop("recipe")
+        if body.robot == "design":
+            if recipe is None:
+                raise HTTPException(422, "robot 'design' needs a 'recipe' (a recipe document)")
+            try:
+                params["robot"], _ = service.design_robot(recipe, str(recipe.get("name", "design")))
+            except (service.BadInput, ValueError) as exc:
+                raise _bad(exc) from exc
+        elif recipe is not None:
+            raise HTTPException(422, "'recipe' is only for robot 'design'")
+        return _submit("gait", params)
 
     @app.get("/api/jobs")
     def list_jobs() -> list[dict[str, Any]]:
@@ -312,6 +343,23 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
         if job.result is None:
             raise HTTPException(409, f"job is {job.state}: no result yet")
         return job.result
+
+    @app.get("/api/jobs/{job_id}/stream")
+    def job_stream(
+        job_id: Annotated[str, Path(max_length=64)],
+        since: Annotated[int, Query(ge=0)] = 0,
+        limit: Annotated[int, Query(ge=1, le=2000)] = 500,
+    ) -> dict[str, Any]:
+        """What the job streamed from index ``since``: an assembly's header, then its lattice
+        records or MuJoCo frames (time, pos in m, quat w x y z), while it runs and after."""
+        job = _job(job_id)
+        items = job.stream[since : since + limit]
+        return {
+            "since": since,
+            "next": since + len(items),
+            "state": job.state,
+            "items": [_jsonable(it) for it in items],
+        }
 
     @app.post("/api/jobs/{job_id}/cancel")
     def cancel_job(job_id: Annotated[str, Path(max_length=64)]) -> dict[str, Any]:

@@ -1,9 +1,10 @@
-"""Assembly playback: part poses of every metamodule at any time of an assembly trace.
+"""Assembly playback: part poses of every metamodule at any time of a lattice-world trace.
 
 Adapter over planner/: a trace record holds a transition's start state (configuration, fixed
 end, its rotation and cell), its target configuration and its time span; joint angles along it
 come from planner.motion.joint_path and poses from planner.kinematics.part_poses, the same
-motion model the planner used. Between transitions a metamodule holds its last pose.
+motion model the planner used. Between transitions a metamodule holds its last pose. Records
+can be added one by one while the run is computed (``add``), in the order the world emits them.
 """
 
 from __future__ import annotations
@@ -32,7 +33,8 @@ class _Segment:
 
 
 class AssemblyTimeline:
-    """Poses over time from ``as_json(with_trace=True)`` of an AssemblyResult."""
+    """Poses over time from ``as_json(with_trace=True)`` of an AssemblyResult (or its starts,
+    with the trace records added later)."""
 
     def __init__(self, type_name: str, result: dict) -> None:
         self.type_name = type_name
@@ -41,20 +43,48 @@ class AssemblyTimeline:
         starts = result.get("starts") or []
         self.n = len(starts)
         self.initial = [
-            _Segment(0.0, 0.0, int(s["fixed_end"]), int(s["rot"]), tuple(s["cell"]),
-                     int(s["config"]), int(s["config"]))
+            _Segment(
+                0.0,
+                0.0,
+                int(s["fixed_end"]),
+                int(s["rot"]),
+                tuple(s["cell"]),
+                int(s["config"]),
+                int(s["config"]),
+            )
             for s in starts
         ]
         self.segments: list[list[_Segment]] = [[] for _ in range(self.n)]
+        self._starts: list[list[float]] = [[] for _ in range(self.n)]
+        self.duration = 0.0
+        """End of the last transition added (s, simulated)."""
+        self.longest = 0.0
+        """Longest transition added so far (s): how far a running world may still write back."""
         for r in sorted(result.get("trace") or [], key=lambda r: r["t_start"]):
-            s = r["start"]
-            self.segments[int(r["metamodule"])].append(
-                _Segment(float(r["t_start"]), float(r["t_end"]), int(s["fixed_end"]),
-                         int(s["rot"]), tuple(s["cell"]), int(s["config"]), int(r["target"]))
-            )
-        self._starts = [[g.t0 for g in segs] for segs in self.segments]
-        ends = [g.t1 for segs in self.segments for g in segs]
-        self.duration = max(ends) if ends else 0.0
+            self.add(r)
+
+    def add(self, r: dict) -> None:
+        """One TransitionRecord (as JSON); per metamodule they must come in time order.
+
+        A record of a collision is an event, not a motion (the move was never started), so it
+        changes no pose."""
+        if r.get("collided"):
+            return
+        m = int(r["metamodule"])
+        s = r["start"]
+        g = _Segment(
+            float(r["t_start"]),
+            float(r["t_end"]),
+            int(s["fixed_end"]),
+            int(s["rot"]),
+            tuple(s["cell"]),
+            int(s["config"]),
+            int(r["target"]),
+        )
+        self.segments[m].append(g)
+        self._starts[m].append(g.t0)
+        self.duration = max(self.duration, g.t1)
+        self.longest = max(self.longest, g.t1 - g.t0)
 
     def _segment_at(self, m: int, t: float) -> tuple[_Segment, float]:
         k = bisect.bisect_right(self._starts[m], t) - 1
@@ -72,8 +102,13 @@ class AssemblyTimeline:
         for m in range(self.n):
             g, s = self._segment_at(m, t)
             theta = joint_path(steps[g.start], steps[g.target], np.array([s]))[0]
-            p = part_poses(self.mt, theta, g.fixed_end, ROTATIONS[g.rot],
-                           np.asarray(g.cell, dtype=np.float64) + 0.5)
+            p = part_poses(
+                self.mt,
+                theta,
+                g.fixed_end,
+                ROTATIONS[g.rot],
+                np.asarray(g.cell, dtype=np.float64) + 0.5,
+            )
             rot[m], pos[m] = p.rot, p.pos
         return rot, pos
 

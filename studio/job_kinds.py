@@ -2,6 +2,13 @@
 
 Each takes JSON parameters and a JobContext, reports progress through it, and returns a JSON
 result. A missing engine makes the job fail with a message naming the missing module.
+
+An assembly job streams its poses while it runs (``ctx.stream``), first a header, then items:
+
+- lattice world: ``{"stream": "lattice", "type", "starts"}``, then ``{"record": <the
+  TransitionRecord as JSON>}`` as each transition is computed;
+- MuJoCo world: ``{"stream": "frames", "type", "parts", "starts"}``, then ``{"frame": (time s,
+  pos (P, 3) m, quat (P, 4) w x y z)}`` for each frame of sim's pose stream (numpy arrays).
 """
 
 from __future__ import annotations
@@ -11,27 +18,81 @@ from typing import Any
 from studio import service
 from studio.jobs import JobContext, JobManager
 
+WORLDS = ("lattice", "mujoco")
+MUJOCO_MODULE = "sim.assembly_world"
+"""Where sim's physical assembly world lives (run_mujoco_assembly, issue 6)."""
+
+
+def mujoco_world_available() -> bool:
+    try:
+        return hasattr(
+            service._module(MUJOCO_MODULE, "the MuJoCo assembly world"),  # noqa: SLF001
+            "run_mujoco_assembly",
+        )
+    except Exception:  # noqa: BLE001 - a module that fails to import is not usable
+        return False
+
 
 def assembly_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
     """params: recipe (a recipe document), strategy, world, seed. Result: figures + trace."""
     recipe = service.recipe_from_json(params["recipe"])
     asm = service._module("planner.assembly", "assembly")  # noqa: SLF001
+    from planner.lattice_world import state_json
+
     world = params.get("world", "lattice")
-    if world != "lattice":
-        raise service.Unavailable(f"the {world} assembly world is not available in this build")
+    if world not in WORLDS:
+        raise service.BadInput(f"world must be one of {', '.join(WORLDS)}, got {world!r}")
+    strategy = str(params.get("strategy", "greedy"))
+    seed = int(params.get("seed", 0))
+    starts = asm.default_starts(recipe)
+    fraction = [0.0]
 
     def progress(*args: Any, **kwargs: Any) -> None:
-        fraction, message, data = service.assembly_progress_args(args, kwargs)
-        ctx.progress(fraction, message, data)
+        fraction[0], message, data = service.assembly_progress_args(args, kwargs)
+        ctx.progress(fraction[0], message, data)
 
-    result = asm.run_assembly(
-        recipe, strategy=str(params.get("strategy", "greedy")),
-        seed=int(params.get("seed", 0)), progress=progress,
-    )
+    if world == "lattice":
+        ctx.stream(
+            {
+                "stream": "lattice",
+                "type": recipe.type_name,
+                "starts": [state_json(s) for s in starts],
+            }
+        )
+        result = asm.run_assembly(
+            recipe,
+            strategy=strategy,
+            seed=seed,
+            starts=starts,
+            progress=progress,
+            on_transition=lambda rec: ctx.stream({"record": rec.as_json()}),
+        )
+    else:
+        mj = service._module(MUJOCO_MODULE, "the MuJoCo assembly world")  # noqa: SLF001
+        from planner.metamodule import PART_NAMES
+
+        filled = [0]
+
+        def on_frame(frame: Any) -> None:
+            for ev in getattr(frame, "events", ()):
+                if ev.get("kind") == "seed_filled":
+                    filled[0] += 1
+                    progress(filled[0], len(recipe.seeds), float(frame.time))
+            ctx.stream({"frame": (float(frame.time), frame.pos, frame.quat)})
+
+        ctx.stream(
+            {
+                "stream": "frames",
+                "type": recipe.type_name,
+                "parts": [p.split(".")[-1] for _ in starts for p in PART_NAMES],
+                "starts": [state_json(s) for s in starts],
+            }
+        )
+        result = mj.run_mujoco_assembly(recipe, strategy, seed, starts=starts, on_frame=on_frame)
     out = result.as_json(with_trace=True)
     out["type"] = recipe.type_name
-    out["strategy"] = str(params.get("strategy", "greedy"))
-    out["seed"] = int(params.get("seed", 0))
+    out["strategy"] = strategy
+    out["seed"] = seed
     out["world"] = world
     return out
 

@@ -2,8 +2,10 @@
 
 A job is a function ``fn(params, ctx) -> dict`` run in one of ``max_running`` worker threads;
 further jobs wait in FIFO order. ``ctx.progress(fraction, message)`` reports progress and raises
-``Cancelled`` once the job was cancelled, so cancellation takes effect at the next report. An
-exception in a job marks it failed with its message; it never reaches the server.
+``Cancelled`` once the job was cancelled, so cancellation takes effect at the next report.
+``ctx.stream(item)`` appends an item (a pose record or frame) to the job's stream, which listeners
+see at once and the API serves by index while the job runs. An exception in a job marks it failed
+with its message; it never reaches the server.
 """
 
 from __future__ import annotations
@@ -19,6 +21,8 @@ from typing import Any
 
 QUEUED, RUNNING, DONE, FAILED, CANCELLED = "queued", "running", "done", "failed", "cancelled"
 FINISHED = (DONE, FAILED, CANCELLED)
+MAX_STREAM = 200_000
+"""Items kept in a job's stream (later ones still reach the listeners)."""
 
 
 class Cancelled(Exception):
@@ -44,6 +48,8 @@ class Job:
     finished: float | None = None
     cancel_event: threading.Event = field(default_factory=threading.Event, repr=False)
     listeners: list[Callable[[Job, Any], None]] = field(default_factory=list, repr=False)
+    stream: list[Any] = field(default_factory=list, repr=False)
+    """Items the job streamed so far (``JobContext.stream``), oldest first."""
 
     def status(self) -> dict[str, Any]:
         return {
@@ -56,6 +62,7 @@ class Job:
             "created": self.created,
             "started": self.started,
             "finished": self.finished,
+            "streamed": len(self.stream),
         }
 
 
@@ -76,6 +83,17 @@ class JobContext:
         self.job.progress = min(max(float(fraction), 0.0), 1.0)
         if message:
             self.job.message = message
+        self._tell(data)
+
+    def stream(self, item: Any) -> None:
+        """Append ``item`` to the job's stream and hand it to the listeners (as ``data``)."""
+        if self.cancelled:
+            raise Cancelled()
+        if len(self.job.stream) < MAX_STREAM:
+            self.job.stream.append(item)
+        self._tell(item)
+
+    def _tell(self, data: Any) -> None:
         for fn in list(self.job.listeners):
             try:
                 fn(self.job, data)

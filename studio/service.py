@@ -278,8 +278,11 @@ def assembly_progress_args(args: tuple, kwargs: dict) -> tuple[float, str, Any]:
     if len(args) >= 2:
         filled, total = int(args[0]), max(int(args[1]), 1)
         t = float(args[2]) if len(args) > 2 else 0.0
-        return (filled / total, f"{filled}/{total} seeds filled at t = {t:.0f} s",
-                {"filled": filled, "seeds": total, "sim_time_s": t})
+        return (
+            filled / total,
+            f"{filled}/{total} seeds filled at t = {t:.0f} s",
+            {"filled": filled, "seeds": total, "sim_time_s": t},
+        )
     fraction = float(args[0]) if args else float(kwargs.get("fraction", 0.0))
     return fraction, str(kwargs.get("message", "")), kwargs.get("data")
 
@@ -291,6 +294,17 @@ def assembly_strategies() -> tuple[str, ...]:
         return ("greedy", "slope", "step")
 
 
+def design_robot(recipe: Any, name: str = "design") -> tuple[str, Any]:
+    """A built recipe (or recipe document) as a gait robot: (structure file path, its
+    studio.design_robot.DesignStructure). The path is what gait jobs and records name."""
+    from studio.design_robot import design_structure, write_structure
+
+    if isinstance(recipe, dict | str | bytes):
+        recipe = recipe_from_json(recipe)
+    ds = design_structure(recipe, name)
+    return str(write_structure(ds)), ds
+
+
 def run_gait_optimisation(params: dict[str, Any], progress: Any) -> dict:
     """Optimise a gait with sim.optimize.run_gait; ``progress(fraction, message, data)``."""
     opt = _module("sim.optimize", "gait optimisation")
@@ -299,8 +313,11 @@ def run_gait_optimisation(params: dict[str, Any], progress: Any) -> dict:
     iterations = int(params.get("iterations", 20))
 
     def report(it: int, best: float) -> None:
-        progress((it + 1) / iterations, f"iteration {it + 1}/{iterations}: best "
-                 f"{best * 100:.2f} cm/s", {"iteration": it + 1, "best_cm_s": best * 100})
+        progress(
+            (it + 1) / iterations,
+            f"iteration {it + 1}/{iterations}: best {best * 100:.2f} cm/s",
+            {"iteration": it + 1, "best_cm_s": best * 100},
+        )
 
     try:
         return opt.run_gait(

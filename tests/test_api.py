@@ -129,8 +129,7 @@ def test_jobs_queue_progress_cancel_and_failure(client):
 
 
 def test_gait_job_runs_with_progress(client):
-    body = {"robot": "PER", "mode": "oscillation", "particles": 4, "iterations": 2,
-            "duration": 3.0}
+    body = {"robot": "PER", "mode": "oscillation", "particles": 4, "iterations": 2, "duration": 3.0}
     r = client.post("/api/jobs/gait", json=body)
     assert r.status_code == 202
     job = client.jobs.wait(r.json()["id"], 120)
@@ -147,3 +146,67 @@ def test_bad_recipe_refused(client):
     r = client.post("/api/jobs/assembly", json={"recipe": {"seeds": 3}})
     assert r.status_code in (422, 503)
     assert client.get("/api/jobs").json() == []
+
+
+def _recipe(client, cells=CELLS):
+    r = client.post("/api/recipes/generate", json={"cells": cells, "type": "SRZ"})
+    if r.status_code == 503:
+        pytest.skip("recipes are not in this checkout")
+    assert r.status_code == 200, r.text
+    return r.json()["recipe"]
+
+
+def test_assembly_job_streams_its_records(client):
+    recipe = _recipe(client)
+    r = client.post("/api/jobs/assembly", json={"recipe": recipe, "strategy": "reserve"})
+    if r.status_code == 503:
+        pytest.skip("planner.assembly is not in this checkout")
+    assert r.status_code == 202, r.text
+    job = client.jobs.wait(r.json()["id"], 120)
+    assert job.state == "done", job.error
+    res = client.get(f"/api/jobs/{job.id}/result").json()
+    items, since = [], 0
+    while True:  # page through the stream
+        page = client.get(f"/api/jobs/{job.id}/stream", params={"since": since, "limit": 7}).json()
+        items += page["items"]
+        if page["next"] == since:
+            break
+        since = page["next"]
+    header, records = items[0], [it["record"] for it in items[1:]]
+    assert header["stream"] == "lattice" and header["starts"] == res["starts"]
+    assert records == res["trace"]  # the stream is the trace, in the order it was computed
+    assert client.get(f"/api/jobs/{job.id}").json()["streamed"] == len(items)
+    world = client.post(
+        "/api/jobs/assembly", json={"recipe": recipe, "world": "mujoco", "strategy": "reserve"}
+    )
+    from studio.job_kinds import mujoco_world_available
+
+    if mujoco_world_available():
+        assert world.status_code == 202
+        client.post(f"/api/jobs/{world.json()['id']}/cancel")
+    else:
+        assert world.status_code == 422 and "not available" in world.json()["detail"]
+
+
+def test_gait_job_for_the_design(client, tmp_path, monkeypatch):
+    monkeypatch.setenv("ROOMBOTS_STUDIO_DATA", str(tmp_path))
+    body = {
+        "robot": "design",
+        "mode": "oscillation",
+        "particles": 2,
+        "iterations": 1,
+        "duration": 3.0,
+    }
+    r = client.post("/api/jobs/gait", json=body)
+    assert r.status_code == 422 and "recipe" in r.json()["detail"]
+    r = client.post("/api/jobs/gait", json={**body, "recipe": {"seeds": 3}})
+    assert r.status_code in (422, 503)
+    r = client.post("/api/jobs/gait", json={**body, "robot": "PER", "recipe": _recipe(client)})
+    assert r.status_code == 422
+    r = client.post("/api/jobs/gait", json={**body, "recipe": _recipe(client)})
+    assert r.status_code == 202, r.text
+    job = client.jobs.wait(r.json()["id"], 180)
+    assert job.state == "done", job.error
+    res = client.get(f"/api/jobs/{job.id}/result").json()
+    assert res["robot"].endswith(".structure.json") and Path(res["robot"]).is_file()
+    assert len(res["history_cm_s"]) == 1

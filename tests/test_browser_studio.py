@@ -19,15 +19,35 @@ pytestmark = pytest.mark.browser
 
 CHROMIUM = "/usr/bin/chromium"
 ARGS = [
-    "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--disable-background-networking",
-    "--disable-component-update", "--disable-sync", "--no-first-run",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-dev-shm-usage",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
 ]
+ARGS.append("--webgl-antialiasing-mode=none")  # software MSAA costs a third of a frame
 CANVAS = 'canvas[data-engine^="three.js"]'
+# counts animation frames in which WebGL drew something (viser renders on demand)
+COUNTERS = """
+window.__draws = 0; window.__frames = 0;
+const proto = WebGL2RenderingContext.prototype;
+for (const name of ["drawElements", "drawArrays", "drawElementsInstanced", "drawArraysInstanced"]) {
+  const orig = proto[name];
+  proto[name] = function(...a) { window.__draws++; return orig.apply(this, a); };
+}
+(function tick() {
+  if (window.__draws > 0) { window.__frames++; window.__draws = 0; }
+  requestAnimationFrame(tick);
+})();
+"""
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 if shutil.which(CHROMIUM) is None:  # `make test` installs it (scripts/install-system-deps.sh)
-    pytest.skip(f"{CHROMIUM} is missing: run scripts/install-system-deps.sh",
-                allow_module_level=True)
+    pytest.skip(
+        f"{CHROMIUM} is missing: run scripts/install-system-deps.sh", allow_module_level=True
+    )
 
 
 @pytest.fixture(scope="module")
@@ -57,6 +77,7 @@ def browser():
 @pytest.fixture(scope="module")
 def shared_page(ui, browser):
     pg = browser.new_page(viewport={"width": 960, "height": 640})
+    pg.add_init_script(COUNTERS)
     pg.goto(f"http://127.0.0.1:{ui.port}/")
     pg.wait_for_selector(CANVAS, timeout=60_000)
     pg.get_by_text("Connected").wait_for(timeout=60_000)
@@ -93,8 +114,9 @@ def _canvas_click(page, fx: float, fy: float, modifiers=None) -> None:
     canvas = page.locator(CANVAS)
     box = canvas.bounding_box()
     assert box is not None
-    canvas.click(position={"x": fx * box["width"], "y": fy * box["height"]},
-                 modifiers=modifiers or [])
+    canvas.click(
+        position={"x": fx * box["width"], "y": fy * box["height"]}, modifiers=modifiers or []
+    )
 
 
 def test_click_adds_and_shift_click_removes(ui, page):
@@ -130,24 +152,77 @@ def test_chair_template_shows_recipe(ui, page):
     assert f"{n // 4} " in text
 
 
-def test_assemble_chair_shows_result(ui, page):
-    if "chair" not in service.list_templates() or not service.feature_status()["assembly"]:
-        pytest.skip("the chair template or planner.assembly is not in this checkout yet")
+def test_assemble_streams_while_computing_then_shows_result(ui, page):
+    if "cube16" not in service.list_templates() or not service.feature_status()["assembly"]:
+        pytest.skip("the cube16 template or planner.assembly is not in this checkout yet")
     from studio.ui.design_panel import centred
 
     _reset(ui)
-    ui.load_cells("chair", centred(service.load_template("chair")[1], ui.bounds))
-    page.get_by_text("Recipe: 10").first.wait_for(timeout=30_000)
+    ui.load_cells("cube16", centred(service.load_template("cube16")[1], ui.bounds))
+    page.get_by_text("Recipe: 4").first.wait_for(timeout=30_000)
     page.get_by_role("tab", name="Assemble").click()
     page.get_by_role("button", name="Assemble").click()
-    page.get_by_text("seeds filled;").first.wait_for(timeout=60_000)
-    job = ui.jobs.get(ui.assembly_panel.job_id)
+    ap = ui.assembly_panel
+    assert _wait(lambda: ap.job_id is not None and ap.view is not None, 30)
+    job = ui.jobs.get(ap.job_id)
+    page.evaluate("() => { window.__frames = 0; }")
+    # while the run is computed: the progress bar shows and streamed poses are drawn
+    page.locator(".mantine-Progress-root").first.wait_for(timeout=10_000)
+    computing = _wait(lambda: ap.frames_while_computing > 10 or job.state != "running", 120)
+    drawn = page.evaluate("() => window.__frames")
+    page.get_by_text("seeds filled;").first.wait_for(timeout=240_000)
     assert job.state == "done"
+    assert computing and ap.latest_while_computing > 0
+    assert drawn > 0, "the page drew nothing while the run streamed"
+    assert ap.streamed == len(job.result["trace"])
     text = page.get_by_text("seeds filled;").first.inner_text()
     assert f"{job.result['moves_total']} moves" in text
-    assert ui.assembly_panel.timeline.n == len(job.result["starts"])
+    assert ap.timeline.n == len(job.result["starts"])
     page.get_by_role("button", name="Close").click()
-    assert _wait(lambda: ui.assembly_panel.view is None)
+    assert _wait(lambda: ap.view is None)
+
+
+def test_world_option(ui, page):
+    from studio.job_kinds import mujoco_world_available
+
+    page.get_by_role("tab", name="Assemble").click()
+    page.get_by_role("combobox", name="World").click()
+    page.get_by_role("option", name="mujoco").click()
+    assert _wait(lambda: ui.assembly_panel.world.value == "mujoco")
+    if mujoco_world_available():
+        assert page.get_by_text("not available in this build").count() == 0
+    else:  # visible but refused, with a note saying why
+        page.get_by_text("not available in this build").first.wait_for(timeout=10_000)
+    page.get_by_role("combobox", name="World").click()
+    page.get_by_role("option", name="lattice").click()
+    assert _wait(lambda: ui.assembly_panel.world.value == "lattice")
+
+
+def test_current_design_as_gait_robot(ui, page, tmp_path, monkeypatch):
+    monkeypatch.setenv("ROOMBOTS_STUDIO_DATA", str(tmp_path))
+    gp = ui.gait_panel
+    page.get_by_role("tab", name="Gait").click()
+    page.get_by_role("combobox", name="Robot").click()
+    page.get_by_role("option", name="current design").click()
+    assert _wait(lambda: gp.robot.value == "current design")
+    page.get_by_role("button", name="Start").click()  # the design is empty: refused in words
+    page.get_by_text("cannot be a gait robot").first.wait_for(timeout=10_000)
+    assert gp.job_id is None
+    with ui.lock:
+        ui.editor.add([(4, 4, 0), (5, 4, 0), (6, 4, 0), (7, 4, 0)])
+    ui.edited()
+    assert ui.worker.wait_idle(30) and ui.recipe_is_current()
+    gp.particles.value, gp.iterations.value = 2, 1
+    page.get_by_role("button", name="Start").click()
+    assert _wait(lambda: gp.job_id is not None, 10)
+    job = ui.jobs.wait(gp.job_id, 240)
+    assert job.state == "done", job.error
+    page.get_by_text("validated from 10 perturbed starts").first.wait_for(timeout=20_000)
+    page.get_by_role("button", name="Play").click()
+    assert _wait(lambda: gp.view is not None and gp.frames is not None, 60)
+    assert len(gp.frames.kinds) == 8  # the design's one metamodule: 2 modules, 8 parts
+    page.get_by_role("button", name="Stop").click()
+    gp.robot.value = "PER"
 
 
 def test_malformed_recipe_upload_is_refused(ui, page, tmp_path):
@@ -172,9 +247,11 @@ def test_screenshot_is_not_blank(ui, page, tmp_path):
     _reset(ui)
     from studio.ui.design_panel import centred
 
-    cells = service.load_template("chair")[1] if "chair" in service.list_templates() else [
-        (i, j, k) for i in range(3) for j in range(3) for k in range(2)
-    ]
+    cells = (
+        service.load_template("chair")[1]
+        if "chair" in service.list_templates()
+        else [(i, j, k) for i in range(3) for j in range(3) for k in range(2)]
+    )
     cells = centred(cells, ui.bounds)
     ui.load_cells("chair", cells)
     ui.worker.wait_idle(30)

@@ -23,8 +23,7 @@ def ui(tmp_path_factory):
 
     jobs = register_default_kinds(JobManager(max_running=1))
     lib = Library(tmp_path_factory.mktemp("lib") / "designs.sqlite3")
-    app = StudioUI(port=random.randint(40001, 60000), library=lib, jobs=jobs,
-                   environment=False)
+    app = StudioUI(port=random.randint(40001, 60000), library=lib, jobs=jobs, environment=False)
     yield app
     app.close()
     jobs.shutdown()
@@ -147,10 +146,17 @@ def test_assembly_replay_matches_trace(ui):
     assert tl is not None and tl.n == len(job.result["starts"])
     assert f"{job.result['moves_total']} moves" in ap.message.content
     # the replayed cube centres land on the recorded cells at the end of every transition
-    for rec in job.result["trace"][:: max(1, len(job.result["trace"]) // 20)]:
+    moves = [r for r in job.result["trace"] if not r["collided"]]  # a collision moves nothing
+    for rec in moves[:: max(1, len(moves) // 20)]:
         _, pos = tl.poses(rec["t_end"])
         got = np.rint(pos[rec["metamodule"], ::2] - 0.5).astype(int).tolist()
         assert got == rec["cells_after"]
+    # the poses streamed while the run was computed are the final timeline's
+    assert ap.streamed == len(job.result["trace"])
+    assert ap.frames_while_computing > 0 and ap.latest_while_computing > 0
+    for t in np.linspace(0.0, tl.duration, 7):
+        pos, _ = ap.source.frame(t)
+        np.testing.assert_allclose(pos.reshape(-1, 8, 3), tl.poses(t)[1], atol=1e-9)
     ap._replay("Close")
     assert ap.view is None
 

@@ -40,8 +40,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", help="write the recipe file here")
     p.add_argument("--time-limit", type=float, default=10.0, help="solver time limit (s)")
     p.add_argument("--check", metavar="RECIPE", help="validate a recipe file")
-    p.add_argument("--shape-file", dest="shape_file", metavar="SHAPE",
-                   help="with --check: the recipe must cover exactly this shape")
+    p.add_argument(
+        "--shape-file",
+        dest="shape_file",
+        metavar="SHAPE",
+        help="with --check: the recipe must cover exactly this shape",
+    )
     p.add_argument("--list-templates", action="store_true", help="list the templates")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     p.set_defaults(func=run)
@@ -73,8 +77,9 @@ def _fail(args, kind: str, message: str, data: dict) -> int:
 
 
 def _fail_format(args, exc: FormatError) -> int:
-    return _fail(args, "format", str(exc),
-                 {"field": exc.field, "seed": exc.seed, "message": str(exc)})
+    return _fail(
+        args, "format", str(exc), {"field": exc.field, "seed": exc.seed, "message": str(exc)}
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -93,8 +98,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.type:
         return _fail(args, "usage", f"--type is required ({', '.join(TYPE_NAMES)})", {})
     try:
-        name, cells = load_template(args.template) if args.template else \
-            load_shape_file(args.shape)
+        name, cells = load_template(args.template) if args.template else load_shape_file(args.shape)
     except FormatError as exc:
         return _fail_format(args, exc)
     try:
@@ -107,8 +111,10 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps({"ok": True, **_summary(recipe, output=args.output)}))
     else:
         shapes = ", ".join(f"{n} {s}" for s, n in recipe.shapes_used().items())
-        print(f"{recipe.name}: {len(recipe.seeds)} {recipe.type_name} seeds ({shapes}) "
-              f"in {recipe.solve_time_s:.2f} s" + (f" -> {args.output}" if args.output else ""))
+        print(
+            f"{recipe.name}: {len(recipe.seeds)} {recipe.type_name} seeds ({shapes}) "
+            f"in {recipe.solve_time_s:.2f} s" + (f" -> {args.output}" if args.output else "")
+        )
     return 0
 
 
@@ -122,6 +128,8 @@ def _check(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({"ok": True, "valid": True, **_summary(recipe, file=args.check)}))
     else:
-        print(f"{args.check}: valid {recipe.type_name} recipe, {len(recipe.seeds)} seeds, "
-              "buildable in order")
+        print(
+            f"{args.check}: valid {recipe.type_name} recipe, {len(recipe.seeds)} seeds, "
+            "buildable in order"
+        )
     return 0

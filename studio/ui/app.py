@@ -38,8 +38,10 @@ class StudioUI:
         self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
         self.server.gui.configure_theme(control_width="large", dark_mode=False)
         if not environment:
-            # the default HDRI stalls software-rendered (headless) browsers for seconds
+            # the default HDRI stalls software-rendered (headless) browsers for seconds, and the
+            # default light's 3 cascaded shadow maps cost more than the rest of a frame
             self.server.scene.configure_environment_map(None)
+            self.server.scene.configure_default_lights(enabled=True, cast_shadow=False)
             self.server.scene.add_light_ambient("/lights/ambient", intensity=1.2)
             self.server.scene.add_light_directional(
                 "/lights/sun", intensity=2.0, position=(-6.0, -10.0, 14.0)
@@ -178,10 +180,11 @@ def _preload() -> None:
     for name in ("sim.evaluate", "sim.optimize", "sim.meshes", "planner.assembly"):
         with contextlib.suppress(ImportError):
             importlib.import_module(name)
-    from studio.ui.metamodules import PART_KINDS, part_mesh
+    from studio.ui.metamodules import PART_KINDS, STREAM_SEGMENTS, part_mesh
 
     for kind in PART_KINDS:
         part_mesh(kind)
+    part_mesh("B_outer", STREAM_SEGMENTS)
 
 
 def warm_up(type_name: str) -> None:

@@ -1,28 +1,42 @@
-"""The Assemble tab: strategy, world and seed; Assemble runs a job; then a timeline to replay.
+"""The Assemble tab: strategy, world and seed; Assemble runs a job whose poses stream into the
+scene while it is computed; then a timeline to scrub and replay, foot traces, result figures.
 
-The job (planner.assembly.run_assembly in the job pool) reports seeds filled as progress; its
-result (figures and the full trace) is replayed here with the hemisphere meshes, the foot traces
-of every metamodule (paper Fig. 6) and the result figures.
+The job (studio.job_kinds) streams a header and then lattice TransitionRecords or MuJoCo frames;
+they fill a frame source (studio.pose_stream) that a player thread draws at up to 30 frames/s,
+never ahead of the last final frame. All parts are one batched mesh (studio.ui.metamodules), so
+a frame is one node update whatever the number of metamodules.
 """
 
 from __future__ import annotations
 
 import threading
 import time
+from collections import deque
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from studio import service
+from studio.job_kinds import WORLDS, mujoco_world_available
 from studio.jobs import DONE, FINISHED
+from studio.pose_stream import LatticeFrames, SampledFrames
 from studio.ui.scene import seed_colour
 
 if TYPE_CHECKING:
-    from studio.assembly_playback import AssemblyTimeline
     from studio.ui.app import StudioUI
 
-WORLDS = ("lattice", "mujoco")
 SPEEDS = ("10x", "30x", "100x", "1x")
+FPS = 30.0
+"""Frames per second the player sends (the figure to reach in a headless browser)."""
+FOLLOW_S = 1.0
+"""Time constant (s) with which the player, while the run is computed, closes its gap to the last
+final frame, so poses keep moving smoothly instead of waiting and jumping record by record."""
+SLIDER_HZ = 5.0
+"""How often the player moves the time slider (each move is a GUI message to every client)."""
+NO_MUJOCO = (
+    "*MuJoCo world: not available in this build ({module} is missing); the lattice world "
+    "runs instead.*"
+)
 
 
 def result_figures(res: dict[str, Any]) -> str:
@@ -32,11 +46,27 @@ def result_figures(res: dict[str, Any]) -> str:
         f"{ok} {res.get('seeds_filled', 0)} seeds filled; {res.get('moves_total', 0)} moves "
         f"({', '.join(str(m) for m in res.get('moves_per_metamodule', []))} per metamodule); "
         f"{res.get('collisions', 0)} collisions; simulated {res.get('sim_time_s', 0):.0f} s "
-        f"in {res.get('wall_time_s', 0):.2f} s.",
+        f"in {res.get('wall_time_s', 0):.2f} s ({res.get('world', 'lattice')} world).",
     ]
+    if res.get("world") == "mujoco":
+        lines.append(
+            f"Physics {res.get('physics_time_s', 0):.0f} s at {res.get('real_time_factor', 0):.2f}x "
+            f"real time; weld error up to {res.get('max_weld_error_mm', 0):.1f} mm; "
+            f"{res.get('failed_latches', 0)} failed latches."
+        )
+        if res.get("failure"):
+            lines.append(f"Failure: {res['failure']}")
     if res.get("deadlock"):
         lines.append(f"Dead-lock: {res['deadlock']}")
     return "\n\n".join(lines)
+
+
+def lattice_lines(lo: np.ndarray, hi: np.ndarray, z: float) -> np.ndarray:
+    """(S, 2, 3) segments of the cell lines of the floor rectangle lo..hi (cells) at height z."""
+    xs, ys = np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1)
+    segs = [[(x, lo[1], z), (x, hi[1], z)] for x in xs]
+    segs += [[(lo[0], y, z), (hi[0], y, z)] for y in ys]
+    return np.array(segs, dtype=np.float32)
 
 
 class AssemblyPanel:
@@ -46,30 +76,55 @@ class AssemblyPanel:
         strategies = service.assembly_strategies()
         self.strategy = gui.add_dropdown("Strategy", strategies, initial_value=strategies[0])
         self.world = gui.add_dropdown("World", WORLDS, initial_value="lattice")
+        self.mujoco = mujoco_world_available()
+        self.world_note = gui.add_markdown(
+            "" if self.mujoco else NO_MUJOCO.format(module="sim.assembly_world")
+        )
         self.seed = gui.add_number("Random seed", initial_value=0, step=1, min=0)
         self.button = gui.add_button("Assemble")
         self.progress = gui.add_progress_bar(0.0, visible=False)
         self.message = gui.add_markdown("")
         self.play = gui.add_button_group("Replay", ("Play", "Pause", "Close"))
         self.speed = gui.add_dropdown("Speed", SPEEDS, initial_value="30x")
-        self.time = gui.add_slider("Time (s)", min=0.0, max=1.0, step=0.1, initial_value=0.0,
-                                   disabled=True)
+        self.time = gui.add_slider(
+            "Time (s)", min=0.0, max=1.0, step=0.1, initial_value=0.0, disabled=True
+        )
         self.traces = gui.add_checkbox("Foot traces", initial_value=True)
         self.job_id: str | None = None
         self.result: dict[str, Any] | None = None
-        self.timeline: AssemblyTimeline | None = None
+        self.source: LatticeFrames | SampledFrames | None = None
+        """The frames being drawn: filled by the running job, complete once it is done."""
+        self.timeline = None
+        """The lattice timeline of the finished run (foot traces, replay checks)."""
         self.view = None
         self._nodes: list[Any] = []
+        self._trace_node = None
         self._playing = threading.Event()
+        self._player: threading.Thread | None = None
+        self._t = 0.0
         self.frames_shown = 0
+        self.streamed = 0
+        """Records or frames received from the running job."""
+        self.frames_while_computing = 0
+        """Frames drawn before the job finished (the stream, not the replay)."""
+        self.latest_while_computing = 0.0
+        """The latest simulated time drawn before the job finished (s)."""
+        self._computing = False
         self.button.on_click(lambda _: self.start())
         self.play.on_click(lambda ev: self._replay(ev.target.value))
         self._auto = False
-        self.time.on_update(lambda _: None if self._auto else self.show_time(float(self.time.value)))
+        self._slider_sent: deque[float] = deque(maxlen=50)
+        """The values the player gave the slider lately (clients echo them back, late)."""
+        self.time.on_update(lambda _: self._on_slider())
         self.traces.on_update(lambda _: self._show_traces())
+        self.world.on_update(lambda _: self._world_note())
 
     def say(self, text: str) -> None:
         self.message.content = text
+
+    def _world_note(self) -> None:
+        if self.world.value == "mujoco" and not self.mujoco:
+            self.say("The MuJoCo assembly world is not in this build; choose lattice.")
 
     def start(self) -> None:
         ui = self.ui
@@ -81,63 +136,148 @@ class AssemblyPanel:
         if ui.jobs is None:
             self.say("No job runner in this studio.")
             return
-        params = {"recipe": outcome.recipe_json, "strategy": self.strategy.value,
-                  "world": self.world.value, "seed": int(self.seed.value)}
+        if self.world.value == "mujoco" and not self.mujoco:
+            self._world_note()
+            return
+        self._stop_player()
+        params = {
+            "recipe": outcome.recipe_json,
+            "strategy": self.strategy.value,
+            "world": self.world.value,
+            "seed": int(self.seed.value),
+        }
+        self._computing = True
+        self.streamed = 0
+        self.frames_while_computing = 0
+        self.latest_while_computing = 0.0
         job = ui.jobs.submit("assembly", params, listener=self._on_progress)  # type: ignore[attr-defined]
         self.job_id = job.id
         self.progress.value = 0.0
         self.progress.visible = True
-        self.say(f"Assembling {len(outcome.recipe.seeds)} {outcome.type_name} metamodules "
-                 f"({self.strategy.value}, seed {int(self.seed.value)}) ...")
+        self.say(
+            f"Assembling {len(outcome.recipe.seeds)} {outcome.type_name} metamodules "
+            f"({self.strategy.value}, {self.world.value}, seed {int(self.seed.value)}) ..."
+        )
         threading.Thread(target=self._wait, args=(job.id,), daemon=True).start()
 
     def _on_progress(self, job, data) -> None:
-        self.progress.value = round(100.0 * job.progress, 1)
+        if job.id != self.job_id:
+            return
+        if isinstance(data, dict):
+            if "record" in data and self.source is not None:
+                self.source.add(data["record"])  # type: ignore[union-attr]
+                self.streamed += 1
+                return
+            if "frame" in data and isinstance(self.source, SampledFrames):
+                self.source.add(*data["frame"])
+                self.streamed += 1
+                return
+            if "stream" in data:
+                self._begin_stream(data)
+                return
+        value = round(100.0 * job.progress, 1)
+        if value != self.progress.value:
+            self.progress.value = value
         if job.message:
             self.say(f"Assembling: {job.message}")
+
+    def _begin_stream(self, header: dict[str, Any]) -> None:
+        if header["stream"] == "lattice":
+            source: LatticeFrames | SampledFrames = LatticeFrames(header["type"], header["starts"])
+        else:
+            source = SampledFrames(tuple(header["parts"]))
+        self._open_view(source, header["starts"])
+        self._t = 0.0
+        self._start_player()
 
     def _wait(self, job_id: str) -> None:
         jobs = self.ui.jobs
         job = jobs.wait(job_id, 1.0)  # type: ignore[attr-defined]
         while job.state not in FINISHED:
             job = jobs.wait(job_id, 1.0)  # type: ignore[attr-defined]
+        self._computing = False
         self.progress.visible = False
         if job.state != DONE:
+            if self.source is not None:
+                self.source.finish()
             self.say(f"Assembly {job.state}: {job.error or job.message}")
             return
         self.show_result(job.result)
 
-    # --- the result ---------------------------------------------------------------------------
+    # --- the scene ----------------------------------------------------------------------------
+    def _open_view(self, source, starts: list[dict]) -> None:
+        from studio.ui.metamodules import PartsView
+
+        self.close_view()
+        self.source = source
+        light = not self.ui.scene.shadows
+        self.view = PartsView(
+            self.ui.server,
+            "/assembly/parts",
+            source.kinds,
+            material="toon3" if light else "standard",
+        )
+        feet = np.array([s["cell"] for s in starts] or [[0, 0, 0]], dtype=float)
+        self._draw_floor(feet)
+        self.ui.scene.set_visible(False)
+        self.ui.scene.set_floor_visible(False)
+        if len(starts):
+            self.view.update(*source.frame(0.0))
+
+    def _draw_floor(self, pts: np.ndarray) -> None:
+        """The connector floor under starts and goal as cell lines; with shadows also a slab.
+
+        A software renderer pays per pixel covered: a slab under the metamodules (any material)
+        or the design floor's grid shader cost it more than all the metamodules together, so
+        the light scene draws the lattice lines only, on the white background."""
+        b = self.ui.bounds
+        lo = np.minimum(np.floor(pts.min(axis=0)), 0) - 2
+        hi = np.maximum(np.ceil(pts.max(axis=0)) + 1, [b.nx, b.ny, 0]) + 2
+        scene = self.ui.server.scene
+        if self.ui.scene.shadows:
+            self._nodes.append(
+                scene.add_box(
+                    "/assembly/floor",
+                    color=(215, 218, 222),
+                    dimensions=(hi[0] - lo[0], hi[1] - lo[1], 0.08),
+                    position=((hi[0] + lo[0]) / 2, (hi[1] + lo[1]) / 2, -0.04),
+                    cast_shadow=False,
+                )
+            )
+        self._nodes.append(
+            scene.add_line_segments(
+                "/assembly/floor_lines",
+                points=lattice_lines(lo, hi, 0.003),
+                colors=(150, 156, 166),
+                thickness=1.0,
+                thickness_units="screen",
+            )
+        )
+
     def show_result(self, res: dict[str, Any]) -> None:
+        """The finished run: figures, timeline and traces (also for a result given directly)."""
         from studio.assembly_playback import AssemblyTimeline
-        from studio.ui.metamodules import MetamoduleView
 
         self.result = res
+        if self.source is None or not self._stream_matches(res):
+            self._stop_player()
+            self._open_view(LatticeFrames.from_result(res), res.get("starts") or [])
+        self.source.finish(res)  # type: ignore[union-attr]
         tl = AssemblyTimeline(res["type"], res)
-        self.close_view()
-        self.timeline = None
-        self.view = MetamoduleView(self.ui.server, "/assembly/mm", res["type"], tl.n)
-        lo, hi = tl.extent()
-        b = self.ui.bounds
-        lo = np.minimum(lo, 0) - 2
-        hi = np.maximum(hi, [b.nx, b.ny, 0]) + 2
-        self._nodes.append(self.ui.server.scene.add_box(
-            "/assembly/floor", color=(215, 218, 222), dimensions=(hi[0] - lo[0], hi[1] - lo[1],
-            0.08), position=((hi[0] + lo[0]) / 2, (hi[1] + lo[1]) / 2, -0.06),
-            cast_shadow=False,
-        ))
-        self.time.max = max(round(tl.duration, 1), 0.1)
+        self.time.max = max(round(max(tl.duration, self.source.duration), 1), 0.1)  # type: ignore[union-attr]
         self.time.disabled = False
-        self.ui.scene.set_visible(False)
-        self.view.update(*tl.poses(0.0))
         self.say(result_figures(res))
         self.timeline = tl  # last: readers seeing a timeline also see its figures
         self._show_traces()
 
+    def _stream_matches(self, res: dict[str, Any]) -> bool:
+        src = self.source
+        n = len(res.get("starts") or [])
+        return src is not None and not src.finished and len(src.kinds) == 8 * n
+
     def _show_traces(self) -> None:
-        node = getattr(self, "_trace_node", None)
-        if node is not None:
-            node.remove()
+        if self._trace_node is not None:
+            self._trace_node.remove()
             self._trace_node = None
         if self.timeline is None or not self.traces.value:
             return
@@ -150,45 +290,92 @@ class AssemblyPanel:
             cols.append(np.tile(np.array(seed_colour(m), np.uint8), (len(p) - 1, 2, 1)))
         if segs:
             self._trace_node = self.ui.server.scene.add_line_segments(
-                "/assembly/traces", points=np.concatenate(segs).astype(np.float32),
-                colors=np.concatenate(cols), thickness=3.0, thickness_units="screen",
+                "/assembly/traces",
+                points=np.concatenate(segs).astype(np.float32),
+                colors=np.concatenate(cols),
+                thickness=3.0,
+                thickness_units="screen",
             )
 
-    def show_time(self, t: float) -> None:
-        if self.timeline is None or self.view is None:
-            return
-        rot, pos = self.timeline.poses(t)
-        self.view.update(rot, pos)
-        self.frames_shown += 1
+    def _on_slider(self) -> None:
+        v = float(self.time.value)
+        if self._auto or any(abs(v - x) < 1e-9 for x in self._slider_sent):
+            return  # our own move of the slider, or a client echoing one back
+        if self._playing.is_set():
+            self._t = v  # the player goes on from there
+        else:
+            self.show_time(v)
 
+    def show_time(self, t: float) -> None:
+        if self.source is None or self.view is None:
+            return
+        t = min(t, self.source.safe_until())
+        self._t = t
+        self.view.update(*self.source.frame(t))
+        self.frames_shown += 1
+        if self._computing:
+            self.frames_while_computing += 1
+            self.latest_while_computing = max(self.latest_while_computing, t)
+
+    # --- playing ------------------------------------------------------------------------------
     def _replay(self, which: str) -> None:
-        if which == "Play" and self.timeline is not None and not self._playing.is_set():
-            self._playing.set()
-            threading.Thread(target=self._play_loop, daemon=True).start()
+        if which == "Play" and self.source is not None:
+            if self.source.finished and self._t >= self.source.duration:
+                self._t = 0.0
+            self._start_player()
         elif which == "Pause":
             self._playing.clear()
         elif which == "Close":
-            self._playing.clear()
+            self._stop_player()
             self.close_view()
             self.ui.scene.set_visible(True)
+            self.ui.scene.set_floor_visible(True)
 
-    def _play_loop(self, fps: float = 30.0) -> None:
-        tl = self.timeline
-        assert tl is not None
-        speed = float(self.speed.value.rstrip("x"))
-        t = float(self.time.value)
-        if t >= tl.duration:
-            t = 0.0
+    def _start_player(self) -> None:
+        if self._playing.is_set() and self._player is not None and self._player.is_alive():
+            return
+        self._playing.set()
+        self._player = threading.Thread(target=self._play_loop, daemon=True)
+        self._player.start()
+
+    def _stop_player(self) -> None:
+        self._playing.clear()
+        if self._player is not None and self._player is not threading.current_thread():
+            self._player.join(timeout=2)
+        self._player = None
+
+    def _play_loop(self) -> None:
+        """Plays from ``_t`` at the chosen speed; while the job runs, waits at the last final
+        frame; stops at the end of a finished run."""
         last = time.monotonic()
-        while self._playing.is_set() and t <= tl.duration:
+        last_slider = 0.0
+        shown = -1.0
+        while self._playing.is_set():
+            src = self.source
+            if src is None:
+                break
             now = time.monotonic()
-            t += (now - last) * speed
-            last = now
-            self.show_time(min(t, tl.duration))
-            self._auto = True
-            self.time.value = round(min(t, tl.duration), 1)
-            self._auto = False
-            time.sleep(max(0.0, 1.0 / fps - (time.monotonic() - now)))
+            speed = float(self.speed.value.rstrip("x"))
+            dt, last = now - last, now
+            safe = src.safe_until()
+            t = self._t + dt * speed
+            if not src.finished:  # ease toward the last final frame instead of stopping at it
+                t = min(t, self._t + max(safe - self._t, 0.0) * min(1.0, dt / FOLLOW_S))
+            t = min(t, safe)
+            if t != shown:
+                self.show_time(t)
+                shown = t
+            if now - last_slider >= 1.0 / SLIDER_HZ:
+                last_slider = now
+                self._auto = True
+                self.time.max = max(round(src.duration, 1), 0.1, float(self.time.max))
+                value = min(round(t, 1), float(self.time.max))
+                self._slider_sent.append(value)
+                self.time.value = value
+                self._auto = False
+            if src.finished and t >= src.duration:
+                break
+            time.sleep(max(0.0, 1.0 / FPS - (time.monotonic() - now)))
         self._playing.clear()
 
     def close_view(self) -> None:
@@ -198,8 +385,6 @@ class AssemblyPanel:
         for n in self._nodes:
             n.remove()
         self._nodes = []
-        node = getattr(self, "_trace_node", None)
-        if node is not None:
-            node.remove()
+        if self._trace_node is not None:
+            self._trace_node.remove()
             self._trace_node = None
-

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import threading
 import time
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -15,7 +16,8 @@ if TYPE_CHECKING:
     from studio.gait_playback import GaitFrames
     from studio.ui.app import StudioUI
 
-ROBOTS = ("PER", "PAR", "SRS", "SRZ", "module", "quad6")
+DESIGN = "current design"
+ROBOTS = ("PER", "PAR", "SRS", "SRZ", "module", "quad6", DESIGN)
 SETTINGS = ("hybrid", "oscillation", "rotation", "hybrid-rotation")
 
 
@@ -33,14 +35,22 @@ class GaitPanel:
         self.plot = gui.add_uplot(
             (np.array([0.0, 1.0]), np.array([0.0, 0.0])),
             ({"label": "iteration"}, {"label": "best cm/s", "stroke": "#1f77b4", "width": 2}),
-            title="Best fitness", aspect=2.0, visible=False, scales={"x": {"time": False}},
+            title="Best fitness",
+            aspect=2.0,
+            visible=False,
+            scales={"x": {"time": False}},
         )
         self.play = gui.add_button_group("Playback", ("Play", "Stop"))
-        self.time = gui.add_slider("Time (s)", min=0.0, max=1.0, step=0.04, initial_value=0.0,
-                                   disabled=True)
+        self.time = gui.add_slider(
+            "Time (s)", min=0.0, max=1.0, step=0.04, initial_value=0.0, disabled=True
+        )
         self.joint_plot = gui.add_uplot(
-            (np.array([0.0, 1.0]), np.array([0.0, 0.0])), ({"label": "t (s)"}, {"label": "j1"}),
-            title="Joint angles (rad)", aspect=2.0, visible=False, scales={"x": {"time": False}},
+            (np.array([0.0, 1.0]), np.array([0.0, 0.0])),
+            ({"label": "t (s)"}, {"label": "j1"}),
+            title="Joint angles (rad)",
+            aspect=2.0,
+            visible=False,
+            scales={"x": {"time": False}},
         )
         self.upload = gui.add_upload_button("Load gait file", mime_type="application/json")
         self.download = gui.add_button("Download gait")
@@ -53,8 +63,9 @@ class GaitPanel:
         self._playing = threading.Event()
         self._last_plot = 0.0
         row.on_click(lambda ev: self.start() if ev.target.value == "Start" else self.cancel())
-        self.play.on_click(lambda ev: self.start_playback() if ev.target.value == "Play"
-                           else self.stop_playback())
+        self.play.on_click(
+            lambda ev: self.start_playback() if ev.target.value == "Play" else self.stop_playback()
+        )
         self.time.on_update(lambda _: self._show_time(float(self.time.value)))
         self.upload.on_upload(lambda _: self.load_file(self.upload.value.content))
         self.download.on_click(lambda ev: self._download(ev.client))
@@ -67,10 +78,19 @@ class GaitPanel:
         if self.ui.jobs is None:
             self.say("No job runner in this studio.")
             return
+        robot, what = self.robot.value, self.robot.value
+        if robot == DESIGN:
+            resolved = self._design_robot()
+            if resolved is None:
+                return
+            robot, what = resolved
         params = {
-            "robot": self.robot.value, "mode": self.setting.value,
-            "particles": int(self.particles.value), "iterations": int(self.iterations.value),
-            "seed": int(self.seed.value), "duration": 6.0,
+            "robot": robot,
+            "mode": self.setting.value,
+            "particles": int(self.particles.value),
+            "iterations": int(self.iterations.value),
+            "seed": int(self.seed.value),
+            "duration": 6.0,
         }
         self._history = []
         self.progress.value = 0.0
@@ -78,8 +98,48 @@ class GaitPanel:
         self.plot.visible = True
         job = self.ui.jobs.submit("gait", params, listener=self._on_progress)  # type: ignore[attr-defined]
         self.job_id = job.id
-        self.say(f"Optimising a {params['robot']} gait ({params['mode']}) ... job {job.id}")
+        self.say(f"Optimising a gait for {what} ({params['mode']}) ... job {job.id}")
         threading.Thread(target=self._wait, args=(job.id,), daemon=True).start()
+
+    def _design_robot(self) -> tuple[str, str] | None:
+        """The current design's recipe as a structure file, or None (with a message) if the
+        design has no valid recipe."""
+        from studio import service
+
+        ui = self.ui
+        with ui.lock:
+            outcome = ui.outcome if ui.recipe_is_current() else None
+            name = ui.design_name
+            count = ui.editor.count
+        if outcome is None or not outcome.ok or outcome.recipe is None:
+            why = (
+                "it has no cells"
+                if count == 0
+                else (
+                    outcome.error.get("message", "see the Recipe tab")  # type: ignore[union-attr]
+                    if outcome is not None and outcome.error
+                    else "its recipe is still being solved"
+                )
+            )
+            self.say(
+                f"**The current design cannot be a gait robot:** it has no valid recipe "
+                f"({why}). Fix the design first."
+            )
+            return None
+        try:
+            path, ds = service.design_robot(outcome.recipe, name)
+        except (ValueError, OSError) as exc:
+            self.say(f"**The current design cannot be a gait robot:** {exc}")
+            return None
+        note = (
+            f"; {ds.inexact} modules have their cube-B outer joint about another diagonal "
+            "(structure files start at the home pose)"
+            if ds.inexact
+            else ""
+        )
+        return path, (
+            f"the current design **{name}** ({ds.modules} modules, {ds.joints} joints{note})"
+        )
 
     def cancel(self) -> None:
         if self.job_id is not None and self.ui.jobs is not None:
@@ -113,7 +173,7 @@ class GaitPanel:
         self.record = record
         val = record.get("validated", {})
         self.say(
-            f"**{record['robot']} {record['mode']}**: {val.get('mean_cm_s', 0):.2f} ± "
+            f"**{robot_label(record['robot'])} {record['mode']}**: {val.get('mean_cm_s', 0):.2f} ± "
             f"{val.get('spread_cm_s', 0):.2f} cm/s (validated from 10 perturbed starts). "
             "Press Play."
         )
@@ -133,7 +193,7 @@ class GaitPanel:
             return False
         self.set_record(record)
         self.frames = frames
-        self.say(f"Loaded gait for **{record['robot']}**. Press Play.")
+        self.say(f"Loaded gait for **{robot_label(record['robot'])}**. Press Play.")
         return True
 
     def _download(self, client) -> None:
@@ -141,7 +201,7 @@ class GaitPanel:
             self.say("No gait yet: optimise or load one first.")
             return
         if client is not None:
-            name = f"{self.record['robot']}-{self.record['mode']}.gait.json"
+            name = f"{robot_label(self.record['robot'])}-{self.record['mode']}.gait.json"
             client.send_file_download(name, json.dumps(self.record, indent=1).encode())
 
     # --- playback ---------------------------------------------------------------------------
@@ -162,15 +222,21 @@ class GaitPanel:
         self.time.max = float(f.times[-1])
         self.time.disabled = False
         series = [{"label": "t (s)"}] + [
-            {"label": n.split(".")[-1] if len(f.joint_names) <= 6 else n,
-             "stroke": _colour(i), "width": 1.5}
+            {
+                "label": n.split(".")[-1] if len(f.joint_names) <= 6 else n,
+                "stroke": _colour(i),
+                "width": 1.5,
+            }
             for i, n in enumerate(f.joint_names)
         ]
         self.joint_plot.remove()
         self.joint_plot = self.ui.server.gui.add_uplot(
-            (f.times, *[f.joints[:, j] for j in range(f.joints.shape[1])]), tuple(series),
-            title=f"Joint angles (rad), {f.robot}", aspect=2.0,
-            order=self.time.order + 0.5, scales={"x": {"time": False}},
+            (f.times, *[f.joints[:, j] for j in range(f.joints.shape[1])]),
+            tuple(series),
+            title=f"Joint angles (rad), {robot_label(f.robot)}",
+            aspect=2.0,
+            order=self.time.order + 0.5,
+            scales={"x": {"time": False}},
         )
         return True
 
@@ -203,6 +269,11 @@ class GaitPanel:
         b = self.ui.bounds
         offset = np.array([b.nx / 2, b.ny / 2, 0.0]) - np.r_[f.pos[0, :, :2].mean(axis=0), 0.0]
         self.view.update(f.pos[i] + offset, f.wxyz[i])
+
+
+def robot_label(robot: str) -> str:
+    """A robot's name for people: a structure file by its file name."""
+    return Path(robot).name.removesuffix(".structure.json") if robot.endswith(".json") else robot
 
 
 def _colour(i: int) -> str:

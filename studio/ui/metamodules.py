@@ -1,9 +1,14 @@
-"""Metamodules drawn with the hemisphere meshes, as batched meshes (one node per part kind).
+"""Module parts drawn with the hemisphere meshes: one batched mesh for every part in the scene.
+
+The four hemispheres of a module (sim.meshes) are one shape turned four ways: the cube-ball cut
+by the plane normal to a body diagonal, kept toward that diagonal. So a single mesh (B_outer's)
+with a fixed turn per kind (``KIND_TURN``) and a colour per instance draws all of them, and a
+frame of any number of metamodules is one node updated once (positions and orientations in one
+atomic update), instead of one node and two messages per part kind.
 
 Poses come from planner.kinematics (cell units): part p of metamodule n has orientation
-``rot[n, p]`` (the home frame carried by the part) and cube centre ``pos[n, p]``. The meshes of
-sim.meshes are in the module frame of their part, so M2's parts are turned by the type's
-``m2_rotation`` on top. Updating poses sends one message per part kind, whatever the count.
+``rot[n, p]`` (the home frame carried by the part) and cube centre ``pos[n, p]``; M2's parts are
+turned by the type's ``m2_rotation`` into M2's module frame, the frame of the meshes.
 """
 
 from __future__ import annotations
@@ -23,23 +28,42 @@ from planner.metamodule import TYPES
 MESH_DIR = Path(__file__).resolve().parents[2] / "web_assets" / "meshes"
 
 SEGMENTS = 16
+"""Sphere segments of the design-view mesh (134 triangles, against 742 in the GLB files)."""
+STREAM_SEGMENTS = 12
+"""Sphere segments of the low-poly mesh drawn while streaming and replaying (88 triangles)."""
 
 PART_KINDS = ("A_outer", "A_inner", "B_inner", "B_outer")
 """Mesh of each of the 4 parts of a module; metamodule part p uses PART_KINDS[p % 4]."""
 
+KIND_TURN = {
+    "B_outer": np.eye(3),
+    "A_outer": np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]),
+    "B_inner": np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]),
+    "A_inner": np.diag([1.0, -1.0, -1.0]),
+}
+"""Rotation taking B_outer's hemisphere (toward (1, 1, 1)) onto each kind's, in the part frame:
+A_outer (-1, 1, 1) is 90 deg about z, B_inner (-1, -1, -1) 180 deg about (1, -1, 0), A_inner
+(1, -1, -1) 180 deg about x; each is a symmetry of the cube, so the shape is unchanged."""
+
+KIND_COLOUR = {
+    "A_outer": (52, 110, 200),
+    "A_inner": (235, 235, 235),
+    "B_inner": (235, 235, 235),
+    "B_outer": (230, 140, 40),
+}
+"""The colours of sim.meshes.COLOURS (used when sim/ cannot be imported)."""
+
 
 @functools.cache
-def part_mesh(kind: str) -> trimesh.Trimesh:
+def part_mesh(kind: str, segments: int = SEGMENTS) -> trimesh.Trimesh:
     """The hemisphere mesh of ``kind`` in cell units (sim.meshes builds it in metres).
 
-    Built with 16 segments (134 triangles, against 742 in the 48-segment GLB files): software
-    renderers in headless browsers draw 50 metamodules smoothly only with the coarser mesh.
     Falls back to web_assets/meshes/<kind>.glb when sim/ cannot be imported.
     """
     try:
         from sim.meshes import hemisphere
 
-        mesh = hemisphere(kind, segments=SEGMENTS)
+        mesh = hemisphere(kind, segments=segments)
     except ImportError:
         mesh = trimesh.load(MESH_DIR / f"{kind}.glb", force="mesh")
     mesh = mesh.copy()
@@ -47,11 +71,31 @@ def part_mesh(kind: str) -> trimesh.Trimesh:
     return mesh
 
 
+def kind_colour(kind: str) -> tuple[int, int, int]:
+    try:
+        from sim.meshes import COLOURS
+
+        return tuple(int(v) for v in COLOURS[kind][:3])  # type: ignore[return-value]
+    except ImportError:
+        return KIND_COLOUR[kind]
+
+
 def display_rotations(type_name: str, rot: np.ndarray) -> np.ndarray:
     """(..., 8, 3, 3) mesh orientations from part frames (M2's parts turned into M2's frame)."""
     out = np.array(rot, dtype=np.float64, copy=True)
     out[..., 4:, :, :] = out[..., 4:, :, :] @ TYPES[type_name].m2_rotation
     return out
+
+
+def metamodule_wxyz(type_name: str, rot: np.ndarray) -> np.ndarray:
+    """(N, 8, 4) quaternions of the module frames of N metamodules' parts (rot (N, 8, 3, 3))."""
+    rot = display_rotations(type_name, rot)
+    return vtf.SO3.from_matrix(rot.reshape(-1, 3, 3)).wxyz.reshape(rot.shape[:-2] + (4,))
+
+
+def metamodule_kinds(n: int) -> tuple[str, ...]:
+    """Mesh kind of each of the 8 n parts of n metamodules, metamodule-major."""
+    return tuple(PART_KINDS[p % 4] for _ in range(n) for p in range(8))
 
 
 def seed_pose(type_name: str, seed, theta: np.ndarray | None = None):
@@ -64,69 +108,67 @@ def seed_pose(type_name: str, seed, theta: np.ndarray | None = None):
     return part_poses(TYPES[type_name], angles, FOOT, ROTATIONS[int(seed.foot_rot)], foot)
 
 
-class MetamoduleView:
-    """N metamodules of one type in the scene under ``name``; ``update`` moves them."""
+class PartsView:
+    """Module parts of any kinds, one batched-mesh node; ``update`` moves them all at once.
 
-    def __init__(self, server: viser.ViserServer, name: str, type_name: str, n: int) -> None:
+    ``material`` "toon3" (three.js toon shading) halves a software renderer's cost per pixel
+    against "standard" (physically based), measured in bench/bench_studio.py."""
+
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        name: str,
+        kinds: tuple[str, ...],
+        segments: int = STREAM_SEGMENTS,
+        material: str = "standard",
+    ) -> None:
         self.server = server
-        self.name = name
-        self.type_name = type_name
-        self.n = n
-        ident = np.tile(np.array([1.0, 0.0, 0.0, 0.0]), (2 * n, 1))
-        far = np.zeros((2 * n, 3))
-        self.handles = [
-            server.scene.add_batched_meshes_trimesh(
-                f"{name}/{kind}", part_mesh(kind), batched_wxyzs=ident, batched_positions=far,
-                lod="off", cast_shadow=False, receive_shadow=False,
-            )
-            for kind in PART_KINDS
-        ]
-
-    def update(self, rot: np.ndarray, pos: np.ndarray) -> None:
-        """Poses: rot (N, 8, 3, 3), pos (N, 8, 3) in cell units (kinematics.PartPoses)."""
-        rot = display_rotations(self.type_name, rot)
-        wxyz = vtf.SO3.from_matrix(rot.reshape(-1, 3, 3)).wxyz.reshape(self.n, 8, 4)
-        with self.server.atomic():
-            for k, handle in enumerate(self.handles):
-                parts = [k, k + 4]  # this kind in M1 and in M2
-                handle.batched_wxyzs = wxyz[:, parts].reshape(-1, 4)
-                handle.batched_positions = pos[:, parts].reshape(-1, 3)
-
-    def set_visible(self, visible: bool) -> None:
-        for h in self.handles:
-            h.visible = visible
-
-    def remove(self) -> None:
-        for h in self.handles:
-            h.remove()
-
-
-class BodyView:
-    """Any set of module parts (MuJoCo bodies) drawn by mesh kind; ``update`` moves them all."""
-
-    def __init__(self, server: viser.ViserServer, name: str, kinds: tuple[str, ...]) -> None:
-        self.server = server
-        self.kinds = kinds
-        self.index = {k: np.array([i for i, x in enumerate(kinds) if x == k]) for k in PART_KINDS}
-        self.handles = {}
-        for k, idx in self.index.items():
-            if len(idx) == 0:
-                continue
-            self.handles[k] = server.scene.add_batched_meshes_trimesh(
-                f"{name}/{k}", part_mesh(k),
-                batched_wxyzs=np.tile(np.array([1.0, 0.0, 0.0, 0.0]), (len(idx), 1)),
-                batched_positions=np.zeros((len(idx), 3)), lod="off",
-                cast_shadow=False, receive_shadow=False,
-            )
+        self.kinds = tuple(kinds)
+        self.n_bodies = len(self.kinds)
+        self._turn = vtf.SO3.from_matrix(np.stack([KIND_TURN[k] for k in self.kinds]))
+        mesh = part_mesh("B_outer", segments)
+        colours = np.array([kind_colour(k) for k in self.kinds], dtype=np.uint8)
+        self.handle = server.scene.add_batched_meshes_simple(
+            name,
+            vertices=np.asarray(mesh.vertices, dtype=np.float32),
+            faces=np.asarray(mesh.faces, dtype=np.uint32),
+            batched_wxyzs=self._turn.wxyz.astype(np.float32),
+            batched_positions=np.zeros((self.n_bodies, 3), np.float32),
+            batched_colors=colours,
+            material=material,  # type: ignore[arg-type]
+            lod="off",
+            cast_shadow=False,
+            receive_shadow=False,
+        )
+        self.updates = 0
 
     def update(self, pos: np.ndarray, wxyz: np.ndarray) -> None:
-        """pos (B, 3) cells, wxyz (B, 4), in the order of ``kinds``."""
+        """pos (B, 3) cells and wxyz (B, 4) module-frame orientations, in the order of kinds."""
+        q = (vtf.SO3(np.asarray(wxyz, dtype=np.float64).reshape(-1, 4)) @ self._turn).wxyz
         with self.server.atomic():
-            for k, handle in self.handles.items():
-                idx = self.index[k]
-                handle.batched_wxyzs = wxyz[idx]
-                handle.batched_positions = pos[idx]
+            self.handle.batched_wxyzs = q.astype(np.float32)
+            self.handle.batched_positions = np.asarray(pos, dtype=np.float32).reshape(-1, 3)
+        self.updates += 1
+
+    def set_visible(self, visible: bool) -> None:
+        self.handle.visible = visible
 
     def remove(self) -> None:
-        for h in self.handles.values():
-            h.remove()
+        self.handle.remove()
+
+
+class MetamoduleView(PartsView):
+    """N metamodules of one type; ``update_poses`` takes kinematics.PartPoses arrays."""
+
+    def __init__(self, server: viser.ViserServer, name: str, type_name: str, n: int) -> None:
+        super().__init__(server, name, metamodule_kinds(n))
+        self.type_name = type_name
+        self.n = n
+
+    def update_poses(self, rot: np.ndarray, pos: np.ndarray) -> None:
+        """rot (N, 8, 3, 3), pos (N, 8, 3) in cell units."""
+        self.update(pos.reshape(-1, 3), metamodule_wxyz(self.type_name, rot).reshape(-1, 4))
+
+
+BodyView = PartsView
+"""MuJoCo bodies (gait playback): the same view, by kind of each body."""

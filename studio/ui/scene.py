@@ -47,6 +47,13 @@ BOX_VERTICES = np.asarray(_BOX.vertices, dtype=np.float32)
 BOX_FACES = np.asarray(_BOX.faces, dtype=np.uint32)
 
 
+def floor_lines(nx: int, ny: int, step: int, z: float = 0.002) -> np.ndarray:
+    """(S, 2, 3) segments of every ``step``-th grid line of an nx x ny floor."""
+    xs, ys = np.arange(0, nx + 1, step), np.arange(0, ny + 1, step)
+    segs = [[(x, 0, z), (x, ny, z)] for x in xs] + [[(0, y, z), (nx, y, z)] for y in ys]
+    return np.array(segs, dtype=np.float32)
+
+
 def _centres(cells: Sequence[Cell]) -> np.ndarray:
     return np.asarray(cells, dtype=np.float32).reshape(-1, 3) + 0.5
 
@@ -61,41 +68,60 @@ class DesignScene:
         """Off for software-rendered (headless) browsers: shadow maps cost most of a frame."""
         self._labels: list[viser.LabelHandle] = []
         self._nodes: dict[str, object] = {}
+        self._floor: list[object] = []
         self.draw_floor()
 
     def draw_floor(self) -> None:
         b = self.bounds
         scene = self.server.scene
         scene.set_up_direction("+z")
-        if self.shadows:  # a solid slab; software renderers get the grid's own plane instead
-            scene.add_box(
+        if self.shadows:  # a solid slab under viser's grid
+            slab = scene.add_box(
                 "/floor/slab",
                 color=FLOOR_COLOUR,
                 dimensions=(b.nx, b.ny, 0.1),
                 position=(b.nx / 2, b.ny / 2, -0.05),
                 cast_shadow=False,
             )
-        scene.add_grid(
-            "/floor/grid",
-            width=b.nx,
-            height=b.ny,
-            cell_size=1.0,
-            section_size=5.0,
-            position=(b.nx / 2, b.ny / 2, 0.002),
-            shadow_opacity=0.2 if self.shadows else 0.0,
-            plane_color=FLOOR_COLOUR,
-            plane_opacity=0.0 if self.shadows else 1.0,
-        )
+            grid = scene.add_grid(
+                "/floor/grid",
+                width=b.nx,
+                height=b.ny,
+                cell_size=1.0,
+                section_size=5.0,
+                position=(b.nx / 2, b.ny / 2, 0.002),
+                shadow_opacity=0.2,
+                plane_color=FLOOR_COLOUR,
+                plane_opacity=0.0,
+            )
+            self._floor += [slab, grid]
+        else:
+            # software renderers pay per pixel covered: a floor surface (slab or viser's grid
+            # shader) costs them more than everything on it, so the light floor is lines only
+            self._floor += [
+                scene.add_line_segments(
+                    f"/floor/{name}",
+                    points=floor_lines(b.nx, b.ny, step),
+                    colors=colour,
+                    thickness=width,
+                    thickness_units="screen",
+                )
+                for name, step, colour, width in (
+                    ("cells", 1, (190, 195, 202), 1.0),
+                    ("sections", 5, (140, 146, 156), 1.5),
+                )
+            ]
         # connector sockets: one dot in the middle of each floor cell
         ii, jj = np.meshgrid(np.arange(b.nx), np.arange(b.ny), indexing="ij")
         pts = np.stack([ii.ravel() + 0.5, jj.ravel() + 0.5, np.full(ii.size, 0.03)], axis=1)
-        scene.add_point_cloud(
+        dots = scene.add_point_cloud(
             "/floor/connectors",
             points=pts.astype(np.float32),
             colors=(120, 130, 140),
             point_size=0.08,
             point_shape="circle",
         )
+        self._floor.append(dots)
 
     def _batched(
         self,
@@ -160,6 +186,11 @@ class DesignScene:
         self._batched(
             "/design/anchor", [] if cell is None else [cell], ANCHOR_COLOUR, 1.08, opacity=0.5
         )
+
+    def set_floor_visible(self, visible: bool) -> None:
+        """The design floor (hidden under the assembly view, which brings its own)."""
+        for node in self._floor:
+            node.visible = visible  # type: ignore[attr-defined]
 
     def set_visible(self, visible: bool) -> None:
         for node in self._nodes.values():
