@@ -161,6 +161,35 @@ def test_assembly_replay_matches_trace(ui):
     assert ap.view is None
 
 
+def test_mujoco_world_streams_frames(ui):
+    from studio.job_kinds import mujoco_world_available
+    from studio.pose_stream import SampledFrames
+
+    if not mujoco_world_available():
+        pytest.skip("sim's MuJoCo assembly world is not in this checkout")
+    cells = [(8, 8, 0), (9, 8, 0), (10, 8, 0), (11, 8, 0)]
+    ui.load_cells("line", cells)
+    _settle(ui)
+    ap = ui.assembly_panel
+    ap.world.value, ap.strategy.value = "mujoco", "reserve"
+    try:
+        ap.start()
+        job = ui.jobs.wait(ap.job_id, 300)
+    finally:
+        ap.world.value = "lattice"
+    assert job.state == "done", job.error
+    end = time.monotonic() + 30
+    while ap.timeline is None and time.monotonic() < end:
+        time.sleep(0.05)
+    assert isinstance(ap.source, SampledFrames) and ap.streamed == len(ap.source.times) > 10
+    assert "mujoco world" in ap.message.content
+    if job.result["success"]:  # the last frame's cubes stand on the recipe's cells
+        pos, _ = ap.source.frame(ap.source.duration)
+        got = {tuple(c) for c in np.floor(pos[::2]).astype(int).tolist()}
+        assert got == set(cells)
+    ap._replay("Close")
+
+
 def test_gait_job_and_playback(ui):
     gp = ui.gait_panel
     gp.particles.value, gp.iterations.value = 4, 2

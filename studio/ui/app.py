@@ -20,6 +20,9 @@ from studio.recipe_worker import RecipeWorker
 from studio.service import RecipeOutcome, generate_recipe, seed_view
 from studio.ui.scene import DesignScene
 
+SCENE_WAIT_S = 0.15
+"""How long the scene waits after an edit for its recipe before drawing the edit alone (s)."""
+
 
 class StudioUI:
     """The viser server with the design editor, live recipe, files and library panels."""
@@ -60,6 +63,7 @@ class StudioUI:
         self.listeners: list[Callable[[], None]] = []
         """Called (outside the lock) after the design or its recipe changed."""
         self.last_result_at = 0.0
+        self._scene_timer: threading.Timer | None = None
         self.scene = DesignScene(self.server, self.bounds, shadows=environment)
         self.worker = RecipeWorker(self._on_recipe, time_limit_s=recipe_time_limit_s)
         cx, cy = self.bounds.nx / 2, self.bounds.ny / 2
@@ -102,12 +106,20 @@ class StudioUI:
         return self.server.get_port()
 
     def edited(self) -> None:
-        """Call after every change of ``editor`` (with or without the lock held)."""
+        """Call after every change of ``editor`` (with or without the lock held).
+
+        The text shows the edit at once; the scene waits up to ``SCENE_WAIT_S`` for the new
+        recipe, so that a quick solve costs a software-rendered browser one frame, not two."""
         with self.lock:
             self.imported_recipe = False
             cells = self.editor.cells
             self.worker.submit(cells, self.type_name)
-        self.refresh()
+            if self._scene_timer is not None:
+                self._scene_timer.cancel()
+            self._scene_timer = threading.Timer(SCENE_WAIT_S, self.refresh)
+            self._scene_timer.daemon = True
+            self._scene_timer.start()
+        self.refresh(scene=False)
 
     def set_type(self, type_name: str) -> None:
         with self.lock:
@@ -135,9 +147,12 @@ class StudioUI:
         with self.lock:
             return self.outcome is not None and self.outcome_revision == self.editor.revision
 
-    def refresh(self) -> None:
-        """Redraw the scene and the panels from the current state."""
+    def refresh(self, scene: bool = True) -> None:
+        """Redraw the panels (and the scene) from the current state."""
         with self.lock:
+            if scene and self._scene_timer is not None:
+                self._scene_timer.cancel()
+                self._scene_timer = None
             cells = self.editor.cells
             outcome = self.outcome if self.outcome_revision == self.editor.revision else None
             seeds = None
@@ -147,8 +162,9 @@ class StudioUI:
             elif outcome is not None and outcome.error:
                 problems = [tuple(c) for c in outcome.error.get("cells", [])]  # type: ignore[misc]
             self.status.content = self._status_text()
-            self.scene.show_cells(cells, seeds)
-            self.scene.show_problems(problems)
+            if scene:
+                self.scene.show_cells(cells, seeds)
+                self.scene.show_problems(problems)
             self.design_panel.refresh()
             self.recipe_panel.refresh()
         for fn in list(self.listeners):
@@ -167,6 +183,8 @@ class StudioUI:
         self.edited()
 
     def close(self) -> None:
+        if self._scene_timer is not None:
+            self._scene_timer.cancel()
         self.worker.stop()
         self.server.stop()
 
@@ -177,7 +195,13 @@ def _preload() -> None:
     import contextlib
     import importlib
 
-    for name in ("sim.evaluate", "sim.optimize", "sim.meshes", "planner.assembly"):
+    for name in (
+        "sim.evaluate",
+        "sim.optimize",
+        "sim.meshes",
+        "sim.assembly_world",
+        "planner.assembly",
+    ):
         with contextlib.suppress(ImportError):
             importlib.import_module(name)
     from studio.ui.metamodules import PART_KINDS, STREAM_SEGMENTS, part_mesh

@@ -147,6 +147,8 @@ class AssemblyPanel:
             "seed": int(self.seed.value),
         }
         self._computing = True
+        self.timeline = None
+        self.result = None
         self.streamed = 0
         self.frames_while_computing = 0
         self.latest_while_computing = 0.0

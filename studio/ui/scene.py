@@ -66,7 +66,8 @@ class DesignScene:
         self.bounds = bounds
         self.shadows = shadows
         """Off for software-rendered (headless) browsers: shadow maps cost most of a frame."""
-        self._labels: list[viser.LabelHandle] = []
+        self._labels: dict[str, tuple[tuple, viser.LabelHandle]] = {}
+        self._visible = True
         self._nodes: dict[str, object] = {}
         self._floor: list[object] = []
         self.draw_floor()
@@ -131,53 +132,69 @@ class DesignScene:
         scale: float,
         opacity: float | None = None,
     ) -> None:
-        old = self._nodes.pop(name, None)
+        old = self._nodes.get(name)
         if not cells:
             if old is not None:
+                del self._nodes[name]
                 old.remove()  # type: ignore[attr-defined]
             return
         n = len(cells)
-        handle = self.server.scene.add_batched_meshes_simple(
+        wxyzs = np.tile(np.array([1.0, 0.0, 0.0, 0.0], np.float32), (n, 1))
+        scales = np.full(n, scale, np.float32)
+        rgb = np.broadcast_to(np.asarray(colours, dtype=np.uint8), (n, 3)).copy()
+        if old is not None:
+            # moving the instances of the node there is costs a browser far less than a new
+            # node (geometry upload, a new instanced mesh): the edit shows sooner
+            with self.server.atomic():
+                old.batched_wxyzs = wxyzs  # type: ignore[attr-defined]
+                old.batched_positions = _centres(cells)  # type: ignore[attr-defined]
+                old.batched_scales = scales  # type: ignore[attr-defined]
+                old.batched_colors = rgb  # type: ignore[attr-defined]
+            return
+        self._nodes[name] = self.server.scene.add_batched_meshes_simple(
             name,
             vertices=BOX_VERTICES,
             faces=BOX_FACES,
-            batched_wxyzs=np.tile(np.array([1.0, 0.0, 0.0, 0.0], np.float32), (n, 1)),
+            batched_wxyzs=wxyzs,
             batched_positions=_centres(cells),
-            batched_scales=np.full(n, scale, np.float32),
-            batched_colors=colours,
+            batched_scales=scales,
+            batched_colors=rgb,
             opacity=opacity,
             lod="off",
             flat_shading=True,
+            # toon shading halves a software renderer's cost per covered pixel
+            material="standard" if self.shadows else "toon3",
             cast_shadow=self.shadows,
             receive_shadow=self.shadows,
+            visible=self._visible,
         )
-        self._nodes[name] = handle
 
     def show_cells(self, cells: Iterable[Cell], seeds: list[dict] | None = None) -> None:
         """Voxels, coloured by seed (with the seed order on its foot) when a recipe exists."""
         cells = sorted(cells)
-        for lab in self._labels:
-            lab.remove()
-        self._labels = []
-        if not seeds:
-            self._batched("/design/voxels", cells, VOXEL_COLOUR, 0.97)
-            return
         colour_of: dict[Cell, tuple[int, int, int]] = {}
-        for s in seeds:
+        for s in seeds or []:
             for c in s["cells"]:
                 colour_of[tuple(c)] = seed_colour(s["order"])  # type: ignore[index]
         colours = np.array([colour_of.get(c, VOXEL_COLOUR) for c in cells], dtype=np.uint8)
-        self._batched("/design/voxels", cells, colours, 0.97)
-        for s in seeds:
-            foot = np.asarray(s["cells"][0], dtype=np.float32) + 0.5
-            self._labels.append(
-                self.server.scene.add_label(
-                    f"/design/seed_labels/{s['order']}",
-                    f"{s['order'] + 1} {s['shape']}",
-                    position=tuple(foot),
-                    anchor="center-center",
-                )
+        self._batched("/design/voxels", cells, colours.reshape(-1, 3), 0.97)
+        wanted = {
+            f"/design/seed_labels/{s['order']}": (
+                f"{s['order'] + 1} {s['shape']}",
+                tuple(float(v) + 0.5 for v in s["cells"][0]),
             )
+            for s in seeds or []
+        }
+        for name in list(self._labels):  # labels are DOM nodes: only those that changed
+            if self._labels[name][0] != wanted.get(name):
+                self._labels.pop(name)[1].remove()
+        for name, (text, foot) in wanted.items():
+            if name not in self._labels:
+                handle = self.server.scene.add_label(
+                    name, text, position=foot, anchor="center-center"
+                )
+                handle.visible = self._visible
+                self._labels[name] = ((text, foot), handle)
 
     def show_problems(self, cells: Iterable[Cell]) -> None:
         self._batched("/design/problems", sorted(cells), PROBLEM_COLOUR, 1.06, opacity=0.55)
@@ -193,7 +210,8 @@ class DesignScene:
             node.visible = visible  # type: ignore[attr-defined]
 
     def set_visible(self, visible: bool) -> None:
+        self._visible = visible
         for node in self._nodes.values():
             node.visible = visible  # type: ignore[attr-defined]
-        for lab in self._labels:
+        for _, lab in self._labels.values():
             lab.visible = visible
