@@ -45,9 +45,9 @@ class StudioUI:
             # default light's 3 cascaded shadow maps cost more than the rest of a frame
             self.server.scene.configure_environment_map(None)
             self.server.scene.configure_default_lights(enabled=True, cast_shadow=False)
-            self.server.scene.add_light_ambient("/lights/ambient", intensity=1.2)
+            self.server.scene.add_light_ambient("/lights/ambient", intensity=0.4)
             self.server.scene.add_light_directional(
-                "/lights/sun", intensity=2.0, position=(-6.0, -10.0, 14.0)
+                "/lights/sun", intensity=1.2, position=(-6.0, -10.0, 14.0)
             )
         self.bounds = bounds or Bounds()
         self.editor = VoxelEditor(bounds=self.bounds)

@@ -43,6 +43,8 @@ def seed_colour(order: int) -> tuple[int, int, int]:
 
 
 _BOX = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+_BOX.unmerge_vertices()  # a vertex per face corner: face normals without flat shading, whose
+# screen-space derivatives speckle toon bands in software renderers
 BOX_VERTICES = np.asarray(_BOX.vertices, dtype=np.float32)
 BOX_FACES = np.asarray(_BOX.faces, dtype=np.uint32)
 
@@ -161,7 +163,7 @@ class DesignScene:
             batched_colors=rgb,
             opacity=opacity,
             lod="off",
-            flat_shading=True,
+            flat_shading=self.shadows,
             # toon shading halves a software renderer's cost per covered pixel
             material="standard" if self.shadows else "toon3",
             cast_shadow=self.shadows,
