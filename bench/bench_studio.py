@@ -260,9 +260,10 @@ def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float):
     ap = ui.assembly_panel
     ap.speed.value = "10x"
     ap.start()
-    end = time.monotonic() + 60
-    while ap.frames_while_computing < 2 and time.monotonic() < end:
+    end = time.monotonic() + 300  # the planner plans the seed order before the world runs
+    while (ap.streamed < 10 or ap.frames_while_computing < 5) and time.monotonic() < end:
         time.sleep(0.05)
+    waited = 300 - (end - time.monotonic())
     f0 = ap.frames_shown
     computing = drawn(pages, seconds)
     rate_c = (ap.frames_shown - f0) / seconds
@@ -279,7 +280,7 @@ def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float):
     replay = drawn(pages, seconds)
     rate_r = (ap.frames_shown - f0) / seconds
     ap._replay("Pause")
-    return (rate_c, computing, still), (rate_r, replay), job.result
+    return (rate_c, computing, still, waited), (rate_r, replay), job.result
 
 
 def main() -> int:
@@ -328,7 +329,9 @@ def main() -> int:
             ui.worker.wait_idle(60)
             assert ui.outcome is not None and ui.outcome.ok, ui.outcome and ui.outcome.error
             n = len(ui.outcome.recipe.seeds)
-            (rate_c, comp, still), (rate_r, rep), res = new_stream(ui, jobs, [npage], args.seconds)
+            (rate_c, comp, still, waited), (rate_r, rep), res = new_stream(
+                ui, jobs, [npage], args.seconds
+            )
             ui.assembly_panel._replay("Close")
             nctx.close()
             old_scene(ui, True)
@@ -338,7 +341,8 @@ def main() -> int:
             old_scene(ui, False)
             print(f"assembly stream, {n} metamodules, 1 headless client 960x640:")
             print(
-                f"  ours while computing{'' if still else ' (the run ended during it)'}: "
+                f"  ours while computing{'' if still else ' (the run ended during it)'}, "
+                f"from {waited:.1f} s after Assemble (first records): "
                 f"sent {rate_c:.1f} updates/s, drawn {comp[0][0]:.1f} frames/s, longest gap "
                 f"{comp[0][1]:.2f} s"
             )
