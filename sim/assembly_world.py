@@ -43,6 +43,9 @@ from sim.assembly_scene import OBSTACLE_OWNER, Scene, build_scene
 from sim.docking import END_PART, mat_quat, pose_error, state_body_poses, weld_data
 from sim.frames import Frame, FrameRecorder
 
+MAX_IDLE_STEPS = 50
+"""Most physics steps taken in one call while no metamodule moves (dead-lock checks between)."""
+
 
 @dataclass
 class _Motion:
@@ -64,6 +67,8 @@ class _Motion:
     why: str = ""
     """Why a transition is reversed: collision, latch_failed or servo_failed."""
     t_start: float = 0.0
+    landing: tuple[np.ndarray, np.ndarray] | None = None
+    """Lattice poses of the bodies after a step (computed when settling starts)."""
 
 
 @dataclass
@@ -330,7 +335,9 @@ class MujocoWorld:
                 self._fail(i, mo, now, "servo_failed")
             return
         after = mo.move.after
-        pos, rot = state_body_poses(after)
+        if mo.landing is None:  # settling takes several checks: the pose is computed once
+            mo.landing = state_body_poses(after)
+        pos, rot = mo.landing
         part = END_PART[after.fixed_end]
         body = self.scene.part_body[i, part]
         xr = self.data.xmat[body].reshape(3, 3)
@@ -488,6 +495,7 @@ class MujocoWorld:
         deadlock: bool | str = False
         next_frame = 0.0
         step = 0
+        dt = m.opt.timestep
         while True:
             now = float(d.time)
             while self.queue and self.queue[0][0] <= now:
@@ -514,12 +522,18 @@ class MujocoWorld:
                 next_frame += self.frame_dt
             if self.motions:
                 self._drive(now)
+                k = 1
+            else:
+                # nothing moves: step straight to the next event or frame (same physics, no
+                # Python between the steps)
+                t_next = min(self.queue[0][0] if self.queue else np.inf, next_frame)
+                k = int(min(MAX_IDLE_STEPS, max(1.0, np.ceil((t_next - now) / dt - 1e-9))))
             t_step = time.perf_counter()
-            mujoco.mj_step(m, d)
+            mujoco.mj_step(m, d, nstep=k)
             self.step_wall_s += time.perf_counter() - t_step
-            step += 1
-            if step % cfg.check_every == 0:
+            if (step + k) // cfg.check_every > step // cfg.check_every:
                 self._check(float(d.time))
+            step += k
         yield self._frame()
         wall = time.perf_counter() - t_wall
         success = len(self.filled) == n_seeds and self.failure is None
