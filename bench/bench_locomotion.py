@@ -36,7 +36,7 @@ def raw_segments(ev: Evaluator, states: np.ndarray, ctrl: np.ndarray) -> None:
         _, states = ev.physics(states, ctrl[:, a : a + seg])
 
 
-def throughput(robot_name: str, batch: int = 50, repeats: int = 5, nthread: int = 2) -> dict:
+def throughput(robot_name: str, batch: int = 50, repeats: int = 7, nthread: int = 2) -> dict:
     """Side by side, interleaved, ``repeats`` times: our path without and with early stopping,
     and raw rollout of the same episodes with the targets precomputed, both as one uninterrupted
     call and in the path's segments (the faster of the two is the baseline)."""
@@ -55,16 +55,19 @@ def throughput(robot_name: str, batch: int = 50, repeats: int = 5, nthread: int 
         ev.evaluate(*gaits[0])  # warm up the pools
         ev_stop.evaluate(*gaits[0])
         ratio, ratio_stop, share, ours, raw, stop, saved = [], [], [], [], [], [], []
+        best_ours = best_raw = np.inf
+        cpu_ratio = []
         for (m, u), ctrl in zip(gaits, ctrls, strict=True):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             ev.evaluate(m, u)
-            t_ours = time.perf_counter() - t0
-            t0 = time.perf_counter()
+            t_ours, c_ours = time.perf_counter() - t0, time.process_time() - c0
+            t0, c0 = time.perf_counter(), time.process_time()
             ev.physics(states, ctrl)  # raw batched MuJoCo: rollout only, same episodes
-            t_raw = time.perf_counter() - t0
-            t0 = time.perf_counter()
+            t_raw, c_raw = time.perf_counter() - t0, time.process_time() - c0
+            t0, c0 = time.perf_counter(), time.process_time()
             raw_segments(ev, states, ctrl)  # raw, in the path's segments: no CPG, no fitness
-            t_seg = time.perf_counter() - t0
+            t_seg, c_seg = time.perf_counter() - t0, time.process_time() - c0
+            cpu_ratio.append(min(c_raw, c_seg) / c_ours)
             t0 = time.perf_counter()
             res = ev_stop.evaluate(m, u)
             t_stop = time.perf_counter() - t0
@@ -72,6 +75,7 @@ def throughput(robot_name: str, batch: int = 50, repeats: int = 5, nthread: int 
             ev.targets(m, u, states)
             t_cpg = time.perf_counter() - t0
             t_raw = min(t_raw, t_seg)  # the faster way to run the raw physics is the baseline
+            best_ours, best_raw = min(best_ours, t_ours), min(best_raw, t_raw)
             ratio.append(t_raw / t_ours)
             ratio_stop.append(t_raw / t_stop)
             share.append(t_cpg / t_ours)
@@ -90,6 +94,8 @@ def throughput(robot_name: str, batch: int = 50, repeats: int = 5, nthread: int 
             "ratio": med(ratio),
             "ratio_min": min(ratio),
             "ratio_max": max(ratio),
+            "ratio_best": best_raw / best_ours,
+            "ratio_cpu": med(cpu_ratio),
             "ratio_stop": med(ratio_stop),
             "steps_saved": med(saved),
             "cpg_share": med(share),
@@ -129,16 +135,23 @@ def main() -> int:
     args = ap.parse_args()
     particles, iterations = (10, 5) if args.quick else (50, 100)
     if not args.no_throughput:
-        print("evaluation throughput, 2 threads, batches of 50 random hybrid gaits, median of 5")
+        print("evaluation throughput, 2 threads, batches of 50 random hybrid gaits, 7 repeats")
+        print(
+            "(ratio: median of the paired wall-time ratios; best: ratio of the fastest times; "
+            "CPU: median ratio of the process CPU times, which the machine's load hardly changes)"
+        )
         print(
             f"{'robot':7s} {'raw ev/s':>9s} {'ours ev/s':>10s} {'ratio':>7s} {'(min-max)':>13s}"
+            f" {'best':>6s} {'CPU':>6s}"
             f" {'CPG share':>9s} {'+early stop ev/s':>17s} {'ratio':>7s} {'steps saved':>11s}"
         )
     for name in [] if args.no_throughput else args.robots:
         r = throughput(name)
         print(
             f"{name:7s} {r['raw_eval_s']:9.1f} {r['ours_eval_s']:10.1f} {r['ratio']:7.1%} "
-            f"({r['ratio_min']:5.1%}-{r['ratio_max']:5.1%}) {r['cpg_share']:9.1%} "
+            f"({r['ratio_min']:5.1%}-{r['ratio_max']:5.1%}) {r['ratio_best']:6.1%} "
+            f"{r['ratio_cpu']:6.1%} "
+            f"{r['cpg_share']:9.1%} "
             f"{r['stop_eval_s']:17.1f} {r['ratio_stop']:7.1%} {r['steps_saved']:11.1%}"
             f"   ({r['episode_s']} s episodes, {r['steps']} steps)",
             flush=True,
