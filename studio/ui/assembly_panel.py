@@ -102,6 +102,7 @@ class AssemblyPanel:
         self._trace_node = None
         self._playing = threading.Event()
         self._player: threading.Thread | None = None
+        self._generation = 0
         self._t = 0.0
         self.frames_shown = 0
         self.streamed = 0
@@ -338,7 +339,10 @@ class AssemblyPanel:
         if self._playing.is_set() and self._player is not None and self._player.is_alive():
             return
         self._playing.set()
-        self._player = threading.Thread(target=self._play_loop, daemon=True)
+        self._generation += 1  # an older loop still finishing its frame exits at its next one
+        self._player = threading.Thread(
+            target=self._play_loop, args=(self._generation,), daemon=True
+        )
         self._player.start()
 
     def _stop_player(self) -> None:
@@ -347,13 +351,13 @@ class AssemblyPanel:
             self._player.join(timeout=2)
         self._player = None
 
-    def _play_loop(self) -> None:
+    def _play_loop(self, generation: int) -> None:
         """Plays from ``_t`` at the chosen speed; while the job runs, waits at the last final
         frame; stops at the end of a finished run."""
         last = time.monotonic()
         last_slider = 0.0
         shown = -1.0
-        while self._playing.is_set():
+        while self._playing.is_set() and generation == self._generation:
             src = self.source
             if src is None:
                 break
@@ -379,7 +383,8 @@ class AssemblyPanel:
             if src.finished and t >= src.duration:
                 break
             time.sleep(max(0.0, 1.0 / FPS - (time.monotonic() - now)))
-        self._playing.clear()
+        if generation == self._generation:
+            self._playing.clear()
 
     def close_view(self) -> None:
         if self.view is not None:
