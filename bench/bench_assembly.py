@@ -1,13 +1,23 @@
-"""Benchmark of the lattice-world assembly (issue 4): Table I wall time and scaling in N.
+"""Benchmark of the lattice-world assembly (issue 4): Table I wall time, scaling in N, templates.
 
-Prints the wall time of `roombots table1` (48 runs on 2 processes) and, for 4, 8, 16, 32 and
-64 metamodules assembling a two-layer slab with our strategy, the wall time, simulated time,
-moves and the growth rate of wall time per simulated second against N.
+Default: the wall time of `roombots table1` (48 runs on 2 processes; approach maps cached on
+disk after the first run, so it is timed twice: cold cache, then warm) and, for 4, 8, 16, 32 and
+64 metamodules assembling a two-layer slab (SRZ, our strategy), the wall time, simulated time,
+moves, success and the growth exponent of wall time per simulated second against N.
+
+`--templates`: success rate of our strategy over `--seeds` seeds (default 100) for every
+furniture template and every type in `--types` (default SRZ) that has a recipe for it.
+
+    .venv/bin/python bench/bench_assembly.py [--sizes 4,8,16] [--no-table1]
+    .venv/bin/python bench/bench_assembly.py --templates [--seeds 100] [--types SRZ,SRS]
 """
 
 from __future__ import annotations
 
+import argparse
+import os
 import pathlib
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -19,35 +29,121 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 SLABS = {4: (4, 2), 8: (4, 4), 16: (8, 4), 32: (8, 8), 64: (16, 8)}
+"""Metamodules -> (x, y) extent of a two-layer slab of 4N cells."""
 
 
-def main(sizes=(4, 8, 16, 32, 64), table1: bool = True) -> None:
-    from planner.assembly import run_assembly
-    from planner.recipes import solve_recipe
+def _load() -> str:
+    return f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
 
-    if table1:
+
+def bench_table1(cold: bool = True) -> None:
+    env = dict(os.environ)
+    if cold:
+        # a fresh approach-map cache (the cloud and floor tables stay: they are one-time)
+        from planner.clouds import cache_dir
+
+        tmp = tempfile.mkdtemp(prefix="rb-cache-")
+        for p in cache_dir().iterdir():
+            if p.name != "approach":
+                os.symlink(p, pathlib.Path(tmp) / p.name)
+        env["ROOMBOTS_CACHE"] = tmp
+    for label in ("cold maps", "warm maps") if cold else ("warm maps",):
         out = tempfile.mkdtemp(prefix="table1-")
         t0 = time.perf_counter()
-        subprocess.run([str(ROOT / ".venv/bin/roombots"), "table1", "--out", out],
-                       check=True, capture_output=True)
-        print(f"roombots table1: {time.perf_counter() - t0:.1f} s wall (target < 30 s)")
+        subprocess.run(
+            [str(ROOT / ".venv/bin/roombots"), "table1", "--out", out],
+            check=True,
+            capture_output=True,
+            env=env,
+        )
+        print(
+            f"roombots table1 ({label}): {time.perf_counter() - t0:.1f} s wall "
+            f"(target < 30 s; {_load()})",
+            flush=True,
+        )
+        shutil.rmtree(out, ignore_errors=True)
+    if cold:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def bench_scaling(sizes) -> None:
+    from planner.assembly import approach_order, run_assembly
+    from planner.recipes import solve_recipe
+
     rows = []
-    print(f"{'N':>4} {'cells':>6} {'solve s':>8} {'wall s':>8} {'sim s':>8} {'moves':>6} {'ok':>3} {'coll':>4}")
+    print(
+        f"{'N':>4} {'cells':>6} {'prep s':>7} {'wall s':>8} {'sim s':>8} {'moves':>6} "
+        f"{'ok':>3} {'coll':>4}  deadlock"
+    )
     for n in sizes:
         w, d = SLABS[n]
         cells = [(i, j, k) for i in range(w) for j in range(d) for k in range(2)]
         t0 = time.perf_counter()
-        recipe = solve_recipe(cells, "SRZ", time_limit_s=30.0)
-        solve = time.perf_counter() - t0
-        r = run_assembly(recipe, "reserve", seed=0)
+        recipe = approach_order(solve_recipe(cells, "SRZ", time_limit_s=30.0))
+        prep = time.perf_counter() - t0
+        r = run_assembly(recipe, "reserve", seed=0, reorder=False)
         rows.append((n, r.wall_time_s, r.sim_time_s))
-        print(f"{n:>4} {len(cells):>6} {solve:>8.2f} {r.wall_time_s:>8.2f} {r.sim_time_s:>8.0f} "
-              f"{r.moves_total:>6} {'y' if r.success else 'n':>3} {r.collisions:>4}", flush=True)
+        why = "" if r.success else str(r.deadlock)[:90]
+        print(
+            f"{n:>4} {len(cells):>6} {prep:>7.1f} {r.wall_time_s:>8.2f} {r.sim_time_s:>8.0f} "
+            f"{r.moves_total:>6} {'y' if r.success else 'n':>3} {r.collisions:>4}  {why}",
+            flush=True,
+        )
     if len(rows) >= 2:
         n = np.array([r[0] for r in rows], float)
         cost = np.array([r[1] / max(r[2], 1e-9) for r in rows])
         slope = np.polyfit(np.log(n), np.log(cost), 1)[0]
-        print(f"wall time per simulated second grows as N^{slope:.2f} (N log N ~ N^1.1-1.2)")
+        print(
+            f"wall time per simulated second grows as N^{slope:.2f} "
+            f"(N log N over this range ~ N^1.2; {_load()})"
+        )
+    print("prep: recipe and approach maps (cached on disk after the first time)")
+
+
+def bench_templates(seeds: int, types) -> None:
+    from planner.assembly import approach_order, run_assembly
+    from planner.recipes import RecipeError, solve_recipe
+    from planner.templates import list_templates, load_template
+
+    print(
+        f"{'template':<8} {'type':<4} {'seeds':>5} {'success':>8} {'collisions':>10} "
+        f"{'moves':>10}  failures"
+    )
+    for name in list_templates():
+        _, cells = load_template(name)
+        for t in types:
+            try:
+                recipe = approach_order(solve_recipe(cells, t, time_limit_s=30.0))
+            except RecipeError as exc:
+                print(f"{name:<8} {t:<4} no recipe: {str(exc)[:60]}")
+                continue
+            res = [run_assembly(recipe, "reserve", seed=s, reorder=False) for s in range(seeds)]
+            ok = [r.success for r in res]
+            moves = np.array([r.moves_total for r in res])
+            fails = [s for s, good in enumerate(ok) if not good][:8]
+            print(
+                f"{name:<8} {t:<4} {seeds:>5} {100 * np.mean(ok):>7.0f}% "
+                f"{sum(r.collisions for r in res):>10} {moves.mean():>6.0f}±{moves.std():<4.0f}"
+                f"  {fails}",
+                flush=True,
+            )
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", default="4,8,16,32,64")
+    ap.add_argument("--no-table1", action="store_true")
+    ap.add_argument("--warm-only", action="store_true", help="time table1 with the cache as is")
+    ap.add_argument("--templates", action="store_true")
+    ap.add_argument("--seeds", type=int, default=100)
+    ap.add_argument("--types", default="SRZ")
+    a = ap.parse_args(argv)
+    if a.templates:
+        bench_templates(a.seeds, a.types.split(","))
+        return
+    if not a.no_table1:
+        bench_table1(cold=not a.warm_only)
+    bench_scaling([int(v) for v in a.sizes.split(",") if v])
 
 
 if __name__ == "__main__":

@@ -37,6 +37,8 @@ UNJAM_S = 40.0
 """Our strategy: after this long without a step, take a random feasible step (s)."""
 WAYPOINT_CELLS = 7.0
 """Ours, on open floor: steps are counted to a waypoint this far on towards the seed (cells)."""
+LISTEN_S = 1.5
+"""Ours: the first decision waits this long for the neighbours' first status messages (s)."""
 LOCAL_STEPS = 3
 """Within this many steps of an arrival (by the approach map) the controller plans exactly."""
 LOCAL_NODES = 150
@@ -103,6 +105,8 @@ class Controller:
         self._turns = 0
         self.clear: dict[int, set] = {}
         """Cells seed takers asked to be kept free for their fold, by seed."""
+        self._fold_caches: dict = {}
+        self._listened = False
         self._paused_on: dict[int, float] = {}
         """Greedy: the status message (its time) of each neighbour we last paused for."""
 
@@ -207,7 +211,12 @@ class Controller:
             self.view.remove(self._blocking, dockable=False)
         if isinstance(decision, Wait):
             self.last_reason = decision.reason
-        elif decision.confirm:
+        else:
+            # a dead-lock report names what a metamodule did last, moving or waiting
+            self.last_reason = (
+                f"moving ({decision.kind}s) without reaching seed {self.active_seed()}"
+            )
+        if isinstance(decision, Move) and decision.confirm:
             self._reserve_time = now
             until = now + HOLD_FACTOR * decision.duration_s + HOLD_SLACK_S
             out.append(Reserve(self.id, now, frozenset(_cells(decision.cloud)), until))
@@ -217,6 +226,11 @@ class Controller:
         confirm = self.strategy == OUR_STRATEGY
         if self.seed is not None:
             return self._fold(now, confirm)
+        if confirm and not self._listened:
+            # ours: the first decision only broadcasts and listens, so that the first move
+            # knows the neighbours standing next to it (everyone starts at once)
+            self._listened = True
+            return Wait(LISTEN_S, "listening for neighbours")
         target = self.target_seed(neighbours)
         if target is None:
             return Wait(RETRY_S, "no seed left")
@@ -334,7 +348,7 @@ class Controller:
         best_d = None
         if mapped:
             top = max(steps.values()) + 1
-            cache: dict = {}
+            cache = self._fold_cache(seed.foot)
             arrivals = []
             for i in np.flatnonzero(dist >= 0):
                 d = int(dist[i])
@@ -514,6 +528,15 @@ class Controller:
             if dk is not None and dk < d:
                 out.append((dk, k))
         return [k for _, k in sorted(out)]
+
+    def _fold_cache(self, foot) -> dict:
+        """fold_plan's cache of turn-in configurations, kept across decisions while the cells
+        this metamodule sees blocked around the seed do not change."""
+        near = self._blocking[np.abs(self._blocking - np.asarray(foot)).max(axis=1) <= 5]
+        key = (frozenset(self.filled), frozenset(_cells(near)))
+        if len(self._fold_caches) > 64:
+            self._fold_caches.clear()
+        return self._fold_caches.setdefault(key, {})
 
     def _map_configs(self) -> dict:
         target = self.active_seed()

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import functools
+import hashlib
+import os
+import pickle
 
 import numpy as np
 
@@ -108,8 +111,48 @@ def approach_map(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple)
     return approach_states(type_name, cells, foot_face, earlier)[0]
 
 
+MAP_VERSION = "approach-v1"
+
+
 @functools.cache
 def approach_states(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple):
+    """_approach_states, cached on disk beside the cloud tables (a map takes seconds to build
+    and a recipe's maps are the same every run)."""
+    from planner.approach import PER_POSE
+    from planner.clouds import cache_dir, kinematics_key
+
+    blob = repr(
+        (
+            MAP_VERSION,
+            MAP_MARGIN,
+            MAP_HEADROOM,
+            PER_POSE,
+            kinematics_key(type_name),
+            type_name,
+            cells,
+            foot_face,
+            tuple(sorted(earlier)),
+        )
+    )
+    path = cache_dir() / "approach" / (hashlib.sha256(blob.encode()).hexdigest()[:24] + ".pkl")
+    try:
+        with open(path, "rb") as f:
+            return pickle.load(f)
+    except (OSError, pickle.PickleError, EOFError):
+        pass
+    out = _approach_states(type_name, cells, foot_face, earlier)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        with open(tmp, "wb") as f:
+            pickle.dump(out, f, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(tmp, path)
+    except OSError:
+        pass
+    return out
+
+
+def _approach_states(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple):
     """(distances, configurations). Distances: fewest caterpillar steps from a fixed-end pose (end, rotation, cell) to an arrival pose on
     the seed's connector, with the ``earlier`` seeds in place and nothing else around.
 

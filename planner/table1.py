@@ -32,51 +32,63 @@ PAPER = {
 """Table I of the paper (blank result cells of the source read as successes)."""
 
 
-def _run(job: tuple[str, str, int]) -> dict:
-    from planner.assembly import run_assembly
+def _run_type(type_name: str) -> list[dict]:
+    """Every run of one type: the recipe and its seeds' approach maps are built once."""
+    from planner.assembly import approach_order, run_assembly
     from planner.recipes import solve_recipe
     from planner.templates import load_template
 
-    type_name, strategy, condition = job
     _, cells = load_template("cube16")
-    recipe = solve_recipe(cells, type_name)
-    r = run_assembly(recipe, strategy, seed=condition, condition=condition)
-    n = len(r.moves_per_metamodule)
-    return {
-        "type": type_name,
-        "strategy": strategy,
-        "condition": condition,
-        "success": r.success,
-        "moves_mean": r.moves_total / n,
-        "moves_total": r.moves_total,
-        "collisions": r.collisions,
-        "deadlock": r.deadlock,
-        "sim_time_s": r.sim_time_s,
-        "wall_time_s": r.wall_time_s,
-        "trace": [
-            {"t": t.t_start, "mm": t.metamodule, "cell": t.start["cell"], "force": t.force}
-            for t in r.trace
-            if t.kind == "step" and not t.collided
-        ],
-    }
+    recipe = approach_order(solve_recipe(cells, type_name))
+    out = []
+    for strategy in STRATEGY_COLUMNS:
+        for condition in CONDITIONS:
+            r = run_assembly(recipe, strategy, seed=condition, condition=condition, reorder=False)
+            n = len(r.moves_per_metamodule)
+            out.append(
+                {
+                    "type": type_name,
+                    "strategy": strategy,
+                    "condition": condition,
+                    "success": r.success,
+                    "moves_mean": r.moves_total / n,
+                    "moves_total": r.moves_total,
+                    "collisions": r.collisions,
+                    "deadlock": r.deadlock,
+                    "sim_time_s": r.sim_time_s,
+                    "wall_time_s": r.wall_time_s,
+                    "trace": [
+                        {
+                            "t": t.t_start,
+                            "mm": t.metamodule,
+                            "cell": t.start["cell"],
+                            "force": t.force,
+                        }
+                        for t in r.trace
+                        if t.kind == "step" and not t.collided
+                    ],
+                }
+            )
+    return out
 
 
 def run_table1(workers: int | None = None, progress=None) -> list[dict]:
-    """Every run of the experiment (48: 4 types x 4 strategies x 3 conditions), in order."""
-    jobs = [(t, s, c) for t in TYPE_NAMES for s in STRATEGY_COLUMNS for c in CONDITIONS]
+    """Every run of the experiment (48: 4 types x 4 strategies x 3 conditions), in order; one
+    process per type (its recipe and approach maps are shared by its 12 runs)."""
     workers = workers or min(2, os.cpu_count() or 1)
-    out = []
+    total = len(TYPE_NAMES) * len(STRATEGY_COLUMNS) * len(CONDITIONS)
+    out: list[dict] = []
     if workers > 1:
         with ProcessPoolExecutor(workers) as pool:
-            for res in pool.map(_run, jobs):
-                out.append(res)
+            for res in pool.map(_run_type, TYPE_NAMES):
+                out.extend(res)
                 if progress:
-                    progress(len(out), len(jobs))
+                    progress(len(out), total)
     else:
-        for job in jobs:
-            out.append(_run(job))
+        for t in TYPE_NAMES:
+            out.extend(_run_type(t))
             if progress:
-                progress(len(out), len(jobs))
+                progress(len(out), total)
     return out
 
 
@@ -98,23 +110,37 @@ def table1_markdown(runs: list[dict]) -> str:
         "(in brackets) side by side; `reserve` is our strategy, which the paper does not have.",
         "",
     ]
-    header = "| type | " + " | ".join(
-        f"{s} exp{3 * k + c + 1}" for k, s in enumerate(STRATEGY_COLUMNS) for c in CONDITIONS
-    ) + " |"
+    header = (
+        "| type | "
+        + " | ".join(
+            f"{s} exp{3 * k + c + 1}" for k, s in enumerate(STRATEGY_COLUMNS) for c in CONDITIONS
+        )
+        + " |"
+    )
     lines += [header, "|" + "---|" * (1 + len(STRATEGY_COLUMNS) * len(CONDITIONS))]
     for t in TYPE_NAMES:
         cells = []
         for s in STRATEGY_COLUMNS:
             for c in CONDITIONS:
                 r = by.get((t, s, c))
-                ours = f"{r['moves_mean']:.0f} / {_cell(r['success'], r['collisions'], r['deadlock'])}" if r else "-"
+                ours = (
+                    f"{r['moves_mean']:.0f} / {_cell(r['success'], r['collisions'], r['deadlock'])}"
+                    if r
+                    else "-"
+                )
                 paper = PAPER.get((t, s))
                 if paper:
                     m, res = paper[c]
                     ours += f" ({m} / {res})"
                 cells.append(ours)
         lines.append(f"| {t} | " + " | ".join(cells) + " |")
-    lines += ["", "## Summary", "", "| strategy | assembled | collision-free | moves/metamodule | collisions | paper assembled |", "|---|---|---|---|---|---|"]
+    lines += [
+        "",
+        "## Summary",
+        "",
+        "| strategy | assembled | collision-free | moves/metamodule | collisions | paper assembled |",
+        "|---|---|---|---|---|---|",
+    ]
     for s in STRATEGY_COLUMNS:
         rs = [r for r in runs if r["strategy"] == s]
         ok = sum(r["success"] for r in rs)
@@ -123,10 +149,14 @@ def table1_markdown(runs: list[dict]) -> str:
         coll = sum(r["collisions"] for r in rs)
         paper = [res for (t, st), v in PAPER.items() if st == s for (_, res) in v]
         pap = f"{sum(x != '*' for x in paper)} of {len(paper)}" if paper else "-"
-        lines.append(f"| {s} | {ok} of {len(rs)} | {free} of {len(rs)} | {moves:.1f} | {coll} | {pap} |")
+        lines.append(
+            f"| {s} | {ok} of {len(rs)} | {free} of {len(rs)} | {moves:.1f} | {coll} | {pap} |"
+        )
     lines += ["", "| type | assembled (paper's 3 strategies) | paper |", "|---|---|---|"]
     for t in TYPE_NAMES:
         rs = [r for r in runs if r["type"] == t and r["strategy"] in PAPER_STRATEGIES]
         paper = [res for (tt, st), v in PAPER.items() if tt == t for (_, res) in v]
-        lines.append(f"| {t} | {sum(r['success'] for r in rs)} of {len(rs)} | {sum(x != '*' for x in paper)} of {len(paper)} |")
+        lines.append(
+            f"| {t} | {sum(r['success'] for r in rs)} of {len(rs)} | {sum(x != '*' for x in paper)} of {len(paper)} |"
+        )
     return "\n".join(lines) + "\n"

@@ -65,16 +65,74 @@ def test_invariants_hold(cube_recipe, strategy, seed):
 
 
 def test_our_strategy_assembles_the_cube(cube_recipe):
-    # our strategy is not perfect yet (see docs/assembly.md): most seeds assemble, with
-    # collisions rare; the paper's strategies collide several times per run here
-    results = [run_assembly(cube_recipe, "reserve", seed=s) for s in range(6)]
-    assert sum(r.success for r in results) >= 4
-    assert sum(r.collisions for r in results) <= 4
+    # ours assembles the cube from every seed tried without a collision; the paper's
+    # strategies collide several times per run here
+    results = [run_assembly(cube_recipe, "reserve", seed=s) for s in range(4)]
+    assert all(r.success for r in results)
+    assert sum(r.collisions for r in results) == 0
     greedy = [run_assembly(cube_recipe, "greedy", seed=s) for s in range(2)]
-    assert sum(r.collisions for r in greedy) > sum(r.collisions for r in results[:2])
+    assert sum(r.collisions for r in greedy) > 0
     assert (
         results[0].as_json(with_trace=True)["trace"] != results[1].as_json(with_trace=True)["trace"]
     )
+
+
+def test_approach_map_chain_is_free_step_by_step(cube_recipe):
+    # from a configuration the map holds at a pose, some feasible step (cloud checked against
+    # the structure) lands on a pose the map puts one closer, in a configuration it holds there
+    from planner.moves import MetamoduleState, generate_moves
+    from planner.seeds import approach_states, structure_grid
+
+    seed = cube_recipe.seeds[-1]
+    earlier = tuple(c for s in cube_recipe.seeds[:-1] for c in s.cells)
+    dist, held = approach_states(cube_recipe.type_name, seed.cells, seed.foot_face, earlier)
+    assert min(dist.values()) == 0 and max(dist.values()) >= 3
+    grid = structure_grid(seed.cells, earlier, margin=10)
+    rng = np.random.default_rng(0)
+    keys = [k for k in held if dist[k] > 0]
+    for n in rng.choice(len(keys), size=12, replace=False):
+        e, r, c = keys[n]
+        q = MetamoduleState(cube_recipe.type_name, held[keys[n]][0], e, r, c)
+        moves = generate_moves(q, grid)
+        closer = [
+            moves.state(i)
+            for i in range(len(moves))
+            if dist.get((moves.state(i).fixed_end, moves.state(i).rot, moves.state(i).cell), 99)
+            == dist[keys[n]] - 1
+        ]
+        assert closer, f"no step closer from {keys[n]}"
+
+
+def test_approach_order_keeps_a_working_order_and_every_map_reaches_the_floor(cube_recipe):
+    from planner.assembly import _opens_to_floor, approach_order
+    from planner.seeds import approach_map
+
+    ordered = approach_order(cube_recipe)
+    cells = np.array(cube_recipe.cells)
+    lo, hi = cells.min(axis=0)[:2], cells.max(axis=0)[:2]
+    assert sorted(ordered.cells) == sorted(cube_recipe.cells)
+    for k, s in enumerate(ordered.seeds):
+        assert s.order == k and s.support < k
+        earlier = tuple(c for x in ordered.seeds[:k] for c in x.cells)
+        assert _opens_to_floor(
+            approach_map(ordered.type_name, s.cells, s.foot_face, earlier), lo, hi
+        )
+
+
+def test_floor_table_turns_with_the_pose():
+    # the open-floor step table is one search per fixed end, turned by quarter turns about z
+    from planner.floor_steps import RADIUS, floor_table
+
+    table = floor_table("SRZ")
+    assert len(table) == 8
+    for steps in table.values():
+        assert steps[RADIUS, RADIUS] == 0 and steps.max() > 5
+        assert (steps >= 0).sum() > 0.9 * steps.size
+    by_end = {}
+    for (end, _rot), steps in table.items():
+        by_end.setdefault(end, []).append(steps)
+    for group in by_end.values():
+        assert sorted(np.rot90(group[0], 1).ravel().tolist()) == sorted(group[1].ravel().tolist())
 
 
 def test_default_starts_are_about_twenty_cells_away(cube_recipe):
