@@ -303,12 +303,13 @@ class AssemblyPanel:
 
     def _on_slider(self) -> None:
         v = float(self.time.value)
-        if self._auto or any(abs(v - x) < 1e-9 for x in self._slider_sent):
-            return  # our own move of the slider, or a client echoing one back
-        if self._playing.is_set():
-            self._t = v  # the player goes on from there
-        else:
-            self.show_time(v)
+        if self._auto or self._playing.is_set():
+            # while playing, the slider follows the player; browsers echo its moves back late
+            # (every client, each a different value), which must not move the scene as well
+            return
+        if any(abs(v - x) < 1e-9 for x in self._slider_sent):
+            return
+        self.show_time(v)
 
     def show_time(self, t: float) -> None:
         if self.source is None or self.view is None:
