@@ -39,7 +39,8 @@ def _run_type(type_name: str) -> list[dict]:
     from planner.templates import load_template
 
     _, cells = load_template("cube16")
-    recipe = approach_order(solve_recipe(cells, type_name))
+    # a generous limit: on a loaded machine the default 5 s can run out
+    recipe = approach_order(solve_recipe(cells, type_name, time_limit_s=60.0))
     out = []
     for strategy in STRATEGY_COLUMNS:
         for condition in CONDITIONS:
