@@ -69,8 +69,9 @@ for (const name of ["drawElements", "drawArrays", "drawElementsInstanced", "draw
   requestAnimationFrame(tick);
 })();
 """
-RESET = "() => { window.__frames = 0; window.__gap = 0; window.__last = 0; }"
-READ = "() => [window.__frames, window.__gap]"
+RESET = "() => { window.__frames = 0; window.__gap = 0; window.__last = 0; "
+RESET += "window.__t0 = performance.now(); }"
+READ = "() => [window.__frames, window.__gap, performance.now() - window.__t0]"
 
 
 def load() -> str:
@@ -118,15 +119,23 @@ def browser_latency(ui: StudioUI, pages, edits: int) -> list[float]:
 
 
 def drawn(pages, seconds: float) -> list[tuple[float, float]]:
-    """(frames/s drawn, longest gap between frames in s) of each page over ``seconds``."""
+    """(frames/s drawn, longest gap between frames in s) of each page over about ``seconds``,
+    each page's rate over its own measured interval (the calls into 5 pages take seconds)."""
     for p in pages:
         p.evaluate(RESET)
     time.sleep(seconds)
     out = []
     for p in pages:
-        frames, gap = p.evaluate(READ)
-        out.append((frames / seconds, gap / 1000.0))
+        frames, gap, ms = p.evaluate(READ)
+        out.append((frames / (ms / 1000.0), gap / 1000.0))
     return out
+
+
+def timed(fn, counter):
+    """Run ``fn()``; returns (its result, counter() increase per second of wall time)."""
+    c0, t0 = counter(), time.perf_counter()
+    out = fn()
+    return out, (counter() - c0) / (time.perf_counter() - t0)
 
 
 def open_page(browser, port: int, timeout_ms: int = 90_000):
@@ -243,9 +252,7 @@ def old_stream(ui: StudioUI, page, res: dict, seconds: float) -> tuple[float, fl
     th = threading.Thread(target=loop, daemon=True)
     th.start()
     time.sleep(1.0)
-    s0 = sent[0]
-    ((fps, gap),) = drawn([page], seconds)
-    rate = (sent[0] - s0) / seconds
+    ((fps, gap),), rate = timed(lambda: drawn([page], seconds), lambda: sent[0])
     stop.set()
     th.join()
     view.remove()
@@ -264,9 +271,8 @@ def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float):
     while (ap.streamed < 10 or ap.frames_while_computing < 5) and time.monotonic() < end:
         time.sleep(0.05)
     waited = 300 - (end - time.monotonic())
-    f0 = ap.frames_shown
-    computing = drawn(pages, seconds)
-    rate_c = (ap.frames_shown - f0) / seconds
+    shown = lambda: ap.frames_shown  # noqa: E731
+    computing, rate_c = timed(lambda: drawn(pages, seconds), shown)
     still = ui.jobs.get(ap.job_id).state == "running"
     job = jobs.wait(ap.job_id, 600)
     while ap.timeline is None:
@@ -276,9 +282,7 @@ def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float):
     ap._t = 0.0
     ap._replay("Play")
     time.sleep(1.0)
-    f0 = ap.frames_shown
-    replay = drawn(pages, seconds)
-    rate_r = (ap.frames_shown - f0) / seconds
+    replay, rate_r = timed(lambda: drawn(pages, seconds), shown)
     ap._replay("Pause")
     return (rate_c, computing, still, waited), (rate_r, replay), job.result
 
@@ -369,9 +373,9 @@ def main() -> int:
             ui.assembly_panel._t = 0.0
             ui.assembly_panel._replay("Play")
             time.sleep(1.0)
-            f0 = ui.assembly_panel.frames_shown
-            many = drawn(pages, args.seconds)
-            rate = (ui.assembly_panel.frames_shown - f0) / args.seconds
+            many, rate = timed(
+                lambda: drawn(pages, args.seconds), lambda: ui.assembly_panel.frames_shown
+            )
             ui.assembly_panel._replay("Close")
             print(
                 f"assembly replay with {len(pages)} clients: sent {rate:.1f} updates/s; drawn "
