@@ -39,6 +39,8 @@ WAYPOINT_CELLS = 7.0
 """Ours, on open floor: steps are counted to a waypoint this far on towards the seed (cells)."""
 LISTEN_S = 1.5
 """Ours: the first decision waits this long for the neighbours' first status messages (s)."""
+REVISIT_COST = 6.0
+"""On the approach map, score lost per earlier step onto the same pose (one level is 20)."""
 LOCAL_STEPS = 3
 """Within this many steps of an arrival (by the approach map) the controller plans exactly."""
 LOCAL_NODES = 150
@@ -107,6 +109,8 @@ class Controller:
         """Cells seed takers asked to be kept free for their fold, by seed."""
         self._fold_caches: dict = {}
         self._listened = False
+        self._visits: dict[tuple, int] = {}
+        """Steps that ended on each pose (end, rot, cell), for REVISIT_COST."""
         self._paused_on: dict[int, float] = {}
         """Greedy: the status message (its time) of each neighbour we last paused for."""
 
@@ -356,6 +360,10 @@ class Controller:
                     arrivals.append(int(i))
                 else:
                     score[i] += 20.0 * (top - d) + CHAIN_BONUS * chained[i]
+                    # a pose visited again and again is a dead end for this metamodule: try
+                    # another way round (its own memory only)
+                    a = after[i]
+                    score[i] -= REVISIT_COST * self._visits.get((a.fixed_end, a.rot, a.cell), 0)
                     best_d = d if best_d is None else min(best_d, d)
             # arriving is only worth it in a configuration the fold can start from: check the
             # most promising arrivals until one passes
@@ -663,6 +671,9 @@ class Controller:
         if move.kind == "step":
             self.previous_cell = tuple(self.state.cell)
             self._turns = 0
+            a = move.after
+            key = (a.fixed_end, a.rot, a.cell)
+            self._visits[key] = self._visits.get(key, 0) + 1
         self.state = move.after
         self.last_step = now
         if move.fold:
