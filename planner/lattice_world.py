@@ -79,20 +79,29 @@ class AssemblyResult:
     starts: list = field(default_factory=list, repr=False)
 
     def as_json(self, with_trace: bool = False) -> dict:
-        out = {
-            "success": self.success,
-            "moves_total": self.moves_total,
-            "moves_per_metamodule": self.moves_per_metamodule,
-            "collisions": self.collisions,
-            "deadlock": self.deadlock,
-            "sim_time_s": round(self.sim_time_s, 3),
-            "wall_time_s": round(self.wall_time_s, 3),
-            "seeds_filled": self.seeds_filled,
-        }
+        out = result_fields(self)
         if with_trace:
-            out["starts"] = self.starts
-            out["trace"] = [r.as_json() for r in self.trace]
+            out.update(trace_fields(self))
         return out
+
+
+def result_fields(r) -> dict:
+    """The result fields every world reports (the lattice world's and the MuJoCo world's)."""
+    return {
+        "success": r.success,
+        "moves_total": r.moves_total,
+        "moves_per_metamodule": r.moves_per_metamodule,
+        "collisions": r.collisions,
+        "deadlock": r.deadlock,
+        "sim_time_s": round(r.sim_time_s, 3),
+        "wall_time_s": round(r.wall_time_s, 3),
+        "seeds_filled": r.seeds_filled,
+    }
+
+
+def trace_fields(r) -> dict:
+    """The start states and the trace, for ``with_trace``."""
+    return {"starts": r.starts, "trace": [t.as_json() for t in r.trace]}
 
 
 def state_json(s: MetamoduleState) -> dict:
@@ -338,4 +347,12 @@ class LatticeWorld:
         return f"no progress for {self.cfg.deadlock_s:.0f} s at seed {nxt} ({'; '.join(parts)})"
 
 
-__all__ = ["AssemblyResult", "LatticeWorld", "Status", "TransitionRecord", "WorldConfig"]
+__all__ = [
+    "AssemblyResult",
+    "LatticeWorld",
+    "Status",
+    "TransitionRecord",
+    "WorldConfig",
+    "result_fields",
+    "trace_fields",
+]

@@ -33,7 +33,13 @@ from planner.assembly import default_starts, world_grid
 from planner.configurations import all_steps, config_table
 from planner.controller import RETRY_S, Controller
 from planner.force import RANGE_CELLS, STRATEGIES
-from planner.lattice_world import RESERVE_RANGE_CELLS, TransitionRecord, state_json
+from planner.lattice_world import (
+    RESERVE_RANGE_CELLS,
+    TransitionRecord,
+    result_fields,
+    state_json,
+    trace_fields,
+)
 from planner.messages import Message, Move, Release, Reserve, SeedFilled, SeedTaken, Wait
 from planner.motion import joint_deltas
 from planner.moves import MetamoduleState
@@ -104,15 +110,8 @@ class MujocoAssemblyResult:
     events: list = field(default_factory=list, repr=False)
 
     def as_json(self, with_trace: bool = False) -> dict:
-        out = {
-            "success": self.success,
-            "moves_total": self.moves_total,
-            "moves_per_metamodule": self.moves_per_metamodule,
-            "collisions": self.collisions,
-            "deadlock": self.deadlock,
-            "sim_time_s": round(self.sim_time_s, 3),
-            "wall_time_s": round(self.wall_time_s, 3),
-            "seeds_filled": self.seeds_filled,
+        out = result_fields(self)
+        out |= {
             "physics_time_s": round(self.physics_time_s, 3),
             "real_time_factor": round(self.real_time_factor, 2),
             "max_weld_error_mm": round(self.max_weld_error_mm, 3),
@@ -125,8 +124,7 @@ class MujocoAssemblyResult:
             "physics_wall_s": round(self.physics_wall_s, 3),
         }
         if with_trace:
-            out["starts"] = self.starts
-            out["trace"] = [r.as_json() for r in self.trace]
+            out.update(trace_fields(self))
             out["collision_log"] = self.collision_log
             out["events"] = self.events
         return out

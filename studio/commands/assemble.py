@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import pathlib
 import sys
 
 import numpy as np
@@ -18,6 +17,7 @@ from planner.force import STRATEGIES
 from planner.formats import FormatError, load_json_file, recipe_from_json
 from studio.cli import UsageError
 from studio.commands import assemble_mujoco
+from studio.commands.report import print_result
 
 WORLDS = ("lattice", "mujoco")
 
@@ -72,15 +72,7 @@ def run(args: argparse.Namespace) -> int:
             return _many(args, recipe, starts)
     except ValueError as exc:
         raise UsageError(str(exc)) from exc
-    if args.trace:
-        pathlib.Path(args.trace).write_text(json.dumps(result.as_json(with_trace=True)))
-    out = result.as_json()
-    if args.json:
-        print(json.dumps(out))
-    else:
-        for key, value in out.items():
-            print(f"{key}: {value}")
-    return 0
+    return print_result(args, result)
 
 
 def _bar():

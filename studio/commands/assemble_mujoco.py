@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import pathlib
 import sys
 
 from studio.cli import UsageError
+from studio.commands.report import print_result
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -70,15 +70,7 @@ def run(args: argparse.Namespace, recipe, starts) -> int:
         )
     except ValueError as exc:
         raise UsageError(str(exc)) from exc
-    if args.trace:
-        pathlib.Path(args.trace).write_text(json.dumps(result.as_json(with_trace=True)))
-    out = result.as_json()
-    if args.json:
-        print(json.dumps(out))
-    else:
-        for key, value in out.items():
-            print(f"{key}: {value}")
-    return 0
+    return print_result(args, result)
 
 
 def _print_summary(summary: dict, as_json: bool) -> None:
