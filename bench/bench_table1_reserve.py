@@ -14,17 +14,14 @@ from concurrent.futures import ProcessPoolExecutor
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent))
 
-from planner.assembly import approach_order, run_assembly  # noqa: E402
-from planner.recipes import solve_recipe  # noqa: E402
-from planner.table1 import CONDITIONS  # noqa: E402
-from planner.templates import load_template  # noqa: E402
+from planner.assembly import run_assembly  # noqa: E402
+from planner.table1 import CONDITIONS, goal_recipe  # noqa: E402
 
 SEEDS = (10, 11, 12)
 
 
 def _runs_of_type(type_name: str) -> list[tuple]:
-    _, cells = load_template("cube16")
-    recipe = approach_order(solve_recipe(cells, type_name, time_limit_s=60.0))
+    recipe = goal_recipe(type_name)
     out = []
     for condition in CONDITIONS:
         for seed in SEEDS:

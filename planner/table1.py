@@ -32,15 +32,22 @@ PAPER = {
 """Table I of the paper (blank result cells of the source read as successes)."""
 
 
-def _run_type(type_name: str) -> list[dict]:
-    """Every run of one type: the recipe and its seeds' approach maps are built once."""
-    from planner.assembly import approach_order, run_assembly
+def goal_recipe(type_name: str):
+    """Table I's goal (the cube16 template) as a recipe of ``type_name``, seeds in approach order."""
+    from planner.assembly import approach_order
     from planner.recipes import solve_recipe
     from planner.templates import load_template
 
     _, cells = load_template("cube16")
     # a generous limit: on a loaded machine the default 5 s can run out
-    recipe = approach_order(solve_recipe(cells, type_name, time_limit_s=60.0))
+    return approach_order(solve_recipe(cells, type_name, time_limit_s=60.0))
+
+
+def _run_type(type_name: str) -> list[dict]:
+    """Every run of one type: the recipe and its seeds' approach maps are built once."""
+    from planner.assembly import run_assembly
+
+    recipe = goal_recipe(type_name)
     out = []
     for strategy in STRATEGY_COLUMNS:
         for condition in CONDITIONS:
