@@ -93,7 +93,8 @@ def outputs(modes: np.ndarray, state: CPGState, offset: np.ndarray) -> np.ndarra
 
 @dataclass(frozen=True)
 class CPGProgram:
-    """What stays fixed while a batch of networks runs: modes and the per-edge/joint constants."""
+    """What stays fixed while a batch of networks runs: modes and the per-edge/joint constants,
+    and their precomputed forms for the fast loop of ``run_segment``."""
 
     net: CPGNetwork
     modes: np.ndarray
@@ -106,6 +107,18 @@ class CPGProgram:
     """(P, n, n) antisymmetric phase biases (rad)."""
     weights: np.ndarray
     """(n, n) coupling weights (1/s)."""
+    src: np.ndarray
+    """(2E,) source oscillator j of each directed coupling j -> i (both directions of an edge)."""
+    dst: np.ndarray
+    """(2E,) its target oscillator i."""
+    psi_dir: np.ndarray
+    """(P, 2E) psi_ij of each directed coupling (rad)."""
+    gather: np.ndarray
+    """(2E, n) w_ij where column i is the coupling's target: sums the couplings into each i."""
+    osc: np.ndarray
+    """(P, n) 1.0 where the joint oscillates, else 0.0."""
+    rot: np.ndarray
+    """(P, n) 1.0 where the joint rotates, else 0.0."""
 
 
 def cpg_program(
@@ -117,6 +130,14 @@ def cpg_program(
 ) -> CPGProgram:
     """modes (P, n) int, amplitude R (P, n) rad, offset X (P, n) rad, psi_edges (P, E) rad."""
     modes = np.asarray(modes)
+    psi_edges = np.atleast_2d(np.asarray(psi_edges, dtype=np.float64))
+    ei = np.array([i for i, _ in net.edges], dtype=np.intp)
+    ej = np.array([j for _, j in net.edges], dtype=np.intp)
+    # edge (i, j) with psi_ij drives i from j with psi_ij and j from i with psi_ji = -psi_ij
+    dst = np.concatenate([ei, ej])
+    src = np.concatenate([ej, ei])
+    gather = np.zeros((len(dst), net.n))
+    gather[np.arange(len(dst)), dst] = net.w
     return CPGProgram(
         net,
         modes,
@@ -124,6 +145,12 @@ def cpg_program(
         np.asarray(offset, dtype=np.float64),
         net.psi_matrix(psi_edges),
         net.weights(),
+        src,
+        dst,
+        np.concatenate([psi_edges, -psi_edges], axis=1),
+        gather,
+        (modes == OSCILLATION).astype(np.float64),
+        (modes == ROTATION).astype(np.float64),
     )
 
 
@@ -133,15 +160,49 @@ def initial_state(p: int, n: int) -> CPGState:
 
 
 def run_segment(
-    prog: CPGProgram, state: CPGState, dt: float, nstep: int
-) -> tuple[np.ndarray, CPGState]:
+    prog: CPGProgram,
+    state: CPGState,
+    dt: float,
+    nstep: int,
+    limit: tuple[np.ndarray, np.ndarray] | None = None,
+) -> tuple[np.ndarray, CPGState] | tuple[np.ndarray, CPGState, np.ndarray]:
     """Targets (P, nstep, n) (rad) for ``nstep`` steps of ``dt`` (s) from ``state``, and the state
-    after them; running two segments back to back gives exactly one segment of the sum."""
-    out = np.empty(prog.modes.shape[:1] + (nstep, prog.net.n))
+    after them; running two segments back to back gives exactly one segment of the sum.
+
+    The same equations as ``cpg_step`` and ``outputs`` (the tests check it), computed over the
+    2E directed couplings instead of all n x n pairs, with the constants precomputed: the
+    evaluator's overhead on the physics. With ``limit = (current (P, n) rad, max_speed (n,)
+    rad/s)`` the targets are also slew-limited as ``rate_limit`` does, and the limited
+    current targets are returned third."""
+    p, n = prog.modes.shape
+    out = np.empty((p, nstep, n))
+    phi = np.array(state.phi, dtype=np.float64)
+    r = np.array(state.r, dtype=np.float64)
+    omega = 2.0 * np.pi * prog.net.nu
+    decay = 1.0 - dt * prog.net.a
+    push = dt * prog.net.a * prog.big_r
+    base = prog.offset * (1.0 - prog.rot)
+    src, dst, psi_dir, gather = prog.src, prog.dst, prog.psi_dir, prog.gather
+    osc, rot = prog.osc, prog.rot
+    if limit is not None:
+        cur = np.array(limit[0], dtype=np.float64)
+        lim = np.asarray(limit[1], dtype=np.float64) * dt
     for t in range(nstep):
-        out[:, t] = outputs(prog.modes, state, prog.offset)
-        state = cpg_step(prog.net, state, prog.big_r, prog.psi, prog.weights, dt)
-    return out, state
+        theta = base + osc * (r * np.sin(phi)) + rot * phi
+        if limit is not None:
+            cur += np.clip(theta - cur, -lim, lim)
+            out[:, t] = cur
+        else:
+            out[:, t] = theta
+        if len(src):
+            coup = (r[:, src] * np.sin(phi[:, src] - phi[:, dst] - psi_dir)) @ gather
+            phi = phi + dt * (omega + coup)
+        else:
+            phi = phi + dt * omega
+        r = r * decay + push
+    if limit is not None:
+        return out, CPGState(phi, r), cur
+    return out, CPGState(phi, r)
 
 
 def run_cpg(

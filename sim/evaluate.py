@@ -191,9 +191,7 @@ class Evaluator:
 
         def segment_ctrl(kn: int) -> np.ndarray:
             nonlocal cpg, cur
-            raw, cpg = run_segment(prog, cpg, cdt, kn)
-            lim = rate_limit(raw, cur, self.robot.joint_speed, cdt)
-            cur = lim[:, -1]
+            lim, cpg, cur = run_segment(prog, cpg, cdt, kn, (cur, self.robot.joint_speed))
             return np.repeat(lim, self.sub, axis=1)
 
         k0 = 0

@@ -1,7 +1,8 @@
 """Playback frames of a gait record: one MuJoCo rollout, body poses and joint angles over time.
 
-A thin adapter over sim/: the robot, episode, physics and CPG targets all come from sim (the
-same ones the optimiser scored); this only steps the model and samples what a viewer draws.
+A thin adapter over sim/: the robot, episode, physics, CPG targets and start states all come from
+sim (the same ones the optimiser scored and ``roombots replay`` validates); this steps the model
+exactly as the evaluator does and samples what a viewer draws.
 Positions are returned in cell units (scene units), quaternions (w, x, y, z).
 """
 
@@ -32,14 +33,24 @@ class GaitFrames:
     """(T, J) joint angles (rad)."""
     joint_names: tuple[str, ...]
     speed_cm_s: float
-    """Net horizontal speed of the robot's centre over the rollout (after settling)."""
+    """Net horizontal speed of the robot's centre of mass after settling, computed as the
+    evaluator does (``sim.evaluate.fitness_from_sensors``), before the collision penalty."""
+    collided: bool = False
+    """A module–module contact happened (the evaluator scores such an episode 0)."""
+    start: int | None = 0
+    """Which start was played: k = the k-th of ``roombots replay``'s validation starts, None =
+    the unperturbed start the optimiser scored from."""
 
 
-def gait_frames(record: dict, fps: float = 25.0) -> GaitFrames:
-    """Roll the gait ``record`` (a gait file's data) out once from the nominal start."""
-    from sim.evaluate import STATE_SPEC, EpisodeSpec, Evaluator
+def gait_frames(record: dict, fps: float = 25.0, start: int | None = 0) -> GaitFrames:
+    """Roll the gait ``record`` (a gait file's data) out once, stepping exactly as the evaluator
+    does (``mj_step`` with a zero solver warm start at each of its physics segments, the same
+    targets), from ``start``: the k-th validation start of ``roombots replay`` (default the
+    first, so ``speed_cm_s`` is ``replay``'s first start), or None for the unperturbed one."""
+    from sim.evaluate import STATE_SPEC, EpisodeSpec, Evaluator, fitness_from_sensors
     from sim.gait import gait_from_json
     from sim.model_builder import MODULE_PARTS, PhysicsParams
+    from sim.optimize import VALIDATION_STARTS, validation_rng
     from sim.robots import get_robot
 
     robot = get_robot(str(record["robot"]))
@@ -48,9 +59,16 @@ def gait_frames(record: dict, fps: float = 25.0) -> GaitFrames:
     modes, u = gait_from_json(record, robot.n_joints, len(robot.edges))
     with Evaluator(robot, params, episode, nthread=1) as ev:
         model = ev.model
-        states = ev.initial_states(1)
+        if start is None:
+            states = ev.initial_states(1)
+        else:
+            if not 0 <= start < VALIDATION_STARTS:
+                raise ValueError(f"start must be in 0..{VALIDATION_STARTS - 1} or None")
+            rng = validation_rng(int(record.get("seed", 0)))
+            states = ev.initial_states(VALIDATION_STARTS, rng)[start : start + 1]
         ctrl = ev.targets(modes[None], u[None], states)[0]
         hinge = ev.hinge_qpos
+        segment = ev.seg_control * ev.sub
     data = mujoco.MjData(model)
     mujoco.mj_setState(model, data, states[0], STATE_SPEC)
     mujoco.mj_forward(model, data)
@@ -64,20 +82,20 @@ def gait_frames(record: dict, fps: float = 25.0) -> GaitFrames:
             ids.append(b)
     ids_a = np.array(ids)
     every = max(1, int(round(1.0 / (fps * model.opt.timestep))))
-    times, pos, quat, joints, com = [], [], [], [], []
+    times, pos, quat, joints = [], [], [], []
+    sens = np.empty((1, ctrl.shape[0], model.nsensordata))
     for t in range(ctrl.shape[0]):
         if t % every == 0:
             times.append(data.time)
             pos.append(data.xpos[ids_a] / PITCH_M)
             quat.append(data.xquat[ids_a].copy())
             joints.append(data.qpos[hinge].copy())
-            com.append(data.xpos[ids_a].mean(axis=0))
+        if t % segment == 0:  # the evaluator runs each physics segment from a zero warm start
+            data.qacc_warmstart[:] = 0.0
         data.ctrl[:] = ctrl[t]
         mujoco.mj_step(model, data)
-    com_a = np.array(com)
-    i0 = int(np.searchsorted(np.array(times), episode.settle))
-    span = max(times[-1] - times[min(i0, len(times) - 1)], 1e-9)
-    speed = float(np.linalg.norm(com_a[-1, :2] - com_a[min(i0, len(com_a) - 1), :2]) / span)
+        sens[0, t] = data.sensordata
+    res = fitness_from_sensors(sens, model.opt.timestep, episode)
     return GaitFrames(
         robot=str(record["robot"]),
         times=np.array(times),
@@ -87,5 +105,7 @@ def gait_frames(record: dict, fps: float = 25.0) -> GaitFrames:
         wxyz=np.array(quat),
         joints=np.array(joints),
         joint_names=tuple(robot.joint_names),
-        speed_cm_s=speed * 100.0,
+        speed_cm_s=float(res.speed[0] * 100.0),
+        collided=bool(res.collided[0]),
+        start=start,
     )

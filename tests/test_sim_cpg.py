@@ -13,10 +13,13 @@ from sim.cpg import (
     CPGNetwork,
     CPGState,
     coupling_amplitude,
+    cpg_program,
     cpg_step,
+    initial_state,
     outputs,
     rate_limit,
     run_cpg,
+    run_segment,
 )
 from sim.robots import get_robot
 
@@ -128,3 +131,34 @@ def test_rotation_speed_stays_within_servo_limits():
     # and the servo targets never exceed the limits, transients and big amplitudes included
     lim = rate_limit(raw, np.zeros((p, 6)), robot.joint_speed, 0.02)
     assert (np.abs(np.diff(lim, axis=1)) / 0.02 <= robot.joint_speed + 1e-9).all()
+
+
+def test_fast_segments_are_the_reference_equations():
+    """run_segment (directed couplings, fused speed limit) against cpg_step/outputs/rate_limit,
+    on Quad6's tree and a metamodule's chain, every mode."""
+    for name in ("quad6", "PER"):
+        robot = get_robot(name)
+        net = CPGNetwork(robot.n_joints, robot.edges)
+        rng = np.random.default_rng(7)
+        p, n, e = 25, robot.n_joints, len(robot.edges)
+        modes = rng.integers(0, 3, (p, n))
+        amp, off = rng.uniform(0, 2.5, (p, n)), rng.uniform(-3, 3, (p, n))
+        psi = rng.uniform(-3, 3, (p, e))
+        prog = cpg_program(net, modes, amp, off, psi)
+        state = initial_state(p, n)
+        ref = []
+        for _ in range(400):
+            ref.append(outputs(modes, state, off))
+            state = cpg_step(net, state, prog.big_r, prog.psi, prog.weights, 0.02)
+        ref = np.stack(ref, axis=1)
+        fast, end = run_segment(prog, initial_state(p, n), 0.02, 400)
+        np.testing.assert_allclose(fast, ref, atol=1e-10)
+        np.testing.assert_allclose(end.phi, state.phi, atol=1e-10)
+        # in two segments, speed limit fused: exactly the whole run, then rate_limit
+        start = rng.uniform(-1, 1, (p, n))
+        a, mid, cur = run_segment(prog, initial_state(p, n), 0.02, 150, (start, robot.joint_speed))
+        b, _, _ = run_segment(prog, mid, 0.02, 250, (cur, robot.joint_speed))
+        np.testing.assert_array_equal(
+            np.concatenate([a, b], axis=1)[:, :, :],
+            rate_limit(fast, start, robot.joint_speed, 0.02),
+        )
