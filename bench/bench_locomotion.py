@@ -23,6 +23,7 @@ import time
 
 import numpy as np
 
+from sim.cpg import cpg_program, initial_state, run_segment
 from sim.evaluate import Evaluator
 from sim.model_builder import PhysicsParams
 from sim.optimize import run_gait
@@ -34,6 +35,20 @@ def raw_segments(ev: Evaluator, states: np.ndarray, ctrl: np.ndarray) -> None:
     seg = ev.seg_control * ev.sub
     for a in range(0, ev.nstep, seg):
         _, states = ev.physics(states, ctrl[:, a : a + seg])
+
+
+def cpg_segments(ev: Evaluator, modes: np.ndarray, u: np.ndarray, states: np.ndarray) -> None:
+    """What the path computes besides the physics, segment by segment as ``evaluate`` does: CPG
+    targets with the speed limit fused, expanded to the physics steps."""
+    amp, off, psi = ev.layout.decode(u)
+    prog = cpg_program(ev.net, modes, amp, off, psi)
+    cpg = initial_state(len(modes), ev.net.n)
+    cur = states[:, 1 + ev.hinge_qpos]
+    cdt = ev.sub * ev.model.opt.timestep
+    for k0 in range(0, ev.ncontrol, ev.seg_control):
+        kn = min(ev.seg_control, ev.ncontrol - k0)
+        lim, cpg, cur = run_segment(prog, cpg, cdt, kn, (cur, ev.robot.joint_speed))
+        np.repeat(lim, ev.sub, axis=1)
 
 
 def throughput(robot_name: str, batch: int = 50, repeats: int = 7, nthread: int = 2) -> dict:
@@ -72,7 +87,7 @@ def throughput(robot_name: str, batch: int = 50, repeats: int = 7, nthread: int 
             res = ev_stop.evaluate(m, u)
             t_stop = time.perf_counter() - t0
             t0 = time.perf_counter()
-            ev.targets(m, u, states)
+            cpg_segments(ev, m, u, states)
             t_cpg = time.perf_counter() - t0
             t_raw = min(t_raw, t_seg)  # the faster way to run the raw physics is the baseline
             best_ours, best_raw = min(best_ours, t_ours), min(best_raw, t_raw)

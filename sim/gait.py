@@ -12,8 +12,15 @@ import numpy as np
 
 from sim.cpg import LOCKED, MODE_NAMES, OSCILLATION, ROTATION
 
-R_MAX = 2.5
-"""Upper bound of the oscillation amplitude (rad)."""
+R_MAX = np.pi
+"""Upper bound of the oscillation amplitude (rad): a swing of +-pi about X covers the whole
+circle, and the servo's speed limit already turns amplitudes above about 1.9 rad (outer joints at
+0.26 Hz) into a slew-limited wave whose swing tends to the triangle wave of the rated speed (3.0
+rad outer, 2.0 rad centre), so pi leaves that whole range to the optimiser. (2.5 rad until
+issue 5's second round; amplitudes sat at that bound.)"""
+
+R_MAX_BEFORE = 2.5
+"""The amplitude bound of gait files that do not record theirs (``r_max``)."""
 
 SETTINGS: dict[str, tuple[int, ...]] = {
     "rotation": (ROTATION,),
@@ -79,17 +86,23 @@ def gait_to_json(
             for (i, j), p in zip(edges, psi[0], strict=True)
         ],
         "u": [float(v) for v in u],
+        "r_max": float(R_MAX),
     }
 
 
 def gait_from_json(data: dict, n_joints: int, n_edges: int) -> tuple[np.ndarray, np.ndarray]:
-    """(modes (J,), u (D,)) of a gait file's 'joints'/'couplings' (u taken exactly if stored)."""
+    """(modes (J,), u (D,)) of a gait file's 'joints'/'couplings' (u taken exactly if stored,
+    its amplitude part rescaled if the file's ``r_max`` is not ours)."""
     joints = data["joints"]
     if len(joints) != n_joints or len(data["couplings"]) != n_edges:
         raise ValueError("gait file does not match the robot's joints and couplings")
     modes = np.array([MODE_NAMES.index(j["mode"]) for j in joints])
     if "u" in data:
-        return modes, np.array(data["u"], dtype=np.float64)
+        u = np.array(data["u"], dtype=np.float64)
+        r_max = float(data.get("r_max", R_MAX_BEFORE))
+        if r_max != R_MAX:  # a file of another amplitude bound: the same amplitudes in ours
+            u[:n_joints] = np.clip(u[:n_joints], 0.0, 1.0) * r_max / R_MAX
+        return modes, u
     layout = Layout(n_joints, n_edges)
     u = layout.encode(
         [[j["R"] for j in joints]],

@@ -202,7 +202,7 @@ def two_layer_pso(
     prm: PSOParams | None = None,
     schedule: MutationSchedule | None = None,
     progress: Callable[[int, float], None] | None = None,
-    pure_share: float = 0.5,
+    pure_share: float = 1.0,
     elitism: bool = True,
     per_particle: bool = True,
     osc_weight: float = 3.0,
