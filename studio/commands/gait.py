@@ -64,10 +64,19 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps({"output": args.output, **val}))
     else:
         modes = " ".join(j["mode"][:3] for j in record["joints"])
+        sel = record.get("selection", {})
+        chosen = ""
+        if sel.get("chosen", -1) >= 0:
+            k = sel["chosen"]
+            chosen = (
+                f"; chosen: its no. {k + 1} of {len(sel['search_cm_s'])} best, "
+                f"{sel['search_cm_s'][k]:.2f} cm/s in the search, {sel['rescored_cm_s'][k]:.2f} "
+                f"re-scored from {sel['starts']} starts"
+            )
         print(
             f"{args.robot} {args.mode} ({args.optimizer}, seed {args.seed}): validated "
             f"{val['mean_cm_s']:.2f} +- {val['spread_cm_s']:.2f} cm/s over 10 perturbed starts "
-            f"(best during search {record['best_fitness_cm_s']:.2f} cm/s; modes {modes}; "
+            f"(best during search {record['best_fitness_cm_s']:.2f} cm/s{chosen}; modes {modes}; "
             f"{record['diverged_episodes']} diverged episodes) -> {args.output}"
         )
     return 0
