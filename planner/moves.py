@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.clouds import LOCAL_OFFSETS, cloud_table, row_index
+from planner.clouds import LOCAL_OFFSETS, LOCAL_R, _local_index, cloud_table, row_index
 from planner.configurations import all_steps, config_table
 from planner.kinematics import FIXED_CUBE, FOOT, HEAD
 from planner.lattice import ROT_COMPOSE, ROTATIONS
@@ -116,8 +116,8 @@ def _landing_groups(type_name: str, end: int, rot: int):
     return uniq[:, :3], uniq[:, 3:], inverse.reshape(-1)
 
 
-def _landing(start: MetamoduleState, grid: OccupancyGrid, cand: np.ndarray) -> np.ndarray:
-    """The target configurations among ``cand`` whose free end face lands on a connector."""
+def _reference_landing(start: MetamoduleState, grid: OccupancyGrid, cand: np.ndarray) -> np.ndarray:
+    """The reference's landing check (is_connector per distinct free cell and face)."""
     free_off, faces, group = _landing_groups(start.type_name, start.fixed_end, start.rot)
     lands = grid.is_connector(free_off + start.cell, faces)
     return cand[lands[group[cand]]]
@@ -138,21 +138,38 @@ class Moves:
     """(K,) time each move takes at the hardware speeds (s)."""
     cloud_indptr: np.ndarray
     """(K + 1,) move i's cloud is cloud_cells[cloud_indptr[i]:cloud_indptr[i + 1]]."""
-    cloud_cells: np.ndarray
-    """World cells of the clouds, concatenated."""
+    cloud_local: np.ndarray
+    """Local cell indices (clouds.LOCAL_OFFSETS, the fixed part's frame) of the clouds,
+    concatenated: world cells are made only for the clouds asked for."""
 
     def __len__(self) -> int:
         return len(self.target)
 
+    @functools.cached_property
+    def cloud_cells(self) -> np.ndarray:
+        """World cells of the clouds, concatenated."""
+        return _rotated_local(self.start.rot)[self.cloud_local] + self.start.cell
+
     def cloud(self, i: int) -> np.ndarray:
         """(n, 3) world cells move ``i`` touches."""
-        return self.cloud_cells[self.cloud_indptr[i] : self.cloud_indptr[i + 1]]
+        local = self.cloud_local[self.cloud_indptr[i] : self.cloud_indptr[i + 1]]
+        return _rotated_local(self.start.rot)[local] + self.start.cell
+
+    @functools.cached_property
+    def _after(self) -> list[MetamoduleState]:
+        s = self.start
+        free_rot = config_table(s.type_name).free_rot[s.fixed_end]
+        rots = ROT_COMPOSE[s.rot, free_rot[self.target]].tolist()
+        other = 1 - s.fixed_end
+        return [
+            MetamoduleState(s.type_name, b, other, r, (c[0], c[1], c[2]))
+            for b, r, c in zip(self.target.tolist(), rots, self.landing_cell.tolist(), strict=True)
+        ]
 
     def state(self, i: int) -> MetamoduleState:
-        """Where the metamodule stands after move ``i``: held by the end that just latched."""
-        s = self.start
-        moved = MetamoduleState(s.type_name, int(self.target[i]), s.fixed_end, s.rot, s.cell)
-        return moved.swapped()
+        """Where the metamodule stands after move ``i``: held by the end that just latched
+        (``MetamoduleState(..., target[i], ...).swapped()``, built once for all moves)."""
+        return self._after[i]
 
 
 def transition_cloud(start: MetamoduleState, target: int) -> np.ndarray:
@@ -170,7 +187,129 @@ def self_collides(start: MetamoduleState, target: int) -> bool:
     return bool(cloud_table(start.type_name).self_hit[start.fixed_end][rows[target]])
 
 
-def _free_clouds(start: MetamoduleState, cand: np.ndarray, grid: OccupancyGrid):
+@functools.cache
+def _local_body(type_name: str, end: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per configuration (fixed end ``end``), local cell indices (clouds.LOCAL_OFFSETS, the
+    fixed part's frame) of the four cubes (1296, 4), of the free cube (1296,) and of the cell
+    the free end face points at (1296,)."""
+    table = config_table(type_name)
+    cells = table.cells[end]
+    ahead = cells[:, FREE_CUBE[end]] + table.free_face[end]
+    if np.abs(cells).max() > LOCAL_R or np.abs(ahead).max() > LOCAL_R:
+        raise AssertionError("an end pose leaves the local cloud grid")
+    body = _local_index(cells)
+    out = (body, body[:, FREE_CUBE[end]].copy(), _local_index(ahead))
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
+@functools.cache
+def _face_down(type_name: str, end: int, rot: int) -> np.ndarray:
+    """(1296,) whether the free end face points straight down (onto a floor plate)."""
+    down = (_rotated_faces(type_name, end, rot) == (0, 0, -1)).all(axis=-1)
+    down.setflags(write=False)
+    return down
+
+
+class _Around:
+    """The 9 x 9 x 9 cells around a fixed cell, indexed like clouds.LOCAL_OFFSETS in the fixed
+    part's frame. The cloud table's cells and every end pose lie within LOCAL_R of the fixed
+    cell, so one move generation looks the grid up once here and indexes these arrays."""
+
+    __slots__ = ("blocked", "dock", "floor")
+
+    def __init__(self, grid: OccupancyGrid, start: MetamoduleState) -> None:
+        near = grid.near(start.cell, _rotated_local(start.rot), ("moves.local", start.rot))
+        self.blocked, self.dock, self.floor = near
+
+    def lands(self, start: MetamoduleState, cand: np.ndarray) -> np.ndarray:
+        """Which configurations ``cand`` put the free end face on a connector
+        (OccupancyGrid.is_connector of the free cube's cell and face)."""
+        _, free, ahead = _local_body(start.type_name, start.fixed_end)
+        down = _face_down(start.type_name, start.fixed_end, start.rot)[cand]
+        return self.dock[ahead[cand]] | (down & self.floor[free[cand]])
+
+
+def _free_clouds(start: MetamoduleState, cand: np.ndarray, around: _Around):
+    """For candidate targets: which clouds are free of blocked cells, the clouds' local cell
+    indices (concatenated) and their segments."""
+    end = start.fixed_end
+    tab = cloud_table(start.type_name)
+    r = _rows_from(start.type_name, end, start.config)[0][cand]
+    indptr = tab.indptr[end]
+    starts = indptr[r]
+    lens = indptr[r + 1] - starts
+    seg = np.zeros(len(cand) + 1, dtype=np.int64)
+    np.cumsum(lens, out=seg[1:])
+    total = int(seg[-1])
+    local = tab.cells[end][np.arange(total) - np.repeat(seg[:-1] - starts, lens)]
+    bad = np.zeros(len(cand), dtype=bool)
+    if total:
+        bad = np.logical_or.reduceat(around.blocked[local], seg[:-1].clip(max=total - 1))
+        bad &= lens > 0
+    return ~bad, local, seg
+
+
+def generate_moves(
+    start: MetamoduleState,
+    grid: OccupancyGrid,
+    targets: np.ndarray | None = None,
+    require_landing: bool = True,
+) -> Moves:
+    """Every feasible move of a metamodule standing as ``start`` in ``grid``.
+
+    ``grid`` holds what blocks this metamodule (its own cells must not be in it). ``targets``
+    restricts the configurations tried; ``require_landing=False`` also accepts moves whose free
+    end stays in the air (the final fold into a seed). The same moves, in the same order, as
+    reference_generate_moves (tests/test_moves.py checks it), from one look-up of the cells
+    around the fixed cell.
+    """
+    end = start.fixed_end
+    tname = start.type_name
+    _, dur, cand = _rows_from(tname, end, start.config)
+    if targets is not None:
+        cand = np.intersect1d(cand, np.asarray(targets, dtype=np.int64))
+    around = _Around(grid, start)
+    if require_landing:
+        cand = cand[around.lands(start, cand)]
+    ok, local, seg = _free_clouds(start, cand, around)
+    lens = np.diff(seg)
+    indptr = np.zeros(int(ok.sum()) + 1, dtype=np.int64)
+    np.cumsum(lens[ok], out=indptr[1:])
+    kept = cand[ok]
+    cells = _rotated_cells(tname, end, start.rot)[kept] + start.cell
+    local = local[np.repeat(ok, lens)]
+    return Moves(start, kept, cells, cells[:, FREE_CUBE[end]], dur[kept], indptr, local)
+
+
+def landing_cells(start: MetamoduleState, grid: OccupancyGrid) -> np.ndarray:
+    """(K, 3) cells the free end can latch on from ``start``, checking end poses only (no
+    clouds): a cheap look-ahead for choosing among moves."""
+    end = start.fixed_end
+    cand = _rows_from(start.type_name, end, start.config)[2]
+    around = _Around(grid, start)
+    cand = cand[around.lands(start, cand)]
+    cand = cand[~around.blocked[_local_body(start.type_name, end)[0][cand]].any(axis=1)]
+    return _rotated_cells(start.type_name, end, start.rot)[cand, FREE_CUBE[end]] + start.cell
+
+
+__all__ = [
+    "FOOT",
+    "HEAD",
+    "FIXED_CUBE",
+    "MetamoduleState",
+    "Moves",
+    "generate_moves",
+    "landing_cells",
+    "reference_generate_moves",
+    "reference_landing_cells",
+    "self_collides",
+    "transition_cloud",
+]
+
+
+def _reference_free_clouds(start: MetamoduleState, cand: np.ndarray, grid: OccupancyGrid):
     """For candidate targets: which clouds are free of blocked cells, and the clouds."""
     end = start.fixed_end
     tab = cloud_table(start.type_name)
@@ -192,52 +331,37 @@ def _free_clouds(start: MetamoduleState, cand: np.ndarray, grid: OccupancyGrid):
     return ~bad, world, seg
 
 
-def generate_moves(
+def reference_generate_moves(
     start: MetamoduleState,
     grid: OccupancyGrid,
     targets: np.ndarray | None = None,
     require_landing: bool = True,
-) -> Moves:
-    """Every feasible move of a metamodule standing as ``start`` in ``grid``.
-
-    ``grid`` holds what blocks this metamodule (its own cells must not be in it). ``targets``
-    restricts the configurations tried; ``require_landing=False`` also accepts moves whose free
-    end stays in the air (the final fold into a seed).
-    """
+) -> tuple:
+    """generate_moves as it was first written (the world cells of every candidate cloud
+    looked up in the grid): the slow obvious oracle of tests/test_moves.py and the baseline of
+    bench/bench_moves.py. Returns (targets, cells, landing cells, durations, cloud indptr,
+    cloud world cells), the fields of the Moves it gave."""
     end = start.fixed_end
     tname = start.type_name
     _, dur, cand = _rows_from(tname, end, start.config)
     if targets is not None:
         cand = np.intersect1d(cand, np.asarray(targets, dtype=np.int64))
     if require_landing:
-        cand = _landing(start, grid, cand)
+        cand = _reference_landing(start, grid, cand)
     cells = _rotated_cells(tname, end, start.rot)[cand] + start.cell
     free = cells[:, FREE_CUBE[end]]
-    ok, world, seg = _free_clouds(start, cand, grid)
+    ok, world, seg = _reference_free_clouds(start, cand, grid)
     lens = np.diff(seg)
     indptr = np.zeros(int(ok.sum()) + 1, dtype=np.int64)
     np.cumsum(lens[ok], out=indptr[1:])
     world = world[np.repeat(ok, lens)]
-    return Moves(start, cand[ok], cells[ok], free[ok], dur[cand[ok]], indptr, world)
+    return cand[ok], cells[ok], free[ok], dur[cand[ok]], indptr, world
 
 
-__all__ = [
-    "FOOT",
-    "HEAD",
-    "FIXED_CUBE",
-    "MetamoduleState",
-    "Moves",
-    "generate_moves",
-    "self_collides",
-    "transition_cloud",
-]
-
-
-def landing_cells(start: MetamoduleState, grid: OccupancyGrid) -> np.ndarray:
-    """(K, 3) cells the free end can latch on from ``start``, checking end poses only (no
-    clouds): a cheap look-ahead for choosing among moves."""
+def reference_landing_cells(start: MetamoduleState, grid: OccupancyGrid) -> np.ndarray:
+    """landing_cells as first written: the oracle of tests/test_moves.py."""
     end = start.fixed_end
-    cand = _landing(start, grid, _rows_from(start.type_name, end, start.config)[2])
+    cand = _reference_landing(start, grid, _rows_from(start.type_name, end, start.config)[2])
     cells = _rotated_cells(start.type_name, end, start.rot)[cand] + start.cell
     cells = cells[~grid.blocked(cells).any(axis=1)]
     return cells[:, FREE_CUBE[end]]

@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-PAD = 1
+PAD = 4
+"""Blocked, undockable border cells around the box: look-ups clip onto it, and every cell
+within PAD of a cell in the box lies in the padded arrays (``near`` needs no clipping)."""
 
 
 class OccupancyGrid:
@@ -31,8 +33,11 @@ class OccupancyGrid:
         """How many blockers of each cell offer connector faces (structure, walls with plates)."""
         self._strides = np.array([padded[1] * padded[2], padded[2], 1], dtype=np.int64)
         self._hi = np.array(padded, dtype=np.int64) - 1
-        self.floor = np.zeros(tuple(self.shape[:2]), dtype=bool)
+        self._floor = np.zeros(padded[:2], dtype=bool)
+        self.floor = self._floor[inner[:2]]
         """Floor cells (i, j) with a connector plate on top (the structured area)."""
+        self._strides2 = np.array([padded[1], 1], dtype=np.int64)
+        self._near: dict = {}
 
     @classmethod
     def around(cls, cells: np.ndarray, margin: int = 6, height: int = 12) -> OccupancyGrid:
@@ -63,6 +68,27 @@ class OccupancyGrid:
         """Index into the padded arrays; cells outside the box land on the border."""
         loc = np.clip(np.asarray(cells, dtype=np.int64) - self.lo + PAD, 0, self._hi)
         return loc @ self._strides
+
+    def near(self, cell, offsets: np.ndarray, key) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """blocked, dock and floor_connector of the cells ``cell + offsets`` (N, 3), for many
+        calls with the same offsets (named by ``key``, hashable): their flat indices are kept,
+        and a cell within PAD of the box needs no clipping."""
+        near = self._near.get(key)
+        if near is None:
+            off = np.array(offsets, dtype=np.int64)
+            near = (off @ self._strides, off[:, :2] @ self._strides2, off[:, 2].copy(), off)
+            near[3].setflags(write=False)
+            reach = int(np.abs(off).max()) if len(off) else 0
+            self._near[key] = near = (*near, reach)
+        flat, flat2, dz, off, reach = near
+        c = np.asarray(cell, dtype=np.int64)
+        loc = c - self.lo + PAD
+        if reach <= PAD and (loc >= reach).all() and (loc + reach <= self._hi).all():
+            f = flat + int(loc @ self._strides)
+            floor = (dz == -c[2]) & self._floor.reshape(-1)[flat2 + int(loc[:2] @ self._strides2)]
+            return self._count.reshape(-1)[f] > 0, self._dock.reshape(-1)[f] > 0, floor
+        cells = off + c
+        return self.blocked(cells), self.dock(cells), self.floor_connector(cells)
 
     def add(self, cells: np.ndarray, dockable: bool = True, sign: int = 1) -> None:
         """Block ``cells`` (N, 3) (sign -1 unblocks them); they must lie in the grid."""

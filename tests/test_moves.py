@@ -125,3 +125,94 @@ def test_ten_cells_any_direction_in_six_steps(type_name):
             first.setdefault(cell, step)
     for target in [(10, 0, 0), (-10, 0, 0), (0, 10, 0), (0, -10, 0)]:
         assert first.get(target) == 6
+
+
+def _random_grid(rng: np.random.Generator) -> OccupancyGrid:
+    """A small world with dockable and undockable blockers, a partial floor and (cells near its
+    border) the clipping of look-ups outside the box."""
+    shape = tuple(int(v) for v in rng.integers((6, 6, 4), (16, 16, 10)))
+    lo = tuple(int(v) for v in rng.integers(-8, 0, size=3))
+    lo = (lo[0], lo[1], 0)
+    grid = OccupancyGrid(lo, shape)
+    a = rng.integers(0, 4, size=2) + np.array(lo[:2])
+    b = np.array(lo[:2]) + np.array(shape[:2]) - rng.integers(0, 4, size=2)
+    grid.set_floor(int(a[0]), int(a[1]), int(b[0]), int(b[1]))
+    n = int(rng.integers(0, 40))
+    cells = rng.integers(lo, np.array(lo) + np.array(shape), size=(n, 3))
+    dock = rng.random(n) < 0.6
+    grid.add(cells[dock], dockable=True)
+    grid.add(cells[~dock], dockable=False)
+    return grid
+
+
+def _random_state(rng: np.random.Generator, type_name: str, grid: OccupancyGrid):
+    """A random pose, mostly standing on the floor inside the box (so that it has moves), else
+    anywhere in or a little outside the box; its own cells are taken out of the grid (as a
+    controller's view does)."""
+    end = int(rng.integers(2))
+    if rng.random() < 0.75:
+        cell = rng.integers(grid.lo, grid.lo + grid.shape) * (1, 1, 0)
+        rot = int(rng.choice(DOWN_ROTS[end]))
+        up = np.flatnonzero(
+            (config_table(type_name).cells[end] @ ROTATIONS[rot].T)[:, :, 2].min(1) >= 0
+        )
+        config = int(rng.choice(up))
+    else:
+        cell = rng.integers(grid.lo - 2, grid.lo + grid.shape + 2)
+        rot, config = int(rng.integers(24)), int(rng.integers(1296))
+    s = MetamoduleState(type_name, config, end, rot, tuple(int(v) for v in cell))
+    own = s.cells()
+    own = own[grid.inside(own)]
+    while grid.blocked(own).any():
+        c = own[grid.blocked(own)][:1]
+        grid.remove(c, dockable=bool(grid.dock(c)[0]))
+    return s
+
+
+@settings(max_examples=60, deadline=None)
+@given(type_name=st.sampled_from(TYPE_NAMES), seed=st.integers(0, 2**32 - 1))
+def test_fast_generator_equals_first_version(type_name, seed):
+    """generate_moves (one look-up of the cells around) gives exactly what its first version
+    gave (every candidate's cloud looked up in the grid): same moves, order, cells, clouds,
+    durations and states after, with and without landing and target restrictions."""
+    from planner.moves import landing_cells, reference_generate_moves, reference_landing_cells
+
+    rng = np.random.default_rng(seed)
+    grid = _random_grid(rng)
+    for _ in range(6):
+        s = _random_state(rng, type_name, grid)
+        targets = rng.choice(1296, size=int(rng.integers(1, 400)), replace=False)
+        for kw in ({}, {"require_landing": False}, {"targets": targets},
+                   {"targets": targets, "require_landing": False}):  # fmt: skip
+            m = generate_moves(s, grid, **kw)
+            target, cells, landing, dur, indptr, world = reference_generate_moves(s, grid, **kw)
+            assert np.array_equal(m.target, target)
+            assert np.array_equal(m.cells, cells)
+            assert np.array_equal(m.landing_cell, landing)
+            assert np.array_equal(m.duration_s, dur)
+            assert np.array_equal(m.cloud_indptr, indptr)
+            assert np.array_equal(m.cloud_cells, world) and m.cloud_cells.dtype == world.dtype
+            for i in rng.choice(len(m), size=min(len(m), 5), replace=False) if len(m) else []:
+                assert np.array_equal(m.cloud(int(i)), world[indptr[i] : indptr[i + 1]])
+                moved = MetamoduleState(type_name, int(target[i]), s.fixed_end, s.rot, s.cell)
+                assert m.state(int(i)) == moved.swapped()
+        assert np.array_equal(landing_cells(s, grid), reference_landing_cells(s, grid))
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_near_equals_cell_lookups(seed):
+    """OccupancyGrid.near (kept flat offsets, no clipping inside the box) gives what blocked,
+    dock and floor_connector give cell by cell, in the box, on its border and far outside."""
+    from planner.moves import _rotated_local
+
+    rng = np.random.default_rng(seed)
+    grid = _random_grid(rng)
+    for _ in range(8):
+        rot = int(rng.integers(24))
+        cell = rng.integers(grid.lo - 7, grid.lo + grid.shape + 7)
+        cells = _rotated_local(rot) + cell
+        blocked, dock, floor = grid.near(cell, _rotated_local(rot), ("test", rot))
+        assert np.array_equal(blocked, grid.blocked(cells))
+        assert np.array_equal(dock, grid.dock(cells))
+        assert np.array_equal(floor, grid.floor_connector(cells))
