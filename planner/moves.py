@@ -19,10 +19,12 @@ from planner.clouds import LOCAL_OFFSETS, LOCAL_R, _local_index, cloud_table, ro
 from planner.configurations import all_steps, config_table
 from planner.kinematics import FIXED_CUBE, FOOT, HEAD
 from planner.lattice import ROT_COMPOSE, ROTATIONS
-from planner.metamodule import FOOT_FACE, HEAD_FACE
-from planner.motion import duration_s
+from planner.metamodule import FOOT_FACE, HEAD_FACE, SPEED_RAD_S, STEP_RAD, STEPS_PER_TURN
+from planner.motion import step_delta
 from planner.occupancy import OccupancyGrid
 
+N_CONFIGS = 1296
+"""Lattice configurations per metamodule (planner.configurations)."""
 FREE_CUBE = (3, 0)
 """Chain index of the free end's cube, by fixed end."""
 END_FACE = {FOOT: FOOT_FACE, HEAD: HEAD_FACE}
@@ -92,12 +94,25 @@ def _rotated_local(rot: int) -> np.ndarray:
 
 
 @functools.cache
+def _joint_times() -> tuple[np.ndarray, ...]:
+    """Per joint, (n, n) time (s) it needs from step a to step b at its hardware speed: the
+    terms of motion.duration_s, whose maximum over the joints is a transition's duration."""
+    out = []
+    for j, n in enumerate(STEPS_PER_TURN):
+        a, b = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+        out.append(np.abs(step_delta(a, b, j) * STEP_RAD[j]) / SPEED_RAD_S[j])
+    return tuple(out)
+
+
+@functools.cache
 def _rows_from(type_name: str, end: int, config: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Table rows and durations of the transitions from ``config`` to every configuration, and
     the targets (other than ``config``) reachable without self-collision."""
     steps = all_steps()
     rows = row_index(end, steps[config][None, :], steps)
-    dur = duration_s(steps[config][None, :], steps)
+    # motion.duration_s(steps[config], steps), joint by joint from its tables (the same floats)
+    times = _joint_times()
+    dur = np.maximum.reduce([times[j][steps[config, j], steps[:, j]] for j in range(len(times))])
     ok = ~cloud_table(type_name).self_hit[end][rows]
     ok[config] = False
     for a in (rows, dur):
@@ -219,13 +234,15 @@ class _Around:
 
     __slots__ = ("blocked", "dock", "floor")
 
-    def __init__(self, grid: OccupancyGrid, start: MetamoduleState) -> None:
-        near = grid.near(start.cell, _rotated_local(start.rot), ("moves.local", start.rot))
+    def __init__(self, grid: OccupancyGrid, start: MetamoduleState, connectors: bool) -> None:
+        near = grid.near(
+            start.cell, _rotated_local(start.rot), ("moves.local", start.rot), connectors
+        )
         self.blocked, self.dock, self.floor = near
 
     def lands(self, start: MetamoduleState, cand: np.ndarray) -> np.ndarray:
         """Which configurations ``cand`` put the free end face on a connector
-        (OccupancyGrid.is_connector of the free cube's cell and face)."""
+        (OccupancyGrid.is_connector of the free cube's cell and face); needs connectors=True."""
         _, free, ahead = _local_body(start.type_name, start.fixed_end)
         down = _face_down(start.type_name, start.fixed_end, start.rot)[cand]
         return self.dock[ahead[cand]] | (down & self.floor[free[cand]])
@@ -269,8 +286,12 @@ def generate_moves(
     tname = start.type_name
     _, dur, cand = _rows_from(tname, end, start.config)
     if targets is not None:
-        cand = np.intersect1d(cand, np.asarray(targets, dtype=np.int64))
-    around = _Around(grid, start)
+        # the sorted intersection (np.intersect1d), cand being sorted and unique
+        want = np.zeros(N_CONFIGS, dtype=bool)
+        t = np.asarray(targets, dtype=np.int64).reshape(-1)
+        want[t[(t >= 0) & (t < N_CONFIGS)]] = True
+        cand = cand[want[cand]]
+    around = _Around(grid, start, require_landing)
     if require_landing:
         cand = cand[around.lands(start, cand)]
     ok, local, seg = _free_clouds(start, cand, around)
@@ -288,7 +309,7 @@ def landing_cells(start: MetamoduleState, grid: OccupancyGrid) -> np.ndarray:
     clouds): a cheap look-ahead for choosing among moves."""
     end = start.fixed_end
     cand = _rows_from(start.type_name, end, start.config)[2]
-    around = _Around(grid, start)
+    around = _Around(grid, start, True)
     cand = cand[around.lands(start, cand)]
     cand = cand[~around.blocked[_local_body(start.type_name, end)[0][cand]].any(axis=1)]
     return _rotated_cells(start.type_name, end, start.rot)[cand, FREE_CUBE[end]] + start.cell

@@ -37,7 +37,15 @@ class OccupancyGrid:
         self.floor = self._floor[inner[:2]]
         """Floor cells (i, j) with a connector plate on top (the structured area)."""
         self._strides2 = np.array([padded[1], 1], dtype=np.int64)
+        # for ``near``: flat views and Python-int bounds (a few scalar operations per call)
         self._near: dict = {}
+        self._count_flat = self._count.reshape(-1)
+        self._dock_flat = self._dock.reshape(-1)
+        self._floor_flat = self._floor.reshape(-1)
+        self._lo_t = tuple(int(v) for v in self.lo)
+        self._hi_t = tuple(int(v) for v in self._hi)
+        self._st_t = (int(self._strides[0]), int(self._strides[1]))
+        self._st2 = int(padded[1])
 
     @classmethod
     def around(cls, cells: np.ndarray, margin: int = 6, height: int = 12) -> OccupancyGrid:
@@ -69,25 +77,39 @@ class OccupancyGrid:
         loc = np.clip(np.asarray(cells, dtype=np.int64) - self.lo + PAD, 0, self._hi)
         return loc @ self._strides
 
-    def near(self, cell, offsets: np.ndarray, key) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """blocked, dock and floor_connector of the cells ``cell + offsets`` (N, 3), for many
+    def near(self, cell, offsets: np.ndarray, key, connectors: bool = True) -> tuple:
+        """(blocked, dock, floor_connector) of the cells ``cell + offsets`` (N, 3), for many
         calls with the same offsets (named by ``key``, hashable): their flat indices are kept,
-        and a cell within PAD of the box needs no clipping."""
+        and a cell within PAD of the box needs no clipping. ``connectors=False``: dock and
+        floor_connector are None."""
         near = self._near.get(key)
         if near is None:
             off = np.array(offsets, dtype=np.int64)
-            near = (off @ self._strides, off[:, :2] @ self._strides2, off[:, 2].copy(), off)
-            near[3].setflags(write=False)
+            off.setflags(write=False)
             reach = int(np.abs(off).max()) if len(off) else 0
-            self._near[key] = near = (*near, reach)
+            near = (off @ self._strides, off[:, :2] @ self._strides2, off[:, 2].copy(), off, reach)
+            self._near[key] = near
         flat, flat2, dz, off, reach = near
-        c = np.asarray(cell, dtype=np.int64)
-        loc = c - self.lo + PAD
-        if reach <= PAD and (loc >= reach).all() and (loc + reach <= self._hi).all():
-            f = flat + int(loc @ self._strides)
-            floor = (dz == -c[2]) & self._floor.reshape(-1)[flat2 + int(loc[:2] @ self._strides2)]
-            return self._count.reshape(-1)[f] > 0, self._dock.reshape(-1)[f] > 0, floor
-        cells = off + c
+        x, y, z = (int(v) for v in cell)
+        i, j, k = x - self._lo_t[0] + PAD, y - self._lo_t[1] + PAD, z - self._lo_t[2] + PAD
+        h = self._hi_t
+        if (
+            reach <= PAD
+            and reach <= min(i, j, k)
+            and i + reach <= h[0]
+            and j + reach <= h[1]
+            and k + reach <= h[2]
+        ):
+            s0, s1 = self._st_t
+            f = flat + (i * s0 + j * s1 + k)
+            blocked = self._count_flat[f] > 0
+            if not connectors:
+                return blocked, None, None
+            floor = (dz == -z) & self._floor_flat[flat2 + (i * self._st2 + j)]
+            return blocked, self._dock_flat[f] > 0, floor
+        cells = off + (x, y, z)
+        if not connectors:
+            return self.blocked(cells), None, None
         return self.blocked(cells), self.dock(cells), self.floor_connector(cells)
 
     def add(self, cells: np.ndarray, dockable: bool = True, sign: int = 1) -> None:

@@ -4,7 +4,7 @@ initial conditions, 4 types x the paper's 3 strategies (36 runs), plus ours besi
 from __future__ import annotations
 
 import os
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
@@ -43,61 +43,67 @@ def goal_recipe(type_name: str):
     return approach_order(solve_recipe(cells, type_name, time_limit_s=60.0))
 
 
-def _run_type(type_name: str) -> list[dict]:
-    """Every run of one type: the recipe and its seeds' approach maps are built once."""
+LONGEST_FIRST = ("PAR", "PER", "SRZ", "SRS")
+"""The types in the order their runs are handed out: PAR's take longest (its dead-locks run
+the full dead-lock time), SRS's are the shortest; with the short runs last, the two processes
+finish within about one run of each other."""
+
+
+def _run_one(job: tuple) -> dict:
+    """One run of the experiment: (type, strategy, condition, recipe)."""
     from planner.assembly import run_assembly
 
-    recipe = goal_recipe(type_name)
-    out = []
-    for strategy in STRATEGY_COLUMNS:
-        for condition in CONDITIONS:
-            r = run_assembly(recipe, strategy, seed=condition, condition=condition, reorder=False)
-            n = len(r.moves_per_metamodule)
-            out.append(
-                {
-                    "type": type_name,
-                    "strategy": strategy,
-                    "condition": condition,
-                    "success": r.success,
-                    "moves_mean": r.moves_total / n,
-                    "moves_total": r.moves_total,
-                    "collisions": r.collisions,
-                    "deadlock": r.deadlock,
-                    "sim_time_s": r.sim_time_s,
-                    "wall_time_s": r.wall_time_s,
-                    "trace": [
-                        {
-                            "t": t.t_start,
-                            "mm": t.metamodule,
-                            "cell": t.start["cell"],
-                            "force": t.force,
-                        }
-                        for t in r.trace
-                        if t.kind == "step" and not t.collided
-                    ],
-                }
-            )
-    return out
+    type_name, strategy, condition, recipe = job
+    r = run_assembly(recipe, strategy, seed=condition, condition=condition, reorder=False)
+    n = len(r.moves_per_metamodule)
+    return {
+        "type": type_name,
+        "strategy": strategy,
+        "condition": condition,
+        "success": r.success,
+        "moves_mean": r.moves_total / n,
+        "moves_total": r.moves_total,
+        "collisions": r.collisions,
+        "deadlock": r.deadlock,
+        "sim_time_s": r.sim_time_s,
+        "wall_time_s": r.wall_time_s,
+        "trace": [
+            {"t": t.t_start, "mm": t.metamodule, "cell": t.start["cell"], "force": t.force}
+            for t in r.trace
+            if t.kind == "step" and not t.collided
+        ],
+    }
 
 
 def run_table1(workers: int | None = None, progress=None) -> list[dict]:
-    """Every run of the experiment (48: 4 types x 4 strategies x 3 conditions), in order; one
-    process per type (its recipe and approach maps are shared by its 12 runs)."""
+    """Every run of the experiment (48: 4 types x 4 strategies x 3 conditions), in table order.
+
+    Each type's recipe (and with it its seeds' approach maps, cached on disk) is built once,
+    the four on the pool; then the 48 runs go to ``workers`` processes one at a time, longest
+    first (LONGEST_FIRST), so that neither process waits for the other at the end (one process
+    per type left PAR's runs as the long pole)."""
     workers = workers or min(2, os.cpu_count() or 1)
-    total = len(TYPE_NAMES) * len(STRATEGY_COLUMNS) * len(CONDITIONS)
-    out: list[dict] = []
+    jobs = [(t, s, c) for t in LONGEST_FIRST for s in STRATEGY_COLUMNS for c in CONDITIONS]
+    total = len(jobs)
+    done: dict[tuple, dict] = {}
+
+    def collect(res: dict) -> None:
+        done[(res["type"], res["strategy"], res["condition"])] = res
+        if progress:
+            progress(len(done), total)
+
     if workers > 1:
         with ProcessPoolExecutor(workers) as pool:
-            for res in pool.map(_run_type, TYPE_NAMES):
-                out.extend(res)
-                if progress:
-                    progress(len(out), total)
+            recipes = dict(zip(LONGEST_FIRST, pool.map(goal_recipe, LONGEST_FIRST), strict=True))
+            futures = [pool.submit(_run_one, (*j, recipes[j[0]])) for j in jobs]
+            for f in as_completed(futures):
+                collect(f.result())
     else:
-        for t in TYPE_NAMES:
-            out.extend(_run_type(t))
-            if progress:
-                progress(len(out), total)
-    return out
+        recipes = {t: goal_recipe(t) for t in LONGEST_FIRST}
+        for j in jobs:
+            collect(_run_one((*j, recipes[j[0]])))
+    order = [(t, s, c) for t in TYPE_NAMES for s in STRATEGY_COLUMNS for c in CONDITIONS]
+    return [done[k] for k in order]
 
 
 def _cell(success: bool, collisions: int, deadlock) -> str:

@@ -216,3 +216,15 @@ def test_near_equals_cell_lookups(seed):
         assert np.array_equal(blocked, grid.blocked(cells))
         assert np.array_equal(dock, grid.dock(cells))
         assert np.array_equal(floor, grid.floor_connector(cells))
+
+
+def test_durations_from_joint_tables_equal_motion_model():
+    """_rows_from's durations (joint time tables) are motion.duration_s's, float for float."""
+    from planner.configurations import all_steps
+    from planner.motion import duration_s
+    from planner.moves import _rows_from
+
+    steps = all_steps()
+    for config in range(0, 1296, 5):
+        got = _rows_from("SRS", HEAD, config)[1]
+        assert np.array_equal(got, duration_s(steps[config][None, :], steps))
