@@ -114,6 +114,10 @@ def load_starts(path: str | pathlib.Path, type_name: str) -> list[MetamoduleStat
     return out
 
 
+class _OutOfBudget(Exception):
+    """approach_order ran out of map look-ups."""
+
+
 def _opens_to_floor(steps: dict, lo: np.ndarray, hi: np.ndarray) -> bool:
     """Whether an approach map holds a floor pose outside the goal's box (x, y)."""
     for _, _, c in steps:
@@ -124,46 +128,93 @@ def _opens_to_floor(steps: dict, lo: np.ndarray, hi: np.ndarray) -> bool:
 
 def approach_order(recipe, budget: int | None = None):
     """The recipe with its seeds reordered, if needed, so that each seed's approach map (with
-    the seeds before it in place) reaches the open floor: a depth-first search that keeps the
-    recipe's order wherever it works and every seed after its support. Precomputed, like the
-    recipe; the controllers only read the order. The recipe unchanged when it already works or
-    no such order is found within ``budget`` map look-ups."""
+    the seeds before it in place) reaches the open floor. Precomputed, like the recipe; the
+    controllers only read the order.
+
+    A forward pass in the recipe's order (every seed after its support): the lowest ready seed
+    whose map opens is placed next. A ready seed whose map does not open was closed in by seeds
+    placed before it (the table's top: a seed walled in on two sides by its neighbours has a
+    map of 28 poses, none on the floor), so it is repaired at once: moved, with those of its
+    supports placed since, to the latest earlier position where they all open (a binary search
+    over positions), and the pass goes on from there (the seeds after it are checked again with
+    it in place). The recipe unchanged when it already works or no order is found within
+    ``budget`` map look-ups."""
     seeds = recipe.seeds
+    n = len(seeds)
     cells = np.array(recipe.cells)
     lo, hi = cells.min(axis=0)[:2], cells.max(axis=0)[:2]
-    budget = 4 * len(seeds) + 8 if budget is None else budget
+    budget = 12 * n + 16 if budget is None else budget
     tried = [0]
     memo: dict = {}
 
-    def opens(k: int, placed: tuple) -> bool:
-        earlier = tuple(c for i in placed for c in seeds[i].cells)
+    def opens(k: int, placed: list) -> bool:
         key = (k, frozenset(placed))
         if key not in memo:
+            if tried[0] >= budget:
+                raise _OutOfBudget
             tried[0] += 1
+            earlier = tuple(c for i in placed for c in seeds[i].cells)
             s = seeds[k]
             memo[key] = _opens_to_floor(
                 approach_map(recipe.type_name, s.cells, s.foot_face, earlier), lo, hi
             )
         return memo[key]
 
+    def supports(k: int) -> set:
+        out = set()
+        while seeds[k].support >= 0:
+            k = seeds[k].support
+            out.add(k)
+        return out
+
+    def chain_at(k: int, order: list, pos: int) -> list | None:
+        """k and its supports placed at ``pos`` or later, if their maps all open placed at
+        ``pos`` (in this order), else None."""
+        up = supports(k)
+        chain = [a for a in order[pos:] if a in up] + [k]
+        for i, c in enumerate(chain):
+            if not opens(c, order[:pos] + chain[:i]):
+                return None
+        return chain
+
     order: list[int] = []
-
-    def dfs() -> bool:
-        if len(order) == len(seeds):
-            return True
-        for k in range(len(seeds)):
-            if k in order or (seeds[k].support >= 0 and seeds[k].support not in order):
-                continue
-            if tried[0] >= budget:
-                return False
-            if opens(k, tuple(order)):
-                order.append(k)
-                if dfs():
-                    return True
-                order.pop()
-        return False
-
-    if not dfs() or order == list(range(len(seeds))):
+    stuck: set = set()
+    try:
+        while len(order) < n:
+            ready = [
+                k
+                for k in range(n)
+                if k not in order and (seeds[k].support < 0 or seeds[k].support in order)
+            ]
+            pick = None
+            for k in ready:
+                if k in stuck:
+                    continue
+                if opens(k, order):
+                    pick = k
+                    break
+                # closed in: the latest earlier position where it (and its supports) open
+                good, bad = -1, len(order)
+                while bad - good > 1:
+                    mid = (good + bad) // 2
+                    if chain_at(k, order, mid) is None:
+                        bad = mid
+                    else:
+                        good = mid
+                if good < 0:
+                    stuck.add(k)
+                    continue
+                order = order[:good] + chain_at(k, order, good)
+                stuck.clear()
+                pick = -1
+                break
+            if pick is None:
+                return recipe
+            if pick >= 0:
+                order.append(pick)
+    except _OutOfBudget:
+        return recipe
+    if order == list(range(n)):
         return recipe
     new = {old: i for i, old in enumerate(order)}
     renumbered = tuple(
