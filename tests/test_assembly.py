@@ -119,6 +119,42 @@ def test_approach_order_keeps_a_working_order_and_every_map_reaches_the_floor(cu
         )
 
 
+def _closing_recipe(n: int = 16):
+    """A made-up recipe of ``n`` upright seeds on the floor, 3 cells apart in x."""
+    from planner.recipes import Recipe, Seed
+
+    seeds = tuple(
+        Seed(k, "I", tuple((3 * k, 0, z) for z in range(4)), (0, 0, -1), 0, 0, -1, 0)
+        for k in range(n)
+    )
+    return Recipe("closing", "SRZ", 0.11, seeds)
+
+
+def test_approach_order_moves_a_closed_in_seed_earlier(monkeypatch):
+    # the table's dead-lock (16 seeds, SRZ): seed 6 on the top, walled in by seeds 4 and 5, had
+    # an approach map of 28 poses and none on the floor; the depth-first search behind every
+    # later seed ran out of its budget and kept the recipe's order, so the closest metamodule
+    # walked under the table without reaching the seed and the others stood off for ever
+    import planner.assembly as asm
+
+    recipe = _closing_recipe()
+    calls = []
+
+    def fake_map(type_name, cells, foot_face, earlier):
+        k = cells[0][0] // 3
+        calls.append(k)
+        closed = k == 6 and (15, 0, 0) in earlier  # seed 5's foot cell
+        return {} if closed else {(0, 0, (-30, 0, 0)): 1}
+
+    monkeypatch.setattr(asm, "approach_map", fake_map)
+    ordered = asm.approach_order(recipe)
+    order = [s.cells[0][0] // 3 for s in ordered.seeds]
+    assert sorted(order) == list(range(16))
+    assert order.index(6) < order.index(5)
+    assert [s.order for s in ordered.seeds] == list(range(16))
+    assert len(calls) <= 2 * 16  # a repair, not a search over orders
+
+
 def test_floor_table_turns_with_the_pose():
     # the open-floor step table is one search per fixed end, turned by quarter turns about z
     from planner.floor_steps import RADIUS, floor_table
