@@ -3,7 +3,11 @@ initial conditions, 4 types x the paper's 3 strategies (36 runs), plus ours besi
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import os
+import pathlib
+import pickle
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
@@ -33,14 +37,57 @@ PAPER = {
 
 
 def goal_recipe(type_name: str):
-    """Table I's goal (the cube16 template) as a recipe of ``type_name``, seeds in approach order."""
+    """Table I's goal (the cube16 template) as a recipe of ``type_name``, seeds in approach order.
+
+    Cached on disk ($ROOMBOTS_CACHE/recipes/) under a hash of the template, the type's
+    kinematics and the source of every planner module (any change to the solver or the seed
+    order rebuilds it): a warm table then neither loads the solver nor solves."""
+    from planner.clouds import cache_dir, kinematics_key
+    from planner.templates import load_template, template_path
+
+    blob = repr(
+        (
+            "table1-recipe-v1",
+            type_name,
+            kinematics_key(type_name),
+            template_path("cube16").read_bytes(),
+            _planner_source_hash(),
+        )
+    )
+    path = (
+        cache_dir()
+        / "recipes"
+        / f"cube16-{type_name}-{hashlib.sha256(blob.encode()).hexdigest()[:20]}.pkl"
+    )
+    try:
+        with open(path, "rb") as f:
+            return pickle.load(f)
+    except (OSError, pickle.PickleError, EOFError, AttributeError):
+        pass
     from planner.assembly import approach_order
     from planner.recipes import solve_recipe
-    from planner.templates import load_template
 
     _, cells = load_template("cube16")
     # a generous limit: on a loaded machine the default 5 s can run out
-    return approach_order(solve_recipe(cells, type_name, time_limit_s=60.0))
+    recipe = approach_order(solve_recipe(cells, type_name, time_limit_s=60.0))
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        with open(tmp, "wb") as f:
+            pickle.dump(recipe, f, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(tmp, path)
+    except OSError:
+        pass
+    return recipe
+
+
+@functools.cache
+def _planner_source_hash() -> str:
+    here = pathlib.Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for p in sorted(here.rglob("*.py")) + sorted((here / "schemas").glob("*")):
+        h.update(p.relative_to(here).as_posix().encode() + b"\0" + p.read_bytes() + b"\0")
+    return h.hexdigest()
 
 
 LONGEST_FIRST = ("PAR", "PER", "SRZ", "SRS")

@@ -23,8 +23,18 @@ def _draw(ax, run: dict) -> None:
         force = np.array([t["force"] for t in trace if t["mm"] == mm], dtype=float)
         colour = COLOURS[mm % len(COLOURS)]
         ax.plot(pts[:, 0], pts[:, 1], "-o", ms=2.5, lw=1, color=colour, label=f"{mm + 1}")
-        ax.quiver(pts[:, 0], pts[:, 1], force[:, 0], force[:, 1], color=colour, alpha=0.5,
-                  angles="xy", scale_units="xy", scale=1.0, width=0.004)
+        ax.quiver(
+            pts[:, 0],
+            pts[:, 1],
+            force[:, 0],
+            force[:, 1],
+            color=colour,
+            alpha=0.5,
+            angles="xy",
+            scale_units="xy",
+            scale=1.0,
+            width=0.004,
+        )
     goal = np.array([[0, 0], [4, 0], [4, 2], [0, 2], [0, 0]], dtype=float)
     ax.plot(goal[:, 0], goal[:, 1], "k-", lw=1.5)
     ok = "assembled" if run["success"] else "dead-lock"
@@ -43,18 +53,22 @@ def write_plots(runs: list[dict], out: pathlib.Path, condition: int = 0) -> list
             if (t, s, condition) in by:
                 _draw(axes[i, j], by[(t, s, condition)])
     fig.suptitle(f"Foot traces (top view, cells) and force vectors, condition {condition}")
-    fig.tight_layout()
+    # fixed margins: tight_layout measured every tick label and took a third of the plotting
+    fig.subplots_adjust(left=0.03, right=0.99, bottom=0.03, top=0.95, wspace=0.2, hspace=0.3)
     files.append(out / "table1_traces.png")
     fig.savefig(files[-1], dpi=110)
     plt.close(fig)
-    for name, key in (("fig6a_srs_greedy.png", ("SRS", "greedy")), ("fig6b_srz_slope.png", ("SRZ", "slope"))):
+    for name, key in (
+        ("fig6a_srs_greedy.png", ("SRS", "greedy")),
+        ("fig6b_srz_slope.png", ("SRZ", "slope")),
+    ):
         run = by.get((*key, condition))
         if run is None:
             continue
         fig, ax = plt.subplots(figsize=(7, 4))
         _draw(ax, run)
         ax.legend(title="metamodule", fontsize=7)
-        fig.tight_layout()
+        fig.subplots_adjust(left=0.07, right=0.98, bottom=0.09, top=0.92)
         files.append(out / name)
         fig.savefig(files[-1], dpi=120)
         plt.close(fig)
