@@ -4,10 +4,12 @@ stream of 8 metamodules in headless chromium (while the run is computed, and rep
 browser clients at once.
 
 The old path is the studio before the stream work: the default light's cascaded shadow maps on,
-chromium's default WebGL antialiasing, the design floor's grid shader under the metamodules, and
-one batched mesh per part kind (4 nodes, 8 messages a frame). Ours: no shadow maps,
-``--webgl-antialiasing-mode=none``, a plain floor slab with line segments, one batched mesh for
-all parts (1 node, one atomic update a frame) with the low-poly hemisphere.
+chromium's default WebGL antialiasing, the design floor's grid shader under the metamodules, one
+batched mesh per part kind (4 nodes, 8 messages a frame), the control panel floating over the
+scene and the design view's camera. Ours: no shadow maps, ``--webgl-antialiasing-mode=none``,
+the floor as line segments, one batched mesh for all parts (1 node, one atomic update a frame)
+with the low-poly hemisphere, the panel docked beside the canvas (no pixel drawn under it), the
+camera framing the assembly's floor, straight runs of the foot traces merged.
 
 Run: .venv/bin/python bench/bench_studio.py [--edits 20] [--seconds 5] [--clients 5]
 Prints one line per figure (and the machine load, since the 2 cores are shared).
@@ -69,6 +71,23 @@ for (const name of ["drawElements", "drawArrays", "drawElementsInstanced", "draw
   requestAnimationFrame(tick);
 })();
 """
+# when the page first shows a recipe summary: the wall-clock time (Date.now(), the clock Python's
+# time.time() reads) of the second animation frame after the text changed in the DOM, by when
+# the frame painting it has been produced
+SHOWN = """
+window.__shown = {};
+(function watch() {
+  if (!document.body) { requestAnimationFrame(watch); return; }
+  let last = null;
+  new MutationObserver(() => {
+    const m = document.body.textContent.match(/Recipe: (\\d+)/);
+    if (!m || m[1] === last) return;
+    last = m[1];
+    const key = m[0];
+    requestAnimationFrame(() => requestAnimationFrame(() => { window.__shown[key] = Date.now(); }));
+  }).observe(document.body, {subtree: true, childList: true, characterData: true});
+})();
+"""
 RESET = "() => { window.__frames = 0; window.__gap = 0; window.__last = 0; "
 RESET += "window.__t0 = performance.now(); }"
 READ = "() => [window.__frames, window.__gap, performance.now() - window.__t0]"
@@ -76,6 +95,59 @@ READ = "() => [window.__frames, window.__gap, performance.now() - window.__t0]"
 
 def load() -> str:
     return " ".join(f"{v:.1f}" for v in os.getloadavg())
+
+
+def _profiles() -> dict[str, list[int]]:
+    """Chromium processes by their --user-data-dir (one per launched browser, shared by its
+    GPU, renderer and utility processes)."""
+    out: dict[str, list[int]] = {}
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                cmd = f.read().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:
+            continue
+        if "chrom" not in cmd or "--user-data-dir=" not in cmd:
+            continue
+        out.setdefault(cmd.split("--user-data-dir=")[1].split()[0], []).append(int(pid))
+    return out
+
+
+def launch(p, args: list[str]):
+    """(browser, its profile directory) for CPU accounting."""
+    before = set(_profiles())
+    browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=args)
+    new = [d for d in _profiles() if d not in before]
+    return browser, (new[0] if new else None)
+
+
+def chromium_cpu(profile: str | None) -> float:
+    """CPU seconds used so far by the live processes of one launched browser."""
+    if profile is None:
+        return float("nan")
+    tick = os.sysconf("SC_CLK_TCK")
+    total = 0.0
+    for pid in _profiles().get(profile, []):
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                st = f.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        total += (int(st[11]) + int(st[12])) / tick
+    return total
+
+
+class CpuMeter:
+    """Browser CPU milliseconds per drawn frame over a measurement (all its processes)."""
+
+    def __init__(self, profile: str | None) -> None:
+        self.profile = profile
+        self.c0 = chromium_cpu(profile)
+
+    def per_frame(self, fps: float, seconds: float) -> float:
+        return 1000.0 * (chromium_cpu(self.profile) - self.c0) / max(fps * seconds, 1e-9)
 
 
 def _toggle_edit(ui: StudioUI, n: int) -> None:
@@ -105,17 +177,34 @@ def edit_latency(ui: StudioUI, edits: int) -> list[float]:
     return lat
 
 
-def browser_latency(ui: StudioUI, pages, edits: int) -> list[float]:
-    """Seconds from an edit until every page shows the new recipe summary."""
-    lat = []
+def browser_latency(ui: StudioUI, pages, edits: int) -> tuple[list[float], list[float]]:
+    """Seconds from an edit until every page shows the new recipe summary: (on screen, from
+    the page's own clock (SHOWN); seen by Playwright's polling, which adds its own delay)."""
+    shown, seen = [], []
     for n in range(edits):
-        t0 = time.perf_counter()
-        _toggle_edit(ui, n)
         want = "Recipe: 11" if n % 2 == 0 else "Recipe: 10"
         for p in pages:
+            p.evaluate("() => { window.__shown = {}; }")
+        t0, w0 = time.perf_counter(), time.time()
+        _toggle_edit(ui, n)
+        for p in pages:
             p.get_by_text(want).first.wait_for(timeout=30_000)
-        lat.append(time.perf_counter() - t0)
-    return lat
+        seen.append(time.perf_counter() - t0)
+        at = []
+        for p in pages:
+            p.wait_for_function(f"() => window.__shown['{want}'] !== undefined", timeout=30_000)
+            at.append(p.evaluate(f"() => window.__shown['{want}']") / 1000.0 - w0)
+        shown.append(max(at))
+    return shown, seen
+
+
+def canvas_size(page) -> str:
+    """The three.js canvas: drawing buffer (device pixels) and CSS size, in the window."""
+    w, h, cw, ch = page.evaluate(
+        "() => { const c = document.querySelector('" + CANVAS + "'); "
+        "return [c.width, c.height, c.clientWidth, c.clientHeight]; }"
+    )
+    return f"canvas {cw}x{ch} drawn at {w}x{h} in a {VIEWPORT['width']}x{VIEWPORT['height']} window"
 
 
 def drawn(pages, seconds: float) -> list[tuple[float, float]]:
@@ -141,6 +230,7 @@ def timed(fn, counter):
 def open_page(browser, port: int, timeout_ms: int = 90_000):
     ctx = browser.new_context(viewport=VIEWPORT)
     ctx.add_init_script(COUNTERS)
+    ctx.add_init_script(SHOWN)
     page = ctx.new_page()
     t0 = time.perf_counter()
     page.goto(f"http://127.0.0.1:{port}/")
@@ -163,6 +253,10 @@ def old_scene(ui: StudioUI, on: bool) -> None:
 
     scene = ui.server.scene
     scene.configure_default_lights(enabled=True, cast_shadow=on)
+    if on:  # the old layout: the panel floating over the scene (drawn under it)
+        ui.server.gui.main_panel.float()
+    else:
+        ui.server.gui.main_panel.dock_right()
     if on:
         b = ui.bounds
         ui._old_grid = scene.add_grid(  # type: ignore[attr-defined]
@@ -219,8 +313,9 @@ class OldMetamoduleView:
             h.remove()
 
 
-def old_stream(ui: StudioUI, page, res: dict, seconds: float) -> tuple[float, float, float]:
-    """The old path replaying ``res`` at 10x: (updates/s sent, frames/s drawn, longest gap)."""
+def old_stream(ui: StudioUI, page, res: dict, seconds: float, profile: str | None):
+    """The old path replaying ``res`` at 10x: (updates/s sent, frames/s drawn, longest gap,
+    canvas size, browser CPU ms per drawn frame)."""
     from studio.assembly_playback import AssemblyTimeline
 
     tl = AssemblyTimeline(res["type"], res)
@@ -252,18 +347,22 @@ def old_stream(ui: StudioUI, page, res: dict, seconds: float) -> tuple[float, fl
     th = threading.Thread(target=loop, daemon=True)
     th.start()
     time.sleep(1.0)
+    meter, t0 = CpuMeter(profile), time.perf_counter()
     ((fps, gap),), rate = timed(lambda: drawn([page], seconds), lambda: sent[0])
+    cpu = meter.per_frame(fps, time.perf_counter() - t0)
+    size = canvas_size(page)
     stop.set()
     th.join()
     view.remove()
     floor.remove()
     ui.scene.set_visible(True)
-    return rate, fps, gap
+    return rate, fps, gap, size, cpu
 
 
-def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float):
+def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float, profile: str | None):
     """Ours: press Assemble and measure while the run is computed, then while replaying.
-    Returns ((updates/s, [(fps, gap) per page]) computing, (updates/s, [...]) replaying, result)."""
+    Returns ((updates/s, [(fps, gap) per page], still running, s waited, CPU ms per frame)
+    computing, (updates/s, [...], CPU ms per frame) replaying, result)."""
     ap = ui.assembly_panel
     ap.speed.value = "10x"
     ap.start()
@@ -272,7 +371,9 @@ def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float):
         time.sleep(0.05)
     waited = 300 - (end - time.monotonic())
     shown = lambda: ap.frames_shown  # noqa: E731
+    meter, t0 = CpuMeter(profile), time.perf_counter()
     computing, rate_c = timed(lambda: drawn(pages, seconds), shown)
+    cpu_c = meter.per_frame(computing[0][0], time.perf_counter() - t0)
     still = ui.jobs.get(ap.job_id).state == "running"
     job = jobs.wait(ap.job_id, 600)
     while ap.timeline is None:
@@ -282,9 +383,11 @@ def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float):
     ap._t = 0.0
     ap._replay("Play")
     time.sleep(1.0)
+    meter, t0 = CpuMeter(profile), time.perf_counter()
     replay, rate_r = timed(lambda: drawn(pages, seconds), shown)
+    cpu_r = meter.per_frame(replay[0][0], time.perf_counter() - t0)
     ap._replay("Pause")
-    return (rate_c, computing, still, waited), (rate_r, replay), job.result
+    return (rate_c, computing, still, waited, cpu_c), (rate_r, replay, cpu_r), job.result
 
 
 def main() -> int:
@@ -309,8 +412,8 @@ def main() -> int:
             f"(target < 0.5 s)"
         )
         with sync_playwright() as p:
-            old_b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS_OLD)
-            new_b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+            old_b, old_prof = launch(p, ARGS_OLD)
+            new_b, new_prof = launch(p, ARGS)
             n_edits = 2 * max(2, args.edits // 4)  # even: each run ends on the chair
 
             old_scene(ui, True)
@@ -323,24 +426,30 @@ def main() -> int:
             octx.close()
             new_lat = browser_latency(ui, [npage], n_edits)
             print(
-                f"edit -> recipe visible in 1 browser: ours median "
-                f"{statistics.median(new_lat):.3f} s (max {max(new_lat):.3f}), old path median "
-                f"{statistics.median(old_lat):.3f} s (max {max(old_lat):.3f}), {n_edits} edits "
-                f"each (target < 0.5 s); load {load()}"
+                f"edit -> recipe on screen in 1 browser (page clock): ours median "
+                f"{statistics.median(new_lat[0]):.3f} s (max {max(new_lat[0]):.3f}), old path "
+                f"median {statistics.median(old_lat[0]):.3f} s (max {max(old_lat[0]):.3f}), "
+                f"{n_edits} edits each (target < 0.5 s); load {load()}"
+            )
+            print(
+                f"  seen by Playwright's polling: ours median {statistics.median(new_lat[1]):.3f} s "
+                f"(max {max(new_lat[1]):.3f}), old path median {statistics.median(old_lat[1]):.3f} s "
+                f"(max {max(old_lat[1]):.3f})"
             )
 
             ui.load_cells("two cubes", centred(eight_metamodule_recipe_cells(), ui.bounds))
             ui.worker.wait_idle(60)
             assert ui.outcome is not None and ui.outcome.ok, ui.outcome and ui.outcome.error
             n = len(ui.outcome.recipe.seeds)
-            (rate_c, comp, still, waited), (rate_r, rep), res = new_stream(
-                ui, jobs, [npage], args.seconds
+            (rate_c, comp, still, waited, cpu_c), (rate_r, rep, cpu_r), res = new_stream(
+                ui, jobs, [npage], args.seconds, new_prof
             )
+            size = canvas_size(npage)
             ui.assembly_panel._replay("Close")
             nctx.close()
             old_scene(ui, True)
             octx, opage, _ = open_page(old_b, ui.port)
-            rate_o, fps_o, gap_o = old_stream(ui, opage, res, args.seconds)
+            rate_o, fps_o, gap_o, size_o, cpu_o = old_stream(ui, opage, res, args.seconds, old_prof)
             octx.close()
             old_scene(ui, False)
             print(f"assembly stream, {n} metamodules, 1 headless client 960x640:")
@@ -348,15 +457,16 @@ def main() -> int:
                 f"  ours while computing{'' if still else ' (the run ended during it)'}, "
                 f"from {waited:.1f} s after Assemble (first records): "
                 f"sent {rate_c:.1f} updates/s, drawn {comp[0][0]:.1f} frames/s, longest gap "
-                f"{comp[0][1]:.2f} s"
+                f"{comp[0][1]:.2f} s, browser CPU {cpu_c:.0f} ms per drawn frame"
             )
             print(
                 f"  ours replaying: sent {rate_r:.1f} updates/s, drawn {rep[0][0]:.1f} frames/s, "
-                f"longest gap {rep[0][1]:.2f} s"
+                f"longest gap {rep[0][1]:.2f} s, browser CPU {cpu_r:.0f} ms per drawn frame; {size}"
             )
             print(
                 f"  old path replaying: sent {rate_o:.1f} updates/s, drawn {fps_o:.1f} frames/s, "
-                f"longest gap {gap_o:.2f} s   (target >= 30 frames/s); load {load()}"
+                f"longest gap {gap_o:.2f} s, browser CPU {cpu_o:.0f} ms per drawn frame; {size_o}"
+                f"   (target >= 30 frames/s); load {load()}"
             )
 
             pages, ctxs = [], []
@@ -386,10 +496,11 @@ def main() -> int:
             ui.worker.wait_idle(60)
             for pg in pages:
                 pg.get_by_text("Recipe: 10").first.wait_for(timeout=60_000)
-            lat = browser_latency(ui, pages, 4)
+            shown, seen = browser_latency(ui, pages, 4)
             print(
-                f"edit -> recipe visible in all {len(pages)} browsers: median "
-                f"{statistics.median(lat):.3f} s, max {max(lat):.3f} s"
+                f"edit -> recipe on screen in all {len(pages)} browsers (page clocks): median "
+                f"{statistics.median(shown):.3f} s, max {max(shown):.3f} s; seen by Playwright: "
+                f"median {statistics.median(seen):.3f} s, max {max(seen):.3f} s"
             )
             for ctx in ctxs:
                 ctx.close()

@@ -157,8 +157,48 @@ def test_assembly_replay_matches_trace(ui):
     for t in np.linspace(0.0, tl.duration, 7):
         pos, _ = ap.source.frame(t)
         np.testing.assert_allclose(pos.reshape(-1, 8, 3), tl.poses(t)[1], atol=1e-9)
+    # the traces' straight runs are merged: fewer segments, the same cells covered
+    assert ap._trace_node is not None
+    merged = np.asarray(ap._trace_node.points).reshape(-1, 2, 3)
+    full = sum(len(t) - 1 for t in tl.foot_traces() if len(t) > 1)
+    assert 0 < len(merged) <= full
     ap._replay("Close")
     assert ap.view is None
+    assert tuple(ui.server.initial_camera.look_at) == pytest.approx(ui.design_camera[1])
+
+
+def test_merged_path_and_framing():
+    from studio.ui.assembly_panel import framing, merged_path
+
+    pts = np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0], [2, 1, 0], [2, 2, 0], [1, 2, 0], [2, 2, 0]])
+    got = merged_path(pts.astype(float))
+    # corners, the step back and both ends stay; the points inside straight runs go
+    assert got.tolist() == [[0, 0, 0], [2, 0, 0], [2, 2, 0], [1, 2, 0], [2, 2, 0]]
+    # every point of the polyline lies on a merged segment
+    for p in pts:
+        d = [
+            np.linalg.norm(np.cross(b - a, p - a)) + max(0, np.dot(p - a, p - b))
+            for a, b in zip(got[:-1], got[1:], strict=True)
+        ]
+        assert min(d) < 1e-9
+    lo, hi = np.array([-3.0, 2.0, 0.0]), np.array([17.0, 12.0, 3.0])
+    pos, at = framing(lo, hi)
+    assert at[:2] == pytest.approx([7.0, 7.0])
+    # through a 75 degree (vertical, viser's default) camera on a canvas 0.9 as wide as high,
+    # the floor's corners are all in the picture, and not all of them well inside it (the floor fills the view)
+    f = at - pos
+    f /= np.linalg.norm(f)
+    r = np.cross(f, [0.0, 0.0, 1.0])
+    r /= np.linalg.norm(r)
+    u = np.cross(r, f)
+    t = np.tan(np.radians(37.5))
+    ndc = []
+    for x in (lo[0], hi[0]):
+        for y in (lo[1], hi[1]):
+            v = np.array([x, y, 0.0]) - pos
+            ndc.append((abs(v @ r / (v @ f) / (0.9 * t)), abs(v @ u / (v @ f) / t)))
+    assert np.max(ndc) <= 1.0 + 1e-9
+    assert np.max(ndc) > 0.95
 
 
 def test_mujoco_world_streams_frames(ui):

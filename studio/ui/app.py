@@ -40,6 +40,10 @@ class StudioUI:
     ) -> None:
         self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
         self.server.gui.configure_theme(control_width="large", dark_mode=False)
+        # the panel docked to the right edge instead of floating over the scene: the canvas is
+        # the area beside it, so no pixel is drawn under the panel (a software renderer pays
+        # per pixel; bench/bench_studio.py)
+        self.server.gui.main_panel.dock_right()
         if not environment:
             # the default HDRI stalls software-rendered (headless) browsers for seconds, and the
             # default light's 3 cascaded shadow maps cost more than the rest of a frame
@@ -69,6 +73,8 @@ class StudioUI:
         cx, cy = self.bounds.nx / 2, self.bounds.ny / 2
         self.server.initial_camera.position = (cx + 5.0, cy - 9.0, 7.5)
         self.server.initial_camera.look_at = (cx, cy, 1.0)
+        self.design_camera = ((cx + 5.0, cy - 9.0, 7.5), (cx, cy, 1.0))
+        """(position, look_at) of the design view, restored when the assembly view closes."""
         _preload()
         self._build_panels()
         self.refresh()
@@ -181,6 +187,18 @@ class StudioUI:
             self.editor.set_cells(cells)
             self.design_name = name
         self.edited()
+
+    def point_cameras(self, position, look_at) -> None:
+        """Move every connected browser's camera (and new browsers' first one) to look at
+        ``look_at`` from ``position`` (cells)."""
+        pos = tuple(float(v) for v in position)
+        at = tuple(float(v) for v in look_at)
+        self.server.initial_camera.position = pos
+        self.server.initial_camera.look_at = at
+        for client in list(self.server.get_clients().values()):
+            with client.atomic():
+                client.camera.position = pos
+                client.camera.look_at = at
 
     def close(self) -> None:
         if self._scene_timer is not None:

@@ -62,6 +62,54 @@ def result_figures(res: dict[str, Any]) -> str:
     return "\n\n".join(lines)
 
 
+def _in_view(pos, at, pts, fov_deg: float, aspect: float) -> bool:
+    f = (at - pos) / np.linalg.norm(at - pos)
+    r = np.cross(f, [0.0, 0.0, 1.0])
+    r /= np.linalg.norm(r)
+    u = np.cross(r, f)
+    v = pts - pos
+    depth = v @ f
+    t = np.tan(np.radians(fov_deg) / 2)
+    return bool(
+        np.all(depth > 0)
+        and np.all(np.abs(v @ r / depth) <= aspect * t)
+        and np.all(np.abs(v @ u / depth) <= t)
+    )
+
+
+def framing(lo: np.ndarray, hi: np.ndarray, fov_deg: float = 75.0, aspect: float = 0.9):
+    """(camera position, look-at point): the nearest camera, from the design view's direction
+    (in front, to the right, above), that has the whole floor rectangle lo..hi (cells) in its
+    picture (vertical field of view ``fov_deg``, that of viser's default camera; canvas
+    ``aspect`` = width / height: the docked panel leaves a 960x640 window a canvas of about
+    0.9)."""
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    centre = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.0])
+    corners = np.array([[x, y, 0.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])])
+    direction = np.array([5.0, -9.0, 7.5]) / np.linalg.norm([5.0, -9.0, 7.5])
+    near, far = 1.0, 1000.0
+    for _ in range(40):  # the smallest distance at which the corners are in the picture
+        mid = (near + far) / 2
+        if _in_view(centre + direction * mid, centre, corners, fov_deg, aspect):
+            far = mid
+        else:
+            near = mid
+    return centre + direction * max(far, 6.0), centre
+
+
+def merged_path(pts: np.ndarray) -> np.ndarray:
+    """The polyline ``pts`` without its inner points that lie on a straight run (fewer segments
+    to draw, the same lines)."""
+    pts = np.asarray(pts, dtype=np.float64)
+    if len(pts) < 3:
+        return pts
+    d = np.diff(pts, axis=0)
+    d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+    turn = np.linalg.norm(np.cross(d[:-1], d[1:]), axis=1) > 1e-9
+    turn |= np.einsum("ij,ij->i", d[:-1], d[1:]) < 0  # a step back is a corner too
+    return pts[np.concatenate([[True], turn, [True]])]
+
+
 def lattice_lines(lo: np.ndarray, hi: np.ndarray, z: float) -> np.ndarray:
     """(S, 2, 3) segments of the cell lines of the floor rectangle lo..hi (cells) at height z."""
     xs, ys = np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1)
@@ -112,6 +160,8 @@ class AssemblyPanel:
         self.latest_while_computing = 0.0
         """The latest simulated time drawn before the job finished (s)."""
         self._computing = False
+        self._goal: np.ndarray | None = None
+        """The cells of the recipe being assembled (the floor is drawn under starts and goal)."""
         self.button.on_click(lambda _: self.start())
         self.play.on_click(lambda ev: self._replay(ev.target.value))
         self._auto = False
@@ -149,6 +199,7 @@ class AssemblyPanel:
             "seed": int(self.seed.value),
         }
         self._computing = True
+        self._goal = np.array([c for seed in outcome.recipe.seeds for c in seed.cells], float)
         self.timeline = None
         self.result = None
         self.streamed = 0
@@ -222,21 +273,27 @@ class AssemblyPanel:
             material="toon3" if light else "standard",
         )
         feet = np.array([s["cell"] for s in starts] or [[0, 0, 0]], dtype=float)
-        self._draw_floor(feet)
+        lo, hi = self._draw_floor(feet)
+        if len(starts):
+            self.ui.point_cameras(*framing(lo, hi))
         self.ui.scene.set_visible(False)
         self.ui.scene.set_floor_visible(False)
         if len(starts):
             self.view.update(*source.frame(0.0))
 
-    def _draw_floor(self, pts: np.ndarray) -> None:
+    def _draw_floor(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The connector floor under starts and goal as cell lines; with shadows also a slab.
 
         A software renderer pays per pixel covered: a slab under the metamodules (any material)
         or the design floor's grid shader cost it more than all the metamodules together, so
         the light scene draws the lattice lines only, on the white background."""
         b = self.ui.bounds
-        lo = np.minimum(np.floor(pts.min(axis=0)), 0) - 2
-        hi = np.maximum(np.ceil(pts.max(axis=0)) + 1, [b.nx, b.ny, 0]) + 2
+        if self._goal is not None and len(self._goal):
+            pts = np.concatenate([pts, self._goal])
+        else:  # a result given directly: its goal is somewhere on the design floor
+            pts = np.concatenate([pts, [[0, 0, 0], [b.nx - 1, b.ny - 1, 0]]])
+        lo = np.floor(pts.min(axis=0)) - 2
+        hi = np.ceil(pts.max(axis=0)) + 3
         scene = self.ui.server.scene
         if self.ui.scene.shadows:
             self._nodes.append(
@@ -257,6 +314,7 @@ class AssemblyPanel:
                 thickness_units="screen",
             )
         )
+        return lo, hi
 
     def show_result(self, res: dict[str, Any]) -> None:
         """The finished run: figures, timeline and traces (also for a result given directly)."""
@@ -289,7 +347,7 @@ class AssemblyPanel:
         for m, pts in enumerate(self.timeline.foot_traces()):
             if len(pts) < 2:
                 continue
-            p = pts + np.array([0.0, 0.0, 0.02])
+            p = merged_path(pts) + np.array([0.0, 0.0, 0.02])
             segs.append(np.stack([p[:-1], p[1:]], axis=1))
             cols.append(np.tile(np.array(seed_colour(m), np.uint8), (len(p) - 1, 2, 1)))
         if segs:
@@ -335,6 +393,7 @@ class AssemblyPanel:
             self.close_view()
             self.ui.scene.set_visible(True)
             self.ui.scene.set_floor_visible(True)
+            self.ui.point_cameras(*self.ui.design_camera)
 
     def _start_player(self) -> None:
         if self._playing.is_set() and self._player is not None and self._player.is_alive():
