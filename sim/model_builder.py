@@ -73,16 +73,21 @@ class PhysicsParams:
 
 @dataclass(frozen=True)
 class ModulePlacement:
-    """One module of a structure at its home pose."""
+    """One module of a structure at its home pose, or turned from it by ``angles``."""
 
     name: str
     """Prefix of its bodies, joints and actuators (``<name>.<part>``)."""
     rot: np.ndarray
-    """(3, 3) rotation of the module frame into the world (integer matrix)."""
+    """(3, 3) rotation of the module frame into the world (integer matrix); with ``angles``,
+    the frame of part 0 (A_outer)."""
     pos: np.ndarray
     """(3,) centre of cube A in the world (cells)."""
     actuated: tuple[bool, bool, bool] = (True, True, True)
     """Which of the module's three joints exist (actuated); the others are rigid."""
+    angles: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Joint angles (rad) the module is built at, in the hinges' sense (part k + 1 turned about
+    joint k relative to part k): the model's joint positions count from this configuration
+    (q = 0 there), so a structure can start exactly in a metamodule's lattice configuration."""
 
 
 @dataclass(frozen=True)
@@ -125,11 +130,23 @@ def _quat(rot: np.ndarray) -> np.ndarray:
     return q
 
 
+def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    x, y, z = np.asarray(axis, dtype=np.float64) / np.linalg.norm(axis)
+    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
+
+
 def part_world_pose(m: ModulePlacement, part: int) -> tuple[np.ndarray, np.ndarray]:
-    """Home-pose rotation (3, 3) and cube centre (3,) in cells of one part of a module."""
+    """Rotation (3, 3) and cube centre (3,) in cells of one part of a module, at its home pose
+    turned by ``m.angles`` (each joint about its axis through its point, module frame)."""
     rot = np.asarray(m.rot, dtype=np.float64)
-    centre = np.asarray(m.pos, dtype=np.float64) + rot @ np.array([MODULE_PART_CUBE[part], 0, 0])
-    return rot, centre
+    turn, shift = np.eye(3), np.zeros(3)  # part k's pose relative to the home pose
+    for k in range(part):  # joint k lies between parts k and k + 1, fixed in part k's frame
+        r = _axis_rotation(MODULE_JOINT_DIRS[k], float(m.angles[k]))
+        shift = shift + turn @ (MODULE_JOINT_POINTS[k] - r @ MODULE_JOINT_POINTS[k])
+        turn = turn @ r
+    local = turn @ np.array([MODULE_PART_CUBE[part], 0.0, 0.0]) + shift
+    return rot @ turn, np.asarray(m.pos, dtype=np.float64) + rot @ local
 
 
 def _set_inertial(body: mujoco.MjsBody, mass: float, radius_m: float) -> None:
@@ -229,7 +246,9 @@ def add_structure(
     offset = np.zeros(3) if offset is None else np.asarray(offset, dtype=np.float64)
     shift = offset + np.array([0.0, 0.0, structure.lift])
     mods = [
-        ModulePlacement(m.name, np.asarray(m.rot), np.asarray(m.pos) + shift, m.actuated)
+        ModulePlacement(
+            m.name, np.asarray(m.rot), np.asarray(m.pos) + shift, m.actuated, tuple(m.angles)
+        )
         for m in structure.modules
     ]
     world_pose = (np.eye(3), np.zeros(3))

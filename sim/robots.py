@@ -189,7 +189,11 @@ def structure_from_json(data: dict) -> Structure:
             act = tuple(bool(a) for a in m.get("actuated", (True, True, True)))
             if len(act) != 3:
                 raise ValueError(f"modules[{i}].actuated must be 3 booleans")
-            mods.append(ModulePlacement(str(m.get("name", f"m{i}")), rot, pos, act))
+            deg = np.asarray(m.get("angles_deg", (0.0, 0.0, 0.0)), dtype=np.float64)
+            if deg.shape != (3,) or not np.all(np.isfinite(deg)):
+                raise ValueError(f"modules[{i}].angles_deg must be 3 numbers")
+            angles = tuple(float(a) for a in np.radians(deg))
+            mods.append(ModulePlacement(str(m.get("name", f"m{i}")), rot, pos, act, angles))
         bolts = []
         for i, b in enumerate(data.get("bolts", [])):
             a, pa, bb, pb = (int(v) for v in b)

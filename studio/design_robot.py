@@ -3,11 +3,11 @@
 Every seed of the recipe is a metamodule in a lattice configuration; its two modules go where
 the recipe puts them (planner.kinematics poses), and bolts join each module pair of a metamodule
 (M1's B_outer to M2's A_outer, as sim.model_builder.metamodule_structure) and every two
-face-adjacent cubes of different metamodules, on the hemispheres that own those faces. The
-structure file (docs/locomotion.md) places modules at their home pose (all joints at 0), so each
-module gets the lattice rotation whose joint axes match the configuration's: exactly when one
-exists, else the one matching the cubes and the outer joint of cube A (``inexact`` counts those:
-their cube-B outer joint turns about another body diagonal than in the design).
+face-adjacent cubes of different metamodules, on the hemispheres that own those faces. Each
+module is written as the frame of its part A_outer (``rot``), cube A's centre (``pos``) and the
+joint angles of its configuration (``angles_deg``, sim.model_builder.ModulePlacement.angles), so
+the model is built exactly in the design's configuration, every part where the recipe puts it;
+the joints count from there (the gait oscillates about the design's shape).
 """
 
 from __future__ import annotations
@@ -20,8 +20,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-
-from planner.lattice import ROTATIONS
 
 JOINT_DIRS = np.array([[-1.0, 1.0, 1.0], [1.0, 0.0, 0.0], [1.0, 1.0, 1.0]])
 """Module joint axes in the module frame (j1 cube A's outer, j2 centre, j3 cube B's outer)."""
@@ -37,52 +35,51 @@ class DesignStructure:
     """The structure file's content (sim.robots.structure_from_json)."""
     modules: int
     joints: int
-    inexact: int
-    """Modules whose home-pose axes differ from the design's configuration (see module doc)."""
+    turned: int
+    """Modules whose configuration turns at least one joint away from the home pose."""
 
 
-def _parallel(a: np.ndarray, b: np.ndarray) -> bool:
-    return abs(abs(float(a @ b)) - float(np.linalg.norm(a) * np.linalg.norm(b))) < 1e-6
+def _joint_angle(rel: np.ndarray, axis: np.ndarray) -> float:
+    """The angle (rad) of the rotation ``rel`` about ``axis``; raises if it turns about another."""
+    a = np.asarray(axis, dtype=np.float64) / np.linalg.norm(axis)
+    vee = np.array([rel[2, 1] - rel[1, 2], rel[0, 2] - rel[2, 0], rel[1, 0] - rel[0, 1]])
+    angle = float(np.arctan2(0.5 * vee @ a, 0.5 * (np.trace(rel) - 1.0)))
+    x, y, z = a
+    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    turn = np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
+    if not np.allclose(turn, rel, atol=1e-6):
+        raise ValueError("a module of the recipe is not in a configuration of its joints")
+    return angle
 
 
-def _module_rotation(frames: np.ndarray, centres: np.ndarray) -> tuple[np.ndarray, bool]:
-    """A lattice rotation for a module whose 4 parts have frames ``frames`` (4, 3, 3)."""
-    ab = np.rint(centres[2] - centres[0])
-    j1, j3 = frames[0] @ JOINT_DIRS[0], frames[2] @ JOINT_DIRS[2]
-    fallback = None
-    for rot in ROTATIONS:
-        r = rot.astype(np.float64)
-        if not np.array_equal(np.rint(r[:, 0]), ab) or not _parallel(r @ JOINT_DIRS[0], j1):
-            continue
-        if _parallel(r @ JOINT_DIRS[2], j3):
-            return r, True
-        fallback = r if fallback is None else fallback
-    if fallback is None:  # cannot happen for a lattice configuration
-        raise ValueError("a module of the recipe is not on the lattice")
-    return fallback, False
+def module_angles(frames: np.ndarray) -> tuple[float, float, float]:
+    """Joint angles (rad) of a module whose 4 parts have module frames ``frames`` (4, 3, 3):
+    part k + 1's frame is part k's turned about joint k (sim's hinge sense)."""
+    return tuple(_joint_angle(frames[k].T @ frames[k + 1], JOINT_DIRS[k]) for k in range(3))  # type: ignore[return-value]
 
 
 def design_structure(recipe, name: str = "design") -> DesignStructure:
     """The structure of a built ``recipe`` (planner.recipes.Recipe)."""
     from studio.ui.metamodules import display_rotations, seed_pose
 
-    modules, bolts, inexact = [], [], 0
+    modules, bolts, turned = [], [], 0
     cube_owner: dict[tuple[int, int, int], tuple[int, int, np.ndarray, np.ndarray]] = {}
     for s, seed in enumerate(recipe.seeds):
         poses = seed_pose(recipe.type_name, seed)
         frames = display_rotations(recipe.type_name, poses.rot)  # module frames of the parts
         for k in range(2):
             parts = slice(4 * k, 4 * k + 4)
-            rot, exact = _module_rotation(frames[parts], poses.pos[parts])
-            inexact += not exact
+            angles = module_angles(frames[parts])
+            turned += any(abs(a) > 1e-9 for a in angles)
             mi = len(modules)
             modules.append(
                 {
                     "name": f"s{s + 1}.M{k + 1}",
-                    "rot": rot.astype(int).tolist(),
+                    "rot": np.rint(frames[4 * k]).astype(int).tolist(),
                     # cube A's centre in sim's lattice (cube centres on integers)
                     "pos": np.rint(poses.pos[4 * k] - 0.5).astype(int).tolist(),
                     "actuated": [True, True, True],
+                    "angles_deg": [round(float(np.degrees(a)), 6) for a in angles],
                 }
             )
             for c in (0, 1):  # cube A (parts 0, 1) and cube B (parts 2, 3) of this module
@@ -99,7 +96,7 @@ def design_structure(recipe, name: str = "design") -> DesignStructure:
             theirs = int(other[2][int(np.argmax(other[3] @ -n))])
             bolts.append([mi, mine, other[1], theirs])
     structure = {"name": name, "modules": modules, "bolts": bolts}
-    return DesignStructure(structure, len(modules), 3 * len(modules), inexact)
+    return DesignStructure(structure, len(modules), 3 * len(modules), turned)
 
 
 def structure_dir() -> Path:

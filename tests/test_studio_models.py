@@ -76,3 +76,42 @@ def test_design_structure_stands_on_the_recipe_cells():
     want = np.array(out.recipe.cells)
     got, want = got - got.min(axis=0), want - want.min(axis=0)
     assert sorted(map(tuple, got.tolist())) == sorted(map(tuple, want.tolist()))
+
+
+def test_design_robot_is_built_in_the_recipe_configurations():
+    """The chair's 20 modules (3 with turned joints, once only approximated at the home pose):
+    at q = 0 every part body of the MuJoCo model has the design's module frame and cube."""
+    pytest.importorskip("mujoco")
+    import mujoco
+
+    from sim.model_builder import PhysicsParams, part_name
+    from sim.robots import robot_from_structure, structure_from_json
+    from studio.design_robot import design_structure
+    from studio.ui.metamodules import display_rotations, seed_pose
+
+    cells = centred(service.load_template("chair")[1], Bounds())
+    out = service.generate_recipe(cells, "SRZ", time_limit_s=30)
+    assert out.ok, out.error
+    ds = design_structure(out.recipe, "chair")
+    assert ds.modules == 20 and ds.turned > 0
+    turned = [m for m in ds.structure["modules"] if any(m["angles_deg"])]
+    assert len(turned) == ds.turned
+    model = robot_from_structure(structure_from_json(ds.structure)).compile(PhysicsParams())
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    assert np.allclose(data.qpos[7:], 0.0)  # the joints count from the design's configuration
+    root = None
+    for s, seed in enumerate(out.recipe.seeds):
+        poses = seed_pose(out.recipe.type_name, seed)
+        frames = display_rotations(out.recipe.type_name, poses.rot)
+        for k in range(2):
+            for p in range(4):
+                body = model.body(part_name(f"s{s + 1}.M{k + 1}", p)).id
+                got_rot = data.xmat[body].reshape(3, 3)
+                got_pos = data.xpos[body] / 0.11
+                want_pos = poses.pos[4 * k + p]
+                if root is None:  # the model is placed on the floor: compare relative to it
+                    root = (got_rot @ frames[4 * k + p].T, got_pos - want_pos)
+                np.testing.assert_allclose(got_rot, root[0] @ frames[4 * k + p], atol=1e-6)
+                np.testing.assert_allclose(got_pos, root[0] @ want_pos + root[1], atol=1e-6)
+    assert np.allclose(root[0], np.eye(3), atol=1e-6)

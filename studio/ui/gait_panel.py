@@ -131,14 +131,9 @@ class GaitPanel:
         except (ValueError, OSError) as exc:
             self.say(f"**The current design cannot be a gait robot:** {exc}")
             return None
-        note = (
-            f"; {ds.inexact} modules have their cube-B outer joint about another diagonal "
-            "(structure files start at the home pose)"
-            if ds.inexact
-            else ""
-        )
         return path, (
-            f"the current design **{name}** ({ds.modules} modules, {ds.joints} joints{note})"
+            f"the current design **{name}** ({ds.modules} modules, {ds.joints} joints; built in "
+            f"the recipe's configurations, {ds.turned} modules with turned joints)"
         )
 
     def cancel(self) -> None:
