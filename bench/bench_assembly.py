@@ -1,7 +1,10 @@
 """Benchmark of the lattice-world assembly (issue 4): Table I wall time, scaling in N, templates.
 
-Default: the wall time of `roombots table1` (48 runs on 2 processes; approach maps cached on
-disk after the first run, so it is timed twice: cold cache, then warm) and, for 4, 8, 16, 32 and
+Default: the wall time of `roombots table1` (48 runs on 2 processes; recipes and approach maps
+cached on disk after the first run, so it is timed twice: cold cache, then warm; `--baseline
+REV` times the code of git revision REV the same way right after ours, e.g. `--baseline
+a954d7f`, the code before the speed work; `--empty-cache`: cold = an empty cache, every cloud,
+floor and map table built) and, for 4, 8, 16, 32 and
 64 metamodules assembling a two-layer slab (SRZ, our strategy), the wall time, simulated time,
 moves, success and the growth exponent of wall time per simulated second against N.
 
@@ -9,6 +12,7 @@ moves, success and the growth exponent of wall time per simulated second against
 furniture template and every type in `--types` (default SRZ) that has a recipe for it.
 
     .venv/bin/python bench/bench_assembly.py [--sizes 4,8,16] [--no-table1]
+    .venv/bin/python bench/bench_assembly.py --sizes "" --baseline a954d7f [--empty-cache]
     .venv/bin/python bench/bench_assembly.py --templates [--seeds 100] [--types SRZ,SRS]
 """
 
@@ -36,34 +40,73 @@ def _load() -> str:
     return f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
 
 
-def bench_table1(cold: bool = True) -> None:
-    env = dict(os.environ)
-    if cold:
-        # a fresh approach-map cache (the cloud and floor tables stay: they are one-time)
-        from planner.clouds import cache_dir
+def _table1_tree(rev: str) -> pathlib.Path:
+    """The code of git revision ``rev`` (planner, studio, templates) in a temporary folder."""
+    tree = pathlib.Path(tempfile.mkdtemp(prefix=f"rb-{rev[:10]}-"))
+    archive = subprocess.run(
+        ["git", "-C", str(ROOT), "archive", rev, "planner", "studio", "web_assets"],
+        check=True,
+        capture_output=True,
+    ).stdout
+    subprocess.run(["tar", "-x", "-C", str(tree)], input=archive, check=True)
+    return tree
 
-        tmp = tempfile.mkdtemp(prefix="rb-cache-")
-        for p in cache_dir().iterdir():
-            if p.name != "approach":
-                os.symlink(p, pathlib.Path(tmp) / p.name)
-        env["ROOMBOTS_CACHE"] = tmp
-    for label in ("cold maps", "warm maps") if cold else ("warm maps",):
-        out = tempfile.mkdtemp(prefix="table1-")
-        t0 = time.perf_counter()
-        subprocess.run(
-            [str(ROOT / ".venv/bin/roombots"), "table1", "--out", out],
-            check=True,
-            capture_output=True,
-            env=env,
-        )
-        print(
-            f"roombots table1 ({label}): {time.perf_counter() - t0:.1f} s wall "
-            f"(target < 30 s; {_load()})",
-            flush=True,
-        )
-        shutil.rmtree(out, ignore_errors=True)
-    if cold:
-        shutil.rmtree(tmp, ignore_errors=True)
+
+def _time_table1(tree: pathlib.Path, env: dict) -> tuple[float, str]:
+    out = tempfile.mkdtemp(prefix="table1-")
+    t0 = time.perf_counter()
+    # python -m from the tree's root: its planner and studio, not the installed ones
+    subprocess.run(
+        [str(ROOT / ".venv/bin/python"), "-m", "studio.cli", "table1", "--out", out],
+        check=True,
+        capture_output=True,
+        env=env,
+        cwd=tree,
+    )
+    wall = time.perf_counter() - t0
+    summary = pathlib.Path(out, "table1.md").read_text().split("## Summary")[1].split("\n\n")[1]
+    shutil.rmtree(out, ignore_errors=True)
+    return wall, summary
+
+
+def bench_table1(cold: bool = True, baseline: str | None = None, empty: bool = False) -> None:
+    """Wall time of `roombots table1`: ours (this tree) and, with ``baseline``, the code of that
+    git revision, one after the other in the same run. Cold: a fresh cache without approach
+    maps and recipes (the cloud and floor tables stay: they are one-time), or with ``empty``
+    an empty cache (every table built). Warm: the same cache again."""
+    from planner.clouds import cache_dir
+
+    trees = [("ours", ROOT)]
+    if baseline:
+        trees.append((f"baseline {baseline}", _table1_tree(baseline)))
+    summaries = {}
+    for name, tree in trees:
+        env = dict(os.environ)
+        tmp = None
+        if cold:
+            tmp = tempfile.mkdtemp(prefix="rb-cache-")
+            if not empty:
+                for p in cache_dir().iterdir():
+                    if p.name not in ("approach", "recipes"):
+                        os.symlink(p, pathlib.Path(tmp) / p.name)
+            env["ROOMBOTS_CACHE"] = tmp
+        labels = ("empty cache" if empty else "cold maps", "warm") if cold else ("warm",)
+        for label in labels:
+            wall, summaries[name] = _time_table1(tree, env)
+            print(
+                f"roombots table1, {name:22} ({label}): {wall:6.1f} s wall "
+                f"(target < 30 s warm; {_load()})",
+                flush=True,
+            )
+        if tmp:
+            shutil.rmtree(tmp, ignore_errors=True)
+        if tree != ROOT:
+            shutil.rmtree(tree, ignore_errors=True)
+    for name, summary in summaries.items():
+        print(f"\nTable I summary, {name}:\n{summary}")
+    if len(summaries) == 2:
+        same = len(set(summaries.values())) == 1
+        print("same summary as the baseline" if same else "SUMMARY DIFFERS from the baseline")
 
 
 def bench_scaling(sizes) -> None:
@@ -134,6 +177,8 @@ def main(argv=None) -> None:
     ap.add_argument("--sizes", default="4,8,16,32,64")
     ap.add_argument("--no-table1", action="store_true")
     ap.add_argument("--warm-only", action="store_true", help="time table1 with the cache as is")
+    ap.add_argument("--baseline", help="also time table1 at this git revision (e.g. a954d7f)")
+    ap.add_argument("--empty-cache", action="store_true", help="cold = an empty cache")
     ap.add_argument("--templates", action="store_true")
     ap.add_argument("--seeds", type=int, default=100)
     ap.add_argument("--types", default="SRZ")
@@ -142,7 +187,7 @@ def main(argv=None) -> None:
         bench_templates(a.seeds, a.types.split(","))
         return
     if not a.no_table1:
-        bench_table1(cold=not a.warm_only)
+        bench_table1(not a.warm_only, a.baseline, a.empty_cache)
     bench_scaling([int(v) for v in a.sizes.split(",") if v])
 
 

@@ -13,10 +13,18 @@ import functools
 
 import numpy as np
 
-from planner.clouds import cloud_table
+from planner.clouds import N_LOCAL, cloud_table
 from planner.configurations import config_table
 from planner.lattice import ROT_COMPOSE
-from planner.moves import FREE_CUBE, _rotated_cells, _rotated_faces, _rotated_local, _rows_from
+from planner.moves import (
+    FREE_CUBE,
+    _face_down,
+    _local_body,
+    _rotated_cells,
+    _rotated_faces,
+    _rotated_local,
+    _rows_from,
+)
 from planner.occupancy import OccupancyGrid
 
 PER_POSE = 4
@@ -73,6 +81,78 @@ def expand(
 
 
 def _expand(type_name, end, rots, cells, configs, grid, seen):
+    """One chunk of ``expand``: the same result as _reference_expand, with the grid looked up
+    once around each pose (OccupancyGrid.near, as planner.moves does) and every candidate's
+    end pose, landing and cloud read from those arrays by local cell index."""
+    table = config_table(type_name)
+    per = [_rows_from(type_name, end, int(c)) for c in configs.tolist()]
+    lens = np.array([len(p[2]) for p in per])
+    owner = np.repeat(np.arange(len(per)), lens)
+    tgt = np.concatenate([p[2] for p in per])
+    rot = rots[owner]
+    near = [
+        grid.near(c, _rotated_local(r), ("moves.local", r))
+        for r, c in zip(rots.tolist(), cells.tolist(), strict=True)
+    ]
+    blocked = np.stack([n[0] for n in near]).reshape(-1)
+    dock = np.stack([n[1] for n in near]).reshape(-1)
+    floor = np.stack([n[2] for n in near]).reshape(-1)
+    body_idx, free_idx, ahead_idx = _local_body(type_name, end)
+    at = owner * N_LOCAL
+    ok = dock[at + ahead_idx[tgt]] | (
+        _down_stack(type_name, end)[rot, tgt] & floor[at + free_idx[tgt]]
+    )
+    ok &= ~blocked[at[:, None] + body_idx[tgt]].any(axis=1)
+    idx = np.flatnonzero(ok)
+    owner, tgt, rot = owner[idx], tgt[idx], rot[idx]
+    free = _stacks(type_name, end)[0][rot, tgt, FREE_CUBE[end]] + cells[owner]
+    loc = free - grid.lo
+    keep = (loc >= 0).all(axis=1) & (loc < grid.shape).all(axis=1)
+    owner, tgt, rot, free, loc = owner[keep], tgt[keep], rot[keep], free[keep], loc[keep]
+    new_rot = ROT_COMPOSE[rot, table.free_rot[end][tgt]]
+    keep = ~seen[1 - end, new_rot, loc[:, 0], loc[:, 1], loc[:, 2]]
+    if not keep.any():
+        return np.zeros(0, np.int64), np.zeros((0, 3), np.int64), np.zeros(0, np.int64)
+    owner, tgt, free, loc, new_rot = owner[keep], tgt[keep], free[keep], loc[keep], new_rot[keep]
+    # collision clouds of the surviving candidates only
+    rows = np.stack([p[0] for p in per])[owner, tgt]
+    tab = cloud_table(type_name)
+    indptr = tab.indptr[end]
+    starts = indptr[rows]
+    n = indptr[rows + 1] - starts
+    seg = np.zeros(len(rows) + 1, dtype=np.int64)
+    np.cumsum(n, out=seg[1:])
+    total = int(seg[-1])
+    local = tab.cells[end][np.arange(total) - np.repeat(seg[:-1] - starts, n)]
+    if total:
+        hit = blocked[np.repeat(owner * N_LOCAL, n) + local]
+        bad = np.logical_or.reduceat(hit, seg[:-1].clip(max=total - 1)) & (n > 0)
+        tgt, free, loc, new_rot = tgt[~bad], free[~bad], loc[~bad], new_rot[~bad]
+    # up to PER_POSE states per new pose (the first candidates that reach it, in distinct
+    # configurations): the configuration a metamodule lands in decides which steps it has next
+    flat = np.ravel_multi_index((new_rot, loc[:, 0], loc[:, 1], loc[:, 2]), seen.shape[1:])
+    _, distinct = np.unique(flat * 1296 + tgt, return_index=True)
+    pick = np.sort(distinct)
+    flat = flat[pick]
+    order = np.argsort(flat, kind="stable")
+    sf = flat[order]
+    start = np.flatnonzero(np.r_[True, sf[1:] != sf[:-1]])
+    rank = np.arange(len(sf)) - np.repeat(start, np.diff(np.r_[start, len(sf)]))
+    pick = pick[np.sort(order[rank < PER_POSE])]
+    li = loc[pick]
+    seen[1 - end, new_rot[pick], li[:, 0], li[:, 1], li[:, 2]] = True
+    return new_rot[pick], free[pick], tgt[pick]
+
+
+@functools.cache
+def _down_stack(type_name: str, end: int) -> np.ndarray:
+    """(24, 1296) whether the free end face points straight down, per rotation."""
+    return np.stack([_face_down(type_name, end, r) for r in range(24)])
+
+
+def _reference_expand(type_name, end, rots, cells, configs, grid, seen):
+    """_expand as first written (world cells of every candidate looked up in the grid): the
+    oracle of tests/test_moves.py."""
     body_of, face_of = _stacks(type_name, end)
     table = config_table(type_name)
     per = [_rows_from(type_name, end, int(c)) for c in configs.tolist()]

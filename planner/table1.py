@@ -96,6 +96,17 @@ the full dead-lock time), SRS's are the shortest; with the short runs last, the 
 finish within about one run of each other."""
 
 
+def _prepare(type_name: str):
+    """A type's recipe (building, when cold, its cloud table and its seeds' approach maps) and
+    its open-floor step table (our strategy's; built here once rather than by both processes
+    at once in the middle of the runs)."""
+    from planner.floor_steps import floor_table
+
+    recipe = goal_recipe(type_name)
+    floor_table(type_name)
+    return recipe
+
+
 def _run_one(job: tuple) -> dict:
     """One run of the experiment: (type, strategy, condition, recipe)."""
     from planner.assembly import run_assembly
@@ -125,8 +136,8 @@ def _run_one(job: tuple) -> dict:
 def run_table1(workers: int | None = None, progress=None) -> list[dict]:
     """Every run of the experiment (48: 4 types x 4 strategies x 3 conditions), in table order.
 
-    Each type's recipe (and with it its seeds' approach maps, cached on disk) is built once,
-    the four on the pool; then the 48 runs go to ``workers`` processes one at a time, longest
+    Each type's recipe (and with it its seeds' approach maps, cached on disk) and floor step
+    table are built once, the four types on the pool; then the 48 runs go to ``workers`` processes one at a time, longest
     first (LONGEST_FIRST), so that neither process waits for the other at the end (one process
     per type left PAR's runs as the long pole)."""
     workers = workers or min(2, os.cpu_count() or 1)
@@ -141,12 +152,12 @@ def run_table1(workers: int | None = None, progress=None) -> list[dict]:
 
     if workers > 1:
         with ProcessPoolExecutor(workers) as pool:
-            recipes = dict(zip(LONGEST_FIRST, pool.map(goal_recipe, LONGEST_FIRST), strict=True))
+            recipes = dict(zip(LONGEST_FIRST, pool.map(_prepare, LONGEST_FIRST), strict=True))
             futures = [pool.submit(_run_one, (*j, recipes[j[0]])) for j in jobs]
             for f in as_completed(futures):
                 collect(f.result())
     else:
-        recipes = {t: goal_recipe(t) for t in LONGEST_FIRST}
+        recipes = {t: _prepare(t) for t in LONGEST_FIRST}
         for j in jobs:
             collect(_run_one((*j, recipes[j[0]])))
     order = [(t, s, c) for t in TYPE_NAMES for s in STRATEGY_COLUMNS for c in CONDITIONS]

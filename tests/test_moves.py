@@ -228,3 +228,32 @@ def test_durations_from_joint_tables_equal_motion_model():
     for config in range(0, 1296, 5):
         got = _rows_from("SRS", HEAD, config)[1]
         assert np.array_equal(got, duration_s(steps[config][None, :], steps))
+
+
+@settings(max_examples=30, deadline=None)
+@given(type_name=st.sampled_from(TYPE_NAMES), seed=st.integers(0, 2**32 - 1))
+def test_fast_map_layer_equals_first_version(type_name, seed):
+    """approach._expand (the approach maps' and floor tables' breadth-first layer, reading the
+    cells around each pose once) finds exactly the states its first version found, and marks
+    the same poses seen, on random fronts (in, on and off the box) in random worlds."""
+    from planner.approach import _expand, _reference_expand
+
+    rng = np.random.default_rng(seed)
+    grid = _random_grid(rng)
+    n = int(rng.integers(1, 40))
+    rots = rng.integers(0, 24, n)
+    cells = rng.integers(grid.lo - 1, grid.lo + grid.shape + 1, size=(n, 3))
+    cells[: n // 2, 2] = 0
+    configs = rng.integers(0, 1296, n)
+    seen = rng.random((2, 24, *(int(v) for v in grid.shape))) < 0.3
+    mine, first = seen.copy(), seen.copy()
+    got = _expand(type_name, FOOT, rots, cells, configs, grid, mine)
+    want = _reference_expand(type_name, FOOT, rots, cells, configs, grid, first)
+    for a, b in zip(got, want, strict=True):
+        assert np.array_equal(a, b) and a.dtype == b.dtype
+    assert np.array_equal(mine, first)
+    got = _expand(type_name, HEAD, rots, cells, configs, grid, mine)
+    want = _reference_expand(type_name, HEAD, rots, cells, configs, grid, first)
+    for a, b in zip(got, want, strict=True):
+        assert np.array_equal(a, b) and a.dtype == b.dtype
+    assert np.array_equal(mine, first)
