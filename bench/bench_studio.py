@@ -53,20 +53,32 @@ ARGS = [*ARGS_OLD, "--webgl-antialiasing-mode=none"]
 CANVAS = 'canvas[data-engine^="three.js"]'
 VIEWPORT = {"width": 960, "height": 640}
 
-# counts animation frames in which WebGL drew something (viser renders on demand, so these are
-# the frames the user sees change), and the longest gap between two of them
+# counts animation frames in which WebGL drew something, and of those the new ones: drawn after
+# a message from the server came in (viser keeps drawing for 250 ms after each update, so a frame
+# may repeat the last pose); the longest gap is between new frames
 COUNTERS = """
-window.__draws = 0; window.__frames = 0; window.__last = 0; window.__gap = 0;
+window.__draws = 0; window.__frames = 0; window.__fresh = 0; window.__last = 0; window.__gap = 0;
+window.__msg = false;
 const proto = WebGL2RenderingContext.prototype;
 for (const name of ["drawElements", "drawArrays", "drawElementsInstanced", "drawArraysInstanced"]) {
   const orig = proto[name];
   proto[name] = function(...a) { window.__draws++; return orig.apply(this, a); };
 }
+const RealWorker = window.Worker;  // viser's websocket runs in a worker that posts each message
+window.Worker = function(...a) {
+  const w = new RealWorker(...a);
+  w.addEventListener("message", () => { window.__msg = true; });
+  return w;
+};
+window.Worker.prototype = RealWorker.prototype;
 (function tick(now) {
   if (window.__draws > 0) {
     window.__frames++; window.__draws = 0;
-    if (window.__last) window.__gap = Math.max(window.__gap, now - window.__last);
-    window.__last = now;
+    if (window.__msg) {
+      window.__fresh++; window.__msg = false;
+      if (window.__last) window.__gap = Math.max(window.__gap, now - window.__last);
+      window.__last = now;
+    }
   }
   requestAnimationFrame(tick);
 })();
@@ -88,9 +100,9 @@ window.__shown = {};
   }).observe(document.body, {subtree: true, childList: true, characterData: true});
 })();
 """
-RESET = "() => { window.__frames = 0; window.__gap = 0; window.__last = 0; "
+RESET = "() => { window.__frames = 0; window.__fresh = 0; window.__gap = 0; window.__last = 0; "
 RESET += "window.__t0 = performance.now(); }"
-READ = "() => [window.__frames, window.__gap, performance.now() - window.__t0]"
+READ = "() => [window.__fresh, window.__gap, performance.now() - window.__t0, window.__frames]"
 
 
 def load() -> str:
@@ -207,7 +219,7 @@ def canvas_size(page) -> str:
     return f"canvas {cw}x{ch} drawn at {w}x{h} in a {VIEWPORT['width']}x{VIEWPORT['height']} window"
 
 
-def drawn(pages, seconds: float) -> list[tuple[float, float]]:
+def drawn(pages, seconds: float) -> list[tuple[float, float, float]]:
     """(frames/s drawn, longest gap between frames in s) of each page over about ``seconds``,
     each page's rate over its own measured interval (the calls into 5 pages take seconds)."""
     for p in pages:
@@ -215,8 +227,8 @@ def drawn(pages, seconds: float) -> list[tuple[float, float]]:
     time.sleep(seconds)
     out = []
     for p in pages:
-        frames, gap, ms = p.evaluate(READ)
-        out.append((frames / (ms / 1000.0), gap / 1000.0))
+        fresh, gap, ms, frames = p.evaluate(READ)
+        out.append((fresh / (ms / 1000.0), gap / 1000.0, frames / (ms / 1000.0)))
     return out
 
 
@@ -348,15 +360,15 @@ def old_stream(ui: StudioUI, page, res: dict, seconds: float, profile: str | Non
     th.start()
     time.sleep(1.0)
     meter, t0 = CpuMeter(profile), time.perf_counter()
-    ((fps, gap),), rate = timed(lambda: drawn([page], seconds), lambda: sent[0])
-    cpu = meter.per_frame(fps, time.perf_counter() - t0)
+    ((fps, gap, every),), rate = timed(lambda: drawn([page], seconds), lambda: sent[0])
+    cpu = meter.per_frame(every, time.perf_counter() - t0)
     size = canvas_size(page)
     stop.set()
     th.join()
     view.remove()
     floor.remove()
     ui.scene.set_visible(True)
-    return rate, fps, gap, size, cpu
+    return rate, (fps, gap, every), size, cpu
 
 
 def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float, profile: str | None):
@@ -373,7 +385,7 @@ def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float, profile: s
     shown = lambda: ap.frames_shown  # noqa: E731
     meter, t0 = CpuMeter(profile), time.perf_counter()
     computing, rate_c = timed(lambda: drawn(pages, seconds), shown)
-    cpu_c = meter.per_frame(computing[0][0], time.perf_counter() - t0)
+    cpu_c = meter.per_frame(computing[0][2], time.perf_counter() - t0)
     still = ui.jobs.get(ap.job_id).state == "running"
     job = jobs.wait(ap.job_id, 600)
     while ap.timeline is None:
@@ -385,7 +397,7 @@ def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float, profile: s
     time.sleep(1.0)
     meter, t0 = CpuMeter(profile), time.perf_counter()
     replay, rate_r = timed(lambda: drawn(pages, seconds), shown)
-    cpu_r = meter.per_frame(replay[0][0], time.perf_counter() - t0)
+    cpu_r = meter.per_frame(replay[0][2], time.perf_counter() - t0)
     ap._replay("Pause")
     return (rate_c, computing, still, waited, cpu_c), (rate_r, replay, cpu_r), job.result
 
@@ -449,23 +461,26 @@ def main() -> int:
             nctx.close()
             old_scene(ui, True)
             octx, opage, _ = open_page(old_b, ui.port)
-            rate_o, fps_o, gap_o, size_o, cpu_o = old_stream(ui, opage, res, args.seconds, old_prof)
+            rate_o, old, size_o, cpu_o = old_stream(ui, opage, res, args.seconds, old_prof)
             octx.close()
             old_scene(ui, False)
             print(f"assembly stream, {n} metamodules, 1 headless client 960x640:")
             print(
                 f"  ours while computing{'' if still else ' (the run ended during it)'}, "
                 f"from {waited:.1f} s after Assemble (first records): "
-                f"sent {rate_c:.1f} updates/s, drawn {comp[0][0]:.1f} frames/s, longest gap "
-                f"{comp[0][1]:.2f} s, browser CPU {cpu_c:.0f} ms per drawn frame"
+                f"sent {rate_c:.1f} updates/s, drawn {comp[0][0]:.1f} new frames/s "
+                f"({comp[0][2]:.1f} in all), longest gap {comp[0][1]:.2f} s, browser CPU "
+                f"{cpu_c:.0f} ms per drawn frame"
             )
             print(
-                f"  ours replaying: sent {rate_r:.1f} updates/s, drawn {rep[0][0]:.1f} frames/s, "
-                f"longest gap {rep[0][1]:.2f} s, browser CPU {cpu_r:.0f} ms per drawn frame; {size}"
+                f"  ours replaying: sent {rate_r:.1f} updates/s, drawn {rep[0][0]:.1f} new frames/s "
+                f"({rep[0][2]:.1f} in all), longest gap {rep[0][1]:.2f} s, browser CPU "
+                f"{cpu_r:.0f} ms per drawn frame; {size}"
             )
             print(
-                f"  old path replaying: sent {rate_o:.1f} updates/s, drawn {fps_o:.1f} frames/s, "
-                f"longest gap {gap_o:.2f} s, browser CPU {cpu_o:.0f} ms per drawn frame; {size_o}"
+                f"  old path replaying: sent {rate_o:.1f} updates/s, drawn {old[0]:.1f} new "
+                f"frames/s ({old[2]:.1f} in all), longest gap {old[1]:.2f} s, browser CPU "
+                f"{cpu_o:.0f} ms per drawn frame; {size_o}"
                 f"   (target >= 30 frames/s); load {load()}"
             )
 
@@ -488,9 +503,10 @@ def main() -> int:
             )
             ui.assembly_panel._replay("Close")
             print(
-                f"assembly replay with {len(pages)} clients: sent {rate:.1f} updates/s; drawn "
-                f"frames/s per client {', '.join(f'{f:.1f}' for f, _ in many)}; longest gap "
-                f"{max(g for _, g in many):.2f} s"
+                f"assembly replay with {len(pages)} clients: sent {rate:.1f} updates/s; new "
+                f"frames/s drawn per client {', '.join(f'{f[0]:.1f}' for f in many)} (in all "
+                f"{', '.join(f'{f[2]:.1f}' for f in many)}); longest gap "
+                f"{max(f[1] for f in many):.2f} s"
             )
             ui.load_cells("chair", chair)
             ui.worker.wait_idle(60)

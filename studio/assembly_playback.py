@@ -60,6 +60,8 @@ class AssemblyTimeline:
         """End of the last transition added (s, simulated)."""
         self.longest = 0.0
         """Longest transition added so far (s): how far a running world may still write back."""
+        self._held: dict[_Segment, tuple[np.ndarray, np.ndarray]] = {}
+        """Poses at the end of a segment (a metamodule holding still), computed once."""
         for r in sorted(result.get("trace") or [], key=lambda r: r["t_start"]):
             self.add(r)
 
@@ -101,15 +103,20 @@ class AssemblyTimeline:
         steps = self.table.steps
         for m in range(self.n):
             g, s = self._segment_at(m, t)
-            theta = joint_path(steps[g.start], steps[g.target], np.array([s]))[0]
-            p = part_poses(
-                self.mt,
-                theta,
-                g.fixed_end,
-                ROTATIONS[g.rot],
-                np.asarray(g.cell, dtype=np.float64) + 0.5,
-            )
-            rot[m], pos[m] = p.rot, p.pos
+            held = self._held.get(g) if s >= 1.0 else None
+            if held is None:
+                theta = joint_path(steps[g.start], steps[g.target], np.array([s]))[0]
+                p = part_poses(
+                    self.mt,
+                    theta,
+                    g.fixed_end,
+                    ROTATIONS[g.rot],
+                    np.asarray(g.cell, dtype=np.float64) + 0.5,
+                )
+                held = (p.rot, p.pos)
+                if s >= 1.0:
+                    self._held[g] = held
+            rot[m], pos[m] = held
         return rot, pos
 
     def foot_traces(self) -> list[np.ndarray]:
