@@ -173,6 +173,9 @@ def summarise(specs: list[RunSpec], records: dict[str, dict]) -> dict:
         "cells": cells,
         "diverged_episodes": int(sum(r["diverged_episodes"] for r in records.values())),
         "evaluations": int(sum(r["evaluations"] for r in records.values())),
+        "selection_evaluations": int(
+            sum(r.get("selection", {}).get("evaluations", 0) for r in records.values())
+        ),
         "optimisation_s": float(sum(r["optimisation_s"] for r in records.values())),
     }
 
@@ -192,7 +195,8 @@ def write_outputs(out_dir: pathlib.Path, summary: dict) -> None:
         "",
         f"{b['runs']} runs per cell, {b['particles']} particles x {b['iterations']} iterations, "
         f"{b['duration_s']} s episodes; validated speed (mean of 10 perturbed starts of each run's "
-        "best gait), mean +- spread over runs, cm/s.",
+        "gait, chosen among its 10 best by re-scoring from 5 other starts), mean +- spread "
+        "over runs, cm/s.",
         "",
         "| robot | " + " | ".join(columns) + " |",
         "| --- |" + " --- |" * len(columns),
@@ -207,7 +211,9 @@ def write_outputs(out_dir: pathlib.Path, summary: dict) -> None:
         lines.append(f"| {r} | " + " | ".join(row) + " |")
     lines += [
         "",
-        f"Evaluations: {summary['evaluations']}, diverged episodes (scored 0): "
+        f"Evaluations: {summary['evaluations']} in the searches, "
+        f"{summary.get('selection_evaluations', 0)} re-scoring the runs' best candidates, "
+        f"10 per run validating; diverged episodes (scored 0): "
         f"{summary['diverged_episodes']}, optimisation time {summary['optimisation_s']:.0f} s.",
     ]
     (out_dir / "fig10.md").write_text("\n".join(lines) + "\n")

@@ -207,6 +207,8 @@ def two_layer_pso(
     per_particle: bool = True,
     osc_weight: float = 3.0,
     lone_pull: bool = True,
+    memory: bool = True,
+    trial: bool = True,
 ) -> OptResult:
     """Run the two-layer PSO for ``iterations`` x ``particles`` evaluations.
 
@@ -216,7 +218,12 @@ def two_layer_pso(
     not mutated, so the best combination always keeps a particle searching it;
     ``per_particle``: mutation probabilities per particle, exploration changing one joint (the
     paper's per-joint probabilities: False). The defaults are what found the faster gaits for
-    PER and SRZ in our physics (docs/locomotion.md)."""
+    PER and SRZ in our physics (docs/locomotion.md); with ``memory`` a particle that returns to
+    a combination it has searched before gets back its own best there (it rejoins that
+    combination's PSO with what it knew), instead of restarting from where it stands; with
+    ``trial`` an exploration move (Pe) is a trial: a particle whose first score in the new
+    combination is not above its own best in the old one goes back there (the local mutation Pl
+    toward its best combination, taken at once after a failed exploration)."""
     prm = prm or PSOParams()
     schedule = schedule or MutationSchedule()
     dim = len(periodic)
@@ -226,6 +233,10 @@ def two_layer_pso(
     modes = initial_modes(allowed, particles, n_joints, pure_share, rng, osc_weight)
     own_x = x.copy()
     own_f = np.full(particles, -np.inf)
+    mem: list[dict[tuple[int, ...], tuple[float, np.ndarray]]] = [{} for _ in range(particles)]
+    on_trial = np.zeros(particles, dtype=bool)
+    prev_modes = modes.copy()
+    prev_f = np.full(particles, -np.inf)
     hist_modes = modes.copy()
     hist_f = np.full(particles, -np.inf)
     combo_best: dict[tuple[int, ...], tuple[float, np.ndarray]] = {}
@@ -235,6 +246,9 @@ def two_layer_pso(
         best.evaluations += particles
         better = f > own_f
         own_x[better], own_f[better] = x[better], f[better]
+        if memory:
+            for i in np.nonzero(better)[0]:
+                mem[i][tuple(int(m) for m in modes[i])] = (float(f[i]), x[i].copy())
         hbetter = f > hist_f
         hist_modes[hbetter], hist_f[hbetter] = modes[hbetter], f[hbetter]
         for i in range(particles):
@@ -253,11 +267,26 @@ def two_layer_pso(
         new_modes = mutate_modes(
             modes, allowed, hist_modes, best.modes, schedule.probabilities(s), rng, per_particle
         )
+        back = on_trial & (f <= prev_f)  # failed explorations go back where they came from
+        new_modes[back] = prev_modes[back]
         if elitism:
             new_modes[int(np.argmax(own_f))] = modes[int(np.argmax(own_f))]
         moved = (new_modes != modes).any(axis=1)
+        explored = (
+            moved
+            & ~back
+            & (new_modes != hist_modes).any(axis=1)
+            & (new_modes != best.modes[None, :]).any(axis=1)
+        )
+        on_trial = explored & trial
+        prev_modes[on_trial], prev_f[on_trial] = modes[on_trial], own_f[on_trial]
         modes = new_modes
         own_x[moved], own_f[moved] = x[moved], -np.inf
+        if memory:
+            for i in np.nonzero(moved)[0]:
+                known = mem[i].get(tuple(int(m) for m in modes[i]))
+                if known is not None:
+                    own_f[i], own_x[i] = known[0], known[1]
         # inner layer: one constriction PSO per combination. A particle alone in its combination
         # would be pulled only toward itself (its own best is the combination's), so its
         # velocity would just decay: it and a combination with no best yet follow the swarm's best

@@ -86,7 +86,7 @@ def test_elitism_keeps_the_best_combination_searched():
     target_modes = np.array([OSCILLATION, LOCKED, ROTATION, OSCILLATION])
     f0 = _toy(target_modes, np.full(layout.dim, 0.5), periodic)
 
-    def kept(elitism: bool, seed: int = 0) -> bool:
+    def kept(elitism: bool, seed: int = 0, **kw) -> bool:
         calls = []
 
         def f(modes, u):
@@ -94,7 +94,9 @@ def test_elitism_keeps_the_best_combination_searched():
             calls.append((modes.copy(), fit))
             return fit
 
-        two_layer_pso(f, 4, periodic, HYBRID, 20, 30, np.random.default_rng(seed), elitism=elitism)
+        two_layer_pso(
+            f, 4, periodic, HYBRID, 20, 30, np.random.default_rng(seed), elitism=elitism, **kw
+        )
         best_f, best_m, ok = -1.0, None, True
         for modes, fit in calls:
             if best_m is not None:
@@ -105,8 +107,10 @@ def test_elitism_keeps_the_best_combination_searched():
         return ok
 
     assert all(kept(True, seed) for seed in range(3))
-    # without it the best combination is sometimes left empty
-    assert not all(kept(False, seed) for seed in range(3))
+    assert all(kept(True, seed, pure_share=0.0, trial=False) for seed in range(3))
+    # without it the best combination is sometimes left empty (here with the paper's uniform
+    # start and no trial explorations, which also keep particles in good combinations)
+    assert not all(kept(False, seed, pure_share=0.0, trial=False) for seed in range(3))
 
 
 def test_constriction_pso_converges_and_wraps_angles():
@@ -176,3 +180,34 @@ def test_a_real_run_is_reproducible_and_replays_to_the_same_number():
     assert a["evaluations"] == 18 and len(a["validated"]["starts_cm_s"]) == 10
     assert replay(a) == a["validated"]
     assert replay(a, nthread=1) == a["validated"]
+
+
+def test_failed_explorations_go_back_and_keep_the_swarm_in_the_best_combination():
+    """With trial explorations, a particle whose one-joint exploration scores below its own best
+    returns at once: on a toy where every mixed combination is worse than all-oscillating, far
+    more of the budget stays in the best combination than without."""
+    layout = Layout(4, 3)
+    periodic = layout.periodic()
+    target_u = np.full(layout.dim, 0.5)
+
+    def f_all_osc(modes, u):
+        d = wrapped_diff(u, target_u, periodic)
+        pure = (modes == OSCILLATION).all(axis=1)
+        return np.where(pure, 1.0, 0.3) * np.exp(-4.0 * (d**2).sum(axis=1))
+
+    def share_in_best(trial: bool, seed: int) -> float:
+        seen = []
+
+        def f(modes, u):
+            seen.append((modes == OSCILLATION).all(axis=1))
+            return f_all_osc(modes, u)
+
+        res = two_layer_pso(
+            f, 4, periodic, HYBRID, 20, 30, np.random.default_rng(seed), trial=trial
+        )
+        assert (res.modes == OSCILLATION).all()
+        return float(np.concatenate(seen).mean())
+
+    with_trial = [share_in_best(True, s) for s in range(4)]
+    without = [share_in_best(False, s) for s in range(4)]
+    assert np.mean(with_trial) > np.mean(without) + 0.05, (with_trial, without)
