@@ -50,6 +50,16 @@ LOCAL_TURNS = 12
 CHAIN_BONUS = 30.0
 """Score of landing in a configuration the approach map holds at that pose (one step closer is
 20): the map's chain of configurations down to the seed is free step by step."""
+OFF_MAP = 50.0
+"""Ours, the priority key of a metamodule off the active seed's approach map: this plus its
+distance in cells (on the map the key is the map's steps to an arrival, at most ~15)."""
+HANDOVER_S = 45.0
+"""Ours: the metamodule with priority that has not lowered its key for this long hands the
+priority over (its key goes up by YIELD_COST, broadcast with its status)."""
+YIELD_COST = 100.0
+"""Ours: added to the priority key per hand-over, until the active seed is taken."""
+STANDOFF_CELLS = 4.0
+"""Ours: metamodules without priority keep their fixed end at least this far from the seed."""
 HOLD_FACTOR = 2.0
 HOLD_SLACK_S = 2.0
 """Our strategy: a reservation lapses HOLD_FACTOR x the move's hardware duration plus
@@ -113,6 +123,13 @@ class Controller:
         """Steps that ended on each pose (end, rot, cell), for REVISIT_COST."""
         self._paused_on: dict[int, float] = {}
         """Greedy: the status message (its time) of each neighbour we last paused for."""
+        self._lead_seed: int | None = None
+        self._yields = 0
+        self._leading = False
+        self._best_key = np.inf
+        self._best_t = 0.0
+        """Ours: hand-over of priority (the seed tracked, hand-overs made, whether this one
+        had priority at its last decision, its lowest key while leading and since when)."""
 
     # ---------------------------------------------------------------- hearing
     def receive(self, msg: Message, now: float) -> None:
@@ -150,11 +167,50 @@ class Controller:
         return self.active_seed()
 
     def rank(self, neighbours: list[Status]) -> int:
-        """Ours: place among the metamodules heard, by distance to the active seed (then id)."""
-        mine = self._seed_distance(self.active_seed())
+        """Ours: place among the metamodules heard, by priority key (then id): steps on the
+        active seed's approach map, else OFF_MAP + distance, plus YIELD_COST per hand-over."""
+        mine = self._key()
         return sum(
             1 for n in neighbours if not n.done and (n.seed_distance, n.sender) < (mine, self.id)
         )
+
+    def _base_key(self) -> float:
+        """Ours: steps to an arrival on the active seed's approach map, or OFF_MAP + cells."""
+        target = self.active_seed()
+        if target is None:
+            return float("inf")
+        if self.seed_ready(target):
+            steps = self._steps(target)
+            d = steps.get((self.state.fixed_end, self.state.rot, tuple(self.state.cell)))
+            if d is not None:
+                return float(d)
+        return OFF_MAP + self._seed_distance(target)
+
+    def _key(self) -> float:
+        return self._base_key() + YIELD_COST * self._yields
+
+    def _track_lead(self, leading: bool, now: float) -> None:
+        """Ours: the hand-over of priority. While this metamodule has priority its key must
+        fall (a new lowest) at least every HANDOVER_S, else it yields: its key goes up by
+        YIELD_COST, the next metamodule takes over and this one stands off. Everything is
+        reset when the active seed changes."""
+        target = self.active_seed()
+        base = self._base_key()
+        if target != self._lead_seed:
+            self._lead_seed, self._yields, self._leading = target, 0, False
+        if not leading:
+            self._leading = False
+            return
+        if not self._leading or base < self._best_key - 1e-9:
+            self._leading, self._best_key, self._best_t = True, base, now
+        elif now - self._best_t > HANDOVER_S:
+            self._yields += 1
+            self._leading = False
+
+    def _steps(self, order: int) -> dict:
+        seed = self._seed(order)
+        earlier = tuple(c for s in self.recipe.seeds[:order] for c in s.cells)
+        return approach_map(self.recipe.type_name, seed.cells, seed.foot_face, earlier)
 
     def _seed(self, order: int):
         return self.recipe.seeds[order]
@@ -171,7 +227,11 @@ class Controller:
             now,
             tuple(int(v) for v in self.state.cell),
             _cells(self.state.cells()),
-            self._seed_distance(self.active_seed()) if not self.done else float("inf"),
+            float("inf")
+            if self.done
+            else self._key()
+            if self.strategy == OUR_STRATEGY
+            else self._seed_distance(self.active_seed()),
             self.done,
         )
 
@@ -266,7 +326,10 @@ class Controller:
                     return Wait(RETRY_S, f"paused by metamodule {n.sender} (higher priority)")
         # ours: only the metamodule closest to the seed goes in; the others keep out of the
         # goal and of the seed's fold, at a stand-off
-        later = confirm and self.rank(neighbours) > 0
+        later = False
+        if confirm:
+            self._track_lead(self.rank(neighbours) == 0, now)
+            later = self.rank(neighbours) > 0
         keepout = self._goal_keepout(target) if later else None
         if clear:
             extra = np.array(sorted(clear), dtype=np.int64).reshape(-1, 3)
@@ -408,9 +471,12 @@ class Controller:
                 if turn is not None:
                     return turn
         if later:
-            far = np.linalg.norm(moves.landing_cell - np.asarray(seed.foot), axis=1) >= 4
-            if not far.any() or score[far].max() <= 0:
-                return Wait(RETRY_S, f"standing off seed {target}: another metamodule is closer")
+            far = np.linalg.norm(moves.landing_cell - np.asarray(seed.foot), axis=1)
+            far = far >= STANDOFF_CELLS
+            inside = self._seed_distance(target) < STANDOFF_CELLS
+            if not far.any() or (score[far].max() <= 0 and not inside):
+                return Wait(RETRY_S, f"standing off seed {target}: another metamodule has priority")
+            # inside the stand-off (it had priority and handed it over): step out
             score = np.where(far, score, -np.inf)
         score = score + 1e-3 * self.rng.random(len(score))
         if confirm and now - self.last_step > UNJAM_S:

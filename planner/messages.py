@@ -25,7 +25,9 @@ class Status:
     foot: Cell
     cells: tuple[Cell, ...]
     seed_distance: float
-    """Distance (cells) from the sender's fixed end to the active seed; inf when done."""
+    """Distance (cells) from the sender's fixed end to the active seed; inf when done. Our
+    strategy sends its priority key here instead (controller.Controller.rank: steps on the
+    seed's approach map, or OFF_MAP + cells, plus YIELD_COST per hand-over)."""
     done: bool = False
 
 
