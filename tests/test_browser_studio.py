@@ -222,6 +222,7 @@ def test_current_design_as_gait_robot(ui, page, tmp_path, monkeypatch):
     assert _wait(lambda: gp.view is not None and gp.frames is not None, 60)
     assert len(gp.frames.kinds) == 8  # the design's one metamodule: 2 modules, 8 parts
     page.get_by_role("button", name="Stop").click()
+    assert _wait(lambda: gp.view is None)  # the robot leaves the scene, the design shows again
     gp.robot.value = "PER"
 
 
@@ -264,9 +265,9 @@ def test_screenshot_is_not_blank(ui, page, tmp_path):
     colours = {tuple(c) for c in img.reshape(-1, 3)[::7]}
     assert len(colours) > 50
     close = page.locator(".mantine-Notification-closeButton")
-    if close.count():
-        close.first.click()  # the "software WebGL" notice
-        time.sleep(0.5)
+    for _ in range(close.count()):  # the "software WebGL" notice, the upload's
+        close.first.click()
+        time.sleep(0.3)
     page.screenshot(path=str(tmp_path / "studio.png"))
     if os.environ.get("ROOMBOTS_UPDATE_SCREENSHOT"):  # refresh the README's picture
         page.set_viewport_size({"width": 1280, "height": 800})

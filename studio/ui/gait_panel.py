@@ -243,7 +243,11 @@ class GaitPanel:
         threading.Thread(target=self._play_loop, daemon=True).start()
 
     def stop_playback(self) -> None:
+        """Stop playing and take the robot out of the scene (the design shows again)."""
         self._playing.clear()
+        view, self.view = self.view, None
+        if view is not None:
+            view.remove()
         self.ui.scene.set_visible(True)
 
     def _play_loop(self) -> None:
@@ -257,13 +261,13 @@ class GaitPanel:
             time.sleep(1 / 25)
 
     def _show_time(self, t: float) -> None:
-        f = self.frames
-        if f is None or self.view is None:
+        f, view = self.frames, self.view
+        if f is None or view is None:
             return
         i = int(np.clip(np.searchsorted(f.times, t), 0, len(f.times) - 1))
         b = self.ui.bounds
         offset = np.array([b.nx / 2, b.ny / 2, 0.0]) - np.r_[f.pos[0, :, :2].mean(axis=0), 0.0]
-        self.view.update(f.pos[i] + offset, f.wxyz[i])
+        view.update(f.pos[i] + offset, f.wxyz[i])
 
 
 def robot_label(robot: str) -> str:
