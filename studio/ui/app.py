@@ -20,8 +20,10 @@ from studio.recipe_worker import RecipeWorker
 from studio.service import RecipeOutcome, generate_recipe, seed_view
 from studio.ui.scene import DesignScene
 
-SCENE_WAIT_S = 0.15
-"""How long the scene waits after an edit for its recipe before drawing the edit alone (s)."""
+SCENE_WAIT_S = 0.25
+"""How long the scene waits after an edit for its recipe before drawing the edit alone (s): a
+chair's solve takes 0.06-0.16 s on the shared machine (0.28 s at worst), and drawing the edit
+first costs a software-rendered browser one more frame before the recipe's."""
 
 
 class StudioUI:

@@ -224,15 +224,13 @@ class GaitPanel:
             }
             for i, n in enumerate(f.joint_names)
         ]
-        self.joint_plot.remove()
-        self.joint_plot = self.ui.server.gui.add_uplot(
-            (f.times, *[f.joints[:, j] for j in range(f.joints.shape[1])]),
-            tuple(series),
-            title=f"Joint angles (rad), {robot_label(f.robot)}",
-            aspect=2.0,
-            order=self.time.order + 0.5,
-            scales={"x": {"time": False}},
-        )
+        # the plot made in the Gait tab, updated in place (a plot added from this callback's
+        # thread would land outside the tab, under every tab)
+        with self.ui.server.atomic():
+            self.joint_plot.series = tuple(series)
+            self.joint_plot.data = (f.times, *[f.joints[:, j] for j in range(f.joints.shape[1])])
+            self.joint_plot.title = f"Joint angles (rad), {robot_label(f.robot)}"
+            self.joint_plot.visible = True
         return True
 
     def start_playback(self) -> None:
