@@ -97,21 +97,27 @@ finish within about one run of each other."""
 
 
 def _prepare(type_name: str):
-    """A type's recipe (building, when cold, its cloud table and its seeds' approach maps) and
-    its open-floor step table (our strategy's; built here once rather than by both processes
-    at once in the middle of the runs)."""
+    """A type's recipe, into the disk cache (building, when cold, its cloud table and its seeds'
+    approach maps), and its open-floor step table (our strategy's; built here once rather than
+    by both processes at once in the middle of the runs)."""
     from planner.floor_steps import floor_table
 
-    recipe = goal_recipe(type_name)
+    goal_recipe(type_name)
     floor_table(type_name)
-    return recipe
+
+
+@functools.cache
+def _recipe(type_name: str):
+    """goal_recipe once per process (from the disk cache that _prepare filled)."""
+    return goal_recipe(type_name)
 
 
 def _run_one(job: tuple) -> dict:
-    """One run of the experiment: (type, strategy, condition, recipe)."""
+    """One run of the experiment: (type, strategy, condition)."""
     from planner.assembly import run_assembly
 
-    type_name, strategy, condition, recipe = job
+    type_name, strategy, condition = job
+    recipe = _recipe(type_name)
     r = run_assembly(recipe, strategy, seed=condition, condition=condition, reorder=False)
     n = len(r.moves_per_metamodule)
     return {
@@ -136,10 +142,10 @@ def _run_one(job: tuple) -> dict:
 def run_table1(workers: int | None = None, progress=None) -> list[dict]:
     """Every run of the experiment (48: 4 types x 4 strategies x 3 conditions), in table order.
 
-    Each type's recipe (and with it its seeds' approach maps, cached on disk) and floor step
-    table are built once, the four types on the pool; then the 48 runs go to ``workers`` processes one at a time, longest
-    first (LONGEST_FIRST), so that neither process waits for the other at the end (one process
-    per type left PAR's runs as the long pole)."""
+    Each type's recipe (and with it its seeds' approach maps) and floor step table are built
+    once, into the disk cache, the four types on the pool; then the 48 runs go to ``workers``
+    processes one at a time, longest first (LONGEST_FIRST), so that neither process waits for
+    the other at the end (one process per type left PAR's runs as the long pole)."""
     workers = workers or min(2, os.cpu_count() or 1)
     jobs = [(t, s, c) for t in LONGEST_FIRST for s in STRATEGY_COLUMNS for c in CONDITIONS]
     total = len(jobs)
@@ -152,14 +158,15 @@ def run_table1(workers: int | None = None, progress=None) -> list[dict]:
 
     if workers > 1:
         with ProcessPoolExecutor(workers) as pool:
-            recipes = dict(zip(LONGEST_FIRST, pool.map(_prepare, LONGEST_FIRST), strict=True))
-            futures = [pool.submit(_run_one, (*j, recipes[j[0]])) for j in jobs]
+            # the recipes stay in the processes (the parent would have to load the solver to
+            # unpickle them): each run's process reads its type's recipe from the disk cache
+            list(pool.map(_prepare, LONGEST_FIRST))
+            futures = [pool.submit(_run_one, j) for j in jobs]
             for f in as_completed(futures):
                 collect(f.result())
     else:
-        recipes = {t: _prepare(t) for t in LONGEST_FIRST}
         for j in jobs:
-            collect(_run_one((*j, recipes[j[0]])))
+            collect(_run_one(j))
     order = [(t, s, c) for t in TYPE_NAMES for s in STRATEGY_COLUMNS for c in CONDITIONS]
     return [done[k] for k in order]
 
