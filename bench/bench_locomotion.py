@@ -3,8 +3,8 @@
 Prints, for a metamodule (PER) and Quad6:
 - evaluations/s of the whole path (CPG targets, speed limit, segmented rollout, fitness) with
   early stopping off, and of raw ``mujoco.rollout`` on the same model, the same episodes and the
-  same controls (one uninterrupted call, or the same segments: the faster); the ratio (median of 5 interleaved repeats, min-max);
-- the CPG's share of the path's time;
+  same controls (one uninterrupted call, or the same segments: the faster); the ratio (median of 7 interleaved repeats, min-max) by wall time and by CPU time, side by side;
+- the CPG's share of the path's time (the fused CPG segments exactly as ``evaluate`` runs them);
 - the path with early stopping of collided episodes on (what the optimiser uses), and the share
   of physics steps it saved on these random gaits;
 - the wall time of one 50 x 100 two-layer PSO optimisation (hybrid setting), validation included.
