@@ -14,6 +14,7 @@ furniture template and every type in `--types` (default SRZ) that has a recipe f
     .venv/bin/python bench/bench_assembly.py [--sizes 4,8,16] [--no-table1]
     .venv/bin/python bench/bench_assembly.py --sizes "" --baseline a954d7f [--empty-cache]
     .venv/bin/python bench/bench_assembly.py --templates [--seeds 100] [--types SRZ,SRS]
+        [--names table,shelf]
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from __future__ import annotations
 import argparse
 import os
 import pathlib
+import resource
 import shutil
 import subprocess
 import sys
@@ -52,8 +54,10 @@ def _table1_tree(rev: str) -> pathlib.Path:
     return tree
 
 
-def _time_table1(tree: pathlib.Path, env: dict) -> tuple[float, str]:
+def _time_table1(tree: pathlib.Path, env: dict) -> tuple[float, float, str]:
+    """Wall time, CPU time (user + system, the command and its pool) and the summary table."""
     out = tempfile.mkdtemp(prefix="table1-")
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     # python -m from the tree's root: its planner and studio, not the installed ones
     subprocess.run(
@@ -64,9 +68,11 @@ def _time_table1(tree: pathlib.Path, env: dict) -> tuple[float, str]:
         cwd=tree,
     )
     wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     summary = pathlib.Path(out, "table1.md").read_text().split("## Summary")[1].split("\n\n")[1]
     shutil.rmtree(out, ignore_errors=True)
-    return wall, summary
+    return wall, cpu, summary
 
 
 def bench_table1(cold: bool = True, baseline: str | None = None, empty: bool = False) -> None:
@@ -92,10 +98,11 @@ def bench_table1(cold: bool = True, baseline: str | None = None, empty: bool = F
             env["ROOMBOTS_CACHE"] = tmp
         labels = ("empty cache" if empty else "cold maps", "warm") if cold else ("warm",)
         for label in labels:
-            wall, summaries[name] = _time_table1(tree, env)
+            load = _load()
+            wall, cpu, summaries[name] = _time_table1(tree, env)
             print(
-                f"roombots table1, {name:22} ({label}): {wall:6.1f} s wall "
-                f"(target < 30 s warm; {_load()})",
+                f"roombots table1, {name:22} ({label}): {wall:6.1f} s wall, {cpu:6.1f} s CPU "
+                f"(target < 30 s wall warm; {load} before, {os.getloadavg()[0]:.1f} after)",
                 flush=True,
             )
         if tmp:
@@ -143,7 +150,7 @@ def bench_scaling(sizes) -> None:
     print("prep: recipe and approach maps (cached on disk after the first time)")
 
 
-def bench_templates(seeds: int, types) -> None:
+def bench_templates(seeds: int, types, names=None) -> None:
     from planner.assembly import approach_order, run_assembly
     from planner.recipes import RecipeError, solve_recipe
     from planner.templates import list_templates, load_template
@@ -152,7 +159,7 @@ def bench_templates(seeds: int, types) -> None:
         f"{'template':<8} {'type':<4} {'seeds':>5} {'success':>8} {'collisions':>10} "
         f"{'moves':>10}  failures"
     )
-    for name in list_templates():
+    for name in names or list_templates():
         _, cells = load_template(name)
         for t in types:
             try:
@@ -160,14 +167,16 @@ def bench_templates(seeds: int, types) -> None:
             except RecipeError as exc:
                 print(f"{name:<8} {t:<4} no recipe: {str(exc)[:60]}")
                 continue
+            t0 = time.perf_counter()
             res = [run_assembly(recipe, "reserve", seed=s, reorder=False) for s in range(seeds)]
+            wall = time.perf_counter() - t0
             ok = [r.success for r in res]
             moves = np.array([r.moves_total for r in res])
             fails = [s for s, good in enumerate(ok) if not good][:8]
             print(
                 f"{name:<8} {t:<4} {seeds:>5} {100 * np.mean(ok):>7.0f}% "
                 f"{sum(r.collisions for r in res):>10} {moves.mean():>6.0f}±{moves.std():<4.0f}"
-                f"  {fails}",
+                f"  {fails}  ({wall:.0f} s wall; {_load()})",
                 flush=True,
             )
 
@@ -182,9 +191,10 @@ def main(argv=None) -> None:
     ap.add_argument("--templates", action="store_true")
     ap.add_argument("--seeds", type=int, default=100)
     ap.add_argument("--types", default="SRZ")
+    ap.add_argument("--names", default="", help="templates, comma separated (default: all)")
     a = ap.parse_args(argv)
     if a.templates:
-        bench_templates(a.seeds, a.types.split(","))
+        bench_templates(a.seeds, a.types.split(","), [v for v in a.names.split(",") if v])
         return
     if not a.no_table1:
         bench_table1(not a.warm_only, a.baseline, a.empty_cache)
