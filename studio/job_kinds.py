@@ -13,10 +13,12 @@ An assembly job streams its poses while it runs (``ctx.stream``), first a header
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 from typing import Any
 
 from studio import service
-from studio.jobs import JobContext, JobManager
+from studio.jobs import Cancelled, JobContext, JobManager
 
 WORLDS = ("lattice", "mujoco")
 MUJOCO_MODULE = "sim.assembly_world"
@@ -33,8 +35,95 @@ def mujoco_world_available() -> bool:
         return False
 
 
+IN_PROCESS = os.environ.get("ROOMBOTS_STUDIO_JOBS_IN_PROCESS") == "1"
+"""Run lattice assembly jobs in the studio's own process (thread) instead of a forked child."""
+
+
+class _PipeContext:
+    """The JobContext a forked child sees: reports go up the pipe, cancel comes down it."""
+
+    def __init__(self, conn: Any) -> None:
+        self.conn = conn
+        self._cancelled = False
+
+    @property
+    def cancelled(self) -> bool:
+        if not self._cancelled and self.conn.poll():
+            self._cancelled = self.conn.recv() == "cancel"
+        return self._cancelled
+
+    def progress(self, fraction: float, message: str = "", data: Any = None) -> None:
+        if self.cancelled:
+            raise Cancelled()
+        self.conn.send(("progress", fraction, message, data))
+
+    def stream(self, item: Any) -> None:
+        if self.cancelled:
+            raise Cancelled()
+        self.conn.send(("stream", item))
+
+
+def _child(params: dict[str, Any], conn: Any) -> None:
+    try:
+        out = _assembly(params, _PipeContext(conn))  # type: ignore[arg-type]
+    except Cancelled:
+        conn.send(("cancelled",))
+    except BaseException as exc:  # noqa: BLE001 - reported to the parent, which raises it
+        conn.send(("error", type(exc).__name__, str(exc), isinstance(exc, service.BadInput)))
+    else:
+        conn.send(("done", out))
+    conn.close()
+
+
+def _in_child(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
+    """Run the assembly in a forked child (it inherits the studio's warm planner caches), so the
+    planner does not share this process's interpreter lock with viser's websocket sender while
+    poses stream; its reports reach ``ctx`` here, cancellation kills it."""
+    mp = multiprocessing.get_context("fork")
+    here, there = mp.Pipe()
+    child = mp.Process(target=_child, args=(params, there), daemon=True)
+    child.start()
+    there.close()
+    try:
+        while True:
+            if ctx.cancelled:
+                raise Cancelled()
+            if not here.poll(0.05):
+                if not child.is_alive() and not here.poll():
+                    raise RuntimeError(f"the assembly process ended ({child.exitcode})")
+                continue
+            msg = here.recv()
+            if msg[0] == "progress":
+                ctx.progress(*msg[1:])
+            elif msg[0] == "stream":
+                ctx.stream(msg[1])
+            elif msg[0] == "done":
+                return msg[1]
+            elif msg[0] == "cancelled":
+                raise Cancelled()
+            else:
+                _, name, text, bad = msg
+                raise (service.BadInput if bad else RuntimeError)(
+                    text if bad else f"{name}: {text}"
+                )
+    finally:
+        if child.is_alive():
+            child.kill()
+        child.join(timeout=5)
+        here.close()
+
+
 def assembly_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
-    """params: recipe (a recipe document), strategy, world, seed. Result: figures + trace."""
+    """params: recipe (a recipe document), strategy, world, seed. Result: figures + trace.
+
+    The lattice world runs in a forked child process (``_in_child``) unless
+    ``ROOMBOTS_STUDIO_JOBS_IN_PROCESS=1``; the MuJoCo world runs here."""
+    if params.get("world", "lattice") == "lattice" and not IN_PROCESS:
+        return _in_child(params, ctx)
+    return _assembly(params, ctx)
+
+
+def _assembly(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
     recipe = service.recipe_from_json(params["recipe"])
     asm = service._module("planner.assembly", "assembly")  # noqa: SLF001
     from planner.lattice_world import state_json

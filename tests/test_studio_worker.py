@@ -5,6 +5,8 @@ from __future__ import annotations
 import threading
 import time
 
+import pytest
+
 from studio.recipe_worker import RecipeWorker
 from studio.service import RecipeOutcome, generate_recipe
 
@@ -62,3 +64,46 @@ def test_generate_recipe_reports_count_problem():
     assert out.error["code"] in ("count", "unavailable")
     out = generate_recipe([], "SRZ")
     assert out.error["code"] == "count" and "empty" in out.error["message"]
+
+
+def test_lattice_assembly_job_runs_in_a_child_and_cancel_kills_it():
+    import multiprocessing
+
+    from studio import service
+    from studio.editor import Bounds
+    from studio.job_kinds import register_default_kinds
+    from studio.jobs import JobManager
+    from studio.ui.design_panel import centred
+
+    if not service.feature_status()["assembly"]:
+        pytest.skip("planner.assembly is not in this checkout yet")
+    out = service.generate_recipe(
+        centred(service.load_template("cube16")[1], Bounds()), "SRZ", time_limit_s=30
+    )
+    assert out.ok, out.error
+    jobs = register_default_kinds(JobManager(max_running=1))
+    try:
+        params = {
+            "recipe": out.recipe_json,
+            "strategy": service.assembly_strategies()[0],
+            "world": "lattice",
+            "seed": 0,
+        }
+        job = jobs.submit("assembly", params)
+        end = time.monotonic() + 60
+        while len(job.stream) < 2 and job.state != "done" and time.monotonic() < end:
+            time.sleep(0.01)
+        assert job.stream and job.stream[0]["stream"] == "lattice"  # the header, from the child
+        assert multiprocessing.active_children() or job.state == "done"
+        jobs.cancel(job.id)
+        job = jobs.wait(job.id, 30)
+        assert job.state in ("cancelled", "done")
+        time.sleep(0.2)
+        assert not multiprocessing.active_children()  # the child is gone either way
+        # a whole run through the child: its streamed records are the result's trace
+        job = jobs.wait(jobs.submit("assembly", params).id, 300)
+        assert job.state == "done", job.error
+        records = [item["record"] for item in job.stream if "record" in item]
+        assert len(records) == len(job.result["trace"])
+    finally:
+        jobs.shutdown()
