@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import multiprocessing
 import pathlib
 
 import matplotlib
@@ -43,10 +44,7 @@ def _draw(ax, run: dict) -> None:
     ax.tick_params(labelsize=6)
 
 
-def write_plots(runs: list[dict], out: pathlib.Path, condition: int = 0) -> list[pathlib.Path]:
-    """A grid of every type x strategy for one condition, and the two panels of Fig. 6."""
-    by = {(r["type"], r["strategy"], r["condition"]): r for r in runs}
-    files = []
+def _grid(by: dict, path: pathlib.Path, condition: int) -> None:
     fig, axes = plt.subplots(len(TYPE_NAMES), len(STRATEGY_COLUMNS), figsize=(14, 12))
     for i, t in enumerate(TYPE_NAMES):
         for j, s in enumerate(STRATEGY_COLUMNS):
@@ -54,10 +52,24 @@ def write_plots(runs: list[dict], out: pathlib.Path, condition: int = 0) -> list
                 _draw(axes[i, j], by[(t, s, condition)])
     fig.suptitle(f"Foot traces (top view, cells) and force vectors, condition {condition}")
     # fixed margins: tight_layout measured every tick label and took a third of the plotting
-    fig.subplots_adjust(left=0.03, right=0.99, bottom=0.03, top=0.95, wspace=0.2, hspace=0.3)
-    files.append(out / "table1_traces.png")
-    fig.savefig(files[-1], dpi=110)
+    fig.subplots_adjust(left=0.03, right=0.99, bottom=0.03, top=0.93, wspace=0.2, hspace=0.3)
+    fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def write_plots(runs: list[dict], out: pathlib.Path, condition: int = 0) -> list[pathlib.Path]:
+    """A grid of every type x strategy for one condition, and the two panels of Fig. 6. The grid
+    (most of the drawing) is drawn in a forked process while this one draws the panels."""
+    by = {(r["type"], r["strategy"], r["condition"]): r for r in runs}
+    files = [out / "table1_traces.png"]
+    child = None
+    if "fork" in multiprocessing.get_all_start_methods():
+        child = multiprocessing.get_context("fork").Process(
+            target=_grid, args=(by, files[0], condition)
+        )
+        child.start()
+    else:
+        _grid(by, files[0], condition)
     for name, key in (
         ("fig6a_srs_greedy.png", ("SRS", "greedy")),
         ("fig6b_srz_slope.png", ("SRZ", "slope")),
@@ -72,4 +84,8 @@ def write_plots(runs: list[dict], out: pathlib.Path, condition: int = 0) -> list
         files.append(out / name)
         fig.savefig(files[-1], dpi=120)
         plt.close(fig)
+    if child is not None:
+        child.join()
+        if child.exitcode != 0:
+            raise RuntimeError(f"drawing {files[0]} failed (exit code {child.exitcode})")
     return files
