@@ -179,6 +179,7 @@ def approach_order(recipe, budget: int | None = None):
 
     order: list[int] = []
     stuck: set = set()
+    repaired: set = set()
     try:
         while len(order) < n:
             ready = [
@@ -193,6 +194,12 @@ def approach_order(recipe, budget: int | None = None):
                 if opens(k, order):
                     pick = k
                     break
+                if (k, tuple(order)) in repaired or tried[0] >= budget:
+                    # repairs that undo each other (two seeds closing each other in)
+                    stuck.add(k)
+                    continue
+                repaired.add((k, tuple(order)))
+                tried[0] += 1  # a repair counts as a look-up: the pass ends
                 # closed in: the latest earlier position where it (and its supports) open
                 good, bad = -1, len(order)
                 while bad - good > 1:
