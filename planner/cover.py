@@ -27,7 +27,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from ortools.sat.python import cp_model
 
 from planner.cover_placements import Candidates, CellIndex
 
@@ -85,7 +84,7 @@ def support_cycles(cand: Candidates, chosen: Sequence[int], n_cells: int) -> lis
             walk.append(p)
             p = parent[p]
         if p >= 0 and state[p] == 1:
-            cycles.append(walk[walk.index(p):])
+            cycles.append(walk[walk.index(p) :])
         for q in walk:
             state[q] = 2
     return cycles
@@ -95,6 +94,8 @@ class CoverModel:
     """A CP-SAT model of one exact-cover problem; nogoods can be added between solves."""
 
     def __init__(self, n_cells: int, cand: Candidates, keep: np.ndarray | None = None) -> None:
+        from ortools.sat.python import cp_model  # lazy: unpickling a recipe needs no solver
+
         self.n_cells = n_cells
         self.cand = cand
         self.ids = np.flatnonzero(keep) if keep is not None else np.arange(len(cand.entry))
@@ -118,6 +119,8 @@ class CoverModel:
         self.model.add_bool_or([self.x[p].Not() for p in chosen])
 
     def solve(self, time_limit_s: float) -> CoverResult:
+        from ortools.sat.python import cp_model
+
         t0 = time.perf_counter()
         if self.uncoverable():
             return CoverResult(INFEASIBLE, (), time.perf_counter() - t0)
@@ -158,6 +161,8 @@ def max_partial_cover(
 ) -> np.ndarray | None:
     """Cells left uncovered by a largest supported partial cover with the ``keep`` candidates
     (loop-free: pass a monotone_support mask), or None when the limit ran out first."""
+    from ortools.sat.python import cp_model
+
     m = cp_model.CpModel()
     ids = np.flatnonzero(keep).tolist()
     x = {p: m.new_bool_var("") for p in ids}
