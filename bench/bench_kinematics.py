@@ -64,7 +64,9 @@ def main() -> None:
     assert baseline() == len(moves)
     base = time.perf_counter() - t0
     print(f"move generation, one SRZ metamodule on the floor: {len(moves)} moves")
-    print(f"  ours    : {per_call * 1e3:7.3f} ms/call, {len(moves) / per_call:9.0f} moves/s (target < 1 ms)")
+    print(
+        f"  ours    : {per_call * 1e3:7.3f} ms/call, {len(moves) / per_call:9.0f} moves/s (target < 1 ms)"
+    )
     print(f"  baseline: {base * 1e3:7.3f} ms/call (per-target loop), ratio {base / per_call:.0f}x")
 
 

@@ -30,10 +30,28 @@ def table(w: int, d: int, h: int) -> list[tuple[int, int, int]]:
     return top + legs
 
 
-BOXES = [(4, 2, 2), (4, 4, 2), (4, 4, 3), (5, 4, 4), (6, 5, 4), (8, 5, 4), (10, 5, 4),
-         (10, 7, 4), (10, 10, 4)]
-TABLES = [(2, 2, 4), (4, 5, 4), (6, 6, 4), (6, 10, 6), (10, 10, 6), (10, 14, 6), (12, 15, 6),
-          (16, 15, 6), (19, 20, 6)]
+BOXES = [
+    (4, 2, 2),
+    (4, 4, 2),
+    (4, 4, 3),
+    (5, 4, 4),
+    (6, 5, 4),
+    (8, 5, 4),
+    (10, 5, 4),
+    (10, 7, 4),
+    (10, 10, 4),
+]
+TABLES = [
+    (2, 2, 4),
+    (4, 5, 4),
+    (6, 6, 4),
+    (6, 10, 6),
+    (10, 10, 6),
+    (10, 14, 6),
+    (12, 15, 6),
+    (16, 15, 6),
+    (19, 20, 6),
+]
 
 
 def timed(cells, type_name: str) -> tuple[str, float]:
@@ -56,8 +74,10 @@ def main() -> int:
         t0 = time.perf_counter()
         solve_recipe(load_template("cube16")[1], t)
         warm[t] = time.perf_counter() - t0
-    print("first solve per type (loads catalogue and clouds): "
-          + ", ".join(f"{t} {s:.2f} s" for t, s in warm.items()))
+    print(
+        "first solve per type (loads catalogue and clouds): "
+        + ", ".join(f"{t} {s:.2f} s" for t, s in warm.items())
+    )
 
     print("\ntemplates: solve time (s) per type")
     print(f"{'template':10s} {'cells':>5s} " + " ".join(f"{t:>7s}" for t in TYPE_NAMES))
@@ -66,8 +86,9 @@ def main() -> int:
         cells = load_template(name)[1]
         row = {t: timed(cells, t) for t in TYPE_NAMES}
         results[name] = row
-        print(f"{name:10s} {len(cells):5d} " + " ".join(cell(*row[t]) for t in TYPE_NAMES),
-              flush=True)
+        print(
+            f"{name:10s} {len(cells):5d} " + " ".join(cell(*row[t]) for t in TYPE_NAMES), flush=True
+        )
 
     print("\nscale curve, SRZ: solve time (s)")
     print(f"{'shape':22s} {'cells':>5s} {'time':>7s}")
@@ -84,8 +105,10 @@ def main() -> int:
     worst_small = max(dt for n, st, dt in curve if n <= 40 and st == "ok")
     at_200 = [dt for n, st, dt in curve if n == 200]
     print("\nfigures:")
-    print(f"  chair (40 cells), fastest type: {chair:.3f} s (target < 0.5 s); "
-          f"slowest shape <= 40 cells in the curve: {worst_small:.3f} s")
+    print(
+        f"  chair (40 cells), fastest type: {chair:.3f} s (target < 0.5 s); "
+        f"slowest shape <= 40 cells in the curve: {worst_small:.3f} s"
+    )
     print(f"  200 cells: {', '.join(f'{t:.2f} s' for t in at_200)} (target < 10 s)")
     ok = chair < 0.5 and all(t < 10 for t in at_200)
     return 0 if ok else 1

@@ -73,8 +73,11 @@ def _list(v, field: str, lo: int, hi: int, seed: int | None = None) -> list:
     if not isinstance(v, list):
         raise FormatError(field, f"must be a list, got {_kind(v)}", seed)
     if not lo <= len(v) <= hi:
-        raise FormatError(field, f"must have {lo}" + (f" to {hi}" if hi != lo else "")
-                          + f" entries, got {len(v)}", seed)
+        raise FormatError(
+            field,
+            f"must have {lo}" + (f" to {hi}" if hi != lo else "") + f" entries, got {len(v)}",
+            seed,
+        )
     return v
 
 
@@ -101,8 +104,15 @@ def _join(field: str, key: str) -> str:
 
 
 def _kind(v) -> str:
-    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
-            list: "a list", dict: "an object", type(None): "null"}.get(type(v), type(v).__name__)
+    return {
+        bool: "a boolean",
+        int: "an integer",
+        float: "a number",
+        str: "a string",
+        list: "a list",
+        dict: "an object",
+        type(None): "null",
+    }.get(type(v), type(v).__name__)
 
 
 def _short(v) -> str:
@@ -116,8 +126,11 @@ def _header(obj, fmt: str, keys: set[str], required: set[str]) -> dict:
     if obj.get("format") != fmt:
         raise FormatError("format", f"must be {fmt!r}, got {_short(obj.get('format'))}")
     if not _is_int(obj.get("version")) or obj["version"] != VERSION:
-        raise FormatError("version", f"version {_short(obj.get('version'))} is not supported "
-                          f"(this program reads version {VERSION})")
+        raise FormatError(
+            "version",
+            f"version {_short(obj.get('version'))} is not supported "
+            f"(this program reads version {VERSION})",
+        )
     return _obj(obj, "", keys, required)
 
 
@@ -144,8 +157,9 @@ def shape_from_json(obj) -> tuple[str, list[tuple[int, int, int]]]:
     seen: dict[tuple[int, int, int], int] = {}
     for n, c in enumerate(cells):
         if c in seen:
-            raise FormatError(f"cells[{n}]", f"cell {list(c)} is listed twice "
-                              f"(also cells[{seen[c]}])")
+            raise FormatError(
+                f"cells[{n}]", f"cell {list(c)} is listed twice (also cells[{seen[c]}])"
+            )
         seen[c] = n
     return name, cells
 
@@ -191,10 +205,13 @@ def _seed(v, n: int) -> Seed:
         raise FormatError(f"{f}.order", f"must be {n} (seeds are listed in build order)", n)
     shape = v["shape"]
     if shape not in SHAPES:
-        raise FormatError(f"{f}.shape", f"must be one of {', '.join(SHAPES)}, got "
-                          f"{_short(shape)}", n)
-    cells = tuple(_cell(c, f"{f}.cells[{i}]", n)
-                  for i, c in enumerate(_list(v["cells"], f"{f}.cells", 4, 4, n)))
+        raise FormatError(
+            f"{f}.shape", f"must be one of {', '.join(SHAPES)}, got {_short(shape)}", n
+        )
+    cells = tuple(
+        _cell(c, f"{f}.cells[{i}]", n)
+        for i, c in enumerate(_list(v["cells"], f"{f}.cells", 4, 4, n))
+    )
     face = _list(v["foot_face"], f"{f}.foot_face", 3, 3, n)
     face_t = tuple(_int(x, f"{f}.foot_face[{i}]", -1, 1, n) for i, x in enumerate(face))
     if sum(abs(x) for x in face_t) != 1:
@@ -216,8 +233,9 @@ def recipe_from_json(obj, shape_cells: Sequence | None = None) -> Recipe:
 
     ``shape_cells``, when given, must be exactly the cells the recipe covers.
     """
-    obj = _header(obj, RECIPE_FORMAT, RECIPE_KEYS,
-                  {"format", "version", "name", "pitch_m", "type", "seeds"})
+    obj = _header(
+        obj, RECIPE_FORMAT, RECIPE_KEYS, {"format", "version", "name", "pitch_m", "type", "seeds"}
+    )
     name = _str(obj["name"], "name")
     pitch = obj["pitch_m"]
     if not isinstance(pitch, (int, float)) or isinstance(pitch, bool) or not math.isfinite(pitch):
@@ -226,11 +244,16 @@ def recipe_from_json(obj, shape_cells: Sequence | None = None) -> Recipe:
         raise FormatError("pitch_m", f"must be {PITCH_M} (the Roombots grid), got {_short(pitch)}")
     type_name = obj["type"]
     if type_name not in TYPE_NAMES:
-        raise FormatError("type", f"must be one of {', '.join(TYPE_NAMES)}, got "
-                          f"{_short(type_name)}")
+        raise FormatError(
+            "type", f"must be one of {', '.join(TYPE_NAMES)}, got {_short(type_name)}"
+        )
     solve_time = obj.get("solve_time_s", 0.0)
-    if (not isinstance(solve_time, (int, float)) or isinstance(solve_time, bool)
-            or not math.isfinite(solve_time) or not 0 <= solve_time <= 1e6):
+    if (
+        not isinstance(solve_time, (int, float))
+        or isinstance(solve_time, bool)
+        or not math.isfinite(solve_time)
+        or not 0 <= solve_time <= 1e6
+    ):
         raise FormatError("solve_time_s", "must be a number of seconds >= 0")
     solver = _str(obj["solver"], "solver", 100) if "solver" in obj else "cp-sat"
     raw = _list(obj["seeds"], "seeds", 1, MAX_CELLS // 4)
@@ -272,8 +295,9 @@ def loads(text: str) -> object:
     try:
         return json.loads(text, parse_constant=_reject_constant)
     except json.JSONDecodeError as exc:
-        raise FormatError("", f"not valid JSON: {exc.msg} at line {exc.lineno} column "
-                          f"{exc.colno}") from None
+        raise FormatError(
+            "", f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
+        ) from None
     except (ValueError, RecursionError) as exc:
         raise FormatError("", f"not acceptable JSON: {exc}") from None
 

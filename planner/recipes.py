@@ -170,8 +170,12 @@ class _Search:
             cat = placement_catalogue(self.type_name)
             e = int(self.cand.entry[p])
             self.arrivals[p] = seed_arrivals(
-                self.type_name, self.cand.foot[p], int(cat.foot_rot[e]), int(cat.config[e]),
-                self.cand.cell_idx[p], self.index,
+                self.type_name,
+                self.cand.foot[p],
+                int(cat.foot_rot[e]),
+                int(cat.config[e]),
+                self.cand.cell_idx[p],
+                self.index,
             )
         return self.arrivals[p]
 
@@ -194,14 +198,15 @@ class _Search:
                 continue
             chosen = list(res.chosen)
             arr = [self.seed_arrivals(p) for p in chosen]
-            order = order_seeds(v, cand.cell_idx[chosen], cand.support[chosen], arr,
-                                self.deadline)
+            order = order_seeds(v, cand.cell_idx[chosen], cand.support[chosen], arr, self.deadline)
             if order.order:
-                recipe = _make_recipe(v, cand, chosen, order.order, order.arrival,
-                                      self.type_name, name, t0)
+                recipe = _make_recipe(
+                    v, cand, chosen, order.order, order.arrival, self.type_name, name, t0
+                )
                 return _Attempt(recipe, FOUND, (), len(self.nogoods))
-            self.stuck = tuple(tuple(int(x) for x in v[c]) for s in order.stuck
-                               for c in cand.cell_idx[chosen[s]])
+            self.stuck = tuple(
+                tuple(int(x) for x in v[c]) for s in order.stuck for c in cand.cell_idx[chosen[s]]
+            )
             if order.timed_out:
                 return _Attempt(None, "timeout", self.stuck, len(self.nogoods))
             self.nogoods.append(chosen)
@@ -242,8 +247,9 @@ def solve_recipe(cells, type_name: str, time_limit_s: float = 5.0, name: str = "
     if not isinstance(time_limit_s, int | float) or not 0 <= time_limit_s <= 3600:
         raise RecipeError("invalid", f"time_limit_s must be 0 to 3600 s, got {time_limit_s!r}")
     if type_name not in TYPE_NAMES:
-        raise RecipeError("invalid", f"unknown metamodule type {type_name!r}; "
-                          f"valid: {', '.join(TYPE_NAMES)}")
+        raise RecipeError(
+            "invalid", f"unknown metamodule type {type_name!r}; valid: {', '.join(TYPE_NAMES)}"
+        )
     # the one-time load (or first build) of the cloud table is not part of the search
     cloud_table(type_name)
     t0 = time.perf_counter()
@@ -275,19 +281,25 @@ def solve_recipe(cells, type_name: str, time_limit_s: float = 5.0, name: str = "
             unknown.append(t)
     if att.covers_rejected:
         hint = list(att.stuck_cells)
-        why = (f"{att.covers_rejected} way(s) to cut it into {type_name} metamodules were found, "
-               "but each leaves a seed that cannot be folded into once the seeds before it are "
-               "in place (highlighted)")
+        why = (
+            f"{att.covers_rejected} way(s) to cut it into {type_name} metamodules were found, "
+            "but each leaves a seed that cannot be folded into once the seeds before it are "
+            "in place (highlighted)"
+        )
     else:
         hint = _uncovered_hint(v, type_name, min(0.5, max(0.2, time_limit_s / 10)))
-        why = (f"the shape cannot be cut into {type_name} metamodules standing on the floor or "
-               "on earlier seeds; the highlighted cells are left over by the largest partial "
-               "cover")
+        why = (
+            f"the shape cannot be cut into {type_name} metamodules standing on the floor or "
+            "on earlier seeds; the highlighted cells are left over by the largest partial "
+            "cover"
+        )
     if others:
         alt = f"; types that can build it: {', '.join(others)}"
     else:
         alt = "; no other type can build it either: change the highlighted cells"
         if unknown:
-            alt = (f"; no other type found a recipe ({', '.join(unknown)} ran out of time): "
-                   "change the highlighted cells")
+            alt = (
+                f"; no other type found a recipe ({', '.join(unknown)} ran out of time): "
+                "change the highlighted cells"
+            )
     raise RecipeError("type", f"{type_name} cannot build this shape: {why}{alt}", hint, others)

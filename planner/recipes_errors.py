@@ -72,8 +72,11 @@ def normalize_cells(cells) -> np.ndarray:
     arr = arr.astype(np.int64)
     span = arr.max(axis=0) - arr.min(axis=0) + 1
     if span.max() > MAX_SPAN:
-        raise RecipeError("invalid", f"the shape spans {int(span.max())} cells; at most "
-                          f"{MAX_SPAN} ({MAX_SPAN * 0.11:.0f} m) along each axis")
+        raise RecipeError(
+            "invalid",
+            f"the shape spans {int(span.max())} cells; at most "
+            f"{MAX_SPAN} ({MAX_SPAN * 0.11:.0f} m) along each axis",
+        )
     below = arr[arr[:, 2] < 0]
     if len(below):
         raise RecipeError("invalid", "cells below the floor (k < 0)", below.tolist())

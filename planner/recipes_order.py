@@ -48,8 +48,10 @@ class _ArrivalTable:
         self.base = np.concatenate([[0], np.cumsum(sizes)])
         self.seed_of = np.repeat(np.arange(len(arrivals)), sizes)
         self.need = np.concatenate([a.need_cell for a in arrivals] + [np.empty(0, np.int64)])
-        flat_ids = [np.repeat(self.base[s] + np.arange(len(a.config)), np.diff(a.block_ptr))
-                    for s, a in enumerate(arrivals)]
+        flat_ids = [
+            np.repeat(self.base[s] + np.arange(len(a.config)), np.diff(a.block_ptr))
+            for s, a in enumerate(arrivals)
+        ]
         ids = np.concatenate(flat_ids + [np.empty(0, np.int64)])
         cells = np.concatenate([a.block_idx for a in arrivals] + [np.empty(0, np.int64)])
         order = np.argsort(cells, kind="stable")
@@ -134,8 +136,14 @@ def order_seeds(
         way_in = WayIn(space, placed[:n_cells])
         for _, _, s in ready:
             lo, hi = table.base[s], table.base[s + 1]
-            way = next((int(i) for i in np.flatnonzero(valid[lo:hi])
-                        if way_in.reachable(arrivals[s].cells[i])), None)
+            way = next(
+                (
+                    int(i)
+                    for i in np.flatnonzero(valid[lo:hi])
+                    if way_in.reachable(arrivals[s].cells[i])
+                ),
+                None,
+            )
             if way is None:
                 continue
             done.append(s)

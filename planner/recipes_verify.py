@@ -71,27 +71,41 @@ def verify_seeds(type_name: str, seeds: Sequence, shape_cells=None) -> list[Prob
     for n, s in enumerate(seeds):
         for c in s.cells:
             if c in owner:
-                problems.append(Problem(f"seeds[{n}].cells", n,
-                                        f"cell {list(c)} is also in seed {owner[c]}"))
+                problems.append(
+                    Problem(f"seeds[{n}].cells", n, f"cell {list(c)} is also in seed {owner[c]}")
+                )
             owner.setdefault(tuple(c), n)
     if problems:
         return problems
     all_cells = np.array(sorted(owner), dtype=np.int64)
     span = all_cells.max(axis=0) - all_cells.min(axis=0) + 1
     if span.max() > MAX_SPAN:
-        problems.append(Problem("seeds", None, f"the seeds span {int(span.max())} cells; at "
-                                f"most {MAX_SPAN} along each axis"))
+        problems.append(
+            Problem(
+                "seeds",
+                None,
+                f"the seeds span {int(span.max())} cells; at most {MAX_SPAN} along each axis",
+            )
+        )
         return problems
     if shape_cells is not None:
         want = {tuple(int(v) for v in c) for c in shape_cells}
         missing = sorted(want - set(owner))
         extra = sorted(set(owner) - want)
         if missing:
-            problems.append(Problem("seeds", None, f"cells of the shape no seed covers: "
-                                    f"{[list(c) for c in missing[:10]]}"))
+            problems.append(
+                Problem(
+                    "seeds",
+                    None,
+                    f"cells of the shape no seed covers: {[list(c) for c in missing[:10]]}",
+                )
+            )
         if extra:
-            problems.append(Problem("seeds", None, f"seed cells outside the shape: "
-                                    f"{[list(c) for c in extra[:10]]}"))
+            problems.append(
+                Problem(
+                    "seeds", None, f"seed cells outside the shape: {[list(c) for c in extra[:10]]}"
+                )
+            )
         if problems:
             return problems
     index = CellIndex(all_cells)
@@ -104,8 +118,13 @@ def verify_seeds(type_name: str, seeds: Sequence, shape_cells=None) -> list[Prob
         rest_on = tuple(int(v) for v in foot + face)
         if s.support == -1:
             if not (foot[2] == 0 and tuple(face) == (0, 0, -1)):
-                problems.append(Problem(f"seeds[{n}].support", n,
-                                        "support -1 means the floor, but the foot is not on it"))
+                problems.append(
+                    Problem(
+                        f"seeds[{n}].support",
+                        n,
+                        "support -1 means the floor, but the foot is not on it",
+                    )
+                )
                 return problems
         elif not (0 <= s.support < n) or owner.get(rest_on) != s.support:
             holder = owner.get(rest_on)
@@ -118,22 +137,38 @@ def verify_seeds(type_name: str, seeds: Sequence, shape_cells=None) -> list[Prob
         own = index.lookup(np.array(s.cells))
         arr = seed_arrivals(type_name, foot, s.foot_rot, s.config, own, index)
         if s.arrival not in arr.config:
-            problems.append(Problem(f"seeds[{n}].arrival", n,
-                                    f"configuration {s.arrival} cannot arrive and fold into this "
-                                    "seed (head off any connector, or it hits itself)"))
+            problems.append(
+                Problem(
+                    f"seeds[{n}].arrival",
+                    n,
+                    f"configuration {s.arrival} cannot arrive and fold into this "
+                    "seed (head off any connector, or it hits itself)",
+                )
+            )
             return problems
         i = arr.config.index(s.arrival)
         if arr.blocked[i] & placed_mask:
-            problems.append(Problem(f"seeds[{n}].arrival", n,
-                                    "folding in from the arrival pose crosses earlier seeds"))
+            problems.append(
+                Problem(
+                    f"seeds[{n}].arrival",
+                    n,
+                    "folding in from the arrival pose crosses earlier seeds",
+                )
+            )
             return problems
         if arr.need[i] & placed_mask != arr.need[i]:
-            problems.append(Problem(f"seeds[{n}].arrival", n,
-                                    "the arrival pose's head rests on a cell not yet placed"))
+            problems.append(
+                Problem(
+                    f"seeds[{n}].arrival",
+                    n,
+                    "the arrival pose's head rests on a cell not yet placed",
+                )
+            )
             return problems
         if not WayIn(space, placed).reachable(arr.cells[i]):
-            problems.append(Problem(f"seeds[{n}].arrival", n,
-                                    "the arrival pose is sealed off from open space"))
+            problems.append(
+                Problem(f"seeds[{n}].arrival", n, "the arrival pose is sealed off from open space")
+            )
             return problems
         placed[own] = True
         placed_mask |= bits(own)

@@ -16,8 +16,9 @@ def list_templates() -> list[str]:
 
 def template_path(name: str) -> pathlib.Path:
     if name not in list_templates():
-        raise FormatError("template", f"no template {name!r}; templates: "
-                          f"{', '.join(list_templates())}")
+        raise FormatError(
+            "template", f"no template {name!r}; templates: {', '.join(list_templates())}"
+        )
     return TEMPLATE_DIR / f"{name}.json"
 
 

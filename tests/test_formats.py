@@ -148,8 +148,11 @@ def test_a_million_cells_rejected_quickly(tmp_path):
     assert e.value.field == "cells" and "entries" in str(e.value)
     assert time.perf_counter() - t0 < 0.1
     path = tmp_path / "huge.json"
-    path.write_text('{"format": "roombots-shape", "version": 1, "name": "s", "cells": ['
-                    + ",".join(["[1, 2, 3]"] * 10**6) + "]}")
+    path.write_text(
+        '{"format": "roombots-shape", "version": 1, "name": "s", "cells": ['
+        + ",".join(["[1, 2, 3]"] * 10**6)
+        + "]}"
+    )
     t0 = time.perf_counter()
     with pytest.raises(FormatError) as e:
         load_shape_file(path)
@@ -196,6 +199,7 @@ def edit(obj, fn):
 def set_seed(n, key, value):
     def fn(o):
         o["seeds"][n][key] = value
+
     return fn
 
 
@@ -216,8 +220,12 @@ BAD_RECIPES = [
     (set_seed(1, "foot_rot", -1), "seeds[1].foot_rot", 1, "between"),
     (set_seed(0, "support", 2), "seeds[0].support", 0, "between -1 and -1"),
     (set_seed(1, "arrival", False), "seeds[1].arrival", 1, "integer"),
-    (set_seed(3, "cells", [[9, 9, 0], [9, 9, 1], [9, 9, 2], [9, 9, 3]]), "seeds[3].cells", 3,
-     "not configuration"),
+    (
+        set_seed(3, "cells", [[9, 9, 0], [9, 9, 1], [9, 9, 2], [9, 9, 3]]),
+        "seeds[3].cells",
+        3,
+        "not configuration",
+    ),
     (set_seed(3, "shape", "I"), "seeds[3].shape", 3, "configuration"),
     (set_seed(3, "foot_face", [0, 0, 1]), "seeds[3].foot_face", 3, "should be"),
     (set_seed(3, "support", -1), "seeds[3].support", 3, "not on it"),

@@ -136,8 +136,10 @@ def check_recipe(recipe, shape_cells) -> None:
         assert floor or on in placed, f"seed {n}: arriving head is on no connector"
         if a != s.config:
             assert not clouds.self_collides(FOOT, a, s.config), f"seed {n}: fold hits itself"
-            cloud = {tuple(int(v) for v in rot @ c + foot)
-                     for c in clouds.cloud_offsets(FOOT, a, s.config)}
+            cloud = {
+                tuple(int(v) for v in rot @ c + foot)
+                for c in clouds.cloud_offsets(FOOT, a, s.config)
+            }
             assert all(c[2] >= 0 for c in cloud), f"seed {n}: fold goes below the floor"
             assert not cloud & placed, f"seed {n}: fold-in crosses earlier seeds"
         out_of_box = any(not all(lo[i] <= c[i] <= hi[i] for i in range(3)) for c in a_cells)
@@ -208,6 +210,7 @@ def supported_cover_exists(type_name: str, shape_cells) -> bool:
 
 
 # ------------------------------------------------------------------ the checker can fail
+
 
 def _cube_recipe():
     from planner.recipes import solve_recipe

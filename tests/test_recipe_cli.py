@@ -20,8 +20,9 @@ def run(capsys, *argv):
 @pytest.mark.parametrize("name", ["cube16", "chair"])
 def test_template_to_recipe_and_check(tmp_path, capsys, name):
     out_file = tmp_path / f"{name}.json"
-    code, out, _ = run(capsys, "recipe", "--template", name, "--type", "SRZ", "-o",
-                       str(out_file), "--json")
+    code, out, _ = run(
+        capsys, "recipe", "--template", name, "--type", "SRZ", "-o", str(out_file), "--json"
+    )
     assert code == 0
     summary = json.loads(out)
     assert summary["ok"] and summary["type"] == "SRZ" and summary["seeds"] * 4 == summary["cells"]
@@ -34,11 +35,13 @@ def test_template_to_recipe_and_check(tmp_path, capsys, name):
 def test_shape_file_to_recipe(tmp_path, capsys):
     shape = tmp_path / "s.json"
     save_json_file(shape, shape_to_json("bar", [(i, 0, 0) for i in range(8)]))
-    code, out, _ = run(capsys, "recipe", str(shape), "--type", "PAR", "-o",
-                       str(tmp_path / "r.json"))
+    code, out, _ = run(
+        capsys, "recipe", str(shape), "--type", "PAR", "-o", str(tmp_path / "r.json")
+    )
     assert code == 0 and "2 PAR seeds" in out
-    code, out, _ = run(capsys, "recipe", "--check", str(tmp_path / "r.json"), "--shape-file",
-                       str(shape))
+    code, out, _ = run(
+        capsys, "recipe", "--check", str(tmp_path / "r.json"), "--shape-file", str(shape)
+    )
     assert code == 0 and "valid" in out
 
 
@@ -55,8 +58,10 @@ def test_errors_exit_2_with_the_cells(tmp_path, capsys):
 
 def test_bad_recipe_file_exit_2(tmp_path, capsys):
     bad = tmp_path / "bad.json"
-    bad.write_text('{"format": "roombots-recipe", "version": 1, "name": "x", "pitch_m": 0.11,'
-                   ' "type": "SRZ", "seeds": [{"order": 0}]}')
+    bad.write_text(
+        '{"format": "roombots-recipe", "version": 1, "name": "x", "pitch_m": 0.11,'
+        ' "type": "SRZ", "seeds": [{"order": 0}]}'
+    )
     code, out, _ = run(capsys, "recipe", "--check", str(bad), "--json")
     data = json.loads(out)
     assert code == 2 and data["error"] == "format" and data["seed"] == 0

@@ -150,8 +150,16 @@ def test_invalid_shapes(cells, fragment):
 def test_a_shape_spread_over_the_whole_range_is_refused_quickly():
     import time
 
-    cells = [(-1000, 0, 0), (-999, 0, 0), (-998, 0, 0), (-997, 0, 0),
-             (1000, 1000, 0), (1000, 1000, 1), (1000, 1000, 2), (1000, 1000, 3)]
+    cells = [
+        (-1000, 0, 0),
+        (-999, 0, 0),
+        (-998, 0, 0),
+        (-997, 0, 0),
+        (1000, 1000, 0),
+        (1000, 1000, 1),
+        (1000, 1000, 2),
+        (1000, 1000, 3),
+    ]
     t0 = time.perf_counter()
     with pytest.raises(RecipeError) as e:
         solve_recipe(cells, "SRZ")

@@ -20,7 +20,9 @@ def test_hemisphere_is_a_closed_half_of_a_rounded_cube(part):
     assert mesh.volume == pytest.approx(whole / 2, rel=1e-6)
     # sphere-like: between the inscribed cube's volume and the ball's
     assert 0.5 * CELL**3 < whole < 4 / 3 * np.pi * (0.5 * CELL) ** 3
-    assert np.linalg.norm(mesh.vertices, axis=1).max() <= 0.5 * CELL * (1 + 1e-6)  # float32 vertices
+    assert np.linalg.norm(mesh.vertices, axis=1).max() <= 0.5 * CELL * (
+        1 + 1e-6
+    )  # float32 vertices
 
 
 def test_outer_halves_lie_toward_the_outer_vertex():
