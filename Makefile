@@ -22,6 +22,7 @@ studio: venv
 
 test: venv system-deps
 	$(PY) -m ruff check .
+	$(PY) -m ruff format --check .
 	$(PY) -m pytest -q
 
 bench: venv
