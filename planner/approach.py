@@ -13,7 +13,7 @@ import functools
 
 import numpy as np
 
-from planner.clouds import N_LOCAL, cloud_table
+from planner.clouds import N_LOCAL, any_per_segment, cloud_table
 from planner.configurations import config_table
 from planner.lattice import ROT_COMPOSE
 from planner.moves import (
@@ -116,18 +116,9 @@ def _expand(type_name, end, rots, cells, configs, grid, seen):
     owner, tgt, free, loc, new_rot = owner[keep], tgt[keep], free[keep], loc[keep], new_rot[keep]
     # collision clouds of the surviving candidates only
     rows = np.stack([p[0] for p in per])[owner, tgt]
-    tab = cloud_table(type_name)
-    indptr = tab.indptr[end]
-    starts = indptr[rows]
-    n = indptr[rows + 1] - starts
-    seg = np.zeros(len(rows) + 1, dtype=np.int64)
-    np.cumsum(n, out=seg[1:])
-    total = int(seg[-1])
-    local = tab.cells[end][np.arange(total) - np.repeat(seg[:-1] - starts, n)]
-    if total:
-        hit = blocked[np.repeat(owner * N_LOCAL, n) + local]
-        bad = np.logical_or.reduceat(hit, seg[:-1].clip(max=total - 1)) & (n > 0)
-        tgt, free, loc, new_rot = tgt[~bad], free[~bad], loc[~bad], new_rot[~bad]
+    local, seg = cloud_table(type_name).gather(end, rows)
+    bad = any_per_segment(blocked[np.repeat(owner * N_LOCAL, np.diff(seg)) + local], seg)
+    tgt, free, loc, new_rot = tgt[~bad], free[~bad], loc[~bad], new_rot[~bad]
     # up to PER_POSE states per new pose (the first candidates that reach it, in distinct
     # configurations): the configuration a metamodule lands in decides which steps it has next
     flat = np.ravel_multi_index((new_rot, loc[:, 0], loc[:, 1], loc[:, 2]), seen.shape[1:])

@@ -19,11 +19,14 @@ import hashlib
 import json
 import os
 import pathlib
+import pickle
 import shutil
 import tempfile
 import time
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 
@@ -31,6 +34,8 @@ from planner.configurations import all_steps
 from planner.kinematics import FOOT, HEAD, joint_transform
 from planner.metamodule import STEP_RAD, STEPS_PER_TURN, TYPE_NAMES, TYPES
 from planner.motion import step_delta
+
+T = TypeVar("T")
 
 N_SEGMENTS = 128
 """Chords per transition path."""
@@ -245,6 +250,17 @@ class CloudTable:
         r = int(self.rows(end, a, b))
         return LOCAL_OFFSETS[self.cells[end][self.indptr[end][r] : self.indptr[end][r + 1]]]
 
+    def gather(self, end: int, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The local cell indices of the clouds of ``rows``, concatenated, and their (len(rows)
+        + 1,) segment starts: row i's cells are ``local[seg[i]:seg[i + 1]]``."""
+        indptr = self.indptr[end]
+        starts = indptr[rows]
+        lens = indptr[rows + 1] - starts
+        seg = np.zeros(len(rows) + 1, dtype=np.int64)
+        np.cumsum(lens, out=seg[1:])
+        local = self.cells[end][np.arange(int(seg[-1])) - np.repeat(seg[:-1] - starts, lens)]
+        return local, seg
+
     def self_collides(self, end: int, a: int, b: int) -> bool:
         """Whether the metamodule hits itself going from configuration a to b."""
         return bool(self.self_hit[end][int(self.rows(end, a, b))])
@@ -273,6 +289,35 @@ def cache_dir() -> pathlib.Path:
         return pathlib.Path(env)
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     return pathlib.Path(base) / "roombots"
+
+
+def any_per_segment(hit: np.ndarray, seg: np.ndarray) -> np.ndarray:
+    """(len(seg) - 1,) whether any of ``hit[seg[i]:seg[i + 1]]`` is true (False when empty)."""
+    total = int(seg[-1])
+    if not total:
+        return np.zeros(len(seg) - 1, dtype=bool)
+    return np.logical_or.reduceat(hit, seg[:-1].clip(max=total - 1)) & (np.diff(seg) > 0)
+
+
+def cached_pickle(path: pathlib.Path, build: Callable[[], T]) -> T:
+    """``build()``, kept as a pickle at ``path``: loaded when it is there and readable, else
+    built and written atomically (a temporary file, then a rename); a cache that cannot be read
+    or written only costs the rebuild."""
+    try:
+        with open(path, "rb") as f:
+            return pickle.load(f)
+    except (OSError, pickle.PickleError, EOFError, AttributeError):
+        pass
+    out = build()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        with open(tmp, "wb") as f:
+            pickle.dump(out, f, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(tmp, path)
+    except OSError:
+        pass
+    return out
 
 
 def _table_path(type_name: str) -> pathlib.Path:

@@ -15,7 +15,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.clouds import LOCAL_OFFSETS, LOCAL_R, _local_index, cloud_table, row_index
+from planner.clouds import (
+    LOCAL_OFFSETS,
+    LOCAL_R,
+    _local_index,
+    any_per_segment,
+    cloud_table,
+    row_index,
+)
 from planner.configurations import all_steps, config_table
 from planner.kinematics import FIXED_CUBE, FOOT, HEAD
 from planner.lattice import ROT_COMPOSE, ROTATIONS
@@ -253,19 +260,8 @@ def _free_clouds(start: MetamoduleState, cand: np.ndarray, around: _Around):
     indices (concatenated) and their segments."""
     end = start.fixed_end
     tab = cloud_table(start.type_name)
-    r = _rows_from(start.type_name, end, start.config)[0][cand]
-    indptr = tab.indptr[end]
-    starts = indptr[r]
-    lens = indptr[r + 1] - starts
-    seg = np.zeros(len(cand) + 1, dtype=np.int64)
-    np.cumsum(lens, out=seg[1:])
-    total = int(seg[-1])
-    local = tab.cells[end][np.arange(total) - np.repeat(seg[:-1] - starts, lens)]
-    bad = np.zeros(len(cand), dtype=bool)
-    if total:
-        bad = np.logical_or.reduceat(around.blocked[local], seg[:-1].clip(max=total - 1))
-        bad &= lens > 0
-    return ~bad, local, seg
+    local, seg = tab.gather(end, _rows_from(start.type_name, end, start.config)[0][cand])
+    return ~any_per_segment(around.blocked[local], seg), local, seg
 
 
 def generate_moves(

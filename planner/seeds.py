@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import os
-import pickle
 
 import numpy as np
 
@@ -119,7 +117,7 @@ def approach_states(type_name: str, cells: tuple, foot_face: tuple, earlier: tup
     """_approach_states, cached on disk beside the cloud tables (a map takes seconds to build
     and a recipe's maps are the same every run)."""
     from planner.approach import PER_POSE
-    from planner.clouds import cache_dir, kinematics_key
+    from planner.clouds import cache_dir, cached_pickle, kinematics_key
 
     blob = repr(
         (
@@ -135,21 +133,7 @@ def approach_states(type_name: str, cells: tuple, foot_face: tuple, earlier: tup
         )
     )
     path = cache_dir() / "approach" / (hashlib.sha256(blob.encode()).hexdigest()[:24] + ".pkl")
-    try:
-        with open(path, "rb") as f:
-            return pickle.load(f)
-    except (OSError, pickle.PickleError, EOFError):
-        pass
-    out = _approach_states(type_name, cells, foot_face, earlier)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        with open(tmp, "wb") as f:
-            pickle.dump(out, f, protocol=pickle.HIGHEST_PROTOCOL)
-        os.replace(tmp, path)
-    except OSError:
-        pass
-    return out
+    return cached_pickle(path, lambda: _approach_states(type_name, cells, foot_face, earlier))
 
 
 def _approach_states(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple):

@@ -7,7 +7,6 @@ import functools
 import hashlib
 import os
 import pathlib
-import pickle
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
@@ -42,7 +41,7 @@ def goal_recipe(type_name: str):
     Cached on disk ($ROOMBOTS_CACHE/recipes/) under a hash of the template, the type's
     kinematics and the source of every planner module (any change to the solver or the seed
     order rebuilds it): a warm table then neither loads the solver nor solves."""
-    from planner.clouds import cache_dir, kinematics_key
+    from planner.clouds import cache_dir, cached_pickle, kinematics_key
     from planner.templates import load_template, template_path
 
     blob = repr(
@@ -59,26 +58,16 @@ def goal_recipe(type_name: str):
         / "recipes"
         / f"cube16-{type_name}-{hashlib.sha256(blob.encode()).hexdigest()[:20]}.pkl"
     )
-    try:
-        with open(path, "rb") as f:
-            return pickle.load(f)
-    except (OSError, pickle.PickleError, EOFError, AttributeError):
-        pass
-    from planner.assembly import approach_order
-    from planner.recipes import solve_recipe
 
-    _, cells = load_template("cube16")
-    # a generous limit: on a loaded machine the default 5 s can run out
-    recipe = approach_order(solve_recipe(cells, type_name, time_limit_s=60.0))
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        with open(tmp, "wb") as f:
-            pickle.dump(recipe, f, protocol=pickle.HIGHEST_PROTOCOL)
-        os.replace(tmp, path)
-    except OSError:
-        pass
-    return recipe
+    def build():
+        from planner.assembly import approach_order
+        from planner.recipes import solve_recipe
+
+        _, cells = load_template("cube16")
+        # a generous limit: on a loaded machine the default 5 s can run out
+        return approach_order(solve_recipe(cells, type_name, time_limit_s=60.0))
+
+    return cached_pickle(path, build)
 
 
 @functools.cache
