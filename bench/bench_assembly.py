@@ -4,9 +4,13 @@ Default: the wall time of `roombots table1` (48 runs on 2 processes; recipes and
 cached on disk after the first run, so it is timed twice: cold cache, then warm; `--baseline
 REV` times the code of git revision REV the same way right after ours, e.g. `--baseline
 a954d7f`, the code before the speed work; `--empty-cache`: cold = an empty cache, every cloud,
-floor and map table built) and, for 4, 8, 16, 32 and
-64 metamodules assembling a two-layer slab (SRZ, our strategy), the wall time, simulated time,
-moves, success and the growth exponent of wall time per simulated second against N.
+floor and map table built) and, for 4, 8, 16, 32 and 64 metamodules (SRZ, our strategy, in
+each layout below), the wall time, simulated time, moves, success and the growth exponent of
+wall time per simulated second against N.
+
+The scaling layouts (`--layouts`): `room`, a room of cube stools (Table I's goal, 4 x 2 x 2
+cells each, 4 cells apart; 64 metamodules are 16 stools in 4 x 4), and `slab`, one two-layer
+slab. `--baseline REV` also runs each series on REV's planner right after ours.
 
 `--templates`: success rate of our strategy over `--seeds` seeds (default 100) for every
 furniture template and every type in `--types` (default SRZ) that has a recipe for it.
@@ -32,10 +36,31 @@ import time
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+# ROOMBOTS_PLANNER_TREE: run the scaling series on another revision's code (--baseline)
+sys.path.insert(0, os.environ.get("ROOMBOTS_PLANNER_TREE", str(ROOT)))
 
 SLABS = {4: (4, 2), 8: (4, 4), 16: (8, 4), 32: (8, 8), 64: (16, 8)}
 """Metamodules -> (x, y) extent of a two-layer slab of 4N cells."""
+ROOMS = {4: (1, 1), 8: (2, 1), 16: (2, 2), 32: (4, 2), 64: (4, 4)}
+"""Metamodules -> (x, y) count of cube stools (Table I's 16-cell goal, 4 x 2 x 2 cells) in a
+room, ROOM_GAP cells apart."""
+ROOM_GAP = 4
+
+
+def layout_cells(layout: str, n: int) -> list[tuple[int, int, int]]:
+    """The goal cells of ``n`` metamodules: a two-layer slab, or a room of cube stools."""
+    if layout == "slab":
+        w, d = SLABS[n]
+        return [(i, j, k) for i in range(w) for j in range(d) for k in range(2)]
+    nx, ny = ROOMS[n]
+    return [
+        (cx * (4 + ROOM_GAP) + i, cy * (2 + ROOM_GAP) + j, k)
+        for cx in range(nx)
+        for cy in range(ny)
+        for i in range(4)
+        for j in range(2)
+        for k in range(2)
+    ]
 
 
 def _load() -> str:
@@ -116,22 +141,24 @@ def bench_table1(cold: bool = True, baseline: str | None = None, empty: bool = F
         print("same summary as the baseline" if same else "SUMMARY DIFFERS from the baseline")
 
 
-def bench_scaling(sizes) -> None:
+def bench_scaling(sizes, layout: str = "room", seed: int = 0) -> None:
     from planner.assembly import approach_order, run_assembly
     from planner.recipes import solve_recipe
 
     rows = []
     print(
+        f"{layout} ({'code of ' + os.environ['ROOMBOTS_PLANNER_TREE'] if 'ROOMBOTS_PLANNER_TREE' in os.environ else 'ours'}, seed {seed}, {_load()})"
+    )
+    print(
         f"{'N':>4} {'cells':>6} {'prep s':>7} {'wall s':>8} {'sim s':>8} {'moves':>6} "
         f"{'ok':>3} {'coll':>4}  deadlock"
     )
     for n in sizes:
-        w, d = SLABS[n]
-        cells = [(i, j, k) for i in range(w) for j in range(d) for k in range(2)]
+        cells = layout_cells(layout, n)
         t0 = time.perf_counter()
         recipe = approach_order(solve_recipe(cells, "SRZ", time_limit_s=30.0))
         prep = time.perf_counter() - t0
-        r = run_assembly(recipe, "reserve", seed=0, reorder=False)
+        r = run_assembly(recipe, "reserve", seed=seed, reorder=False)
         rows.append((n, r.wall_time_s, r.sim_time_s))
         why = "" if r.success else str(r.deadlock)[:90]
         print(
@@ -184,6 +211,10 @@ def bench_templates(seeds: int, types, names=None) -> None:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", default="4,8,16,32,64")
+    ap.add_argument(
+        "--layouts", default="room,slab", help="room (cube stools), slab (two layers), or both"
+    )
+    ap.add_argument("--seed", type=int, default=0, help="the scaling runs' seed")
     ap.add_argument("--no-table1", action="store_true")
     ap.add_argument("--warm-only", action="store_true", help="time table1 with the cache as is")
     ap.add_argument("--baseline", help="also time table1 at this git revision (e.g. a954d7f)")
@@ -198,7 +229,15 @@ def main(argv=None) -> None:
         return
     if not a.no_table1:
         bench_table1(not a.warm_only, a.baseline, a.empty_cache)
-    bench_scaling([int(v) for v in a.sizes.split(",") if v])
+    sizes = [int(v) for v in a.sizes.split(",") if v]
+    for layout in [v for v in a.layouts.split(",") if v] if sizes else []:
+        bench_scaling(sizes, layout, a.seed)
+        if a.baseline and "ROOMBOTS_PLANNER_TREE" not in os.environ:
+            # the same series on the baseline's planner, right after ours
+            env = dict(os.environ, ROOMBOTS_PLANNER_TREE=str(_table1_tree(a.baseline)))
+            cmd = [sys.executable, __file__, "--no-table1", "--sizes", a.sizes]
+            cmd += ["--layouts", layout, "--seed", str(a.seed)]
+            subprocess.run(cmd, env=env, check=True)
 
 
 if __name__ == "__main__":

@@ -9,8 +9,11 @@ move: the lattice world schedules an event, the MuJoCo world drives joints and w
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from planner.floor_paths import blocked_floor, field_waypoint, floor_field, line_blocked
 from planner.floor_steps import floor_steps
 from planner.force import OUR_STRATEGY, PAUSE_CELLS, RANGE_CELLS, STRATEGIES, force_vector
 from planner.messages import (
@@ -74,7 +77,16 @@ def fold_cloud(type_name: str, seed) -> np.ndarray:
 
 
 def _cells(arr: np.ndarray) -> tuple:
-    return tuple(tuple(int(v) for v in c) for c in np.asarray(arr).reshape(-1, 3))
+    a = np.asarray(arr).reshape(-1, 3)
+    if a.dtype.kind not in "iu":
+        a = a.astype(np.int64)  # truncates toward zero, as int() does
+    return tuple(map(tuple, a.tolist()))
+
+
+def _dist(a, b) -> float:
+    """Euclidean distance between two integer cells; equal to np.linalg.norm of their
+    difference (the sum of squares is exact), without its overhead."""
+    return math.sqrt(sum((int(x) - int(y)) ** 2 for x, y in zip(a, b, strict=True)))
 
 
 class Controller:
@@ -100,6 +112,9 @@ class Controller:
         self.view.count[:] = static.count
         self.view.dockable[:] = static.dockable
         self.view.floor[:] = static.floor
+        self._static_cells = np.argwhere(static.count[:, :, :2] > 0)
+        """Obstacle cells near the floor, in grid coordinates (for the floor field)."""
+        self._fields: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self.heard: dict[int, tuple[float, Status]] = {}
         self.reserved: dict[int, Reserve] = {}
         self.taken: dict[int, int] = {}
@@ -123,6 +138,11 @@ class Controller:
         """Steps that ended on each pose (end, rot, cell), for REVISIT_COST."""
         self._paused_on: dict[int, float] = {}
         """Greedy: the status message (its time) of each neighbour we last paused for."""
+        self._earlier: dict[int, tuple] = {}
+        """Cells of the seeds before each seed order (the key of its approach map)."""
+        self._orders = sorted(s.order for s in recipe.seeds)
+        self._standoff_key: tuple | None = None
+        """The inputs of the last decision, when it was a stand-off wait."""
         self._lead_seed: int | None = None
         self._yields = 0
         self._leading = False
@@ -161,7 +181,12 @@ class Controller:
 
     def seed_ready(self, order: int) -> bool:
         """Seeds activate in recipe order: every earlier seed must be filled."""
-        return all(s.order in self.filled for s in self.recipe.seeds if s.order < order)
+        for o in self._orders:
+            if o >= order:
+                return True
+            if o not in self.filled:
+                return False
+        return True
 
     def target_seed(self, neighbours: list[Status]) -> int | None:
         return self.active_seed()
@@ -207,10 +232,43 @@ class Controller:
             self._yields += 1
             self._leading = False
 
+    def _floor_field(self, order: int) -> tuple[np.ndarray, np.ndarray]:
+        """(blocked floor, steps field) around the structure for seed ``order`` (the earlier
+        seeds and the obstacles; planner.floor_paths)."""
+        if order not in self._fields:
+            lo = self.view.lo
+            earlier = np.array(self._earlier_cells(order), dtype=np.int64).reshape(-1, 3) - lo
+            cells = np.concatenate([self._static_cells, earlier])
+            shape = (int(self.view.shape[0]), int(self.view.shape[1]))
+            mask = blocked_floor(shape, cells)
+            goals = tuple((int(c[0] - lo[0]), int(c[1] - lo[1])) for c in self._seed(order).cells)
+            self._fields[order] = (mask, floor_field(mask.tobytes(), shape, goals))
+        return self._fields[order]
+
+    def _way_round(self, target: int, way: np.ndarray) -> np.ndarray:
+        """Ours: the straight waypoint ``way`` (x, y), or, when the structure stands between
+        this metamodule and it, the waypoint as far along the floor field around it."""
+        mask, field = self._floor_field(target)
+        lo = self.view.lo[:2]
+        here = np.asarray(self.state.cell[:2]) - lo
+        if not line_blocked(mask, here, np.asarray(way) - lo):
+            return way
+        p = field_waypoint(
+            field, here, np.asarray(self._seed(target).foot[:2]) - lo, int(WAYPOINT_CELLS)
+        )
+        return way if p is None else np.asarray(p) + lo
+
+    def _earlier_cells(self, order: int) -> tuple:
+        """Cells of the seeds before seed ``order`` in the recipe."""
+        if order not in self._earlier:
+            self._earlier[order] = tuple(c for s in self.recipe.seeds[:order] for c in s.cells)
+        return self._earlier[order]
+
     def _steps(self, order: int) -> dict:
         seed = self._seed(order)
-        earlier = tuple(c for s in self.recipe.seeds[:order] for c in s.cells)
-        return approach_map(self.recipe.type_name, seed.cells, seed.foot_face, earlier)
+        return approach_map(
+            self.recipe.type_name, seed.cells, seed.foot_face, self._earlier_cells(order)
+        )
 
     def _seed(self, order: int):
         return self.recipe.seeds[order]
@@ -218,7 +276,7 @@ class Controller:
     def _seed_distance(self, order: int | None) -> float:
         if order is None:
             return float("inf")
-        return float(np.linalg.norm(np.subtract(self._seed(order).foot, self.state.cell)))
+        return _dist(self._seed(order).foot, self.state.cell)
 
     # ---------------------------------------------------------------- deciding
     def status(self, now: float) -> Status:
@@ -242,8 +300,8 @@ class Controller:
         oldest = now - MEMORY_S if self.strategy == OUR_STRATEGY else self.last_decide
         self.heard = {m.sender: (t, m) for (t, m) in self.heard.values() if t >= oldest}
         fresh = [m for (_, m) in self.heard.values()]
-        foot = np.asarray(self.state.cell)
-        return [m for m in fresh if np.linalg.norm(np.subtract(m.foot, foot)) <= RANGE_CELLS]
+        foot = self.state.cell
+        return [m for m in fresh if _dist(m.foot, foot) <= RANGE_CELLS]
 
     def _blockers(self, neighbours: list[Status], now: float) -> np.ndarray:
         cells = [c for n in neighbours for c in n.cells]
@@ -335,6 +393,25 @@ class Controller:
             extra = np.array(sorted(clear), dtype=np.int64).reshape(-1, 3)
             extra = extra[self.view.inside(extra)]
             keepout = extra if keepout is None else np.concatenate([keepout, extra])
+        standoff_key = None
+        if later:
+            # most decisions of a crowd are a stand-off that sees what it saw the last time;
+            # everything the stand-off wait depends on is in this key (the rest of this path
+            # draws nothing from the generator), so the same key gives the same wait
+            standoff_key = (
+                self.state,
+                target,
+                self.active_seed(),
+                len(self.filled),
+                self.last_step,
+                self.previous_cell,
+                self._blocking.tobytes(),
+                None if keepout is None else keepout.tobytes(),
+                tuple(n.foot for n in neighbours if not n.done),
+            )
+            if standoff_key == self._standoff_key:
+                return Wait(RETRY_S, f"standing off seed {target}: another metamodule has priority")
+        self._standoff_key = None
         if keepout is not None and len(keepout):
             self.view.add(keepout, dockable=False)
         try:
@@ -354,8 +431,7 @@ class Controller:
         score = (landing - foot) @ direction
         # the seed's approach map (fewest feasible steps to an arrival pose, computed once per
         # seed from the recipe and the earlier seeds) wins wherever it reaches
-        earlier = tuple(c for s in self.recipe.seeds[:target] for c in s.cells)
-        steps = approach_map(self.recipe.type_name, seed.cells, seed.foot_face, earlier)
+        steps = self._steps(target)
         here_d = steps.get((self.state.fixed_end, self.state.rot, tuple(self.state.cell)))
         held = self._map_configs()
         dist = np.full(len(moves), -1)
@@ -378,6 +454,7 @@ class Controller:
             way = np.asarray(self.state.cell[:2]) + np.rint(
                 off * min(1.0, WAYPOINT_CELLS / max(length, 1e-9))
             ).astype(int)
+            way = self._way_round(target, way)
             here_h = (
                 floor_steps(
                     seed_type,
@@ -388,16 +465,14 @@ class Controller:
                 if self.state.cell[2] == 0
                 else np.inf
             )
-            h = np.array(
-                [
-                    floor_steps(
-                        seed_type, a.fixed_end, a.rot, (way - np.asarray(a.cell[:2]))[None]
-                    )[0]
-                    if a.cell[2] == 0
-                    else np.inf
-                    for a in after
-                ]
-            )
+            h = np.full(len(after), np.inf)
+            on_floor: dict[tuple[int, int], list[int]] = {}
+            for i, a in enumerate(after):
+                if a.cell[2] == 0:
+                    on_floor.setdefault((a.fixed_end, a.rot), []).append(i)
+            for (end, rot), idx in on_floor.items():
+                offsets = way - np.array([after[i].cell[:2] for i in idx])
+                h[idx] = floor_steps(seed_type, end, rot, offsets)
             if np.isfinite(h).any():
                 ref = here_h if np.isfinite(here_h) else float(np.min(h))
                 score = np.where(np.isfinite(h), ref - h, -50.0) + 0.25 * score
@@ -475,6 +550,7 @@ class Controller:
             far = far >= STANDOFF_CELLS
             inside = self._seed_distance(target) < STANDOFF_CELLS
             if not far.any() or (score[far].max() <= 0 and not inside):
+                self._standoff_key = standoff_key
                 return Wait(RETRY_S, f"standing off seed {target}: another metamodule has priority")
             # inside the stand-off (it had priority and handed it over): step out
             score = np.where(far, score, -np.inf)
@@ -615,8 +691,9 @@ class Controller:
     def _map_configs(self) -> dict:
         target = self.active_seed()
         seed = self._seed(target)
-        earlier = tuple(c for s in self.recipe.seeds[:target] for c in s.cells)
-        return approach_states(self.recipe.type_name, seed.cells, seed.foot_face, earlier)[1]
+        return approach_states(
+            self.recipe.type_name, seed.cells, seed.foot_face, self._earlier_cells(target)
+        )[1]
 
     def _goal_keepout(self, target: int) -> np.ndarray:
         """Ours: cells of seeds not yet filled stay free, and so does the fold-in cloud of the
@@ -632,8 +709,9 @@ class Controller:
     def _poses(self, order: int) -> dict:
         """Arrival poses on seed ``order``'s connector from which it can be folded into."""
         seed = self._seed(order)
-        earlier = tuple(c for s in self.recipe.seeds[:order] for c in s.cells)
-        return foldable_poses(self.recipe.type_name, seed.cells, seed.foot_face, earlier)
+        return foldable_poses(
+            self.recipe.type_name, seed.cells, seed.foot_face, self._earlier_cells(order)
+        )
 
     def _fold(self, now: float, confirm: bool) -> Move | Wait:
         """Fold into the taken seed, turning first (foot kept) if the direct fold is blocked."""

@@ -169,23 +169,33 @@ class LatticeWorld:
     def _push(self, t: float, kind: str, mm: int, payload=None) -> None:
         heapq.heappush(self.queue, (t, next(self.seq), kind, mm, payload))
 
+    def _feet(self) -> np.ndarray:
+        """(N, 3) fixed-end cells of every metamodule, as they stand now."""
+        return np.array([c.state.cell for c in self.ctl], dtype=np.int64)
+
     def _broadcast(self, sender: int, msgs: list[Message]) -> None:
-        foot = np.asarray(self.ctl[sender].state.cell)
+        if not msgs:
+            return
+        # squared distances between integer cells are exact, so comparing them with the
+        # squared range decides exactly as comparing Euclidean norms did
+        d2 = ((self._feet() - np.asarray(self.ctl[sender].state.cell)) ** 2).sum(axis=1)
+        d2 = d2.astype(np.float64)
+        d2[sender] = np.inf
+        everyone = [j for j in range(len(self.ctl)) if j != sender]
+        t = self.now + self.cfg.latency_s
         for msg in msgs:
             if isinstance(msg, (SeedTaken, SeedFilled)):
-                reach = np.inf
-            elif isinstance(msg, Reserve):
-                reach = RESERVE_RANGE_CELLS
-            elif isinstance(msg, Release):
-                reach = RELEASE_RANGE_CELLS
+                hear = everyone
             else:
-                reach = RANGE_CELLS
-            for j, other in enumerate(self.ctl):
-                if j == sender:
-                    continue
-                if reach < np.inf and np.linalg.norm(np.subtract(other.state.cell, foot)) > reach:
-                    continue
-                self._push(self.now + self.cfg.latency_s, "deliver", j, msg)
+                if isinstance(msg, Reserve):
+                    reach = RESERVE_RANGE_CELLS
+                elif isinstance(msg, Release):
+                    reach = RELEASE_RANGE_CELLS
+                else:
+                    reach = RANGE_CELLS
+                hear = np.flatnonzero(d2 <= reach * reach).tolist()
+            for j in hear:
+                self._push(t, "deliver", j, msg)
 
     def _pause(self) -> float:
         return float(self.rng.uniform(*self.cfg.latch_s))
@@ -213,10 +223,9 @@ class LatticeWorld:
 
     def _start(self, i: int, move: Move) -> None:
         cloud = set(map(tuple, move.cloud.tolist()))
-        foot = np.asarray(self.ctl[i].state.cell)
-        for j, other in enumerate(self.ctl):
-            if j == i or np.abs(np.subtract(other.state.cell, foot)).max() > 10:
-                continue
+        near = np.abs(self._feet() - np.asarray(self.ctl[i].state.cell)).max(axis=1) <= 10
+        near[i] = False
+        for j in np.flatnonzero(near).tolist():
             busy = self.motion[j][1] if j in self.motion else self.cells[j]
             if cloud & busy:
                 self.collisions += 1
