@@ -13,21 +13,11 @@ import numpy as np
 import pytest
 
 from studio import service
+from studio.browser_flags import ARGS, CHROMIUM
 from studio.library import Library
 
 pytestmark = pytest.mark.browser
 
-CHROMIUM = "/usr/bin/chromium"
-ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-dev-shm-usage",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
-ARGS.append("--webgl-antialiasing-mode=none")  # software MSAA costs a third of a frame
 CANVAS = 'canvas[data-engine^="three.js"]'
 # counts animation frames in which WebGL drew something (viser renders on demand)
 COUNTERS = """
