@@ -31,31 +31,19 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from studio import service  # noqa: E402
+from studio.browser_flags import ARGS, CHROMIUM, OLD_ARGS  # noqa: E402
 from studio.job_kinds import register_default_kinds  # noqa: E402
 from studio.jobs import JobManager  # noqa: E402
 from studio.ui.app import StudioUI  # noqa: E402
 from studio.ui.design_panel import centred  # noqa: E402
 
-CHROMIUM = "/usr/bin/chromium"
-ARGS_OLD = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-dev-shm-usage",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--disable-background-timer-throttling",
-    "--disable-renderer-backgrounding",
-    "--disable-backgrounding-occluded-windows",
-]
-ARGS = [*ARGS_OLD, "--webgl-antialiasing-mode=none"]
 CANVAS = 'canvas[data-engine^="three.js"]'
 VIEWPORT = {"width": 960, "height": 640}
 
 # counts animation frames in which WebGL drew something, and of those the new ones: drawn after
-# a message from the server came in (viser keeps drawing for 250 ms after each update, so a frame
-# may repeat the last pose); the longest gap is between new frames
+# a scene update from the server came in (viser keeps drawing for 250 ms after each update, so a
+# frame may repeat the last pose; the slider's GUI updates do not count); the longest gap is
+# between new frames
 COUNTERS = """
 window.__draws = 0; window.__frames = 0; window.__fresh = 0; window.__last = 0; window.__gap = 0;
 window.__msg = false;
@@ -65,9 +53,12 @@ for (const name of ["drawElements", "drawArrays", "drawElementsInstanced", "draw
   proto[name] = function(...a) { window.__draws++; return orig.apply(this, a); };
 }
 const RealWorker = window.Worker;  // viser's websocket runs in a worker that posts each message
-window.Worker = function(...a) {
+window.Worker = function(...a) {  // a new frame needs a scene update, not only a GUI one
   const w = new RealWorker(...a);
-  w.addEventListener("message", () => { window.__msg = true; });
+  w.addEventListener("message", (e) => {
+    const batch = e.data && e.data.messages;
+    if (batch && batch.some((m) => m.type === "SceneNodeUpdateMessage")) window.__msg = true;
+  });
   return w;
 };
 window.Worker.prototype = RealWorker.prototype;
@@ -239,6 +230,21 @@ def timed(fn, counter):
     return out, (counter() - c0) / (time.perf_counter() - t0)
 
 
+def timed2(fn, counter, counter2):
+    """``timed`` with two counters: (result, rate of counter, rate of counter2)."""
+    c0, d0, t0 = counter(), counter2(), time.perf_counter()
+    out = fn()
+    dt = time.perf_counter() - t0
+    return out, (counter() - c0) / dt, (counter2() - d0) / dt
+
+
+def motion_rate(fps: float, sent: float, poses: float) -> float:
+    """New frames per second of motion: the scene holds still between some moves (an update
+    then repeats the pose and viser sends nothing), so only ``poses / sent`` of the time has
+    anything new to draw."""
+    return fps * sent / poses if poses > 0 else float("nan")
+
+
 def open_page(browser, port: int, timeout_ms: int = 90_000):
     ctx = browser.new_context(viewport=VIEWPORT)
     ctx.add_init_script(COUNTERS)
@@ -383,8 +389,9 @@ def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float, profile: s
         time.sleep(0.05)
     waited = 300 - (end - time.monotonic())
     shown = lambda: ap.frames_shown  # noqa: E731
+    poses = lambda: ap.poses_shown  # noqa: E731
     meter, t0 = CpuMeter(profile), time.perf_counter()
-    computing, rate_c = timed(lambda: drawn(pages, seconds), shown)
+    computing, rate_c, poses_c = timed2(lambda: drawn(pages, seconds), shown, poses)
     cpu_c = meter.per_frame(computing[0][2], time.perf_counter() - t0)
     still = ui.jobs.get(ap.job_id).state == "running"
     job = jobs.wait(ap.job_id, 600)
@@ -396,10 +403,14 @@ def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float, profile: s
     ap._replay("Play")
     time.sleep(1.0)
     meter, t0 = CpuMeter(profile), time.perf_counter()
-    replay, rate_r = timed(lambda: drawn(pages, seconds), shown)
+    replay, rate_r, poses_r = timed2(lambda: drawn(pages, seconds), shown, poses)
     cpu_r = meter.per_frame(replay[0][2], time.perf_counter() - t0)
     ap._replay("Pause")
-    return (rate_c, computing, still, waited, cpu_c), (rate_r, replay, cpu_r), job.result
+    return (
+        (rate_c, poses_c, computing, still, waited, cpu_c),
+        (rate_r, poses_r, replay, cpu_r),
+        job.result,
+    )
 
 
 def main() -> int:
@@ -424,7 +435,7 @@ def main() -> int:
             f"(target < 0.5 s)"
         )
         with sync_playwright() as p:
-            old_b, old_prof = launch(p, ARGS_OLD)
+            old_b, old_prof = launch(p, OLD_ARGS)
             new_b, new_prof = launch(p, ARGS)
             n_edits = 2 * max(2, args.edits // 4)  # even: each run ends on the chair
 
@@ -453,9 +464,9 @@ def main() -> int:
             ui.worker.wait_idle(60)
             assert ui.outcome is not None and ui.outcome.ok, ui.outcome and ui.outcome.error
             n = len(ui.outcome.recipe.seeds)
-            (rate_c, comp, still, waited, cpu_c), (rate_r, rep, cpu_r), res = new_stream(
-                ui, jobs, [npage], args.seconds, new_prof
-            )
+            computing, replaying, res = new_stream(ui, jobs, [npage], args.seconds, new_prof)
+            rate_c, poses_c, comp, still, waited, cpu_c = computing
+            rate_r, poses_r, rep, cpu_r = replaying
             size = canvas_size(npage)
             ui.assembly_panel._replay("Close")
             nctx.close()
@@ -468,14 +479,16 @@ def main() -> int:
             print(
                 f"  ours while computing{'' if still else ' (the run ended during it)'}, "
                 f"from {waited:.1f} s after Assemble (first records): "
-                f"sent {rate_c:.1f} updates/s, drawn {comp[0][0]:.1f} new frames/s "
-                f"({comp[0][2]:.1f} in all), longest gap {comp[0][1]:.2f} s, browser CPU "
-                f"{cpu_c:.0f} ms per drawn frame"
+                f"sent {rate_c:.1f} updates/s ({poses_c:.1f} new poses/s), drawn "
+                f"{comp[0][0]:.1f} new frames/s ({comp[0][2]:.1f} in all; "
+                f"{motion_rate(comp[0][0], rate_c, poses_c):.1f} per second of motion), longest "
+                f"gap {comp[0][1]:.2f} s, browser CPU {cpu_c:.0f} ms per drawn frame"
             )
             print(
-                f"  ours replaying: sent {rate_r:.1f} updates/s, drawn {rep[0][0]:.1f} new frames/s "
-                f"({rep[0][2]:.1f} in all), longest gap {rep[0][1]:.2f} s, browser CPU "
-                f"{cpu_r:.0f} ms per drawn frame; {size}"
+                f"  ours replaying: sent {rate_r:.1f} updates/s ({poses_r:.1f} new poses/s), drawn "
+                f"{rep[0][0]:.1f} new frames/s ({rep[0][2]:.1f} in all; "
+                f"{motion_rate(rep[0][0], rate_r, poses_r):.1f} per second of motion), longest "
+                f"gap {rep[0][1]:.2f} s, browser CPU {cpu_r:.0f} ms per drawn frame; {size}"
             )
             print(
                 f"  old path replaying: sent {rate_o:.1f} updates/s, drawn {old[0]:.1f} new "

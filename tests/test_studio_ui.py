@@ -157,14 +157,35 @@ def test_assembly_replay_matches_trace(ui):
     for t in np.linspace(0.0, tl.duration, 7):
         pos, _ = ap.source.frame(t)
         np.testing.assert_allclose(pos.reshape(-1, 8, 3), tl.poses(t)[1], atol=1e-9)
-    # the traces' straight runs are merged: fewer segments, the same cells covered
-    assert ap._trace_node is not None
-    merged = np.asarray(ap._trace_node.points).reshape(-1, 2, 3)
-    full = sum(len(t) - 1 for t in tl.foot_traces() if len(t) > 1)
-    assert 0 < len(merged) <= full
+    # a ribbon per moving metamodule, its trace's straight runs merged: fewer quads than steps
+    moved = [t for t in tl.foot_traces() if len(t) > 1]
+    assert len(ap._trace_nodes) == len(moved) > 0
+    quads = sum(len(np.asarray(n.vertices)) // 4 for n in ap._trace_nodes)
+    assert 0 < quads <= sum(len(t) - 1 for t in moved)
     ap._replay("Close")
     assert ap.view is None
     assert tuple(ui.server.initial_camera.look_at) == pytest.approx(ui.design_camera[1])
+
+
+def test_ribbon_follows_the_path():
+    from studio.ui.assembly_panel import ribbon
+
+    pts = np.array([[0, 0, 0], [3, 0, 0], [3, 2, 0], [3, 2, 1]], dtype=float)
+    verts, faces = ribbon(pts, 0.4)
+    assert verts.shape == (12, 3) and faces.shape == (6, 3) and faces.max() == 11
+    quads = verts.reshape(3, 4, 3)
+    for (a, b), q in zip(zip(pts[:-1], pts[1:], strict=True), quads, strict=True):
+        d = (b - a) / np.linalg.norm(b - a)
+        # the quad's two ends are centred on the segment's ends pushed out by half the width
+        np.testing.assert_allclose((q[0] + q[1]) / 2, a - 0.2 * d, atol=1e-6)
+        np.testing.assert_allclose((q[2] + q[3]) / 2, b + 0.2 * d, atol=1e-6)
+        assert np.linalg.norm(q[1] - q[0]) == pytest.approx(0.4)
+        assert abs(np.dot(q[1] - q[0], d)) < 1e-6
+    # floor segments lie flat; the upright one faces x (spans y)
+    assert np.ptp(quads[0][:, 2]) < 1e-6 and np.ptp(quads[1][:, 2]) < 1e-6
+    assert np.ptp(quads[2][:, 1]) > 0.39 and np.ptp(quads[2][:, 0]) < 1e-6
+    # both triangles of a quad cover it: each face's vertices are one quad's
+    assert all(len({int(v) // 4 for v in f}) == 1 for f in faces)
 
 
 def test_merged_path_and_framing():

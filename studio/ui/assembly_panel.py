@@ -32,6 +32,8 @@ renders on demand), so 30 drawn frames/s need a margin above 30 sent."""
 FOLLOW_S = 1.0
 """Time constant (s) with which the player, while the run is computed, closes its gap to the last
 final frame, so poses keep moving smoothly instead of waiting and jumping record by record."""
+TRACE_WIDTH = 0.3
+"""Width (cells) of a foot trace's ribbon on the floor."""
 SLIDER_HZ = 5.0
 """How often the player moves the time slider (each move is a GUI message to every client)."""
 NO_MUJOCO = (
@@ -110,6 +112,29 @@ def merged_path(pts: np.ndarray) -> np.ndarray:
     return pts[np.concatenate([[True], turn, [True]])]
 
 
+def ribbon(pts: np.ndarray, width: float) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices (4S, 3), faces (2S, 3)) of a flat strip ``width`` wide along the polyline
+    ``pts`` (S segments): a quad per segment, lying in the floor's plane (a vertical segment's
+    faces x), each quad reaching ``width / 2`` past its ends so that corners are filled.
+
+    A software rasteriser fills such triangles for a fraction of what screen-space line segments
+    of the same look cost (the 3-pixel line traces cost 12 ms of a 40 ms frame, docs/studio.md)."""
+    pts = np.asarray(pts, dtype=np.float64)
+    a, b = pts[:-1], pts[1:]
+    d = b - a
+    d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+    side = np.cross(d, [0.0, 0.0, 1.0])
+    upright = np.linalg.norm(side, axis=1) < 1e-9
+    side[upright] = np.cross(d[upright], [1.0, 0.0, 0.0])
+    side /= np.linalg.norm(side, axis=1, keepdims=True)
+    h, e = 0.5 * width * side, 0.5 * width * d
+    a, b = a - e, b + e
+    verts = np.stack([a - h, a + h, b + h, b - h], axis=1).reshape(-1, 3)
+    k = 4 * np.arange(len(d), dtype=np.uint32)[:, None]
+    faces = np.concatenate([k + np.array([0, 1, 2], np.uint32), k + np.array([0, 2, 3], np.uint32)])
+    return verts.astype(np.float32), faces
+
+
 def lattice_lines(lo: np.ndarray, hi: np.ndarray, z: float) -> np.ndarray:
     """(S, 2, 3) segments of the cell lines of the floor rectangle lo..hi (cells) at height z."""
     xs, ys = np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1)
@@ -147,12 +172,13 @@ class AssemblyPanel:
         """The lattice timeline of the finished run (foot traces, replay checks)."""
         self.view = None
         self._nodes: list[Any] = []
-        self._trace_node = None
+        self._trace_nodes: list[Any] = []  # one ribbon mesh per metamodule
         self._playing = threading.Event()
         self._player: threading.Thread | None = None
         self._generation = 0
         self._t = 0.0
         self.frames_shown = 0
+        self.poses_shown = 0
         self.streamed = 0
         """Records or frames received from the running job."""
         self.frames_while_computing = 0
@@ -338,26 +364,32 @@ class AssemblyPanel:
         return src is not None and not src.finished and len(src.kinds) == 8 * n
 
     def _show_traces(self) -> None:
-        if self._trace_node is not None:
-            self._trace_node.remove()
-            self._trace_node = None
+        """Each metamodule's foot trace as a ribbon in its seed colour (one mesh each)."""
+        self._remove_traces()
         if self.timeline is None or not self.traces.value:
             return
-        segs, cols = [], []
+        light = not self.ui.scene.shadows
         for m, pts in enumerate(self.timeline.foot_traces()):
             if len(pts) < 2:
                 continue
-            p = merged_path(pts) + np.array([0.0, 0.0, 0.02])
-            segs.append(np.stack([p[:-1], p[1:]], axis=1))
-            cols.append(np.tile(np.array(seed_colour(m), np.uint8), (len(p) - 1, 2, 1)))
-        if segs:
-            self._trace_node = self.ui.server.scene.add_line_segments(
-                "/assembly/traces",
-                points=np.concatenate(segs).astype(np.float32),
-                colors=np.concatenate(cols),
-                thickness=3.0,
-                thickness_units="screen",
+            verts, faces = ribbon(merged_path(pts) + np.array([0.0, 0.0, 0.02]), TRACE_WIDTH)
+            self._trace_nodes.append(
+                self.ui.server.scene.add_mesh_simple(
+                    f"/assembly/traces/{m}",
+                    verts,
+                    faces,
+                    color=seed_colour(m),
+                    material="toon3" if light else "standard",
+                    side="double",
+                    cast_shadow=False,
+                    receive_shadow=False,
+                )
             )
+
+    def _remove_traces(self) -> None:
+        for node in self._trace_nodes:
+            node.remove()
+        self._trace_nodes = []
 
     def _on_slider(self) -> None:
         v = float(self.time.value)
@@ -374,8 +406,10 @@ class AssemblyPanel:
             return
         t = min(t, self.source.safe_until())
         self._t = t
+        before = self.view.changed
         self.view.update(*self.source.frame(t))
         self.frames_shown += 1
+        self.poses_shown += self.view.changed - before  # a still scene sends no new pose
         if self._computing:
             self.frames_while_computing += 1
             self.latest_while_computing = max(self.latest_while_computing, t)
@@ -453,6 +487,4 @@ class AssemblyPanel:
         for n in self._nodes:
             n.remove()
         self._nodes = []
-        if self._trace_node is not None:
-            self._trace_node.remove()
-            self._trace_node = None
+        self._remove_traces()

@@ -141,13 +141,22 @@ class PartsView:
             receive_shadow=False,
         )
         self.updates = 0
+        self.changed = 0  # updates whose pose differs from the one before (new poses sent)
+        self._last: tuple[np.ndarray, np.ndarray] | None = None
 
     def update(self, pos: np.ndarray, wxyz: np.ndarray) -> None:
         """pos (B, 3) cells and wxyz (B, 4) module-frame orientations, in the order of kinds."""
         q = (vtf.SO3(np.asarray(wxyz, dtype=np.float64).reshape(-1, 4)) @ self._turn).wxyz
+        q = q.astype(np.float32)
+        p = np.asarray(pos, dtype=np.float32).reshape(-1, 3)
+        if self._last is None or not (
+            np.array_equal(q, self._last[0]) and np.array_equal(p, self._last[1])
+        ):
+            self.changed += 1  # viser sends only what changed: an unchanged pose sends nothing
+        self._last = (q, p)
         with self.server.atomic():
-            self.handle.batched_wxyzs = q.astype(np.float32)
-            self.handle.batched_positions = np.asarray(pos, dtype=np.float32).reshape(-1, 3)
+            self.handle.batched_wxyzs = q
+            self.handle.batched_positions = p
         self.updates += 1
 
     def set_visible(self, visible: bool) -> None:
