@@ -17,7 +17,7 @@ from planner.lattice_world import AssemblyResult, LatticeWorld, WorldConfig
 from planner.metamodule import FOOT_FACE
 from planner.moves import MetamoduleState
 from planner.occupancy import OccupancyGrid
-from planner.seeds import approach_map
+from planner.seeds import MAP_MARGIN, approach_map
 
 START_DISTANCE = 18
 """Default start: this many cells in -x from the goal's near edge (~20 Manhattan to seeds)."""
@@ -114,14 +114,30 @@ def load_starts(path: str | pathlib.Path, type_name: str) -> list[MetamoduleStat
     return out
 
 
+GROUP_MAX = 6
+"""approach_order's regrouping: at most this many seeds placed anew ..."""
+GROUP_LOOKUPS = 64
+"""... with at most this many map look-ups for their order."""
+
+
 class _OutOfBudget(Exception):
     """approach_order ran out of map look-ups."""
 
 
-def _opens_to_floor(steps: dict, lo: np.ndarray, hi: np.ndarray) -> bool:
-    """Whether an approach map holds a floor pose outside the goal's box (x, y)."""
+def _opens_to_floor(steps: dict, lo: np.ndarray, hi: np.ndarray, seed_cells) -> bool:
+    """Whether an approach map reaches the open floor: it holds a floor pose outside the goal's
+    box (x, y) that its breadth-first search found at its rim, beyond MAP_MARGIN cells of the
+    seed (so joined to the floor beyond the map). A floor pose inside the rim need not be
+    enterable from the floor: in a room of two cube stools a seed between two placed ones had
+    one, one step from its arrival, reached only from the top of the structure, and nobody got
+    in."""
+    seed = np.asarray(seed_cells)
+    rim_lo = seed.min(axis=0)[:2] - MAP_MARGIN
+    rim_hi = seed.max(axis=0)[:2] + MAP_MARGIN
     for _, _, c in steps:
-        if c[2] == 0 and not (lo[0] <= c[0] <= hi[0] and lo[1] <= c[1] <= hi[1]):
+        if c[2] != 0 or (lo[0] <= c[0] <= hi[0] and lo[1] <= c[1] <= hi[1]):
+            continue
+        if not (rim_lo[0] <= c[0] <= rim_hi[0] and rim_lo[1] <= c[1] <= rim_hi[1]):
             return True
     return False
 
@@ -156,7 +172,7 @@ def approach_order(recipe, budget: int | None = None):
             earlier = tuple(c for i in placed for c in seeds[i].cells)
             s = seeds[k]
             memo[key] = _opens_to_floor(
-                approach_map(recipe.type_name, s.cells, s.foot_face, earlier), lo, hi
+                approach_map(recipe.type_name, s.cells, s.foot_face, earlier), lo, hi, s.cells
             )
         return memo[key]
 
@@ -177,9 +193,65 @@ def approach_order(recipe, budget: int | None = None):
                 return None
         return chain
 
+    boxes = [(np.min(s.cells, axis=0), np.max(s.cells, axis=0)) for s in seeds]
+
+    def touching(a: int, b: int) -> bool:
+        """Seeds a and b have cells within one cell of each other (their boxes, x y z)."""
+        return bool(
+            (boxes[a][0] <= boxes[b][1] + 1).all() and (boxes[b][0] <= boxes[a][1] + 1).all()
+        )
+
+    def regroup(k: int, order: list) -> list | None:
+        """k closed in for good (the repairs undo each other): the order with k and the placed
+        seeds touching it (and those resting on them) placed anew, in an order found by a
+        depth-first search in which every map opens, where the first of them stood; the seeds
+        after them are checked again. In a room of two cube stools only 2 of the 24 orders of a
+        stool's four seeds open."""
+        group = {k}
+        grow = True
+        while grow:
+            grow = False
+            for a in order:
+                if a not in group and (
+                    any(touching(a, b) for b in group) or seeds[a].support in group
+                ):
+                    group.add(a)
+                    grow = True
+            if len(group) > GROUP_MAX:
+                return None
+        at = min([order.index(a) for a in group if a in order] + [len(order)])
+        head = [a for a in order[:at] if a not in group]
+        tail = [a for a in order[at:] if a not in group]
+        dead: set = set()
+        start = tried[0]
+
+        def dfs(placed: list, left: frozenset) -> list | None:
+            if not left:
+                return placed
+            if left in dead or tried[0] - start > GROUP_LOOKUPS:
+                return None
+            for m in sorted(left):
+                sup = seeds[m].support
+                if (sup < 0 or sup in placed) and opens(m, placed):
+                    found = dfs(placed + [m], left - {m})
+                    if found is not None:
+                        return found
+            dead.add(left)
+            return None
+
+        new = dfs(head, frozenset(group))
+        if new is None:
+            return None
+        for a in tail:
+            if not opens(a, new):
+                return None
+            new = new + [a]
+        return new
+
     order: list[int] = []
     stuck: set = set()
     repaired: set = set()
+    regrouped: set = set()
     try:
         while len(order) < n:
             ready = [
@@ -196,8 +268,17 @@ def approach_order(recipe, budget: int | None = None):
                     break
                 if (k, tuple(order)) in repaired or tried[0] >= budget:
                     # repairs that undo each other (two seeds closing each other in)
-                    stuck.add(k)
-                    continue
+                    fixed = None
+                    if k not in regrouped and tried[0] < budget:
+                        regrouped.add(k)
+                        fixed = regroup(k, order)
+                    if fixed is None:
+                        stuck.add(k)
+                        continue
+                    order = fixed
+                    stuck.clear()
+                    pick = -1
+                    break
                 repaired.add((k, tuple(order)))
                 tried[0] += 1  # a repair counts as a look-up: the pass ends
                 # closed in: the latest earlier position where it (and its supports) open

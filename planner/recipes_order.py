@@ -9,7 +9,12 @@ Rules for seed s to be placed next (the placed set P grows one seed at a time):
 3. way in: that arrival pose lies in free space connected to the open space around the structure
    (a flood fill over the free cells of the structure's bounding box grown by a margin, from the
    box's sides and top). This is cheap and guarantees only that the pose is not sealed in a
-   cavity; the walk there is the reconfiguration controller's job.
+   cavity; the walk there is the reconfiguration controller's job;
+4. bottom up: no placed seed has a cell above one of s's cells in the same column (x, y). A
+   seed under an overhang is reached only through a tunnel one cell high: in a room of cube
+   stools one lying flat under the arm of an L placed before it had a way in by the flood fill
+   but an approach map of 28 poses, none on the floor, and the metamodule that took it could
+   not fold in.
 
 Placing a seed gives others support and heads a place to rest, but it can only take arrivals and
 ways in away. So the search is depth first and prefers the seed whose cells seal no other seed
@@ -80,6 +85,15 @@ def order_seeds(
     for s, row in enumerate(seed_cells):
         owner[row] = s
     parent = np.array([owner[c] if c >= 0 else -1 for c in support.tolist()], dtype=np.int64)
+    # over[s, t]: seed t has a cell above a cell of seed s in the same column (rule 4)
+    v = np.asarray(cells, dtype=np.int64)
+    over = np.zeros((n_seeds, n_seeds), dtype=bool)
+    for s_i, row in enumerate(seed_cells.tolist()):
+        for t_i, other in enumerate(seed_cells.tolist()):
+            if s_i != t_i:
+                a, b = v[row], v[other]
+                same = (a[:, None, :2] == b[None, :, :2]).all(axis=2)
+                over[s_i, t_i] = (same & (b[None, :, 2] > a[:, None, 2])).any()
     space = OpenSpace(np.asarray(cells, dtype=np.int64))
     table = _ArrivalTable(n_cells, arrivals)
     seed_hits = [np.concatenate([table.hits(c) for c in row]) for row in seed_cells.tolist()]
@@ -111,7 +125,8 @@ def order_seeds(
         rest = ~done_seed[:n_seeds]
         alive = table.count == 0
         n_alive = np.bincount(table.seed_of, weights=alive, minlength=n_seeds)
-        dead = rest & (n_alive == 0)
+        overhung = (over & done_seed[:n_seeds][None, :]).any(axis=1)
+        dead = rest & ((n_alive == 0) | overhung)
         if dead.any():
             if int(rest.sum()) < best_stuck[0][0]:
                 best_stuck[0] = (int(rest.sum()), tuple(np.flatnonzero(dead).tolist()))
@@ -129,7 +144,7 @@ def order_seeds(
             h = seed_hits[s]
             h = h[alive[h]]
             per_q = np.bincount(table.seed_of[h], minlength=n_seeds)
-            sealed = rest & (per_q == n_alive)
+            sealed = rest & ((per_q == n_alive) | over[:, s])
             sealed[s] = False
             ready.append((int(sealed.sum()), int(n_valid[s]), s))
         ready.sort()

@@ -115,7 +115,7 @@ def test_approach_order_keeps_a_working_order_and_every_map_reaches_the_floor(cu
         assert s.order == k and s.support < k
         earlier = tuple(c for x in ordered.seeds[:k] for c in x.cells)
         assert _opens_to_floor(
-            approach_map(ordered.type_name, s.cells, s.foot_face, earlier), lo, hi
+            approach_map(ordered.type_name, s.cells, s.foot_face, earlier), lo, hi, s.cells
         )
 
 
@@ -153,6 +153,42 @@ def test_approach_order_moves_a_closed_in_seed_earlier(monkeypatch):
     assert order.index(6) < order.index(5)
     assert [s.order for s in ordered.seeds] == list(range(16))
     assert len(calls) <= 2 * 16  # a repair, not a search over orders
+
+
+# (seed, seeds placed before it) whose map opens, recorded from the real approach maps of two
+# cube stools (SRZ, solve_recipe): of a stool's four seeds only the orders 2 3 1 0 and 3 2 1 0
+# open
+_STOOLS_OPEN = {
+    (0, ()), (0, (1,)), (0, (1, 2)), (0, (1, 2, 3)), (0, (1, 3)), (0, (2,)), (0, (2, 3)),
+    (1, ()), (1, (0,)), (1, (2,)), (1, (2, 3)), (2, ()), (2, (0,)), (2, (0, 1)), (2, (0, 3)),
+    (2, (1,)), (3, (0,)), (3, (0, 1)), (3, (0, 2)), (3, (1,)), (3, (2,)),
+}  # fmt: skip
+
+
+def test_approach_order_regroups_seeds_that_close_each_other_in(monkeypatch):
+    # the room of two stools dead-locked at seed 3: after 0 1 2 it was closed in, moving it
+    # earlier closed in seed 2, and the repairs undid each other; the stool's seeds are now
+    # placed anew in an order found by a small search
+    import planner.assembly as asm
+
+    cells = [
+        (cx * 8 + i, j, k) for cx in range(2) for i in range(4) for j in range(2) for k in range(2)
+    ]
+    recipe = solve_recipe(cells, "SRZ", time_limit_s=30.0)
+    owner = {tuple(c): s.order for s in recipe.seeds for c in s.cells}
+
+    def fake_map(type_name, cells, foot_face, earlier):
+        k = owner[tuple(cells[0])]
+        placed = tuple(sorted({owner[tuple(c)] for c in earlier}))
+        far_stool = k >= 4 and set(range(4)) <= set(placed)
+        return {(0, 0, (-30, 0, 0)): 1} if (k, placed) in _STOOLS_OPEN or far_stool else {}
+
+    monkeypatch.setattr(asm, "approach_map", fake_map)
+    ordered = asm.approach_order(recipe)
+    order = [owner[tuple(s.cells[0])] for s in ordered.seeds]
+    assert order[:4] in ([2, 3, 1, 0], [3, 2, 1, 0])
+    for i, k in enumerate(order[:4]):
+        assert (k, tuple(sorted(order[:i]))) in _STOOLS_OPEN
 
 
 def test_floor_table_turns_with_the_pose():

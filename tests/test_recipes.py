@@ -249,3 +249,41 @@ def test_random_blobs_get_a_checked_recipe_or_a_reason(cells, type_name):
             assert not supported_cover_exists(type_name, cells)
         return
     check_recipe(recipe, cells)
+
+
+def _overhung(recipe) -> list[tuple[int, int]]:
+    """(seed, earlier seed) pairs where the earlier seed has a cell above one of the seed's."""
+    placed: dict = {}
+    out = []
+    for s in recipe.seeds:
+        cols = {(c[0], c[1]): c[2] for c in s.cells}
+        out += sorted(
+            {(s.order, o) for (x, y, z), o in placed.items() if z > cols.get((x, y), z)}
+        )
+        placed.update({tuple(c): s.order for c in s.cells})
+    return out
+
+
+@pytest.mark.parametrize(
+    "name, type_name", [("cube16", "PER"), ("cube16", "SRZ"), ("chair", "SRZ"), ("table", "SRZ")]
+)
+def test_seeds_are_built_bottom_up(name, type_name):
+    # rule 4 of recipes_order: no seed under an overhang of an earlier one (the Table I PER
+    # recipe had its seed 3 under seed 2 before the rule)
+    recipe = solve_recipe(load_template(name)[1], type_name, time_limit_s=30.0)
+    assert _overhung(recipe) == []
+
+
+def test_a_room_of_stools_is_built_bottom_up():
+    # eight cube stools 4 cells apart: without rule 4 a seed lying flat under the arm of an L
+    # placed before it (seeds 1 and 2 of the first stool), which nobody could fold into
+    cells = [
+        (cx * 8 + i, cy * 6 + j, k)
+        for cx in range(4)
+        for cy in range(2)
+        for i in range(4)
+        for j in range(2)
+        for k in range(2)
+    ]
+    recipe = solve_recipe(cells, "SRZ", time_limit_s=60.0)
+    assert _overhung(recipe) == []
