@@ -2,7 +2,7 @@
 scene while it is computed; then a timeline to scrub and replay, foot traces, result figures.
 
 The job (studio.job_kinds) streams a header and then lattice TransitionRecords or MuJoCo frames;
-they fill a frame source (studio.pose_stream) that a player thread draws at up to 40 updates/s,
+they fill a frame source (studio.pose_stream) that a player thread draws at up to 80 updates/s,
 never ahead of the last final frame. All parts are one batched mesh (studio.ui.metamodules), so
 a frame is one node update whatever the number of metamodules.
 """
@@ -26,9 +26,11 @@ if TYPE_CHECKING:
     from studio.ui.app import StudioUI
 
 SPEEDS = ("10x", "30x", "100x", "1x")
-FPS = 40.0
-"""Frames per second the player sends: a browser draws at most one frame per update (viser
-renders on demand), so 30 drawn frames/s need a margin above 30 sent."""
+FPS = 80.0
+"""Poses per second the player sends, about twice what a software-rendered browser draws: a
+browser shows the newest pose at each frame it draws, and poses arriving out of phase with its
+frames leave frames without a new pose (40 sent/s: 19-29 of 30-52 drawn frames/s were new; 80
+sent/s: 29-36 of 41-48, same run, docs/studio.md). Poses a browser has no frame for are dropped."""
 FOLLOW_S = 1.0
 """Time constant (s) with which the player, while the run is computed, closes its gap to the last
 final frame, so poses keep moving smoothly instead of waiting and jumping record by record."""
