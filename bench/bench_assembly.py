@@ -150,7 +150,7 @@ def bench_scaling(sizes, layout: str = "room", seed: int = 0) -> None:
         f"{layout} ({'code of ' + os.environ['ROOMBOTS_PLANNER_TREE'] if 'ROOMBOTS_PLANNER_TREE' in os.environ else 'ours'}, seed {seed}, {_load()})"
     )
     print(
-        f"{'N':>4} {'cells':>6} {'prep s':>7} {'wall s':>8} {'sim s':>8} {'moves':>6} "
+        f"{'N':>4} {'cells':>6} {'prep s':>7} {'wall s':>8} {'cpu s':>7} {'sim s':>8} {'moves':>6} "
         f"{'ok':>3} {'coll':>4}  deadlock"
     )
     for n in sizes:
@@ -158,11 +158,13 @@ def bench_scaling(sizes, layout: str = "room", seed: int = 0) -> None:
         t0 = time.perf_counter()
         recipe = approach_order(solve_recipe(cells, "SRZ", time_limit_s=30.0))
         prep = time.perf_counter() - t0
+        c0 = time.process_time()
         r = run_assembly(recipe, "reserve", seed=seed, reorder=False)
-        rows.append((n, r.wall_time_s, r.sim_time_s))
+        cpu = time.process_time() - c0
+        rows.append((n, cpu, r.sim_time_s))
         why = "" if r.success else str(r.deadlock)[:90]
         print(
-            f"{n:>4} {len(cells):>6} {prep:>7.1f} {r.wall_time_s:>8.2f} {r.sim_time_s:>8.0f} "
+            f"{n:>4} {len(cells):>6} {prep:>7.1f} {r.wall_time_s:>8.2f} {cpu:>7.2f} {r.sim_time_s:>8.0f} "
             f"{r.moves_total:>6} {'y' if r.success else 'n':>3} {r.collisions:>4}  {why}",
             flush=True,
         )
@@ -171,7 +173,7 @@ def bench_scaling(sizes, layout: str = "room", seed: int = 0) -> None:
         cost = np.array([r[1] / max(r[2], 1e-9) for r in rows])
         slope = np.polyfit(np.log(n), np.log(cost), 1)[0]
         print(
-            f"wall time per simulated second grows as N^{slope:.2f} "
+            f"CPU time per simulated second grows as N^{slope:.2f} "
             f"(N log N over this range ~ N^1.2; {_load()})"
         )
     print("prep: recipe and approach maps (cached on disk after the first time)")

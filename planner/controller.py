@@ -63,6 +63,12 @@ YIELD_COST = 100.0
 """Ours: added to the priority key per hand-over, until the active seed is taken."""
 STANDOFF_CELLS = 4.0
 """Ours: metamodules without priority keep their fixed end at least this far from the seed."""
+STANDOFF_MEMO = True
+"""Skip a stand-off decision whose inputs equal the last one's (tests compare with it off)."""
+STANDOFF_WAIT_S = 3.0
+"""Seconds between looks of a metamodule that waits for a seed to activate or stands off (it
+is woken when a seed is taken or filled; RETRY_S before, and three quarters of the decisions
+of 64 metamodules were stand-offs looking again every second)."""
 HOLD_FACTOR = 2.0
 HOLD_SLACK_S = 2.0
 """Our strategy: a reservation lapses HOLD_FACTOR x the move's hardware duration plus
@@ -152,10 +158,17 @@ class Controller:
         had priority at its last decision, its lowest key while leading and since when)."""
 
     # ---------------------------------------------------------------- hearing
-    def receive(self, msg: Message, now: float) -> None:
+    def receive(self, msg: Message, now: float) -> list[Message]:
+        """Take in a broadcast; returns what to broadcast in reply (ours: a status to a
+        neighbour not heard within MEMORY_S, so that it knows us before its next move even
+        while we stand still and look only every STANDOFF_WAIT_S)."""
         if isinstance(msg, Status):
             if msg.sender != self.id:
+                known = self.heard.get(msg.sender)
                 self.heard[msg.sender] = (now, msg)
+                new = known is None or now - known[0] > MEMORY_S
+                if new and self.strategy == OUR_STRATEGY and not self.done:
+                    return [self.status(now)]
         elif isinstance(msg, SeedTaken):
             self.taken[msg.seed] = msg.sender
             self.clear[msg.seed] = set(msg.clear)
@@ -170,6 +183,7 @@ class Controller:
                 self.reserved[msg.sender] = msg
         elif isinstance(msg, Release):
             self.reserved.pop(msg.sender, None)
+        return []
 
     # ---------------------------------------------------------------- seeds
     def active_seed(self) -> int | None:
@@ -362,7 +376,7 @@ class Controller:
             return self._evacuate(clear, target)
         if not self.seed_ready(target):
             # the force field has no sink until the seed being folded into is filled
-            return Wait(RETRY_S, f"seed {target} not active yet")
+            return Wait(STANDOFF_WAIT_S, f"seed {target} not active yet", wake=True)
         seed = self._seed(target)
         poses = self._poses(target)
         here = (self.state.fixed_end, self.state.rot)
@@ -409,8 +423,12 @@ class Controller:
                 None if keepout is None else keepout.tobytes(),
                 tuple(n.foot for n in neighbours if not n.done),
             )
-            if standoff_key == self._standoff_key:
-                return Wait(RETRY_S, f"standing off seed {target}: another metamodule has priority")
+            if STANDOFF_MEMO and standoff_key == self._standoff_key:
+                return Wait(
+                    STANDOFF_WAIT_S,
+                    f"standing off seed {target}: another metamodule has priority",
+                    wake=True,
+                )
         self._standoff_key = None
         if keepout is not None and len(keepout):
             self.view.add(keepout, dockable=False)
@@ -551,7 +569,11 @@ class Controller:
             inside = self._seed_distance(target) < STANDOFF_CELLS
             if not far.any() or (score[far].max() <= 0 and not inside):
                 self._standoff_key = standoff_key
-                return Wait(RETRY_S, f"standing off seed {target}: another metamodule has priority")
+                return Wait(
+                    STANDOFF_WAIT_S,
+                    f"standing off seed {target}: another metamodule has priority",
+                    wake=True,
+                )
             # inside the stand-off (it had priority and handed it over): step out
             score = np.where(far, score, -np.inf)
         score = score + 1e-3 * self.rng.random(len(score))

@@ -149,6 +149,8 @@ class LatticeWorld:
         self.filled: list[int] = []
         self.starts = [state_json(s) for s in starts]
         self.on_transition = None
+        self.asleep: dict[int, int] = {}
+        """Metamodules in a Wait(wake=True): the token of their pending decide event."""
         self._check_start()
 
     def _check_start(self) -> None:
@@ -197,6 +199,27 @@ class LatticeWorld:
             for j in hear:
                 self._push(t, "deliver", j, msg)
 
+    def _sleep(self, i: int) -> int:
+        """A wait that a seed's news ends early: the token its decide event carries."""
+        self.asleep[i] = next(self.seq)
+        return self.asleep[i]
+
+    def _wake(self, j: int, msg) -> None:
+        """A seed was taken or filled: a sleeping metamodule decides again soon (its pending
+        decide event goes stale)."""
+        if j in self.asleep and isinstance(msg, (SeedTaken, SeedFilled)):
+            token = self._sleep(j)
+            self._push(self.now + float(self.rng.uniform(0.0, 0.5)), "decide", j, token)
+
+    def _awake(self, i: int, token) -> bool:
+        """Whether a decide event is current (not one a wake-up replaced)."""
+        if token is None:
+            return True
+        if self.asleep.get(i) != token:
+            return False
+        del self.asleep[i]
+        return True
+
     def _pause(self) -> float:
         return float(self.rng.uniform(*self.cfg.latch_s))
 
@@ -207,7 +230,9 @@ class LatticeWorld:
         decision, msgs = c.decide(self.now)
         self._broadcast(i, msgs)
         if isinstance(decision, Wait):
-            self._push(self.now + decision.seconds * float(self.rng.uniform(0.8, 1.2)), "decide", i)
+            token = self._sleep(i) if decision.wake else None
+            t = self.now + decision.seconds * float(self.rng.uniform(0.8, 1.2))
+            self._push(t, "decide", i, token)
         elif decision.confirm:
             self._push(self.now + 2 * self.cfg.latency_s + 1e-6, "confirm", i, decision)
         else:
@@ -317,9 +342,11 @@ class LatticeWorld:
                 break
             self.now = t
             if kind == "deliver":
-                self.ctl[i].receive(payload, t)
+                self._broadcast(i, self.ctl[i].receive(payload, t))
+                self._wake(i, payload)
             elif kind == "decide":
-                self._decide(i)
+                if self._awake(i, payload):
+                    self._decide(i)
             elif kind == "confirm":
                 self._confirm(i, payload)
             elif kind == "done":

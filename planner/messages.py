@@ -96,3 +96,6 @@ class Wait:
 
     seconds: float
     reason: str
+    wake: bool = False
+    """Wake early when a seed is taken or filled (a stand-off has nothing to do until then
+    but follow the crowd, so it looks less often)."""

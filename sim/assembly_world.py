@@ -179,6 +179,8 @@ class MujocoWorld:
         """How each metamodule's last transition ended: "done" or why it was reversed."""
         self.queue: list = []
         self.seq = itertools.count()
+        self.asleep: dict[int, int] = {}
+        """Metamodules in a Wait(wake=True): the token of their pending decide event."""
         self.collisions = 0
         self.collision_log: list[dict] = []
         self.moves = [0] * len(starts)
@@ -263,6 +265,25 @@ class MujocoWorld:
                     continue
                 self._push(now + self.cfg.latency_s, "deliver", j, msg)
 
+    def _sleep(self, i: int) -> int:
+        """A wait that a seed's news ends early (planner.lattice_world's rule)."""
+        self.asleep[i] = next(self.seq)
+        return self.asleep[i]
+
+    def _wake(self, j: int, msg) -> None:
+        if j in self.asleep and isinstance(msg, (SeedTaken, SeedFilled)):
+            token = self._sleep(j)
+            t = float(self.data.time) + float(self.rng.uniform(0.0, 0.5))
+            self._push(t, "decide", j, token)
+
+    def _awake(self, i: int, token) -> bool:
+        if token is None:
+            return True
+        if self.asleep.get(i) != token:
+            return False
+        del self.asleep[i]
+        return True
+
     def _pause(self) -> float:
         return float(self.rng.uniform(*self.cfg.latch_s))
 
@@ -274,7 +295,9 @@ class MujocoWorld:
         decision, msgs = c.decide(now)
         self._broadcast(i, msgs)
         if isinstance(decision, Wait):
-            self._push(now + decision.seconds * float(self.rng.uniform(0.8, 1.2)), "decide", i)
+            token = self._sleep(i) if decision.wake else None
+            t = now + decision.seconds * float(self.rng.uniform(0.8, 1.2))
+            self._push(t, "decide", i, token)
         elif decision.confirm:
             self._push(now + 2 * self.cfg.latency_s + 1e-6, "confirm", i, decision)
         else:
@@ -499,9 +522,11 @@ class MujocoWorld:
             while self.queue and self.queue[0][0] <= now:
                 _, _, kind, i, payload = heapq.heappop(self.queue)
                 if kind == "deliver":
-                    self.ctl[i].receive(payload, now)
+                    self._broadcast(i, self.ctl[i].receive(payload, now))
+                    self._wake(i, payload)
                 elif kind == "decide":
-                    self._decide(i)
+                    if self._awake(i, payload):
+                        self._decide(i)
                 elif kind == "confirm":
                     self._confirm(i, payload)
             if len(self.filled) == n_seeds or self.failure is not None:

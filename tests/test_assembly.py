@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from planner.assembly import default_starts, load_starts, run_assembly
+from planner.assembly import default_starts, load_starts, run_assembly, world_grid
 from planner.force import alpha, force_vector
 from planner.recipes import solve_recipe
 from planner.templates import load_template
@@ -291,3 +291,51 @@ def test_on_transition_streams_the_trace_in_order(cube_recipe):
     r = run_assembly(cube_recipe, "reserve", seed=1, on_transition=seen.append)
     assert seen == r.trace
     assert len(seen) >= r.moves_total
+
+
+def _room(n_stools: int) -> list[tuple[int, int, int]]:
+    """Cube stools (Table I's goal) in a row along x, 4 cells apart."""
+    return [
+        (cx * 8 + i, j, k)
+        for cx in range(n_stools)
+        for i in range(4)
+        for j in range(2)
+        for k in range(2)
+    ]
+
+
+def test_a_room_of_two_stools_assembles():
+    # 8 metamodules: dead-locked at seed 3 before approach_order regrouped a stool's seeds
+    recipe = solve_recipe(_room(2), "SRZ", time_limit_s=30.0)
+    r = run_assembly(recipe, "reserve", seed=0)
+    assert r.success and r.collisions == 0, r.deadlock
+
+
+def test_the_stand_off_memo_changes_nothing(monkeypatch):
+    # oracle: the stand-off decisions skipped because their inputs repeat give the same run as
+    # recomputing every one of them
+    import planner.controller as ctl
+
+    recipe = solve_recipe(_room(2), "SRZ", time_limit_s=30.0)
+    fast = run_assembly(recipe, "reserve", seed=1)
+    monkeypatch.setattr(ctl, "STANDOFF_MEMO", False)
+    slow = run_assembly(recipe, "reserve", seed=1)
+    assert [t.as_json() for t in fast.trace] == [t.as_json() for t in slow.trace]
+
+
+def test_a_new_neighbour_gets_a_status_in_reply(cube_recipe):
+    from planner.controller import Controller
+    from planner.messages import Status
+
+    starts = default_starts(cube_recipe, 2)
+    grid = world_grid(cube_recipe, starts)
+    ours = Controller(0, starts[0], cube_recipe, "reserve", grid, np.random.default_rng(0))
+    paper = Controller(0, starts[0], cube_recipe, "greedy", grid, np.random.default_rng(0))
+    hello = Status(
+        1, 0.0, starts[1].cell, tuple(map(tuple, starts[1].cells().tolist())), 9.0, False
+    )
+    reply = ours.receive(hello, 0.0)
+    assert len(reply) == 1 and isinstance(reply[0], Status) and reply[0].sender == 0
+    assert ours.receive(hello, 1.0) == []  # known now: no second reply
+    assert ours.receive(hello, 1.0 + 6.0) != []  # forgotten after MEMORY_S: a reply again
+    assert paper.receive(hello, 0.0) == []  # the paper's strategies only listen
