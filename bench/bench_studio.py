@@ -9,7 +9,8 @@ batched mesh per part kind (4 nodes, 8 messages a frame), the control panel floa
 scene and the design view's camera. Ours: no shadow maps, ``--webgl-antialiasing-mode=none``,
 the floor as line segments, one batched mesh for all parts (1 node, one atomic update a frame)
 with the low-poly hemisphere, the panel docked beside the canvas (no pixel drawn under it), the
-camera framing the assembly's floor, straight runs of the foot traces merged.
+camera framing the assembly's floor, the foot traces as flat ribbons (straight runs merged), the
+player sending 80 poses/s. Browser flags: studio/browser_flags.py.
 
 Run: .venv/bin/python bench/bench_studio.py [--edits 20] [--seconds 5] [--clients 5]
 Prints one line per figure (and the machine load, since the 2 cores are shared).
