@@ -268,3 +268,25 @@ def test_gait_job_and_playback(ui):
     assert f.pos.shape[1] == 8 and np.isfinite(f.pos).all() and len(f.times) > 10
     assert not gp.load_file(b'{"robot": "PER"}')
     assert "refused" in gp.message.content
+
+
+def test_parts_view_counts_new_poses(ui):
+    from studio.ui.metamodules import PartsView, metamodule_kinds
+
+    view = PartsView(ui.server, "/test/parts", metamodule_kinds(2), material="toon3")
+    try:
+        pos = np.arange(48, dtype=float).reshape(16, 3)
+        wxyz = np.tile([1.0, 0.0, 0.0, 0.0], (16, 1))
+        view.update(pos, wxyz)
+        view.update(pos.copy(), wxyz.copy())  # the same pose again: viser sends nothing
+        assert (view.updates, view.changed) == (2, 1)
+        moved = pos.copy()
+        moved[3, 2] += 0.5
+        view.update(moved, wxyz)
+        turned = wxyz.copy()
+        turned[5] = [0.0, 1.0, 0.0, 0.0]
+        view.update(moved, turned)
+        assert (view.updates, view.changed) == (4, 3)
+        np.testing.assert_allclose(np.asarray(view.handle.batched_positions), moved)
+    finally:
+        view.remove()
