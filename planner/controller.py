@@ -330,6 +330,15 @@ class Controller:
         if confirm:
             self._track_lead(self.rank(neighbours) == 0, now)
             later = self.rank(neighbours) > 0
+        if later:
+            # ours: standing in the active seed's cells or its fold-in cloud (it had priority,
+            # or the seed became active under it) walls in the one with priority: step out
+            active = self._seed(target)
+            fold_in = set(_cells(active.cells)) | set(
+                _cells(fold_cloud(self.recipe.type_name, active))
+            )
+            if own & fold_in:
+                return self._evacuate(fold_in, target)
         keepout = self._goal_keepout(target) if later else None
         if clear:
             extra = np.array(sorted(clear), dtype=np.int64).reshape(-1, 3)

@@ -155,6 +155,40 @@ def test_approach_order_moves_a_closed_in_seed_earlier(monkeypatch):
     assert len(calls) <= 2 * 16  # a repair, not a search over orders
 
 
+def _controller(recipe, state, heard=()):
+    """A reserve controller past its listening round, with ``heard`` status messages."""
+    from planner.assembly import world_grid
+    from planner.controller import Controller
+
+    grid = world_grid(recipe, default_starts(recipe))
+    ctl = Controller(1, state, recipe, "reserve", grid, np.random.default_rng(1))
+    ctl._listened = True
+    for msg in heard:
+        ctl.receive(msg, 0.0)
+    return ctl
+
+
+def test_a_metamodule_without_priority_steps_out_of_the_active_seed(cube_recipe):
+    # the table's dead-lock at seed 7 (seed 41): metamodule 1 lost priority while its body
+    # was in the seed's cells (hanging under the top, 1.4 cells from the seed's foot); without
+    # priority it could only step out to 4 cells or more, it had no such step and stood off
+    # there for 300 s, walling in the one with priority
+    from planner.controller import _cells, fold_cloud
+    from planner.messages import Move, Status
+    from planner.moves import MetamoduleState
+
+    seed = cube_recipe.seeds[0]
+    fold_in = set(_cells(seed.cells)) | set(_cells(fold_cloud("SRZ", seed)))
+    state = MetamoduleState("SRZ", 1210, 1, 7, (3, 2, 0))
+    assert set(_cells(state.cells())) & fold_in
+    leader = Status(0, 0.0, (-2, 0, 0), tuple((-2, 0, z) for z in range(4)), 0.0)
+    ctl = _controller(cube_recipe, state, [leader])
+    decision, _ = ctl.decide(0.5)
+    assert ctl.rank(ctl._neighbours(0.5)) == 1
+    assert isinstance(decision, Move), decision
+    assert not set(_cells(decision.after.cells())) & fold_in
+
+
 def test_floor_table_turns_with_the_pose():
     # the open-floor step table is one search per fixed end, turned by quarter turns about z
     from planner.floor_steps import RADIUS, floor_table
