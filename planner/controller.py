@@ -187,7 +187,14 @@ class Controller:
         return OFF_MAP + self._seed_distance(target)
 
     def _key(self) -> float:
-        return self._base_key() + YIELD_COST * self._yields
+        base = self._base_key()
+        if self._leading and self._lead_seed == self.active_seed():
+            # while it has priority it keeps its best key: stepping back one level to get
+            # round (the table: keys 2, 3, 2, ...) must not hand priority to a neighbour at
+            # the level it left, which restarted the hand-over clock at every swap (100 s
+            # of swapping on the table's seed 7 without a hand-over)
+            base = min(base, self._best_key)
+        return base + YIELD_COST * self._yields
 
     def _track_lead(self, leading: bool, now: float) -> None:
         """Ours: the hand-over of priority. While this metamodule has priority its key must

@@ -189,6 +189,36 @@ def test_a_metamodule_without_priority_steps_out_of_the_active_seed(cube_recipe)
     assert not set(_cells(decision.after.cells())) & fold_in
 
 
+def test_priority_keeps_its_best_key_while_stepping_back(cube_recipe):
+    # the table's seed 7 (seeds 9 and 41): the one with priority stepped between map distances
+    # 2 and 3 to get round; at 3 a neighbour at 3 with a lower id took priority, back at 2 it
+    # took it again, and every swap restarted its 45 s hand-over clock (100 s without a
+    # hand-over, then a dead-lock). It keeps its best key while it has priority, and hands
+    # over HANDOVER_S after its last new best.
+    from planner.controller import HANDOVER_S, YIELD_COST
+    from planner.messages import Status
+    from planner.moves import MetamoduleState
+
+    def rival(t):
+        return Status(0, t, (-3, 1, 0), tuple((-3, 1, z) for z in range(4)), 3.0)
+
+    ctl = _controller(cube_recipe, MetamoduleState("SRZ", 87, 0, 6, (2, 2, 0)), [rival(0.0)])
+    assert ctl._base_key() == 2.0
+    ctl.decide(0.5)
+    assert ctl.rank(ctl._neighbours(0.5)) == 0
+    ctl.state = MetamoduleState("SRZ", 300, 1, 7, (2, 3, 0))  # one step back
+    assert ctl._base_key() == 3.0
+    ctl.receive(rival(1.5), 1.5)
+    ctl.decide(2.0)
+    assert ctl.rank(ctl._neighbours(2.0)) == 0
+    assert ctl.status(2.0).seed_distance == 2.0
+    late = 0.5 + HANDOVER_S + 1.0
+    ctl.receive(rival(late - 0.5), late - 0.5)
+    ctl.decide(late)
+    assert ctl.status(late).seed_distance == 3.0 + YIELD_COST
+    assert ctl.rank(ctl._neighbours(late)) == 1
+
+
 def test_floor_table_turns_with_the_pose():
     # the open-floor step table is one search per fixed end, turned by quarter turns about z
     from planner.floor_steps import RADIUS, floor_table
