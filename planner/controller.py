@@ -121,6 +121,9 @@ class Controller:
         self._listened = False
         self._visits: dict[tuple, int] = {}
         """Steps that ended on each pose (end, rot, cell), for REVISIT_COST."""
+        self._dead: set[tuple] = set()
+        """(seed, end, rot, cell, config) close to an arrival by the map from which the exact
+        plan found no way in: landing there again is worth nothing on the map."""
         self._paused_on: dict[int, float] = {}
         """Greedy: the status message (its time) of each neighbour we last paused for."""
         self._lead_seed: int | None = None
@@ -437,6 +440,8 @@ class Controller:
                 d = int(dist[i])
                 if d == 0:
                     arrivals.append(int(i))
+                elif (target, *self._pose_config(after[i])) in self._dead:
+                    continue
                 else:
                     score[i] += 20.0 * (top - d) + CHAIN_BONUS * chained[i]
                     # a pose visited again and again is a dead end for this metamodule: try
@@ -460,6 +465,12 @@ class Controller:
                 plan = self._local_plan(steps, poses, cache, chain_here, confirm)
                 if plan is not None:
                     return plan
+                # the map counts poses, not configurations: landed here in one from which no
+                # way in exists (the chair's last seed: 300 s between map distances 1 and 6);
+                # remembered when nothing but the structure was in the way
+                near = np.abs(self._blocking - np.asarray(seed.foot)).max(axis=1) <= 5
+                if not near.any():
+                    self._dead.add((target, *self._pose_config(self.state)))
             closer = dist >= 0
             if here_d is not None:
                 closer &= dist < here_d
@@ -606,6 +617,10 @@ class Controller:
             if budget[0] <= 0:
                 break
         return None
+
+    @staticmethod
+    def _pose_config(a: MetamoduleState) -> tuple:
+        return (a.fixed_end, a.rot, tuple(a.cell), a.config)
 
     @staticmethod
     def _closer(moves, steps: dict, d: int) -> list[int]:

@@ -219,6 +219,45 @@ def test_priority_keeps_its_best_key_while_stepping_back(cube_recipe):
     assert ctl.rank(ctl._neighbours(late)) == 1
 
 
+def test_a_configuration_with_no_way_in_is_not_a_way_in_again(cube_recipe):
+    # the chair's last seed (seed 41): the map put a pose 1 step from an arrival, but the
+    # metamodule landed there in a configuration from which no exact plan (steps and turns)
+    # gets in; it stepped out and back in, between map distances 1 and 6, for 300 s. A
+    # configuration the exact plan failed from (with only the structure in the way) is
+    # remembered, and a step landing in it is no longer worth its map distance.
+    from planner.messages import Move
+    from planner.moves import MetamoduleState
+
+    k = len(cube_recipe.seeds) - 1
+
+    def controller(state):
+        ctl = _controller(cube_recipe, state)
+        for seed in cube_recipe.seeds[:k]:
+            ctl.view.add(np.array(seed.cells), dockable=True)
+        ctl.filled, ctl.taken = set(range(k)), dict.fromkeys(range(k), 9)
+        return ctl
+
+    # A: 2 steps from an arrival by the map, no way in from its configuration
+    ctl = controller(MetamoduleState("SRZ", 433, 1, 0, (-1, 0, 0)))
+    assert ctl._base_key() == 2.0
+    ctl.decide(1.0)
+    assert (k, 1, 0, (-1, 0, 0), 433) in ctl._dead
+    # farther out (5 steps by the map) the step the map prefers is not taken once its landing
+    # is remembered as such
+    steps, held = ctl._steps(k), ctl._map_configs()
+    far = sorted(q for q, d in steps.items() if d == 5 and q in held)[0]
+    start = MetamoduleState("SRZ", held[far][0], *far)
+    first, _ = controller(start).decide(1.0)
+    assert isinstance(first, Move)
+    b = first.after
+    assert 0 < steps[(b.fixed_end, b.rot, b.cell)] < 5
+    other = controller(start)
+    other._dead.add((k, b.fixed_end, b.rot, b.cell, b.config))
+    second, _ = other.decide(1.0)
+    assert isinstance(second, Move)
+    assert (second.after.cell, second.after.config) != (b.cell, b.config)
+
+
 def test_floor_table_turns_with_the_pose():
     # the open-floor step table is one search per fixed end, turned by quarter turns about z
     from planner.floor_steps import RADIUS, floor_table
