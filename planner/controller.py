@@ -142,6 +142,9 @@ class Controller:
         self._listened = False
         self._visits: dict[tuple, int] = {}
         """Steps that ended on each pose (end, rot, cell), for REVISIT_COST."""
+        self._dead: set[tuple] = set()
+        """(seed, end, rot, cell, config) close to an arrival by the map from which the exact
+        plan found no way in: landing there again is worth nothing on the map."""
         self._paused_on: dict[int, float] = {}
         """Greedy: the status message (its time) of each neighbour we last paused for."""
         self._earlier: dict[int, tuple] = {}
@@ -226,7 +229,14 @@ class Controller:
         return OFF_MAP + self._seed_distance(target)
 
     def _key(self) -> float:
-        return self._base_key() + YIELD_COST * self._yields
+        base = self._base_key()
+        if self._leading and self._lead_seed == self.active_seed():
+            # while it has priority it keeps its best key: stepping back one level to get
+            # round (the table: keys 2, 3, 2, ...) must not hand priority to a neighbour at
+            # the level it left, which restarted the hand-over clock at every swap (100 s
+            # of swapping on the table's seed 7 without a hand-over)
+            base = min(base, self._best_key)
+        return base + YIELD_COST * self._yields
 
     def _track_lead(self, leading: bool, now: float) -> None:
         """Ours: the hand-over of priority. While this metamodule has priority its key must
@@ -402,6 +412,15 @@ class Controller:
         if confirm:
             self._track_lead(self.rank(neighbours) == 0, now)
             later = self.rank(neighbours) > 0
+        if later:
+            # ours: standing in the active seed's cells or its fold-in cloud (it had priority,
+            # or the seed became active under it) walls in the one with priority: step out
+            active = self._seed(target)
+            fold_in = set(_cells(active.cells)) | set(
+                _cells(fold_cloud(self.recipe.type_name, active))
+            )
+            if own & fold_in:
+                return self._evacuate(fold_in, target)
         keepout = self._goal_keepout(target) if later else None
         if clear:
             extra = np.array(sorted(clear), dtype=np.int64).reshape(-1, 3)
@@ -514,6 +533,8 @@ class Controller:
                 d = int(dist[i])
                 if d == 0:
                     arrivals.append(int(i))
+                elif (target, *self._pose_config(after[i])) in self._dead:
+                    continue
                 else:
                     score[i] += 20.0 * (top - d) + CHAIN_BONUS * chained[i]
                     # a pose visited again and again is a dead end for this metamodule: try
@@ -537,6 +558,12 @@ class Controller:
                 plan = self._local_plan(steps, poses, cache, chain_here, confirm)
                 if plan is not None:
                     return plan
+                # the map counts poses, not configurations: landed here in one from which no
+                # way in exists (the chair's last seed: 300 s between map distances 1 and 6);
+                # remembered when nothing but the structure was in the way
+                near = np.abs(self._blocking - np.asarray(seed.foot)).max(axis=1) <= 5
+                if not near.any():
+                    self._dead.add((target, *self._pose_config(self.state)))
             closer = dist >= 0
             if here_d is not None:
                 closer &= dist < here_d
@@ -688,6 +715,10 @@ class Controller:
             if budget[0] <= 0:
                 break
         return None
+
+    @staticmethod
+    def _pose_config(a: MetamoduleState) -> tuple:
+        return (a.fixed_end, a.rot, tuple(a.cell), a.config)
 
     @staticmethod
     def _closer(moves, steps: dict, d: int) -> list[int]:

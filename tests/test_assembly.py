@@ -191,6 +191,109 @@ def test_approach_order_regroups_seeds_that_close_each_other_in(monkeypatch):
         assert (k, tuple(sorted(order[:i]))) in _STOOLS_OPEN
 
 
+def _controller(recipe, state, heard=()):
+    """A reserve controller past its listening round, with ``heard`` status messages."""
+    from planner.assembly import world_grid
+    from planner.controller import Controller
+
+    grid = world_grid(recipe, default_starts(recipe))
+    ctl = Controller(1, state, recipe, "reserve", grid, np.random.default_rng(1))
+    ctl._listened = True
+    for msg in heard:
+        ctl.receive(msg, 0.0)
+    return ctl
+
+
+def test_a_metamodule_without_priority_steps_out_of_the_active_seed(cube_recipe):
+    # the table's dead-lock at seed 7 (seed 41): metamodule 1 lost priority while its body
+    # was in the seed's cells (hanging under the top, 1.4 cells from the seed's foot); without
+    # priority it could only step out to 4 cells or more, it had no such step and stood off
+    # there for 300 s, walling in the one with priority
+    from planner.controller import _cells, fold_cloud
+    from planner.messages import Move, Status
+    from planner.moves import MetamoduleState
+
+    seed = cube_recipe.seeds[0]
+    fold_in = set(_cells(seed.cells)) | set(_cells(fold_cloud("SRZ", seed)))
+    state = MetamoduleState("SRZ", 1210, 1, 7, (3, 2, 0))
+    assert set(_cells(state.cells())) & fold_in
+    leader = Status(0, 0.0, (-2, 0, 0), tuple((-2, 0, z) for z in range(4)), 0.0)
+    ctl = _controller(cube_recipe, state, [leader])
+    decision, _ = ctl.decide(0.5)
+    assert ctl.rank(ctl._neighbours(0.5)) == 1
+    assert isinstance(decision, Move), decision
+    assert not set(_cells(decision.after.cells())) & fold_in
+
+
+def test_priority_keeps_its_best_key_while_stepping_back(cube_recipe):
+    # the table's seed 7 (seeds 9 and 41): the one with priority stepped between map distances
+    # 2 and 3 to get round; at 3 a neighbour at 3 with a lower id took priority, back at 2 it
+    # took it again, and every swap restarted its 45 s hand-over clock (100 s without a
+    # hand-over, then a dead-lock). It keeps its best key while it has priority, and hands
+    # over HANDOVER_S after its last new best.
+    from planner.controller import HANDOVER_S, YIELD_COST
+    from planner.messages import Status
+    from planner.moves import MetamoduleState
+
+    def rival(t):
+        return Status(0, t, (-3, 1, 0), tuple((-3, 1, z) for z in range(4)), 3.0)
+
+    ctl = _controller(cube_recipe, MetamoduleState("SRZ", 87, 0, 6, (2, 2, 0)), [rival(0.0)])
+    assert ctl._base_key() == 2.0
+    ctl.decide(0.5)
+    assert ctl.rank(ctl._neighbours(0.5)) == 0
+    ctl.state = MetamoduleState("SRZ", 300, 1, 7, (2, 3, 0))  # one step back
+    assert ctl._base_key() == 3.0
+    ctl.receive(rival(1.5), 1.5)
+    ctl.decide(2.0)
+    assert ctl.rank(ctl._neighbours(2.0)) == 0
+    assert ctl.status(2.0).seed_distance == 2.0
+    late = 0.5 + HANDOVER_S + 1.0
+    ctl.receive(rival(late - 0.5), late - 0.5)
+    ctl.decide(late)
+    assert ctl.status(late).seed_distance == 3.0 + YIELD_COST
+    assert ctl.rank(ctl._neighbours(late)) == 1
+
+
+def test_a_configuration_with_no_way_in_is_not_a_way_in_again(cube_recipe):
+    # the chair's last seed (seed 41): the map put a pose 1 step from an arrival, but the
+    # metamodule landed there in a configuration from which no exact plan (steps and turns)
+    # gets in; it stepped out and back in, between map distances 1 and 6, for 300 s. A
+    # configuration the exact plan failed from (with only the structure in the way) is
+    # remembered, and a step landing in it is no longer worth its map distance.
+    from planner.messages import Move
+    from planner.moves import MetamoduleState
+
+    k = len(cube_recipe.seeds) - 1
+
+    def controller(state):
+        ctl = _controller(cube_recipe, state)
+        for seed in cube_recipe.seeds[:k]:
+            ctl.view.add(np.array(seed.cells), dockable=True)
+        ctl.filled, ctl.taken = set(range(k)), dict.fromkeys(range(k), 9)
+        return ctl
+
+    # A: 2 steps from an arrival by the map, no way in from its configuration
+    ctl = controller(MetamoduleState("SRZ", 433, 1, 0, (-1, 0, 0)))
+    assert ctl._base_key() == 2.0
+    ctl.decide(1.0)
+    assert (k, 1, 0, (-1, 0, 0), 433) in ctl._dead
+    # farther out (5 steps by the map) the step the map prefers is not taken once its landing
+    # is remembered as such
+    steps, held = ctl._steps(k), ctl._map_configs()
+    far = sorted(q for q, d in steps.items() if d == 5 and q in held)[0]
+    start = MetamoduleState("SRZ", held[far][0], *far)
+    first, _ = controller(start).decide(1.0)
+    assert isinstance(first, Move)
+    b = first.after
+    assert 0 < steps[(b.fixed_end, b.rot, b.cell)] < 5
+    other = controller(start)
+    other._dead.add((k, b.fixed_end, b.rot, b.cell, b.config))
+    second, _ = other.decide(1.0)
+    assert isinstance(second, Move)
+    assert (second.after.cell, second.after.config) != (b.cell, b.config)
+
+
 def test_floor_table_turns_with_the_pose():
     # the open-floor step table is one search per fixed end, turned by quarter turns about z
     from planner.floor_steps import RADIUS, floor_table
