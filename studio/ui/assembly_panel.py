@@ -453,6 +453,7 @@ class AssemblyPanel:
         last = time.monotonic()
         last_slider = 0.0
         shown = -1.0
+        due = last  # when the next update is due
         while self._playing.is_set() and generation == self._generation:
             src = self.source
             if src is None:
@@ -478,7 +479,10 @@ class AssemblyPanel:
                 self._auto = False
             if src.finished and t >= src.duration:
                 break
-            time.sleep(max(0.0, 1.0 / FPS - (time.monotonic() - now)))
+            # an update every 1/FPS s on average: a late wake-up shortens the next sleep
+            # (catching up one period at most)
+            due = max(due + 1.0 / FPS, now)
+            time.sleep(max(0.0, due - time.monotonic()))
         if generation == self._generation:
             self._playing.clear()
 
