@@ -63,6 +63,8 @@ YIELD_COST = 100.0
 """Ours: added to the priority key per hand-over, until the active seed is taken."""
 STANDOFF_CELLS = 4.0
 """Ours: metamodules without priority keep their fixed end at least this far from the seed."""
+DETOUR_S = 20.0
+"""Ours: a waypoint round the structure is followed at most this long (s) before a new one."""
 STANDOFF_MEMO = True
 """Skip a stand-off decision whose inputs equal the last one's (tests compare with it off)."""
 STANDOFF_WAIT_S = 3.0
@@ -121,6 +123,8 @@ class Controller:
         self._static_cells = np.argwhere(static.count[:, :, :2] > 0)
         """Obstacle cells near the floor, in grid coordinates (for the floor field)."""
         self._fields: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._detour: tuple | None = None
+        """(seed, waypoint (x, y), since when) of a way round the structure being followed."""
         self.heard: dict[int, tuple[float, Status]] = {}
         self.reserved: dict[int, Reserve] = {}
         self.taken: dict[int, int] = {}
@@ -269,18 +273,30 @@ class Controller:
             self._fields[order] = (mask, floor_field(mask.tobytes(), shape, goals))
         return self._fields[order]
 
-    def _way_round(self, target: int, way: np.ndarray) -> np.ndarray:
+    def _way_round(self, target: int, way: np.ndarray, now: float) -> np.ndarray:
         """Ours: the straight waypoint ``way`` (x, y), or, when the structure stands between
-        this metamodule and it, the waypoint as far along the floor field around it."""
+        this metamodule and it, the waypoint as far along the floor field around it. A detour
+        waypoint is kept until reached (within a cell) or DETOUR_S old: taken afresh at every
+        step, it flipped with the line test between the stools of a room, and a metamodule
+        swung between (14, 11) and (17, 11) for 300 s at the room's last seed."""
+        here_w = np.asarray(self.state.cell[:2])
+        if self._detour is not None:
+            seed, wp, since = self._detour
+            if seed == target and now - since < DETOUR_S and np.abs(here_w - wp).max() > 1:
+                return wp
+            self._detour = None
         mask, field = self._floor_field(target)
         lo = self.view.lo[:2]
-        here = np.asarray(self.state.cell[:2]) - lo
+        here = here_w - lo
         if not line_blocked(mask, here, np.asarray(way) - lo):
             return way
         p = field_waypoint(
             field, here, np.asarray(self._seed(target).foot[:2]) - lo, int(WAYPOINT_CELLS)
         )
-        return way if p is None else np.asarray(p) + lo
+        if p is None:
+            return way
+        self._detour = (target, np.asarray(p) + lo, now)
+        return self._detour[1]
 
     def _earlier_cells(self, order: int) -> tuple:
         """Cells of the seeds before seed ``order`` in the recipe."""
@@ -441,6 +457,10 @@ class Controller:
                 self._blocking.tobytes(),
                 None if keepout is None else keepout.tobytes(),
                 tuple(n.foot for n in neighbours if not n.done),
+                None
+                if self._detour is None
+                else (self._detour[0], tuple(self._detour[1]), self._detour[2]),
+                self._detour is not None and now - self._detour[2] < DETOUR_S,
             )
             if STANDOFF_MEMO and standoff_key == self._standoff_key:
                 return Wait(
@@ -491,7 +511,7 @@ class Controller:
             way = np.asarray(self.state.cell[:2]) + np.rint(
                 off * min(1.0, WAYPOINT_CELLS / max(length, 1e-9))
             ).astype(int)
-            way = self._way_round(target, way)
+            way = self._way_round(target, way, now)
             here_h = (
                 floor_steps(
                     seed_type,
