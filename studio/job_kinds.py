@@ -13,6 +13,7 @@ An assembly job streams its poses while it runs (``ctx.stream``), first a header
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 from typing import Any
@@ -63,7 +64,14 @@ class _PipeContext:
         self.conn.send(("stream", item))
 
 
+CHILD_NICE = int(os.environ.get("ROOMBOTS_STUDIO_CHILD_NICE", "10"))
+"""The planner child runs this much nicer than the studio: on 2 cores its loop took the core
+that the player thread needed, and the poses left in bursts (gaps up to 0.35 s while computing)."""
+
+
 def _child(params: dict[str, Any], conn: Any) -> None:
+    with contextlib.suppress(OSError):  # not allowed here: run at the studio's priority
+        os.nice(CHILD_NICE)
     try:
         out = _assembly(params, _PipeContext(conn))  # type: ignore[arg-type]
     except Cancelled:
