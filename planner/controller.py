@@ -498,9 +498,16 @@ class Controller:
                 if turn is not None:
                     return turn
         if later:
-            far = np.linalg.norm(moves.landing_cell - np.asarray(seed.foot), axis=1)
-            far = far >= STANDOFF_CELLS
-            inside = self._seed_distance(target) < STANDOFF_CELLS
+            away = np.linalg.norm(moves.landing_cell - np.asarray(seed.foot), axis=1)
+            far = away >= STANDOFF_CELLS
+            here_cells = self._seed_distance(target)
+            inside = here_cells < STANDOFF_CELLS
+            if inside and not far.any() and (away > here_cells).any():
+                # no step reaches the stand-off from here (the table, seed 9: one that had
+                # handed priority over hung under the top 1 cell below the seed for 180 s):
+                # the step that lands farthest out
+                far = away > here_cells
+                score = away
             if not far.any() or (score[far].max() <= 0 and not inside):
                 return Wait(RETRY_S, f"standing off seed {target}: another metamodule has priority")
             # inside the stand-off (it had priority and handed it over): step out

@@ -189,6 +189,26 @@ def test_a_metamodule_without_priority_steps_out_of_the_active_seed(cube_recipe)
     assert not set(_cells(decision.after.cells())) & fold_in
 
 
+def test_a_metamodule_without_priority_inside_the_stand_off_steps_farther_out(cube_recipe):
+    # the table's seed 7 (seed 9): metamodule 3 handed priority over while hanging under the
+    # top 1 cell below the seed, outside the seed's cells but with no step out to the 4-cell
+    # stand-off, and waited there for 180 s while the others could not get in. With no step
+    # to the stand-off it takes the step that lands farthest out.
+    from planner.messages import Move, Status
+    from planner.moves import MetamoduleState
+
+    seed = cube_recipe.seeds[0]
+    state = MetamoduleState("SRZ", 371, 0, 11, (3, 2, 0))
+    leader = Status(0, 0.0, (-2, 0, 0), tuple((-2, 0, z) for z in range(4)), 0.0)
+    ctl = _controller(cube_recipe, state, [leader])
+    here = ctl._seed_distance(0)
+    assert here < 4.0
+    decision, _ = ctl.decide(0.5)
+    assert ctl.rank(ctl._neighbours(0.5)) == 1
+    assert isinstance(decision, Move), decision
+    assert np.linalg.norm(np.subtract(decision.after.cell, seed.foot)) > here
+
+
 def test_priority_keeps_its_best_key_while_stepping_back(cube_recipe):
     # the table's seed 7 (seeds 9 and 41): the one with priority stepped between map distances
     # 2 and 3 to get round; at 3 a neighbour at 3 with a lower id took priority, back at 2 it
