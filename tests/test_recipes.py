@@ -257,9 +257,7 @@ def _overhung(recipe) -> list[tuple[int, int]]:
     out = []
     for s in recipe.seeds:
         cols = {(c[0], c[1]): c[2] for c in s.cells}
-        out += sorted(
-            {(s.order, o) for (x, y, z), o in placed.items() if z > cols.get((x, y), z)}
-        )
+        out += sorted({(s.order, o) for (x, y, z), o in placed.items() if z > cols.get((x, y), z)})
         placed.update({tuple(c): s.order for c in s.cells})
     return out
 
