@@ -22,6 +22,7 @@ from planner.force import RANGE_CELLS
 from planner.messages import Message, Move, Release, Reserve, SeedFilled, SeedTaken, Status, Wait
 from planner.moves import MetamoduleState
 from planner.occupancy import OccupancyGrid
+from planner.sleepers import Sleepers
 
 RESERVE_RANGE_CELLS = 9.0
 """Reservation messages reach this far: two clouds can share a cell up to ~8.7 cells apart."""
@@ -149,8 +150,8 @@ class LatticeWorld:
         self.filled: list[int] = []
         self.starts = [state_json(s) for s in starts]
         self.on_transition = None
-        self.asleep: dict[int, int] = {}
-        """Metamodules in a Wait(wake=True): the token of their pending decide event."""
+        self.asleep = Sleepers(self.seq)
+        """Metamodules in a Wait(wake=True)."""
         self._check_start()
 
     def _check_start(self) -> None:
@@ -199,26 +200,11 @@ class LatticeWorld:
             for j in hear:
                 self._push(t, "deliver", j, msg)
 
-    def _sleep(self, i: int) -> int:
-        """A wait that a seed's news ends early: the token its decide event carries."""
-        self.asleep[i] = next(self.seq)
-        return self.asleep[i]
-
     def _wake(self, j: int, msg) -> None:
-        """A seed was taken or filled: a sleeping metamodule decides again soon (its pending
-        decide event goes stale)."""
-        if j in self.asleep and isinstance(msg, (SeedTaken, SeedFilled)):
-            token = self._sleep(j)
+        """A seed was taken or filled: a sleeping metamodule decides again soon."""
+        token = self.asleep.wake(j, msg)
+        if token is not None:
             self._push(self.now + float(self.rng.uniform(0.0, 0.5)), "decide", j, token)
-
-    def _awake(self, i: int, token) -> bool:
-        """Whether a decide event is current (not one a wake-up replaced)."""
-        if token is None:
-            return True
-        if self.asleep.get(i) != token:
-            return False
-        del self.asleep[i]
-        return True
 
     def _pause(self) -> float:
         return float(self.rng.uniform(*self.cfg.latch_s))
@@ -230,7 +216,7 @@ class LatticeWorld:
         decision, msgs = c.decide(self.now)
         self._broadcast(i, msgs)
         if isinstance(decision, Wait):
-            token = self._sleep(i) if decision.wake else None
+            token = self.asleep.sleep(i) if decision.wake else None
             t = self.now + decision.seconds * float(self.rng.uniform(0.8, 1.2))
             self._push(t, "decide", i, token)
         elif decision.confirm:
@@ -345,7 +331,7 @@ class LatticeWorld:
                 self._broadcast(i, self.ctl[i].receive(payload, t))
                 self._wake(i, payload)
             elif kind == "decide":
-                if self._awake(i, payload):
+                if self.asleep.current(i, payload):
                     self._decide(i)
             elif kind == "confirm":
                 self._confirm(i, payload)

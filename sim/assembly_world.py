@@ -43,6 +43,7 @@ from planner.lattice_world import (
 from planner.messages import Message, Move, Release, Reserve, SeedFilled, SeedTaken, Wait
 from planner.motion import joint_deltas
 from planner.moves import MetamoduleState
+from planner.sleepers import Sleepers
 from sim.assembly_checks import placement_errors
 from sim.assembly_params import AssemblyPhysics
 from sim.assembly_scene import OBSTACLE_OWNER, Scene, build_scene
@@ -179,8 +180,8 @@ class MujocoWorld:
         """How each metamodule's last transition ended: "done" or why it was reversed."""
         self.queue: list = []
         self.seq = itertools.count()
-        self.asleep: dict[int, int] = {}
-        """Metamodules in a Wait(wake=True): the token of their pending decide event."""
+        self.asleep = Sleepers(self.seq)
+        """Metamodules in a Wait(wake=True)."""
         self.collisions = 0
         self.collision_log: list[dict] = []
         self.moves = [0] * len(starts)
@@ -265,24 +266,13 @@ class MujocoWorld:
                     continue
                 self._push(now + self.cfg.latency_s, "deliver", j, msg)
 
-    def _sleep(self, i: int) -> int:
-        """A wait that a seed's news ends early (planner.lattice_world's rule)."""
-        self.asleep[i] = next(self.seq)
-        return self.asleep[i]
-
     def _wake(self, j: int, msg) -> None:
-        if j in self.asleep and isinstance(msg, (SeedTaken, SeedFilled)):
-            token = self._sleep(j)
-            t = float(self.data.time) + float(self.rng.uniform(0.0, 0.5))
-            self._push(t, "decide", j, token)
-
-    def _awake(self, i: int, token) -> bool:
-        if token is None:
-            return True
-        if self.asleep.get(i) != token:
-            return False
-        del self.asleep[i]
-        return True
+        """A seed was taken or filled: a sleeping metamodule decides again soon."""
+        token = self.asleep.wake(j, msg)
+        if token is not None:
+            self._push(
+                float(self.data.time) + float(self.rng.uniform(0.0, 0.5)), "decide", j, token
+            )
 
     def _pause(self) -> float:
         return float(self.rng.uniform(*self.cfg.latch_s))
@@ -295,7 +285,7 @@ class MujocoWorld:
         decision, msgs = c.decide(now)
         self._broadcast(i, msgs)
         if isinstance(decision, Wait):
-            token = self._sleep(i) if decision.wake else None
+            token = self.asleep.sleep(i) if decision.wake else None
             t = now + decision.seconds * float(self.rng.uniform(0.8, 1.2))
             self._push(t, "decide", i, token)
         elif decision.confirm:
@@ -525,7 +515,7 @@ class MujocoWorld:
                     self._broadcast(i, self.ctl[i].receive(payload, now))
                     self._wake(i, payload)
                 elif kind == "decide":
-                    if self._awake(i, payload):
+                    if self.asleep.current(i, payload):
                         self._decide(i)
                 elif kind == "confirm":
                     self._confirm(i, payload)
