@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import json
 import pathlib
 
 import numpy as np
 
+from planner.assembly_order import approach_order
 from planner.configurations import config_table
 from planner.force import STRATEGIES
 from planner.kinematics import FOOT
@@ -17,7 +17,6 @@ from planner.lattice_world import AssemblyResult, LatticeWorld, WorldConfig
 from planner.metamodule import FOOT_FACE
 from planner.moves import MetamoduleState
 from planner.occupancy import OccupancyGrid
-from planner.seeds import MAP_MARGIN, approach_map
 
 START_DISTANCE = 18
 """Default start: this many cells in -x from the goal's near edge (~20 Manhattan to seeds)."""
@@ -112,206 +111,6 @@ def load_starts(path: str | pathlib.Path, type_name: str) -> list[MetamoduleStat
                 raise ValueError(f"{where}.{key} must be an integer 0..{top}, got {val!r}")
         out.append(MetamoduleState(type_name, cfg, end, rot, tuple(foot)))
     return out
-
-
-GROUP_MAX = 6
-"""approach_order's regrouping: at most this many seeds placed anew ..."""
-GROUP_LOOKUPS = 64
-"""... with at most this many map look-ups for their order."""
-
-
-class _OutOfBudget(Exception):
-    """approach_order ran out of map look-ups."""
-
-
-def _opens_to_floor(steps: dict, lo: np.ndarray, hi: np.ndarray, seed_cells) -> bool:
-    """Whether an approach map reaches the open floor: it holds a floor pose outside the goal's
-    box (x, y) that its breadth-first search found at its rim, beyond MAP_MARGIN cells of the
-    seed (so joined to the floor beyond the map). A floor pose inside the rim need not be
-    enterable from the floor: in a room of two cube stools a seed between two placed ones had
-    one, one step from its arrival, reached only from the top of the structure, and nobody got
-    in."""
-    seed = np.asarray(seed_cells)
-    rim_lo = seed.min(axis=0)[:2] - MAP_MARGIN
-    rim_hi = seed.max(axis=0)[:2] + MAP_MARGIN
-    for _, _, c in steps:
-        if c[2] != 0 or (lo[0] <= c[0] <= hi[0] and lo[1] <= c[1] <= hi[1]):
-            continue
-        if not (rim_lo[0] <= c[0] <= rim_hi[0] and rim_lo[1] <= c[1] <= rim_hi[1]):
-            return True
-    return False
-
-
-def approach_order(recipe, budget: int | None = None):
-    """The recipe with its seeds reordered, if needed, so that each seed's approach map (with
-    the seeds before it in place) reaches the open floor. Precomputed, like the recipe; the
-    controllers only read the order.
-
-    A forward pass in the recipe's order (every seed after its support): the lowest ready seed
-    whose map opens is placed next. A ready seed whose map does not open was closed in by seeds
-    placed before it (the table's top: a seed walled in on two sides by its neighbours has a
-    map of 28 poses, none on the floor), so it is repaired at once: moved, with those of its
-    supports placed since, to the latest earlier position where they all open (a binary search
-    over positions), and the pass goes on from there (the seeds after it are checked again with
-    it in place). The recipe unchanged when it already works or no order is found within
-    ``budget`` map look-ups."""
-    seeds = recipe.seeds
-    n = len(seeds)
-    cells = np.array(recipe.cells)
-    lo, hi = cells.min(axis=0)[:2], cells.max(axis=0)[:2]
-    budget = 12 * n + 16 if budget is None else budget
-    tried = [0]
-    memo: dict = {}
-
-    def opens(k: int, placed: list) -> bool:
-        key = (k, frozenset(placed))
-        if key not in memo:
-            if tried[0] >= budget:
-                raise _OutOfBudget
-            tried[0] += 1
-            earlier = tuple(c for i in placed for c in seeds[i].cells)
-            s = seeds[k]
-            memo[key] = _opens_to_floor(
-                approach_map(recipe.type_name, s.cells, s.foot_face, earlier), lo, hi, s.cells
-            )
-        return memo[key]
-
-    def supports(k: int) -> set:
-        out = set()
-        while seeds[k].support >= 0:
-            k = seeds[k].support
-            out.add(k)
-        return out
-
-    def chain_at(k: int, order: list, pos: int) -> list | None:
-        """k and its supports placed at ``pos`` or later, if their maps all open placed at
-        ``pos`` (in this order), else None."""
-        up = supports(k)
-        chain = [a for a in order[pos:] if a in up] + [k]
-        for i, c in enumerate(chain):
-            if not opens(c, order[:pos] + chain[:i]):
-                return None
-        return chain
-
-    boxes = [(np.min(s.cells, axis=0), np.max(s.cells, axis=0)) for s in seeds]
-
-    def touching(a: int, b: int) -> bool:
-        """Seeds a and b have cells within one cell of each other (their boxes, x y z)."""
-        return bool(
-            (boxes[a][0] <= boxes[b][1] + 1).all() and (boxes[b][0] <= boxes[a][1] + 1).all()
-        )
-
-    def regroup(k: int, order: list) -> list | None:
-        """k closed in for good (the repairs undo each other): the order with k and the placed
-        seeds touching it (and those resting on them) placed anew, in an order found by a
-        depth-first search in which every map opens, where the first of them stood; the seeds
-        after them are checked again. In a room of two cube stools only 2 of the 24 orders of a
-        stool's four seeds open."""
-        group = {k}
-        grow = True
-        while grow:
-            grow = False
-            for a in order:
-                if a not in group and (
-                    any(touching(a, b) for b in group) or seeds[a].support in group
-                ):
-                    group.add(a)
-                    grow = True
-            if len(group) > GROUP_MAX:
-                return None
-        at = min([order.index(a) for a in group if a in order] + [len(order)])
-        head = [a for a in order[:at] if a not in group]
-        tail = [a for a in order[at:] if a not in group]
-        dead: set = set()
-        start = tried[0]
-
-        def dfs(placed: list, left: frozenset) -> list | None:
-            if not left:
-                return placed
-            if left in dead or tried[0] - start > GROUP_LOOKUPS:
-                return None
-            for m in sorted(left):
-                sup = seeds[m].support
-                if (sup < 0 or sup in placed) and opens(m, placed):
-                    found = dfs(placed + [m], left - {m})
-                    if found is not None:
-                        return found
-            dead.add(left)
-            return None
-
-        new = dfs(head, frozenset(group))
-        if new is None:
-            return None
-        for a in tail:
-            if not opens(a, new):
-                return None
-            new = new + [a]
-        return new
-
-    order: list[int] = []
-    stuck: set = set()
-    repaired: set = set()
-    regrouped: set = set()
-    try:
-        while len(order) < n:
-            ready = [
-                k
-                for k in range(n)
-                if k not in order and (seeds[k].support < 0 or seeds[k].support in order)
-            ]
-            pick = None
-            for k in ready:
-                if k in stuck:
-                    continue
-                if opens(k, order):
-                    pick = k
-                    break
-                if (k, tuple(order)) in repaired or tried[0] >= budget:
-                    # repairs that undo each other (two seeds closing each other in)
-                    fixed = None
-                    if k not in regrouped and tried[0] < budget:
-                        regrouped.add(k)
-                        fixed = regroup(k, order)
-                    if fixed is None:
-                        stuck.add(k)
-                        continue
-                    order = fixed
-                    stuck.clear()
-                    pick = -1
-                    break
-                repaired.add((k, tuple(order)))
-                tried[0] += 1  # a repair counts as a look-up: the pass ends
-                # closed in: the latest earlier position where it (and its supports) open
-                good, bad = -1, len(order)
-                while bad - good > 1:
-                    mid = (good + bad) // 2
-                    if chain_at(k, order, mid) is None:
-                        bad = mid
-                    else:
-                        good = mid
-                if good < 0:
-                    stuck.add(k)
-                    continue
-                order = order[:good] + chain_at(k, order, good)
-                stuck.clear()
-                pick = -1
-                break
-            if pick is None:
-                return recipe
-            if pick >= 0:
-                order.append(pick)
-    except _OutOfBudget:
-        return recipe
-    if order == list(range(n)):
-        return recipe
-    new = {old: i for i, old in enumerate(order)}
-    renumbered = tuple(
-        dataclasses.replace(
-            seeds[old], order=i, support=new[seeds[old].support] if seeds[old].support >= 0 else -1
-        )
-        for i, old in enumerate(order)
-    )
-    return dataclasses.replace(recipe, seeds=renumbered)
 
 
 def run_assembly(

@@ -107,6 +107,7 @@ class CoverModel:
             for c in cand.cell_idx[p].tolist():
                 covering[c].append(p)
         self.covering = covering
+        self.preferred = False
         for c in range(n_cells):
             m.add_exactly_one([self.x[p] for p in covering[c]])
 
@@ -118,13 +119,21 @@ class CoverModel:
         """Forbid choosing all of ``chosen`` together again."""
         self.model.add_bool_or([self.x[p].Not() for p in chosen])
 
+    def prefer(self, placements: Sequence[int]) -> None:
+        """Look for the cover that keeps most of ``placements`` (a repair of an earlier cover:
+        planner.assembly_recipe), within PREFER_PHASES' work budget."""
+        keep = [self.x[p] for p in placements if p in self.x]
+        self.preferred = bool(keep)
+        if keep:
+            self.model.maximize(sum(keep))
+
     def solve(self, time_limit_s: float) -> CoverResult:
         from ortools.sat.python import cp_model
 
         t0 = time.perf_counter()
         if self.uncoverable():
             return CoverResult(INFEASIBLE, (), time.perf_counter() - t0)
-        for params, work in PHASES:
+        for params, work in PREFER_PHASES if self.preferred else PHASES:
             left = time_limit_s - (time.perf_counter() - t0)
             if left <= 0:
                 break
@@ -154,6 +163,10 @@ time). With the LP relaxation at level 2 CP-SAT proves most impossible shapes at
 blob: 0.1 s instead of 4 s), but it is 2-3x slower at finding covers of big shapes, which the
 default parameters do best; so a short LP run comes first. The budget is CP-SAT's deterministic
 time, not wall time, so which phase answers does not depend on the machine's load."""
+
+PREFER_PHASES: tuple[tuple[dict, float | None], ...] = (PHASES[0], ({}, 20.0))
+"""The phases with an objective (CoverModel.prefer): the last one bounded too, since CP-SAT
+would otherwise spend the rest of the time proving the best cover best."""
 
 
 def max_partial_cover(

@@ -10,6 +10,7 @@ until the time limit.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -121,6 +122,8 @@ class _Attempt:
     stuck_cells: tuple[Cell, ...] = ()
     covers_rejected: int = 0
     """Covers found whose seeds could not be put in a buildable order."""
+    placements: tuple[int, ...] = ()
+    """The recipe's placements (candidate indices), one per seed in the recipe's order."""
 
 
 def _make_recipe(v, cand, chosen, order, arrival, type_name, name, t0) -> Recipe:
@@ -179,10 +182,12 @@ class _Search:
             )
         return self.arrivals[p]
 
-    def try_covers(self, keep, name: str, t0: float) -> _Attempt:
-        """Covers from one candidate set, each ordered, until one orders or none is left."""
+    def try_covers(self, keep, name: str, t0: float, prefer: Sequence[int] = ()) -> _Attempt:
+        """Covers from one candidate set, each ordered, until one orders or none is left;
+        ``prefer``: placements to keep most of (CoverModel.prefer)."""
         cand, v = self.cand, self.v
         model = CoverModel(len(v), cand, keep)
+        model.prefer(prefer)
         allowed = set(np.flatnonzero(keep).tolist()) if keep is not None else None
         for bad in self.nogoods:
             if allowed is None or allowed.issuperset(bad):
@@ -203,7 +208,8 @@ class _Search:
                 recipe = _make_recipe(
                     v, cand, chosen, order.order, order.arrival, self.type_name, name, t0
                 )
-                return _Attempt(recipe, FOUND, (), len(self.nogoods))
+                placements = tuple(chosen[s] for s in order.order)
+                return _Attempt(recipe, FOUND, (), len(self.nogoods), placements)
             self.stuck = tuple(
                 tuple(int(x) for x in v[c]) for s in order.stuck for c in cand.cell_idx[chosen[s]]
             )
@@ -221,6 +227,42 @@ def _solve(v: np.ndarray, type_name: str, deadline: float, name: str, t0: float)
         return first
     # the monotone restriction may have cut every cover: try all placements, loops cut lazily
     return search.try_covers(None, name, t0)
+
+
+class CoverSearch:
+    """Recipes of one shape, one cover after another, for a caller that checks more than
+    recipes_order does and forbids what fails (planner.assembly_recipe checks the approach
+    maps). The first is solve_recipe's recipe."""
+
+    def __init__(self, cells, type_name: str, time_limit_s: float, name: str = "design") -> None:
+        if type_name not in TYPE_NAMES:
+            raise RecipeError(
+                "invalid", f"unknown metamodule type {type_name!r}; valid: {', '.join(TYPE_NAMES)}"
+            )
+        cloud_table(type_name)
+        self.t0 = time.perf_counter()
+        self.name = name
+        v = check_shape(cells)
+        self.search = _Search(v, type_name, self.t0 + float(time_limit_s))
+        self.keep = monotone_support(self.search.cand, floor_distance(v, self.search.index))
+
+    def next(self, prefer: Sequence[int] = ()) -> tuple[Recipe, tuple[int, ...]] | None:
+        """The next recipe and its placements (candidate indices, one per seed), keeping most
+        of ``prefer``; None when no cover is left or the time is up."""
+        att = self.search.try_covers(self.keep, self.name, self.t0, prefer)
+        if att.recipe is None and att.status == INFEASIBLE and self.keep is not None:
+            self.keep = None  # as _solve: every placement, loops cut lazily
+            att = self.search.try_covers(None, self.name, self.t0, prefer)
+        return None if att.recipe is None else (att.recipe, att.placements)
+
+    def forbid(self, placements: Sequence[int]) -> None:
+        """Never choose all of ``placements`` together again."""
+        self.search.nogoods.append(list(placements))
+
+    def placement_cells(self, placement: int) -> list[Cell]:
+        return [
+            tuple(int(x) for x in self.search.v[c]) for c in self.search.cand.cell_idx[placement]
+        ]
 
 
 def _uncovered_hint(v: np.ndarray, type_name: str, limit_s: float) -> list[Cell]:

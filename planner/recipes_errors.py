@@ -3,7 +3,8 @@
 Codes: "invalid" (not a voxel set: bad values, duplicates, cells below the floor, too large),
 "count" (cell count not a multiple of 4), "floating" (cells not connected to the floor), "type"
 (this metamodule type cannot build it), "timeout" (the time limit, not infeasibility, stopped
-the solver).
+the solver), "assembly" (planner.assembly_recipe found no recipe whose seeds can all be reached
+from the floor).
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-CODES = ("invalid", "count", "floating", "type", "timeout")
+CODES = ("invalid", "count", "floating", "type", "timeout", "assembly")
 
 MAX_CELLS = 2048
 """Largest shape accepted (512 metamodules): bigger ones are refused before any work."""

@@ -104,7 +104,7 @@ def test_approach_map_chain_is_free_step_by_step(cube_recipe):
 
 
 def test_approach_order_keeps_a_working_order_and_every_map_reaches_the_floor(cube_recipe):
-    from planner.assembly import _opens_to_floor, approach_order
+    from planner.assembly_order import _opens_to_floor, approach_order
     from planner.seeds import approach_map
 
     ordered = approach_order(cube_recipe)
@@ -135,7 +135,7 @@ def test_approach_order_moves_a_closed_in_seed_earlier(monkeypatch):
     # an approach map of 28 poses and none on the floor; the depth-first search behind every
     # later seed ran out of its budget and kept the recipe's order, so the closest metamodule
     # walked under the table without reaching the seed and the others stood off for ever
-    import planner.assembly as asm
+    import planner.assembly_order as asm
 
     recipe = _closing_recipe()
     calls = []
@@ -169,7 +169,7 @@ def test_approach_order_regroups_seeds_that_close_each_other_in(monkeypatch):
     # the room of two stools dead-locked at seed 3: after 0 1 2 it was closed in, moving it
     # earlier closed in seed 2, and the repairs undid each other; the stool's seeds are now
     # placed anew in an order found by a small search
-    import planner.assembly as asm
+    import planner.assembly_order as asm
 
     cells = [
         (cx * 8 + i, j, k) for cx in range(2) for i in range(4) for j in range(2) for k in range(2)
@@ -462,3 +462,77 @@ def test_a_new_neighbour_gets_a_status_in_reply(cube_recipe):
     assert ours.receive(hello, 1.0) == []  # known now: no second reply
     assert ours.receive(hello, 1.0 + 6.0) != []  # forgotten after MEMORY_S: a reply again
     assert paper.receive(hello, 0.0) == []  # the paper's strategies only listen
+
+
+def test_disassembly_finds_the_one_order_in_which_every_map_opens(monkeypatch):
+    # seed k is closed in once seed k - 1 is in place: only the reverse of the recipe's order
+    # works
+    import planner.assembly_order as ao
+
+    recipe = _closing_recipe(6)
+
+    def fake_map(type_name, cells, foot_face, earlier):
+        k = cells[0][0] // 3
+        placed = {c[0] // 3 for c in earlier}
+        return {} if k - 1 in placed else {(0, 0, (-30, 0, 0)): 1}
+
+    monkeypatch.setattr(ao, "approach_map", fake_map)
+    found = ao.disassembly_order(recipe)
+    assert found.order == (5, 4, 3, 2, 1, 0)
+    assert found.lookups <= 6 * 7 // 2  # greedy: each step tries the seeds left once
+    ordered = ao.approach_order(recipe)
+    assert [s.cells[0][0] // 3 for s in ordered.seeds] == [5, 4, 3, 2, 1, 0]
+
+
+def test_disassembly_keeps_a_working_order_and_reports_where_it_sticks(monkeypatch):
+    import planner.assembly_order as ao
+
+    recipe = _closing_recipe(5)
+    monkeypatch.setattr(ao, "approach_map", lambda *a: {(0, 0, (-30, 0, 0)): 1})
+    assert ao.disassembly_order(recipe).order == (0, 1, 2, 3, 4)
+    # seed 3 never opens: the others are taken away around it, and it is left closed in
+    monkeypatch.setattr(
+        ao,
+        "approach_map",
+        lambda t, cells, f, e: {} if cells[0][0] == 9 else {(0, 0, (-30, 0, 0)): 1},
+    )
+    stuck = ao.disassembly_order(recipe)
+    assert stuck.order is None and stuck.closed == (3,) and stuck.left == (3,)
+
+
+def test_assembly_recipe_changes_the_cover_around_a_seed_that_is_always_closed_in(monkeypatch):
+    # the sofa's case in small: one placement of the cube's first recipe can never be approached
+    # (a fake map), whatever the order; assembly_recipe must find a cover without it in which
+    # every seed opens in order
+    import planner.assembly_order as ao
+    from planner.assembly_recipe import assembly_recipe
+
+    _, cells = load_template("cube16")
+    first = solve_recipe(cells, "SRZ", time_limit_s=30.0)
+    bad = set(first.seeds[-1].cells)
+    calls = []
+
+    def fake_map(type_name, seed_cells, foot_face, earlier):
+        calls.append(seed_cells)
+        return {} if set(seed_cells) == bad else {(0, 0, (-30, 0, 0)): 1}
+
+    monkeypatch.setattr(ao, "approach_map", fake_map)
+    notes = []
+    got = assembly_recipe(cells, "SRZ", progress=lambda k, m: notes.append(k))
+    assert sorted(got.cells) == sorted(first.cells)
+    assert all(set(s.cells) != bad for s in got.seeds)
+    assert len(notes) >= 2 and notes[0] == 0
+    for k, s in enumerate(got.seeds):
+        assert s.order == k and s.support < k
+
+
+def test_assembly_recipe_says_which_seeds_are_closed_in_when_it_gives_up(monkeypatch):
+    import planner.assembly_order as ao
+    from planner.assembly_recipe import assembly_recipe
+    from planner.recipes_errors import RecipeError
+
+    _, cells = load_template("cube16")
+    monkeypatch.setattr(ao, "approach_map", lambda *a: {})  # nothing ever opens
+    with pytest.raises(RecipeError, match="reached from the floor") as err:
+        assembly_recipe(cells, "SRZ", max_covers=3)
+    assert err.value.code == "assembly" and err.value.cells
