@@ -13,7 +13,8 @@ cells each, 4 cells apart; 64 metamodules are 16 stools in 4 x 4), and `slab`, o
 slab. `--baseline REV` also runs each series on REV's planner right after ours.
 
 `--templates`: success rate of our strategy over `--seeds` seeds (default 100) for every
-furniture template and every type in `--types` (default SRZ) that has a recipe for it.
+furniture template and every type in `--types` (default SRZ) that has a recipe for it (the
+recipe of planner.assembly_recipe; seeds run on `--jobs` processes, default every core).
 
     .venv/bin/python bench/bench_assembly.py [--sizes 4,8,16] [--no-table1]
     .venv/bin/python bench/bench_assembly.py --sizes "" --baseline a954d7f [--empty-cache]
@@ -179,35 +180,62 @@ def bench_scaling(sizes, layout: str = "room", seed: int = 0) -> None:
     print("prep: recipe and approach maps (cached on disk after the first time)")
 
 
-def bench_templates(seeds: int, types, names=None) -> None:
-    from planner.assembly import approach_order, run_assembly
-    from planner.recipes import RecipeError, solve_recipe
+def _run_seed(args) -> tuple:
+    from planner.assembly import run_assembly
+
+    recipe, seed = args
+    r = run_assembly(recipe, "reserve", seed=seed, reorder=False)
+    return seed, r.success, r.collisions, r.moves_total, str(r.deadlock)
+
+
+def bench_templates(seeds: int, types, names=None, jobs: int | None = None) -> None:
+    """Success rate per template: the recipe of planner.assembly_recipe (every seed reachable
+    in its order; for most templates approach_order(solve_recipe(...))), seeds 0..N-1 run on
+    ``jobs`` processes (default: every core), the failures printed as they come."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from tqdm import tqdm
+
+    from planner.assembly_recipe import assembly_recipe
+    from planner.recipes import RecipeError
     from planner.templates import list_templates, load_template
 
-    print(
-        f"{'template':<8} {'type':<4} {'seeds':>5} {'success':>8} {'collisions':>10} "
-        f"{'moves':>10}  failures"
-    )
+    jobs = jobs or os.cpu_count() or 1
+    rows = []
     for name in names or list_templates():
         _, cells = load_template(name)
         for t in types:
+            t0 = time.perf_counter()
             try:
-                recipe = approach_order(solve_recipe(cells, t, time_limit_s=30.0))
+                recipe = assembly_recipe(cells, t)
             except RecipeError as exc:
                 print(f"{name:<8} {t:<4} no recipe: {str(exc)[:60]}")
                 continue
+            prep = time.perf_counter() - t0
             t0 = time.perf_counter()
-            res = [run_assembly(recipe, "reserve", seed=s, reorder=False) for s in range(seeds)]
+            res = []
+            with ProcessPoolExecutor(jobs) as pool:
+                work = pool.map(_run_seed, [(recipe, s) for s in range(seeds)])
+                for row in tqdm(work, total=seeds, desc=f"{name} {t}", leave=False):
+                    res.append(row)
+                    if not row[1]:
+                        tqdm.write(f"  {name} {t} seed {row[0]}: {row[4][:150]}")
             wall = time.perf_counter() - t0
-            ok = [r.success for r in res]
-            moves = np.array([r.moves_total for r in res])
-            fails = [s for s, good in enumerate(ok) if not good][:8]
-            print(
+            ok = [r[1] for r in res]
+            moves = np.array([r[3] for r in res])
+            fails = [r[0] for r in res if not r[1]]
+            rows.append(
                 f"{name:<8} {t:<4} {seeds:>5} {100 * np.mean(ok):>7.0f}% "
-                f"{sum(r.collisions for r in res):>10} {moves.mean():>6.0f}±{moves.std():<4.0f}"
-                f"  {fails}  ({wall:.0f} s wall; {_load()})",
-                flush=True,
+                f"{sum(r[2] for r in res):>10} {moves.mean():>6.0f}±{moves.std():<4.0f}"
+                f"  {fails[:8]}  (recipe {prep:.0f} s, runs {wall:.0f} s wall on {jobs}; "
+                f"{_load()})"
             )
+            print(rows[-1], flush=True)
+    print(
+        f"\n{'template':<8} {'type':<4} {'seeds':>5} {'success':>8} {'collisions':>10} "
+        f"{'moves':>10}  failures"
+    )
+    print("\n".join(rows))
 
 
 def main(argv=None) -> None:
@@ -225,9 +253,10 @@ def main(argv=None) -> None:
     ap.add_argument("--seeds", type=int, default=100)
     ap.add_argument("--types", default="SRZ")
     ap.add_argument("--names", default="", help="templates, comma separated (default: all)")
+    ap.add_argument("--jobs", type=int, default=None, help="processes for --templates")
     a = ap.parse_args(argv)
     if a.templates:
-        bench_templates(a.seeds, a.types.split(","), [v for v in a.names.split(",") if v])
+        bench_templates(a.seeds, a.types.split(","), [v for v in a.names.split(",") if v], a.jobs)
         return
     if not a.no_table1:
         bench_table1(not a.warm_only, a.baseline, a.empty_cache)

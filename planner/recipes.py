@@ -235,6 +235,8 @@ class CoverSearch:
     maps). The first is solve_recipe's recipe."""
 
     def __init__(self, cells, type_name: str, time_limit_s: float, name: str = "design") -> None:
+        if not isinstance(time_limit_s, int | float) or not 0 <= time_limit_s <= 3600:
+            raise RecipeError("invalid", f"time_limit_s must be 0 to 3600 s, got {time_limit_s!r}")
         if type_name not in TYPE_NAMES:
             raise RecipeError(
                 "invalid", f"unknown metamodule type {type_name!r}; valid: {', '.join(TYPE_NAMES)}"

@@ -83,3 +83,30 @@ def test_usage_errors(capsys):
 def test_list_templates(capsys):
     code, out, _ = run(capsys, "recipe", "--list-templates", "--json")
     assert code == 0 and sorted(json.loads(out)) == list_templates()
+
+
+def test_for_assembly_writes_a_recipe_whose_seeds_can_all_be_reached(tmp_path, capsys):
+    import numpy as np
+
+    from planner.assembly_order import _opens_to_floor
+    from planner.formats import load_recipe_file
+    from planner.seeds import approach_map
+
+    out_file = tmp_path / "cube.json"
+    code, _, err = run(
+        capsys, "recipe", "--template", "cube16", "--type", "SRZ", "--for-assembly", "-o",
+        str(out_file),
+    )  # fmt: skip
+    assert code == 0 and "cover 1" in err
+    recipe = load_recipe_file(out_file)
+    cells = np.array(recipe.cells)
+    lo, hi = cells.min(axis=0)[:2], cells.max(axis=0)[:2]
+    for k, s in enumerate(recipe.seeds):
+        earlier = tuple(c for x in recipe.seeds[:k] for c in x.cells)
+        steps = approach_map(recipe.type_name, s.cells, s.foot_face, earlier)
+        assert _opens_to_floor(steps, lo, hi, s.cells)
+    code, _, err = run(
+        capsys, "recipe", "--template", "cube16", "--type", "SRZ", "--for-assembly",
+        "--time-limit", "-1",
+    )  # fmt: skip
+    assert code == 2 and "time_limit_s" in err

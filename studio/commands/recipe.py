@@ -2,9 +2,13 @@
 
     roombots recipe SHAPE.json --type T -o RECIPE.json
     roombots recipe --template NAME --type T -o RECIPE.json
+    roombots recipe --template sofa --type SRZ --for-assembly -o sofa.json
     roombots recipe --check RECIPE.json [--shape SHAPE.json]
     roombots recipe --list-templates
 
+--for-assembly also checks that every seed can be reached from the floor in the recipe's order (its
+approach map, planner.assembly_recipe) and changes the cut where one cannot: seconds to minutes
+the first time (the maps are cached on disk), what `roombots assemble` needs for the sofa.
 --json prints a summary (or the error) as JSON. A shape without a recipe, a bad file or a time-out
 exits with status 2 and says what to fix; the cells to fix are listed too.
 """
@@ -38,7 +42,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--template", help="use a furniture template instead of a shape file")
     p.add_argument("--type", choices=TYPE_NAMES, help="metamodule type")
     p.add_argument("-o", "--output", help="write the recipe file here")
-    p.add_argument("--time-limit", type=float, default=10.0, help="solver time limit (s)")
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=None,
+        help="solver time limit (s; default 10, with --for-assembly 1800)",
+    )
+    p.add_argument(
+        "--for-assembly",
+        action="store_true",
+        help="a recipe every seed of which can be reached from the floor (slower)",
+    )
     p.add_argument("--check", metavar="RECIPE", help="validate a recipe file")
     p.add_argument(
         "--shape-file",
@@ -102,7 +116,18 @@ def run(args: argparse.Namespace) -> int:
     except FormatError as exc:
         return _fail_format(args, exc)
     try:
-        recipe = solve_recipe(cells, args.type, args.time_limit, name)
+        if args.for_assembly:
+            from planner.assembly_recipe import assembly_recipe
+
+            def note(cover: int, message: str) -> None:
+                if not args.json:
+                    print(message, file=sys.stderr, flush=True)
+
+            limit = 1800.0 if args.time_limit is None else args.time_limit
+            recipe = assembly_recipe(cells, args.type, limit, name, progress=note)
+        else:
+            limit = 10.0 if args.time_limit is None else args.time_limit
+            recipe = solve_recipe(cells, args.type, limit, name)
     except RecipeError as exc:
         return _fail(args, exc.code, exc.message, exc.as_json())
     if args.output:
