@@ -46,8 +46,9 @@ def _opens_to_floor(steps: dict, lo: np.ndarray, hi: np.ndarray, seed_cells) -> 
 
 
 class _MapCheck:
-    """Whether seed k's approach map opens with a given set of seeds placed before it, each
-    answer computed once (maps are cached on disk too; ``lookups`` counts those asked here)."""
+    """Whether seed k's approach map opens with a given set of seeds placed before it, and its
+    fewest steps from a floor pose to an arrival; each answer computed once (maps are cached on
+    disk too; ``lookups`` counts those asked here)."""
 
     def __init__(self, recipe) -> None:
         self.recipe = recipe
@@ -60,7 +61,7 @@ class _MapCheck:
     def known(self, k: int, placed) -> bool:
         return (k, frozenset(placed)) in self.memo
 
-    def opens(self, k: int, placed) -> bool:
+    def _look(self, k: int, placed) -> tuple[bool, int]:
         key = (k, frozenset(placed))
         if key not in self.memo:
             self.lookups += 1
@@ -69,8 +70,19 @@ class _MapCheck:
             earlier = tuple(c for i in placed for c in seeds[i].cells)
             s = seeds[k]
             steps = approach_map(self.recipe.type_name, s.cells, s.foot_face, earlier)
-            self.memo[key] = _opens_to_floor(steps, self.lo, self.hi, s.cells)
+            floor = [d for (_, _, c), d in steps.items() if c[2] == 0]
+            self.memo[key] = (
+                _opens_to_floor(steps, self.lo, self.hi, s.cells),
+                min(floor) if floor else 10**9,
+            )
         return self.memo[key]
+
+    def opens(self, k: int, placed) -> bool:
+        return self._look(k, placed)[0]
+
+    def floor_steps(self, k: int, placed) -> int:
+        """Fewest steps on seed k's map from a pose on the floor to an arrival."""
+        return self._look(k, placed)[1]
 
     def touching(self, a: int, b: int) -> bool:
         """Seeds a and b have cells within one cell of each other (their boxes, x y z)."""
@@ -245,9 +257,15 @@ def disassembly_order(recipe, budget: int | None = None, check: _MapCheck | None
     others in place; take it away and repeat. Taking a seed away frees space for the others
     (and takes only its connectors), so a greedy choice seldom blocks a later one, where
     placing seeds forward can close in a seed still to come (the sofa: seeds whose last free
-    side was their neighbour's, in the back and the seat). Among the seeds that may go, the
-    latest in the recipe's order is tried first, so a recipe whose order works comes back
-    unchanged. Greedy, at most ``budget`` map look-ups (default 12 per seed + 16)."""
+    side was their neighbour's, in the back and the seat).
+
+    Of the seeds that may go, the one placed last is the easiest to reach (fewest steps on its
+    map from the floor to its arrival; then the latest in the recipe's order): a seed that is
+    hard to reach among all its neighbours is left in, so it is placed earlier, with fewer of
+    them around. Taking the first that opens (the latest in the recipe's order) instead gave
+    the sofa an order with its arm's slot seed placed late, 8 steps up from the floor, and 3
+    of 8 runs assembled; this rule, 7 of 8. Greedy, at most ``budget`` map look-ups (default
+    12 per seed + 16)."""
     seeds = recipe.seeds
     n = len(seeds)
     check = _MapCheck(recipe) if check is None else check
@@ -272,15 +290,12 @@ def disassembly_order(recipe, budget: int | None = None, check: _MapCheck | None
             for k in sorted(left, reverse=True)
             if not (rest & (support == k)).any() and not (over[k] & rest).any()
         ]
-        pick = None
-        closed = []
+        good, closed = [], []
         for k in free:
             if check.lookups - start >= budget and not check.known(k, left - {k}):
                 break
-            if check.opens(k, sorted(left - {k})):
-                pick = k
-                break
-            closed.append(k)
+            (good if check.opens(k, sorted(left - {k})) else closed).append(k)
+        pick = min(good, key=lambda k: (check.floor_steps(k, sorted(left - {k})), -k), default=None)
         if pick is None:
             return Disassembly(None, tuple(sorted(left)), tuple(closed), check.lookups - start)
         left.remove(pick)
