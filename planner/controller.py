@@ -406,7 +406,15 @@ class Controller:
         seed = self._seed(target)
         poses = self._poses(target)
         here = (self.state.fixed_end, self.state.rot)
-        if tuple(self.state.cell) == tuple(seed.foot) and here in poses:
+        on_connector = tuple(self.state.cell) == tuple(seed.foot) and here in poses
+        if on_connector and confirm and not self._can_fold(poses[here]):
+            # ours: landed on the connector in a configuration from which the structure itself
+            # blocks every fold of at most two transitions (the sofa: taken, it waited there
+            # for 300 s with "cloud blocked"); not taken, it walks on like any other, and
+            # does not land in this configuration here again
+            on_connector = False
+            self._dead.add((target, *self._pose_config(self.state)))
+        if on_connector:
             if self.seed_ready(target) and target == self.active_seed():
                 self.seed = target
                 self.taken[target] = self.id
@@ -551,10 +559,12 @@ class Controller:
             arrivals = []
             for i in np.flatnonzero(dist >= 0):
                 d = int(dist[i])
+                if (target, *self._pose_config(after[i])) in self._dead:
+                    if d == 0:
+                        score[i] -= 20.0 * (top + 1)
+                    continue
                 if d == 0:
                     arrivals.append(int(i))
-                elif (target, *self._pose_config(after[i])) in self._dead:
-                    continue
                 else:
                     score[i] += 20.0 * (top - d) + CHAIN_BONUS * chained[i]
                     # a pose visited again and again is a dead end for this metamodule: try
@@ -805,6 +815,15 @@ class Controller:
                 self.state.config, "fold", self.state.cells(), 0.0, self.state, np.zeros(3), False
             )
         return self._foot_move(moves, i, fold=final, confirm=confirm)
+
+    def _can_fold(self, targets) -> bool:
+        """Whether a fold into ``targets`` of at most two transitions is free of the structure
+        (neighbours aside: they make way for a taker)."""
+        self.view.remove(self._blocking, dockable=False)
+        try:
+            return fold_plan(self.state, self.view, targets) is not None
+        finally:
+            self.view.add(self._blocking, dockable=False)
 
     def _fold_cells(self) -> set:
         """Cells the fold sweeps, planned against the structure alone (no neighbours)."""
