@@ -536,3 +536,51 @@ def test_assembly_recipe_says_which_seeds_are_closed_in_when_it_gives_up(monkeyp
     with pytest.raises(RecipeError, match="reached from the floor") as err:
         assembly_recipe(cells, "SRZ", max_covers=3)
     assert err.value.code == "assembly" and err.value.cells
+
+
+def test_a_configuration_on_the_connector_that_cannot_fold_does_not_take_the_seed(cube_recipe):
+    # the sofa (and bench seed 95, shelf seed 27): a metamodule landed on the active seed's
+    # connector in a configuration from which the structure blocks every fold of at most two
+    # transitions; it took the seed and waited there for 300 s ("cannot fold into seed N:
+    # cloud blocked"). Now it does not take it, and does not land there in it again.
+    from planner.moves import MetamoduleState
+    from planner.seeds import fold_plan
+
+    k = len(cube_recipe.seeds) - 1
+    seed = cube_recipe.seeds[k]
+
+    def controller(state):
+        ctl = _controller(cube_recipe, state)
+        for s in cube_recipe.seeds[:k]:
+            ctl.view.add(np.array(s.cells), dockable=True)
+        ctl.filled, ctl.taken = set(range(k)), dict.fromkeys(range(k), 9)
+        return ctl
+
+    probe = controller(MetamoduleState("SRZ", 0, 0, 0, seed.foot))
+    poses = probe._poses(k)
+    stuck = None
+    for (end, rot), targets in sorted(poses.items()):
+        for config in range(0, 1296, 7):
+            state = MetamoduleState("SRZ", config, end, rot, seed.foot)
+            cells = state.cells()
+            if probe.view.blocked(cells).any():
+                continue
+            if fold_plan(state, probe.view, targets) is None:
+                stuck = state
+                break
+        if stuck is not None:
+            break
+    assert stuck is not None
+    ctl = controller(stuck)
+    decision, out = ctl.decide(1.0)
+    assert ctl.seed is None and not any(type(m).__name__ == "SeedTaken" for m in out)
+    assert (k, *ctl._pose_config(stuck)) in ctl._dead
+    # a foldable arrival is taken as before
+    good = next(
+        MetamoduleState("SRZ", b, end, rot, seed.foot)
+        for (end, rot), targets in sorted(poses.items())
+        for b in targets
+    )
+    ctl = controller(good)
+    ctl.decide(1.0)
+    assert ctl.seed == k
