@@ -229,19 +229,25 @@ def _solve(v: np.ndarray, type_name: str, deadline: float, name: str, t0: float)
     return search.try_covers(None, name, t0)
 
 
+def _check_arguments(type_name: str, time_limit_s) -> None:
+    """RecipeError "invalid" for a bad type or time limit; then the one-time load (or first
+    build) of the cloud table, which is not part of the search."""
+    if not isinstance(time_limit_s, int | float) or not 0 <= time_limit_s <= 3600:
+        raise RecipeError("invalid", f"time_limit_s must be 0 to 3600 s, got {time_limit_s!r}")
+    if type_name not in TYPE_NAMES:
+        raise RecipeError(
+            "invalid", f"unknown metamodule type {type_name!r}; valid: {', '.join(TYPE_NAMES)}"
+        )
+    cloud_table(type_name)
+
+
 class CoverSearch:
     """Recipes of one shape, one cover after another, for a caller that checks more than
     recipes_order does and forbids what fails (planner.assembly_recipe checks the approach
     maps). The first is solve_recipe's recipe."""
 
     def __init__(self, cells, type_name: str, time_limit_s: float, name: str = "design") -> None:
-        if not isinstance(time_limit_s, int | float) or not 0 <= time_limit_s <= 3600:
-            raise RecipeError("invalid", f"time_limit_s must be 0 to 3600 s, got {time_limit_s!r}")
-        if type_name not in TYPE_NAMES:
-            raise RecipeError(
-                "invalid", f"unknown metamodule type {type_name!r}; valid: {', '.join(TYPE_NAMES)}"
-            )
-        cloud_table(type_name)
+        _check_arguments(type_name, time_limit_s)
         self.t0 = time.perf_counter()
         self.name = name
         v = check_shape(cells)
@@ -260,11 +266,6 @@ class CoverSearch:
     def forbid(self, placements: Sequence[int]) -> None:
         """Never choose all of ``placements`` together again."""
         self.search.nogoods.append(list(placements))
-
-    def placement_cells(self, placement: int) -> list[Cell]:
-        return [
-            tuple(int(x) for x in self.search.v[c]) for c in self.search.cand.cell_idx[placement]
-        ]
 
 
 def _uncovered_hint(v: np.ndarray, type_name: str, limit_s: float) -> list[Cell]:
@@ -287,15 +288,7 @@ def solve_recipe(cells, type_name: str, time_limit_s: float = 5.0, name: str = "
     type cannot build takes longer, since the other types are tried and the cells to highlight
     are computed (up to about 2 s per type and 0.5 s more).
     """
-    t0 = time.perf_counter()
-    if not isinstance(time_limit_s, int | float) or not 0 <= time_limit_s <= 3600:
-        raise RecipeError("invalid", f"time_limit_s must be 0 to 3600 s, got {time_limit_s!r}")
-    if type_name not in TYPE_NAMES:
-        raise RecipeError(
-            "invalid", f"unknown metamodule type {type_name!r}; valid: {', '.join(TYPE_NAMES)}"
-        )
-    # the one-time load (or first build) of the cloud table is not part of the search
-    cloud_table(type_name)
+    _check_arguments(type_name, time_limit_s)
     t0 = time.perf_counter()
     v = check_shape(cells)
     deadline = t0 + float(time_limit_s)
