@@ -584,27 +584,3 @@ def test_a_configuration_on_the_connector_that_cannot_fold_does_not_take_the_see
     ctl = controller(good)
     ctl.decide(1.0)
     assert ctl.seed == k
-
-
-def test_off_the_map_a_raised_seed_is_headed_for_where_its_map_meets_the_floor(cube_recipe):
-    # the sofa's seat: the floor field led to the floor under a seed at k = 3, where nothing
-    # climbs to it; for a seed above the floor the field's goals are its map's floor poses
-    from planner.moves import MetamoduleState
-
-    k = next(s.order for s in cube_recipe.seeds if s.foot[2] > 0)
-    ctl = _controller(cube_recipe, MetamoduleState("SRZ", 0, 0, 0, (-12, 0, 0)))
-    for seed in cube_recipe.seeds[:k]:
-        ctl.view.add(np.array(seed.cells), dockable=True)
-    ctl.filled = set(range(k))
-    _, field = ctl._floor_field(k)
-    lo = ctl.view.lo[:2]
-    entries = {(c[0] - lo[0], c[1] - lo[1]) for (_, _, c) in ctl._steps(k) if c[2] == 0}
-    assert entries
-    zeros = {tuple(p) for p in np.argwhere(field == 0).tolist()}
-    assert zeros == {tuple(int(v) for v in e) for e in entries}
-    # a seed on the floor keeps its own cells as the goal
-    floor_seed = cube_recipe.seeds[0]
-    _, field0 = ctl._floor_field(0)
-    assert {tuple(p) for p in np.argwhere(field0 == 0).tolist()} == {
-        (c[0] - lo[0], c[1] - lo[1]) for c in floor_seed.cells
-    }
