@@ -270,13 +270,6 @@ class Controller:
             shape = (int(self.view.shape[0]), int(self.view.shape[1]))
             mask = blocked_floor(shape, cells)
             goals = tuple((int(c[0] - lo[0]), int(c[1] - lo[1])) for c in self._seed(order).cells)
-            if self._seed(order).foot[2] > 0:
-                # ours: a seed above the floor is reached by climbing from its map's floor
-                # poses, not from the floor under it (the sofa's seat: the field led under
-                # the seat, where nothing climbs to its top)
-                entries = {(c[0], c[1]) for (_, _, c) in self._steps(order) if c[2] == 0}
-                if entries:
-                    goals = tuple(sorted((int(x - lo[0]), int(y - lo[1])) for x, y in entries))
             self._fields[order] = (mask, floor_field(mask.tobytes(), shape, goals))
         return self._fields[order]
 
@@ -295,8 +288,7 @@ class Controller:
         mask, field = self._floor_field(target)
         lo = self.view.lo[:2]
         here = here_w - lo
-        on_floor = self._seed(target).foot[2] == 0
-        if on_floor and not line_blocked(mask, here, np.asarray(way) - lo):
+        if not line_blocked(mask, here, np.asarray(way) - lo):
             return way
         p = field_waypoint(
             field, here, np.asarray(self._seed(target).foot[:2]) - lo, int(WAYPOINT_CELLS)
