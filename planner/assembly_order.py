@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.recipes_verify import with_arrivals
 from planner.seeds import MAP_MARGIN, approach_map
 
 GROUP_MAX = 6
@@ -304,7 +305,9 @@ def disassembly_order(recipe, budget: int | None = None, check: _MapCheck | None
 
 
 def reordered(recipe, order):
-    """The recipe with its seeds in ``order`` (old indices), renumbered."""
+    """The recipe with its seeds in ``order`` (old indices), renumbered, each arrival one that
+    is valid in the new order (recipes_verify.with_arrivals: a recipe file written from it
+    passes the import check)."""
     seeds = recipe.seeds
     if list(order) == list(range(len(seeds))):
         return recipe
@@ -315,7 +318,7 @@ def reordered(recipe, order):
         )
         for i, old in enumerate(order)
     )
-    return dataclasses.replace(recipe, seeds=renumbered)
+    return dataclasses.replace(recipe, seeds=with_arrivals(recipe.type_name, renumbered))
 
 
 def approach_order(recipe, budget: int | None = None):

@@ -173,3 +173,37 @@ def verify_seeds(type_name: str, seeds: Sequence, shape_cells=None) -> list[Prob
         placed[own] = True
         placed_mask |= bits(own)
     return problems
+
+
+def with_arrivals(type_name: str, seeds: Sequence) -> tuple:
+    """``seeds`` (a buildable order) with each arrival that does not pass verify_seeds in this
+    order (its head on a cell placed later, its fold crossing an earlier seed, or sealed off)
+    replaced by the first usable arrival that does; the others kept. After a reorder
+    (planner.assembly_order) the solver's arrivals were chosen for another order."""
+    import dataclasses
+
+    cells = np.array(sorted(c for s in seeds for c in s.cells), dtype=np.int64)
+    index = CellIndex(cells)
+    space = OpenSpace(cells)
+    placed = np.zeros(len(cells), dtype=bool)
+    placed_mask = 0
+    out = []
+    for s in seeds:
+        own = index.lookup(np.array(s.cells))
+        arr = seed_arrivals(type_name, np.array(s.foot), s.foot_rot, s.config, own, index)
+        way_in = WayIn(space, placed)
+        ok = [
+            not arr.blocked[i] & placed_mask
+            and arr.need[i] & placed_mask == arr.need[i]
+            and way_in.reachable(arr.cells[i])
+            for i in range(len(arr.config))
+        ]
+        here = arr.config.index(s.arrival) if s.arrival in arr.config else None
+        if here is None or not ok[here]:
+            pick = next((i for i, good in enumerate(ok) if good), None)
+            if pick is not None:
+                s = dataclasses.replace(s, arrival=int(arr.config[pick]))
+        out.append(s)
+        placed[own] = True
+        placed_mask |= bits(own)
+    return tuple(out)
