@@ -584,3 +584,28 @@ def test_a_configuration_on_the_connector_that_cannot_fold_does_not_take_the_see
     ctl = controller(good)
     ctl.decide(1.0)
     assert ctl.seed == k
+
+
+def test_a_reordered_recipe_gets_arrivals_valid_in_its_new_order(cube_recipe, tmp_path):
+    # the sofa's recipe from `roombots recipe --for-assembly` failed the import check: the
+    # solver's arrival of seed 2 rested its head on a cell placed later in the new order
+    from planner.assembly_order import reordered
+    from planner.formats import load_recipe_file, recipe_to_json, save_json_file
+    from planner.recipes_verify import verify_seeds
+
+    order = (0, 2, 1, 3)
+    moved = reordered(cube_recipe, order)
+    assert [s.cells for s in moved.seeds] == [cube_recipe.seeds[k].cells for k in order]
+    assert verify_seeds("SRZ", moved.seeds) == []
+    # renumbered only, the solver's arrivals are wrong for this order
+    import dataclasses
+
+    new = {old: i for i, old in enumerate(order)}
+    naive = [
+        dataclasses.replace(s, order=i, support=new[s.support] if s.support >= 0 else -1)
+        for i, s in enumerate(cube_recipe.seeds[k] for k in order)
+    ]
+    assert "arrival" in verify_seeds("SRZ", naive)[0].field
+    path = tmp_path / "moved.json"
+    save_json_file(path, recipe_to_json(moved))
+    assert load_recipe_file(path).seeds == moved.seeds
