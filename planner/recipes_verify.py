@@ -9,6 +9,7 @@ seed, its pose and fold-in cloud clear of earlier seeds, its pose reachable from
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -146,33 +147,25 @@ def verify_seeds(type_name: str, seeds: Sequence, shape_cells=None) -> list[Prob
                 )
             )
             return problems
-        i = arr.config.index(s.arrival)
-        if arr.blocked[i] & placed_mask:
-            problems.append(
-                Problem(
-                    f"seeds[{n}].arrival",
-                    n,
-                    "folding in from the arrival pose crosses earlier seeds",
-                )
-            )
-            return problems
-        if arr.need[i] & placed_mask != arr.need[i]:
-            problems.append(
-                Problem(
-                    f"seeds[{n}].arrival",
-                    n,
-                    "the arrival pose's head rests on a cell not yet placed",
-                )
-            )
-            return problems
-        if not WayIn(space, placed).reachable(arr.cells[i]):
-            problems.append(
-                Problem(f"seeds[{n}].arrival", n, "the arrival pose is sealed off from open space")
-            )
+        why = _arrival_problem(arr, arr.config.index(s.arrival), placed_mask, WayIn(space, placed))
+        if why is not None:
+            problems.append(Problem(f"seeds[{n}].arrival", n, why))
             return problems
         placed[own] = True
         placed_mask |= bits(own)
     return problems
+
+
+def _arrival_problem(arr, i: int, placed_mask: int, way_in: WayIn) -> str | None:
+    """Why arrival ``i`` of ``arr`` cannot be used with the ``placed_mask`` cells in place
+    (None: it can)."""
+    if arr.blocked[i] & placed_mask:
+        return "folding in from the arrival pose crosses earlier seeds"
+    if arr.need[i] & placed_mask != arr.need[i]:
+        return "the arrival pose's head rests on a cell not yet placed"
+    if not way_in.reachable(arr.cells[i]):
+        return "the arrival pose is sealed off from open space"
+    return None
 
 
 def with_arrivals(type_name: str, seeds: Sequence) -> tuple:
@@ -180,8 +173,6 @@ def with_arrivals(type_name: str, seeds: Sequence) -> tuple:
     order (its head on a cell placed later, its fold crossing an earlier seed, or sealed off)
     replaced by the first usable arrival that does; the others kept. After a reorder
     (planner.assembly_order) the solver's arrivals were chosen for another order."""
-    import dataclasses
-
     cells = np.array(sorted(c for s in seeds for c in s.cells), dtype=np.int64)
     index = CellIndex(cells)
     space = OpenSpace(cells)
@@ -192,15 +183,14 @@ def with_arrivals(type_name: str, seeds: Sequence) -> tuple:
         own = index.lookup(np.array(s.cells))
         arr = seed_arrivals(type_name, np.array(s.foot), s.foot_rot, s.config, own, index)
         way_in = WayIn(space, placed)
-        ok = [
-            not arr.blocked[i] & placed_mask
-            and arr.need[i] & placed_mask == arr.need[i]
-            and way_in.reachable(arr.cells[i])
-            for i in range(len(arr.config))
-        ]
         here = arr.config.index(s.arrival) if s.arrival in arr.config else None
-        if here is None or not ok[here]:
-            pick = next((i for i, good in enumerate(ok) if good), None)
+        if here is None or _arrival_problem(arr, here, placed_mask, way_in) is not None:
+            usable = (
+                i
+                for i in range(len(arr.config))
+                if _arrival_problem(arr, i, placed_mask, way_in) is None
+            )
+            pick = next(usable, None)
             if pick is not None:
                 s = dataclasses.replace(s, arrival=int(arr.config[pick]))
         out.append(s)
