@@ -9,6 +9,7 @@ move: the lattice world schedules an event, the MuJoCo world drives joints and w
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 import numpy as np
@@ -816,23 +817,26 @@ class Controller:
             )
         return self._foot_move(moves, i, fold=final, confirm=confirm)
 
+    @contextlib.contextmanager
+    def _structure_only(self):
+        """The view without the neighbours this decision added to it."""
+        self.view.remove(self._blocking, dockable=False)
+        try:
+            yield
+        finally:
+            self.view.add(self._blocking, dockable=False)
+
     def _can_fold(self, targets) -> bool:
         """Whether a fold into ``targets`` of at most two transitions is free of the structure
         (neighbours aside: they make way for a taker)."""
-        self.view.remove(self._blocking, dockable=False)
-        try:
+        with self._structure_only():
             return fold_plan(self.state, self.view, targets) is not None
-        finally:
-            self.view.add(self._blocking, dockable=False)
 
     def _fold_cells(self) -> set:
         """Cells the fold sweeps, planned against the structure alone (no neighbours)."""
         targets = self._poses(self.seed)[(self.state.fixed_end, self.state.rot)]
-        self.view.remove(self._blocking, dockable=False)
-        try:
+        with self._structure_only():
             return self._plan_cells(targets)
-        finally:
-            self.view.add(self._blocking, dockable=False)
 
     def _plan_cells(self, targets) -> set:
         plan = fold_plan(self.state, self.view, targets)

@@ -204,6 +204,16 @@ def _controller(recipe, state, heard=()):
     return ctl
 
 
+def _controller_at_last_seed(recipe, state):
+    """_controller with every seed but the last filled (and in its view)."""
+    k = len(recipe.seeds) - 1
+    ctl = _controller(recipe, state)
+    for seed in recipe.seeds[:k]:
+        ctl.view.add(np.array(seed.cells), dockable=True)
+    ctl.filled, ctl.taken = set(range(k)), dict.fromkeys(range(k), 9)
+    return ctl
+
+
 def test_a_metamodule_without_priority_steps_out_of_the_active_seed(cube_recipe):
     # the table's dead-lock at seed 7 (seed 41): metamodule 1 lost priority while its body
     # was in the seed's cells (hanging under the top, 1.4 cells from the seed's foot); without
@@ -287,11 +297,7 @@ def test_a_configuration_with_no_way_in_is_not_a_way_in_again(cube_recipe):
     k = len(cube_recipe.seeds) - 1
 
     def controller(state):
-        ctl = _controller(cube_recipe, state)
-        for seed in cube_recipe.seeds[:k]:
-            ctl.view.add(np.array(seed.cells), dockable=True)
-        ctl.filled, ctl.taken = set(range(k)), dict.fromkeys(range(k), 9)
-        return ctl
+        return _controller_at_last_seed(cube_recipe, state)
 
     # A: 2 steps from an arrival by the map, no way in from its configuration
     ctl = controller(MetamoduleState("SRZ", 433, 1, 0, (-1, 0, 0)))
@@ -550,11 +556,7 @@ def test_a_configuration_on_the_connector_that_cannot_fold_does_not_take_the_see
     seed = cube_recipe.seeds[k]
 
     def controller(state):
-        ctl = _controller(cube_recipe, state)
-        for s in cube_recipe.seeds[:k]:
-            ctl.view.add(np.array(s.cells), dockable=True)
-        ctl.filled, ctl.taken = set(range(k)), dict.fromkeys(range(k), 9)
-        return ctl
+        return _controller_at_last_seed(cube_recipe, state)
 
     probe = controller(MetamoduleState("SRZ", 0, 0, 0, seed.foot))
     poses = probe._poses(k)
