@@ -17,6 +17,9 @@ there is none it changes the cover where the search stuck and tries again:
 
 The sofa needs three covers (about 130 s with an empty map cache, 1 s with a warm one); a shape
 whose first recipe works comes back as approach_order(solve_recipe(...)).
+
+``buildable_recipe`` is what the studio's assembly job runs: a given recipe in an order that
+works, else assembly_recipe's recipe for its cells.
 """
 
 from __future__ import annotations
@@ -81,3 +84,19 @@ def assembly_recipe(
         "neighbours at the last try",
         closed_cells,
     )
+
+
+def buildable_recipe(
+    recipe: Recipe,
+    time_limit_s: float = 1800.0,
+    progress: Callable[[int, str], None] | None = None,
+) -> tuple[Recipe, bool]:
+    """``recipe`` in an order in which every seed's approach map opens (approach_order) and
+    False; when it has no such order, assembly_recipe's recipe for the same cells (another
+    cover, other seeds) and True. Raises RecipeError as assembly_recipe does."""
+    order, _ = _search_order(recipe, _MapCheck(recipe))
+    if order is not None:
+        return reordered(recipe, order), False
+    cells = [c for s in recipe.seeds for c in s.cells]
+    new = assembly_recipe(cells, recipe.type_name, time_limit_s, recipe.name, progress=progress)
+    return new, True

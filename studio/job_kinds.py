@@ -141,6 +141,7 @@ def _assembly(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
         raise service.BadInput(f"world must be one of {', '.join(WORLDS)}, got {world!r}")
     strategy = str(params.get("strategy", "greedy"))
     seed = int(params.get("seed", 0))
+    recipe, recipe_changed = _buildable(recipe, ctx)
     starts = asm.default_starts(recipe)
     fraction = [0.0]
 
@@ -163,6 +164,7 @@ def _assembly(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
             starts=starts,
             progress=progress,
             on_transition=lambda rec: ctx.stream({"record": rec.as_json()}),
+            reorder=False,
         )
     else:
         mj = service._module(MUJOCO_MODULE, "the MuJoCo assembly world")  # noqa: SLF001
@@ -191,7 +193,26 @@ def _assembly(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
     out["strategy"] = strategy
     out["seed"] = seed
     out["world"] = world
+    out["recipe_changed"] = recipe_changed
+    if recipe_changed:
+        out["recipe"] = service.recipe_to_json(recipe)
     return out
+
+
+def _buildable(recipe: Any, ctx: JobContext) -> tuple[Any, bool]:
+    """The recipe in an order in which every seed can be reached from the floor; another
+    cover of the same cells when it has none (planner.assembly_recipe; minutes for a sofa with
+    an empty map cache, reported as progress)."""
+    rec = service._module("planner.assembly_recipe", "assembly recipes")  # noqa: SLF001
+    ctx.progress(0.0, "finding a build order (approach maps)")
+
+    def note(cover: int, message: str) -> None:
+        ctx.progress(0.0, f"the recipe's seeds cannot all be reached: {message}")
+
+    try:
+        return rec.buildable_recipe(recipe, progress=note)
+    except rec.RecipeError as exc:
+        raise service.BadInput(f"no buildable recipe: {exc}") from exc
 
 
 def gait_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:

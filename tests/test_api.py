@@ -165,6 +165,7 @@ def test_assembly_job_streams_its_records(client):
     job = client.jobs.wait(r.json()["id"], 120)
     assert job.state == "done", job.error
     res = client.get(f"/api/jobs/{job.id}/result").json()
+    assert res["recipe_changed"] is False and "recipe" not in res  # its order works
     items, since = [], 0
     while True:  # page through the stream
         page = client.get(f"/api/jobs/{job.id}/stream", params={"since": since, "limit": 7}).json()

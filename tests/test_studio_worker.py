@@ -107,3 +107,44 @@ def test_lattice_assembly_job_runs_in_a_child_and_cancel_kills_it():
         assert len(records) == len(job.result["trace"])
     finally:
         jobs.shutdown()
+
+
+def test_the_assembly_job_builds_another_cover_when_the_recipe_has_no_build_order(monkeypatch):
+    # the sofa drawn in the studio, in small: the last seed of the design's own recipe can
+    # never be approached (a fake map, whatever the order); the job must say so, assemble
+    # another cover of the same cells, and return that recipe
+    import planner.assembly_order as ao
+    from planner.recipes import solve_recipe
+    from studio import job_kinds, service
+    from studio.jobs import JobManager
+
+    if not service.feature_status()["assembly"]:
+        pytest.skip("planner.assembly is not in this checkout yet")
+    cells = service.load_template("cube16")[1]
+    first = solve_recipe(cells, "SRZ", time_limit_s=30.0)
+    bad = set(first.seeds[-1].cells)
+    monkeypatch.setattr(
+        ao, "approach_map", lambda t, c, f, e: {} if set(c) == bad else {(0, 0, (-30, 0, 0)): 1}
+    )
+    monkeypatch.setattr(job_kinds, "IN_PROCESS", True)
+    jobs = job_kinds.register_default_kinds(JobManager(max_running=1))
+    messages: list[str] = []
+    try:
+        params = {"recipe": service.recipe_to_json(first), "strategy": "reserve", "seed": 0}
+        job = jobs.submit("assembly", params, listener=lambda j, d: messages.append(j.message))
+        job = jobs.wait(job.id, 300)
+        assert job.state == "done", job.error
+    finally:
+        jobs.shutdown()
+    res = job.result
+    assert res["recipe_changed"] is True
+    built = service.recipe_from_json(res["recipe"])
+    assert sorted(built.cells) == sorted(first.cells)
+    assert all(set(s.cells) != bad for s in built.seeds)
+    assert any("cannot all be reached" in m for m in messages)
+    assert res["success"], res["deadlock"]
+    folded = {frozenset(map(tuple, r["cells_after"])) for r in res["trace"] if r["kind"] == "fold"}
+    assert folded == {frozenset(s.cells) for s in built.seeds}  # it built the new cover
+    from studio.ui.assembly_panel import result_figures
+
+    assert "another cover" in result_figures(res)

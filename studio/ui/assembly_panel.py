@@ -63,6 +63,13 @@ def result_figures(res: dict[str, Any]) -> str:
             lines.append(f"Failure: {res['failure']}")
     if res.get("deadlock"):
         lines.append(f"Dead-lock: {res['deadlock']}")
+    if res.get("recipe_changed"):
+        seeds = len((res.get("recipe") or {}).get("seeds", []))
+        lines.append(
+            "The design's recipe has no order in which every seed can be reached from the "
+            f"floor, so the metamodules built another cover of the same cells ({seeds} seeds; "
+            "`roombots recipe --for-assembly` writes it to a file)."
+        )
     return "\n\n".join(lines)
 
 
