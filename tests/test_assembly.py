@@ -406,6 +406,30 @@ def test_cli_assemble_writes_result_and_trace(tmp_path, cube_recipe):
     assert len(json.loads(trace.read_text())["trace"]) >= out["moves_total"]
 
 
+def test_cli_assemble_builds_another_cover_when_the_recipe_has_no_order(
+    tmp_path, cube_recipe, monkeypatch, capsys
+):
+    # the sofa's file from solve_recipe, in small: the last seed can never be approached (a
+    # fake map, whatever the order); the command assembles another cover and says so
+    import planner.assembly_order as ao
+    from planner.formats import recipe_to_json
+    from studio.cli import main
+
+    bad = set(cube_recipe.seeds[-1].cells)
+    monkeypatch.setattr(
+        ao, "approach_map", lambda t, c, f, e: {} if set(c) == bad else {(0, 0, (-30, 0, 0)): 1}
+    )
+    rec = tmp_path / "cube.json"
+    rec.write_text(json.dumps(recipe_to_json(cube_recipe)))
+    assert main(["assemble", str(rec), "--json", "--trace", str(tmp_path / "t.json")]) == 0
+    out = capsys.readouterr()
+    assert "another cover" in out.err and "cannot" not in out.out
+    assert json.loads(out.out)["success"] is True
+    trace = json.loads((tmp_path / "t.json").read_text())["trace"]
+    folded = {frozenset(map(tuple, r["cells_after"])) for r in trace if r["kind"] == "fold"}
+    assert frozenset(bad) not in folded and len(folded) == len(cube_recipe.seeds)
+
+
 def test_cli_assemble_rejects_bad_input(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text('{"format": "roombots-recipe", "version": 1}')

@@ -1,5 +1,9 @@
 """`roombots assemble RECIPE.json`: assemble a recipe by the distributed controllers.
 
+The recipe is built in an order in which every seed can be reached from the floor
+(planner.assembly_order); a recipe with no such order (solve_recipe's sofa) is replaced by
+another cover of its cells (planner.assembly_recipe), said on stderr.
+
 Bad input (unreadable or invalid recipe or start file, unknown strategy) exits with status 2
 and a message naming the problem; nothing is written.
 """
@@ -61,18 +65,47 @@ def run(args: argparse.Namespace) -> int:
             )
     if args.seeds is not None and not 1 <= args.seeds <= 10000:
         raise UsageError(f"--seeds must be 1..10000, got {args.seeds}")
+    recipe = _buildable(recipe, args.recipe)
     if args.world == "mujoco":
         return assemble_mujoco.run(args, recipe, starts)
     try:
         if args.seeds is None:
             result = run_assembly(
-                recipe, args.strategy, args.seed, starts, args.condition, progress=_bar()
+                recipe,
+                args.strategy,
+                args.seed,
+                starts,
+                args.condition,
+                progress=_bar(),
+                reorder=False,
             )
         else:
             return _many(args, recipe, starts)
     except ValueError as exc:
         raise UsageError(str(exc)) from exc
     return print_result(args, result)
+
+
+def _buildable(recipe, path: str):
+    """The recipe in an order in which every seed can be reached from the floor; when it has
+    none, another cover of its cells (planner.assembly_recipe, said on stderr)."""
+    from planner.assembly_recipe import buildable_recipe
+    from planner.recipes_errors import RecipeError
+
+    def note(cover: int, message: str) -> None:
+        print(f"{path}: no order in which every seed can be reached; {message}", file=sys.stderr)
+
+    try:
+        built, changed = buildable_recipe(recipe, progress=note)
+    except RecipeError as exc:
+        raise UsageError(f"{path}: no buildable recipe: {exc}") from exc
+    if changed:
+        print(
+            f"{path}: assembling another cover of the same cells ({len(built.seeds)} seeds; "
+            "`roombots recipe --for-assembly` writes it)",
+            file=sys.stderr,
+        )
+    return built
 
 
 def _bar():
@@ -94,7 +127,9 @@ def _many(args, recipe, starts) -> int:
 
     results = []
     for seed in tqdm(range(args.seeds), desc="assemblies", file=sys.stderr, leave=False):
-        results.append(run_assembly(recipe, args.strategy, seed, starts, args.condition))
+        results.append(
+            run_assembly(recipe, args.strategy, seed, starts, args.condition, reorder=False)
+        )
     ok = np.array([r.success for r in results])
     moves = np.array([r.moves_total for r in results], dtype=float)
     coll = np.array([r.collisions for r in results], dtype=float)
