@@ -18,6 +18,7 @@ from planner.floor_paths import blocked_floor, field_waypoint, floor_field, line
 from planner.floor_steps import floor_steps
 from planner.force import OUR_STRATEGY, PAUSE_CELLS, RANGE_CELLS, STRATEGIES, force_vector
 from planner.messages import (
+    MakeWay,
     Message,
     Move,
     Release,
@@ -72,6 +73,9 @@ STANDOFF_WAIT_S = 3.0
 """Seconds between looks of a metamodule that waits for a seed to activate or stands off (it
 is woken when a seed is taken or filled; RETRY_S before, and three quarters of the decisions
 of 64 metamodules were stand-offs looking again every second)."""
+MAKEWAY_S = 10.0
+"""Ours: how long a MakeWay request is honoured unless renewed (s); the sender renews it every
+MAKEWAY_S / 2 while it waits for the way in."""
 HOLD_FACTOR = 2.0
 HOLD_SLACK_S = 2.0
 """Our strategy: a reservation lapses HOLD_FACTOR x the move's hardware duration plus
@@ -142,6 +146,10 @@ class Controller:
         self._blocking = np.zeros((0, 3), dtype=np.int64)
         self._turns = 0
         self.clear: dict[int, set] = {}
+        self.make_way: dict[int, MakeWay] = {}
+        """Ours: the last MakeWay heard from each sender."""
+        self._asked: tuple | None = None
+        """Ours: (seed, cells, time) of the last MakeWay this metamodule sent."""
         """Cells seed takers asked to be kept free for their fold, by seed."""
         self._fold_caches: dict = {}
         self._listened = False
@@ -191,6 +199,8 @@ class Controller:
                 self.reserved[msg.sender] = msg
         elif isinstance(msg, Release):
             self.reserved.pop(msg.sender, None)
+        elif isinstance(msg, MakeWay) and msg.sender != self.id:
+            self.make_way[msg.sender] = msg
         return []
 
     # ---------------------------------------------------------------- seeds
@@ -398,6 +408,8 @@ class Controller:
         if target is None:
             return Wait(RETRY_S, "no seed left")
         clear = set().union(*self.clear.values()) if self.clear else set()
+        if confirm:
+            clear |= self._way_asked(target, now)
         own = set(_cells(self.state.cells()))
         if own & clear:
             return self._evacuate(clear, target)
@@ -589,6 +601,16 @@ class Controller:
                 plan = self._local_plan(steps, poses, cache, chain_here, confirm)
                 if plan is not None:
                     return plan
+                if confirm:
+                    # ours: a way in that only the neighbours block: ask them to make way
+                    # (they step out of its cells and keep out of them), and wait for it; a
+                    # way that stays blocked ends in the hand-over, as any lead without
+                    # progress does
+                    with self._structure_only():
+                        way_in = self._local_search(steps, poses, {}, chain_here, turn=False)
+                    if way_in is not None:
+                        self._ask_way(target, way_in[3], now, out)
+                        return Wait(RETRY_S, f"asking neighbours to make way into seed {target}")
                 # the map counts poses, not configurations: landed here in one from which no
                 # way in exists (the chair's last seed: 300 s between map distances 1 and 6);
                 # remembered when nothing but the structure was in the way
@@ -695,14 +717,38 @@ class Controller:
         approach map puts closer, ending in a fold-ready arrival; a turn (foot kept) first
         if no sequence starts from the present configuration. None when none is found within
         LOCAL_NODES move generations."""
+        found = self._local_search(steps, poses, cache, chain_here, self._turns < MAX_TURNS)
+        if found is None:
+            return None
+        moves, k, turned, _ = found
+        if turned:
+            self._turns += 1
+            return self._foot_move(moves, k, fold=False, confirm=confirm)
+        return Move(
+            int(moves.target[k]),
+            "step",
+            moves.cloud(k),
+            float(moves.duration_s[k]),
+            moves.state(k),
+            self.force.copy(),
+            confirm,
+        )
+
+    def _local_search(self, steps: dict, poses: dict, cache: dict, chain_here, turn: bool):
+        """_local_plan's search in the present view: (moves, index, turned, cells) of the
+        first transition (a turn when ``turned``) and the cells the whole way in sweeps
+        (its steps and the fold's first transition), or None."""
         budget = [LOCAL_NODES]
         seen: set = set()
 
-        def reaches(q: MetamoduleState, d: int) -> bool:
+        def way(q: MetamoduleState, d: int) -> list | None:
             if d == 0:
-                return fold_plan(q, self.view, poses[(q.fixed_end, q.rot)], cache) is not None
+                plan = fold_plan(q, self.view, poses[(q.fixed_end, q.rot)], cache)
+                if plan is None:
+                    return None
+                return [] if plan[0] is None else [plan[0].cloud(plan[1])]
             if budget[0] <= 0:
-                return False
+                return None
             budget[0] -= 1
             moves = generate_moves(q, self.view)
             for k in self._closer(moves, steps, d):
@@ -711,25 +757,22 @@ class Controller:
                 if key in seen:
                     continue
                 seen.add(key)
-                if reaches(a, steps[key[:3]]):
-                    return True
-            return False
+                rest = way(a, steps[key[:3]])
+                if rest is not None:
+                    return [moves.cloud(k), *rest]
+            return None
+
+        def swept(first, rest: list) -> set:
+            return set().union(*(set(_cells(c)) for c in [first, *rest]))
 
         here_d = steps[(self.state.fixed_end, self.state.rot, tuple(self.state.cell))]
         moves = generate_moves(self.state, self.view)
         for k in self._closer(moves, steps, here_d):
             a = moves.state(k)
-            if reaches(a, steps[(a.fixed_end, a.rot, a.cell)]):
-                return Move(
-                    int(moves.target[k]),
-                    "step",
-                    moves.cloud(k),
-                    float(moves.duration_s[k]),
-                    a,
-                    self.force.copy(),
-                    confirm,
-                )
-        if self._turns >= MAX_TURNS:
+            rest = way(a, steps[(a.fixed_end, a.rot, a.cell)])
+            if rest is not None:
+                return moves, k, False, swept(moves.cloud(k), rest)
+        if not turn:
             return None
         turns = generate_moves(self.state, self.view, require_landing=False)
         known = np.isin(turns.target, np.array(chain_here, dtype=np.int64))
@@ -747,12 +790,34 @@ class Controller:
             nxt = generate_moves(turned, self.view)
             for k in self._closer(nxt, steps, here_d):
                 a = nxt.state(k)
-                if reaches(a, steps[(a.fixed_end, a.rot, a.cell)]):
-                    self._turns += 1
-                    return self._foot_move(turns, i, fold=False, confirm=confirm)
+                rest = way(a, steps[(a.fixed_end, a.rot, a.cell)])
+                if rest is not None:
+                    return turns, int(i), True, swept(turns.cloud(i), [nxt.cloud(k), *rest])
             if budget[0] <= 0:
                 break
         return None
+
+    def _ask_way(self, target: int, cells: set, now: float, out: list) -> None:
+        """Ours: broadcast a MakeWay for ``cells`` unless the same request went out less than
+        MAKEWAY_S / 2 ago."""
+        cells = frozenset(cells - set(_cells(self.state.cells())))
+        last = self._asked
+        if last is not None and last[:2] == (target, cells) and now - last[2] < MAKEWAY_S / 2:
+            return
+        self._asked = (target, cells, now)
+        out.append(MakeWay(self.id, now, target, cells, now + MAKEWAY_S, self._key()))
+
+    def _way_asked(self, target: int, now: float) -> set:
+        """Ours: cells that metamodules with priority over this one asked to be left free on
+        their way into seed ``target`` (until the seed is taken or the request lapses)."""
+        mine = (self._key(), self.id)
+        cells: set = set()
+        for m in list(self.make_way.values()):
+            if m.until < now or m.seed in self.taken:
+                del self.make_way[m.sender]
+            elif m.seed == target and (m.key, m.sender) < mine:
+                cells |= m.cells
+        return cells
 
     @staticmethod
     def _pose_config(a: MetamoduleState) -> tuple:

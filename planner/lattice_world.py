@@ -19,7 +19,17 @@ import numpy as np
 
 from planner.controller import RETRY_S, Controller
 from planner.force import RANGE_CELLS
-from planner.messages import Message, Move, Release, Reserve, SeedFilled, SeedTaken, Status, Wait
+from planner.messages import (
+    MakeWay,
+    Message,
+    Move,
+    Release,
+    Reserve,
+    SeedFilled,
+    SeedTaken,
+    Status,
+    Wait,
+)
 from planner.moves import MetamoduleState
 from planner.occupancy import OccupancyGrid
 from planner.sleepers import Sleepers
@@ -190,7 +200,7 @@ class LatticeWorld:
             if isinstance(msg, (SeedTaken, SeedFilled)):
                 hear = everyone
             else:
-                if isinstance(msg, Reserve):
+                if isinstance(msg, (Reserve, MakeWay)):
                     reach = RESERVE_RANGE_CELLS
                 elif isinstance(msg, Release):
                     reach = RELEASE_RANGE_CELLS

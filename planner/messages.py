@@ -66,7 +66,21 @@ class Release:
     time: float
 
 
-Message = Status | SeedTaken | SeedFilled | Reserve | Release
+@dataclass(frozen=True)
+class MakeWay:
+    """Our strategy: the metamodule with priority, a few steps from the active seed, has a way
+    in that only its neighbours block: the cells that way sweeps, to be left free until
+    ``until`` by every metamodule whose priority key is worse than ``key``."""
+
+    sender: int
+    time: float
+    seed: int
+    cells: frozenset[Cell]
+    until: float
+    key: float
+
+
+Message = Status | SeedTaken | SeedFilled | Reserve | Release | MakeWay
 
 
 @dataclass(frozen=True)

@@ -1,15 +1,16 @@
 """Metamodules waiting in a Wait(wake=True), for the worlds' event loops.
 
-A sleeping metamodule has one pending decide event carrying a token; news of a seed (taken or
-filled) replaces it by an earlier one with a new token, and the old event goes stale. Both
-worlds (planner.lattice_world, sim.assembly_world) keep one of these.
+A sleeping metamodule has one pending decide event carrying a token; news of a seed (taken,
+filled, or a request to make way into it) replaces it by an earlier one with a new token, and
+the old event goes stale. Both worlds (planner.lattice_world, sim.assembly_world) keep one of
+these.
 """
 
 from __future__ import annotations
 
 import itertools
 
-from planner.messages import SeedFilled, SeedTaken
+from planner.messages import MakeWay, SeedFilled, SeedTaken
 
 
 class Sleepers:
@@ -28,7 +29,7 @@ class Sleepers:
     def wake(self, j: int, msg) -> int | None:
         """A message reached ``j``: the token of an earlier decide event to schedule when it
         is a seed's news for a sleeping metamodule, else None."""
-        if j in self.token and isinstance(msg, (SeedTaken, SeedFilled)):
+        if j in self.token and isinstance(msg, (SeedTaken, SeedFilled, MakeWay)):
             return self.sleep(j)
         return None
 

@@ -40,7 +40,7 @@ from planner.lattice_world import (
     state_json,
     trace_fields,
 )
-from planner.messages import Message, Move, Release, Reserve, SeedFilled, SeedTaken, Wait
+from planner.messages import MakeWay, Message, Move, Release, Reserve, SeedFilled, SeedTaken, Wait
 from planner.motion import joint_deltas
 from planner.moves import MetamoduleState
 from planner.sleepers import Sleepers
@@ -255,7 +255,7 @@ class MujocoWorld:
                 self._event("seed_filled", sender, seed=int(msg.seed))
             if isinstance(msg, (SeedTaken, SeedFilled)):
                 reach = np.inf
-            elif isinstance(msg, (Reserve, Release)):
+            elif isinstance(msg, (Reserve, Release, MakeWay)):
                 reach = RESERVE_RANGE_CELLS
             else:
                 reach = RANGE_CELLS
