@@ -149,7 +149,7 @@ class Controller:
         self.make_way: dict[int, MakeWay] = {}
         """Ours: the last MakeWay heard from each sender."""
         self._asked: tuple | None = None
-        """Ours: (seed, cells, time) of the last MakeWay this metamodule sent."""
+        """Ours: (seed, cells, first asked, last sent) of this metamodule's MakeWay request."""
         """Cells seed takers asked to be kept free for their fold, by seed."""
         self._fold_caches: dict = {}
         self._listened = False
@@ -608,8 +608,7 @@ class Controller:
                     # progress does
                     with self._structure_only():
                         way_in = self._local_search(steps, poses, {}, chain_here, turn=False)
-                    if way_in is not None:
-                        self._ask_way(target, way_in[3], now, out)
+                    if way_in is not None and self._ask_way(target, way_in[3], now, out):
                         return Wait(RETRY_S, f"asking neighbours to make way into seed {target}")
                 # the map counts poses, not configurations: landed here in one from which no
                 # way in exists (the chair's last seed: 300 s between map distances 1 and 6);
@@ -643,6 +642,12 @@ class Controller:
                 turn = self._turn_towards(steps, here_d, poses, cache)
                 if turn is not None:
                     return turn
+            if confirm and not later and stuck:
+                # ours: no step closer, but one that only the neighbours block: ask them to
+                # make way (the crowd round the sofa's late seeds walled the leader in)
+                step = self._step_in(target, steps, here_d, poses)
+                if step is not None and self._ask_way(target, step, now, out):
+                    return Wait(RETRY_S, f"asking neighbours to make way towards seed {target}")
         if later:
             away = np.linalg.norm(moves.landing_cell - np.asarray(seed.foot), axis=1)
             far = away >= STANDOFF_CELLS
@@ -797,15 +802,36 @@ class Controller:
                 break
         return None
 
-    def _ask_way(self, target: int, cells: set, now: float, out: list) -> None:
-        """Ours: broadcast a MakeWay for ``cells`` unless the same request went out less than
-        MAKEWAY_S / 2 ago."""
+    def _ask_way(self, target: int, cells: set, now: float, out: list) -> bool:
+        """Ours: broadcast a MakeWay for ``cells`` (again when the last one is MAKEWAY_S / 2
+        old); whether to wait for it: until HANDOVER_S after the first request for the same
+        cells, then the way counts as blocked for good and the decision goes on as usual."""
         cells = frozenset(cells - set(_cells(self.state.cells())))
-        last = self._asked
-        if last is not None and last[:2] == (target, cells) and now - last[2] < MAKEWAY_S / 2:
-            return
-        self._asked = (target, cells, now)
-        out.append(MakeWay(self.id, now, target, cells, now + MAKEWAY_S, self._key()))
+        asked = self._asked
+        if asked is None or asked[:2] != (target, cells):
+            asked = self._asked = (target, cells, now, -np.inf)
+        if now - asked[2] > HANDOVER_S:
+            return False
+        if now - asked[3] >= MAKEWAY_S / 2:
+            self._asked = (target, cells, asked[2], now)
+            out.append(MakeWay(self.id, now, target, cells, now + MAKEWAY_S, self._key()))
+        return True
+
+    def _step_in(self, target: int, steps: dict, here_d: int, poses: dict) -> set | None:
+        """Ours: the cells of the first step the approach map puts closer that the structure
+        alone leaves free (an arrival only if its fold is free too), or None."""
+        with self._structure_only():
+            moves = generate_moves(self.state, self.view)
+            for k in self._closer(moves, steps, here_d):
+                a = moves.state(k)
+                if (target, *self._pose_config(a)) in self._dead:
+                    continue
+                if steps[(a.fixed_end, a.rot, a.cell)] == 0 and (
+                    fold_plan(a, self.view, poses[(a.fixed_end, a.rot)]) is None
+                ):
+                    continue
+                return set(_cells(moves.cloud(k)))
+        return None
 
     def _way_asked(self, target: int, now: float) -> set:
         """Ours: cells that metamodules with priority over this one asked to be left free on
