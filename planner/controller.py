@@ -607,14 +607,19 @@ class Controller:
                     # way that stays blocked ends in the hand-over, as any lead without
                     # progress does
                     with self._structure_only():
-                        way_in = self._local_search(steps, poses, {}, chain_here, turn=False)
+                        way_in = self._local_search(steps, poses, {}, chain_here, turn=True)
                     if way_in is not None and self._ask_way(target, way_in[3], now, out):
                         return Wait(RETRY_S, f"asking neighbours to make way into seed {target}")
+                    dead = way_in is None
+                else:
+                    near = np.abs(self._blocking - np.asarray(seed.foot)).max(axis=1) <= 5
+                    dead = not near.any()
                 # the map counts poses, not configurations: landed here in one from which no
                 # way in exists (the chair's last seed: 300 s between map distances 1 and 6);
-                # remembered when nothing but the structure was in the way
-                near = np.abs(self._blocking - np.asarray(seed.foot)).max(axis=1) <= 5
-                if not near.any():
+                # remembered when the structure alone is in the way (ours: found by planning
+                # without the neighbours; the sofa's leader swung between map distances 1 and
+                # 4 for 45 s, with neighbours near, and the hand-over passed the swing on)
+                if dead:
                     self._dead.add((target, *self._pose_config(self.state)))
             closer = dist >= 0
             if here_d is not None:
@@ -882,7 +887,9 @@ class Controller:
         active seed, which another metamodule is to take."""
         cells = [c for s in self.recipe.seeds if s.order not in self.filled for c in s.cells]
         active = self.active_seed()
-        if active is not None and active != target:
+        if active is not None:
+            # the sofa: one that had handed priority over swung between stepping out of this
+            # cloud (evacuate) and stepping back in (the stand-off's farthest step)
             cells.extend(_cells(fold_cloud(self.recipe.type_name, self._seed(active))))
         own = set(_cells(self.state.cells()))
         arr = np.array([c for c in cells if c not in own], dtype=np.int64).reshape(-1, 3)
