@@ -607,7 +607,9 @@ class Controller:
                     # way that stays blocked ends in the hand-over, as any lead without
                     # progress does
                     with self._structure_only():
-                        way_in = self._local_search(steps, poses, {}, chain_here, turn=True)
+                        way_in = self._local_search(
+                            steps, poses, {}, chain_here, turn=True, shuffle=False
+                        )
                     if way_in is not None and self._ask_way(target, way_in[3], now, out):
                         return Wait(RETRY_S, f"asking neighbours to make way into seed {target}")
                     dead = way_in is None
@@ -744,10 +746,14 @@ class Controller:
             confirm,
         )
 
-    def _local_search(self, steps: dict, poses: dict, cache: dict, chain_here, turn: bool):
+    def _local_search(
+        self, steps: dict, poses: dict, cache: dict, chain_here, turn: bool, shuffle: bool = True
+    ):
         """_local_plan's search in the present view: (moves, index, turned, cells) of the
         first transition (a turn when ``turned``) and the cells the whole way in sweeps
-        (its steps and the fold's first transition), or None."""
+        (its steps and the fold's first transition), or None. Turns the map does not hold
+        are tried in a seeded random order when ``shuffle``, else in the generator's order
+        (the same way each time: a MakeWay asked again asks for the same cells)."""
         budget = [LOCAL_NODES]
         seen: set = set()
 
@@ -786,8 +792,9 @@ class Controller:
             return None
         turns = generate_moves(self.state, self.view, require_landing=False)
         known = np.isin(turns.target, np.array(chain_here, dtype=np.int64))
+        rest = np.flatnonzero(~known)
         order = np.concatenate(
-            [np.flatnonzero(known), self.rng.permutation(np.flatnonzero(~known))[:LOCAL_TURNS]]
+            [np.flatnonzero(known), (self.rng.permutation(rest) if shuffle else rest)[:LOCAL_TURNS]]
         )
         for i in order.astype(int):
             turned = MetamoduleState(
