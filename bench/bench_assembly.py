@@ -224,11 +224,12 @@ def bench_templates(seeds: int, types, names=None, jobs: int | None = None) -> N
             ok = [r[1] for r in res]
             moves = np.array([r[3] for r in res])
             fails = [r[0] for r in res if not r[1]]
+            collided = {r[0]: r[2] for r in res if r[2]}
             rows.append(
                 f"{name:<8} {t:<4} {seeds:>5} {100 * np.mean(ok):>7.0f}% "
                 f"{sum(r[2] for r in res):>10} {moves.mean():>6.0f}±{moves.std():<4.0f}"
                 f"  {fails[:8]}  (recipe {prep:.0f} s, runs {wall:.0f} s wall on {jobs}; "
-                f"{_load()})"
+                f"{_load()}; collisions by seed {collided})"
             )
             print(rows[-1], flush=True)
     print(
