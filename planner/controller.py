@@ -606,13 +606,19 @@ class Controller:
                     # (they step out of its cells and keep out of them), and wait for it; a
                     # way that stays blocked ends in the hand-over, as any lead without
                     # progress does
+                    # (turns only while it may still turn: a way that starts with a turn it may
+                    # not make is blocked by no neighbour)
+                    turn = self._turns < MAX_TURNS
                     with self._structure_only():
                         way_in = self._local_search(
-                            steps, poses, {}, chain_here, turn=True, shuffle=False
+                            steps, poses, {}, chain_here, turn=turn, shuffle=False
                         )
+                    if way_in is not None and not way_in[3] & set(_cells(self._blocking)):
+                        # free with the neighbours too (the search above tried other turns)
+                        return self._first_move(way_in, confirm)
                     if way_in is not None and self._ask_way(target, way_in[3], now, out):
                         return Wait(RETRY_S, f"asking neighbours to make way into seed {target}")
-                    dead = way_in is None
+                    dead = way_in is None and turn
                 else:
                     near = np.abs(self._blocking - np.asarray(seed.foot)).max(axis=1) <= 5
                     dead = not near.any()
@@ -730,8 +736,10 @@ class Controller:
         if no sequence starts from the present configuration. None when none is found within
         LOCAL_NODES move generations."""
         found = self._local_search(steps, poses, cache, chain_here, self._turns < MAX_TURNS)
-        if found is None:
-            return None
+        return None if found is None else self._first_move(found, confirm)
+
+    def _first_move(self, found: tuple, confirm: bool) -> Move:
+        """The first transition of a way found by _local_search."""
         moves, k, turned, _ = found
         if turned:
             self._turns += 1
@@ -972,6 +980,13 @@ class Controller:
         inside = np.array([len(set(_cells(c)) & clear) for c in moves.cells])
         away = np.linalg.norm(moves.landing_cell - np.asarray(self._seed(target).foot), axis=1)
         score = away - 10.0 * inside + 1e-3 * self.rng.random(len(moves))
+        if inside.min() > 0 and self.strategy == OUR_STRATEGY:
+            # no step gets all of it out: the step from which the next step leaves fewest
+            # cells inside (one step at a time, the table's and the sofa's metamodules swung
+            # between two poses in a MakeWay's cells, each step leaving one cell inside)
+            score = score - 100.0 * self._inside_after(moves, clear)
+            if self.previous_cell is not None:
+                score = score - 5.0 * (moves.landing_cell == self.previous_cell).all(axis=1)
         pick = int(np.argmax(score))
         return Move(
             int(moves.target[pick]),
@@ -982,6 +997,15 @@ class Controller:
             np.zeros(3),
             self.strategy == OUR_STRATEGY,
         )
+
+    def _inside_after(self, moves, clear: set) -> np.ndarray:
+        """For each of ``moves``, the fewest body cells in ``clear`` after one more step."""
+        best = np.zeros(len(moves))
+        for i in range(len(moves)):
+            after = generate_moves(moves.state(i), self.view)
+            counts = [len(set(_cells(c)) & clear) for c in after.cells]
+            best[i] = min(counts, default=len(set(_cells(moves.cells[i])) & clear))
+        return best
 
     def _foot_move(self, moves, i: int, fold: bool, confirm: bool) -> Move:
         """A transition with the fixed end kept (no latch): the fold or a turn before it."""
