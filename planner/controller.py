@@ -146,11 +146,11 @@ class Controller:
         self._blocking = np.zeros((0, 3), dtype=np.int64)
         self._turns = 0
         self.clear: dict[int, set] = {}
+        """Cells seed takers asked to be kept free for their fold, by seed."""
         self.make_way: dict[int, MakeWay] = {}
         """Ours: the last MakeWay heard from each sender."""
         self._asked: tuple | None = None
         """Ours: (seed, cells, first asked, last sent) of this metamodule's MakeWay request."""
-        """Cells seed takers asked to be kept free for their fold, by seed."""
         self._fold_caches: dict = {}
         self._listened = False
         self._visits: dict[tuple, int] = {}
@@ -605,9 +605,8 @@ class Controller:
                     # ours: a way in that only the neighbours block: ask them to make way
                     # (they step out of its cells and keep out of them), and wait for it; a
                     # way that stays blocked ends in the hand-over, as any lead without
-                    # progress does
-                    # (turns only while it may still turn: a way that starts with a turn it may
-                    # not make is blocked by no neighbour)
+                    # progress does. Turns only while it may still turn: a way that starts
+                    # with a turn it may not make is blocked by no neighbour.
                     turn = self._turns < MAX_TURNS
                     with self._structure_only():
                         way_in = self._local_search(
