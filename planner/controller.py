@@ -685,15 +685,7 @@ class Controller:
             pick = int(self.rng.integers(len(moves)))
         else:
             pick = int(np.argmax(score))
-        return Move(
-            int(moves.target[pick]),
-            "step",
-            moves.cloud(pick),
-            float(moves.duration_s[pick]),
-            moves.state(pick),
-            self.force.copy(),
-            confirm,
-        )
+        return self._step_move(moves, pick, self.force.copy(), confirm)
 
     def _turn_towards(self, steps: dict, here_d: int, poses: dict, cache: dict) -> Move | None:
         """On the approach map but with no step closer: turn (foot kept) into a configuration
@@ -743,15 +735,7 @@ class Controller:
         if turned:
             self._turns += 1
             return self._foot_move(moves, k, fold=False, confirm=confirm)
-        return Move(
-            int(moves.target[k]),
-            "step",
-            moves.cloud(k),
-            float(moves.duration_s[k]),
-            moves.state(k),
-            self.force.copy(),
-            confirm,
-        )
+        return self._step_move(moves, k, self.force.copy(), confirm)
 
     def _local_search(
         self, steps: dict, poses: dict, cache: dict, chain_here, turn: bool, shuffle: bool = True
@@ -855,6 +839,8 @@ class Controller:
     def _way_asked(self, target: int, now: float) -> set:
         """Ours: cells that metamodules with priority over this one asked to be left free on
         their way into seed ``target`` (until the seed is taken or the request lapses)."""
+        if not self.make_way:
+            return set()  # every decision comes here: no priority key to work out for nothing
         mine = (self._key(), self.id)
         cells: set = set()
         for m in list(self.make_way.values()):
@@ -983,28 +969,33 @@ class Controller:
             # no step gets all of it out: the step from which the next step leaves fewest
             # cells inside (one step at a time, the table's and the sofa's metamodules swung
             # between two poses in a MakeWay's cells, each step leaving one cell inside)
-            score = score - 100.0 * self._inside_after(moves, clear)
+            score = score - 100.0 * self._inside_after(moves, clear, inside)
             if self.previous_cell is not None:
                 score = score - 5.0 * (moves.landing_cell == self.previous_cell).all(axis=1)
         pick = int(np.argmax(score))
-        return Move(
-            int(moves.target[pick]),
-            "step",
-            moves.cloud(pick),
-            float(moves.duration_s[pick]),
-            moves.state(pick),
-            np.zeros(3),
-            self.strategy == OUR_STRATEGY,
-        )
+        return self._step_move(moves, pick, np.zeros(3), self.strategy == OUR_STRATEGY)
 
-    def _inside_after(self, moves, clear: set) -> np.ndarray:
-        """For each of ``moves``, the fewest body cells in ``clear`` after one more step."""
-        best = np.zeros(len(moves))
+    def _inside_after(self, moves, clear: set, inside: np.ndarray) -> np.ndarray:
+        """For each of ``moves`` (``inside``: its body cells in ``clear``), the fewest body
+        cells in ``clear`` after one more step (``inside`` where it has none)."""
+        best = inside.astype(float)
         for i in range(len(moves)):
             after = generate_moves(moves.state(i), self.view)
-            counts = [len(set(_cells(c)) & clear) for c in after.cells]
-            best[i] = min(counts, default=len(set(_cells(moves.cells[i])) & clear))
+            best[i] = min((len(set(_cells(c)) & clear) for c in after.cells), default=best[i])
         return best
+
+    @staticmethod
+    def _step_move(moves, i: int, force: np.ndarray, confirm: bool) -> Move:
+        """Move ``i`` of ``moves``: a step (the free end latches, the ends swap)."""
+        return Move(
+            int(moves.target[i]),
+            "step",
+            moves.cloud(i),
+            float(moves.duration_s[i]),
+            moves.state(i),
+            force,
+            confirm,
+        )
 
     def _foot_move(self, moves, i: int, fold: bool, confirm: bool) -> Move:
         """A transition with the fixed end kept (no latch): the fold or a turn before it."""
