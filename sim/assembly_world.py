@@ -34,6 +34,7 @@ from planner.configurations import all_steps, config_table
 from planner.controller import RETRY_S, Controller
 from planner.force import RANGE_CELLS, STRATEGIES
 from planner.lattice_world import (
+    RELEASE_RANGE_CELLS,
     RESERVE_RANGE_CELLS,
     TransitionRecord,
     result_fields,
@@ -255,8 +256,10 @@ class MujocoWorld:
                 self._event("seed_filled", sender, seed=int(msg.seed))
             if isinstance(msg, (SeedTaken, SeedFilled)):
                 reach = np.inf
-            elif isinstance(msg, (Reserve, Release, MakeWay)):
+            elif isinstance(msg, (Reserve, MakeWay)):
                 reach = RESERVE_RANGE_CELLS
+            elif isinstance(msg, Release):
+                reach = RELEASE_RANGE_CELLS
             else:
                 reach = RANGE_CELLS
             for j, other in enumerate(self.ctl):

@@ -1,0 +1,101 @@
+"""Golden traces: the transitions of a fixed set of assemblies, kept as files so that a change
+meant to leave behaviour alone can prove it did.
+
+``python -m tests.golden_traces`` rewrites the files (only after a change that is meant to alter
+behaviour; say so in the commit). A case is a stored recipe (so the recipe solver's own changes
+do not show here), a world, a strategy and a seed.
+"""
+
+from __future__ import annotations
+
+import json
+import pathlib
+import sys
+
+GOLDEN = pathlib.Path(__file__).resolve().parent / "golden" / "traces"
+
+LATTICE_CASES = [
+    ("cube16", "PER", "reserve", 0),
+    ("cube16", "SRZ", "greedy", 1),
+    ("cube16", "PAR", "slope", 2),
+    ("cube16", "SRS", "step", 0),
+    ("stool", "SRS", "reserve", 0),
+    ("chair", "SRZ", "reserve", 3),
+    ("bench", "PER", "reserve", 1),
+]
+MUJOCO_CASES = [
+    ("cube16", "SRZ", "reserve", 0),
+]
+
+
+def case_name(world: str, template: str, type_name: str, strategy: str, seed: int) -> str:
+    return f"{world}-{template}-{type_name}-{strategy}-{seed}"
+
+
+def _recipe(template: str, type_name: str):
+    from planner.formats import load_json_file, recipe_from_json, recipe_to_json, save_json_file
+
+    path = GOLDEN / f"recipe-{template}-{type_name}.json"
+    if not path.exists():
+        from planner.recipes import solve_recipe
+        from planner.templates import load_template
+
+        name, cells = load_template(template)
+        save_json_file(path, recipe_to_json(solve_recipe(cells, type_name, 60.0, name)))
+    return recipe_from_json(load_json_file(path))
+
+
+def lattice_trace(template: str, type_name: str, strategy: str, seed: int) -> dict:
+    from planner.assembly import run_assembly
+
+    r = run_assembly(_recipe(template, type_name), strategy, seed=seed)
+    return {
+        "result": {k: v for k, v in r.as_json().items() if k != "wall_time_s"},
+        "trace": [
+            [t.metamodule, t.kind, t.target, t.start, t.t_start, t.t_end, t.collided]
+            for t in r.trace
+        ],
+    }
+
+
+def mujoco_trace(template: str, type_name: str, strategy: str, seed: int) -> dict:
+    from sim.assembly_world import run_mujoco_assembly
+
+    r = run_mujoco_assembly(_recipe(template, type_name), strategy, seed=seed)
+    out = r.as_json()
+    for k in ("wall_time_s", "real_time_factor", "physics_wall_s"):
+        out.pop(k, None)
+    return {
+        "result": out,
+        "trace": [
+            [t.metamodule, t.kind, t.target, t.start, t.t_start, t.t_end, t.collided]
+            for t in r.trace
+        ],
+        "events": r.events,
+    }
+
+
+def compute(world: str, case: tuple) -> dict:
+    return (lattice_trace if world == "lattice" else mujoco_trace)(*case)
+
+
+def load(world: str, case: tuple) -> dict:
+    return json.loads((GOLDEN / f"{case_name(world, *case)}.json").read_text())
+
+
+def normalised(obj: dict) -> dict:
+    """What a trace is once written as JSON and read back (tuples become lists)."""
+    return json.loads(json.dumps(obj))
+
+
+def main(argv: list[str]) -> None:
+    worlds = argv or ["lattice", "mujoco"]
+    for world in worlds:
+        for case in LATTICE_CASES if world == "lattice" else MUJOCO_CASES:
+            path = GOLDEN / f"{case_name(world, *case)}.json"
+            path.write_text(json.dumps(compute(world, case), separators=(",", ":")) + "\n")
+            print(path.name, path.stat().st_size, "bytes")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
