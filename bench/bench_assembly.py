@@ -14,7 +14,7 @@ slab. `--baseline REV` also runs each series on REV's planner right after ours.
 
 `--templates`: success rate of our strategy over `--seeds` seeds (default 100) for every
 furniture template and every type in `--types` (default SRZ) that has a recipe for it (the
-recipe of planner.assembly_recipe; seeds run on `--jobs` processes, default every core).
+recipe of planner.recipes.for_assembly; seeds run on `--jobs` processes, default every core).
 
     .venv/bin/python bench/bench_assembly.py [--sizes 4,8,16] [--no-table1]
     .venv/bin/python bench/bench_assembly.py --sizes "" --baseline a954d7f [--empty-cache]
@@ -106,7 +106,7 @@ def bench_table1(cold: bool = True, baseline: str | None = None, empty: bool = F
     git revision, one after the other in the same run. Cold: a fresh cache without approach
     maps and recipes (the cloud and floor tables stay: they are one-time), or with ``empty``
     an empty cache (every table built). Warm: the same cache again."""
-    from planner.clouds import cache_dir
+    from planner.geometry.clouds import cache_dir
 
     trees = [("ours", ROOT)]
     if baseline:
@@ -143,8 +143,8 @@ def bench_table1(cold: bool = True, baseline: str | None = None, empty: bool = F
 
 
 def bench_scaling(sizes, layout: str = "room", seed: int = 0) -> None:
-    from planner.assembly import approach_order, run_assembly
-    from planner.recipes import solve_recipe
+    from planner.recipes.solver import solve_recipe
+    from planner.worlds.assemble import approach_order, run_assembly
 
     rows = []
     print(
@@ -181,7 +181,7 @@ def bench_scaling(sizes, layout: str = "room", seed: int = 0) -> None:
 
 
 def _run_seed(args) -> tuple:
-    from planner.assembly import run_assembly
+    from planner.worlds.assemble import run_assembly
 
     recipe, seed = args
     r = run_assembly(recipe, "reserve", seed=seed, reorder=False)
@@ -189,16 +189,16 @@ def _run_seed(args) -> tuple:
 
 
 def bench_templates(seeds: int, types, names=None, jobs: int | None = None) -> None:
-    """Success rate per template: the recipe of planner.assembly_recipe (every seed reachable
+    """Success rate per template: the recipe of planner.recipes.for_assembly (every seed reachable
     in its order; for most templates approach_order(solve_recipe(...))), seeds 0..N-1 run on
     ``jobs`` processes (default: every core), the failures printed as they come."""
     from concurrent.futures import ProcessPoolExecutor
 
     from tqdm import tqdm
 
-    from planner.assembly_recipe import assembly_recipe
-    from planner.recipes import RecipeError
-    from planner.templates import list_templates, load_template
+    from planner.io.templates import list_templates, load_template
+    from planner.recipes.for_assembly import assembly_recipe
+    from planner.recipes.solver import RecipeError
 
     jobs = jobs or os.cpu_count() or 1
     rows = []

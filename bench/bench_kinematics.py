@@ -19,8 +19,8 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent))
 def main() -> None:
     tmp = tempfile.mkdtemp(prefix="roombots-bench-")
     os.environ["ROOMBOTS_CACHE"] = tmp
-    from planner import clouds
-    from planner.metamodule import TYPE_NAMES
+    from planner.geometry import clouds
+    from planner.geometry.metamodule import TYPE_NAMES
 
     t0 = time.perf_counter()
     clouds.build_tables(TYPE_NAMES, workers=2)
@@ -34,9 +34,14 @@ def main() -> None:
     print(f"  build: {build:6.2f} s   (target < 60 s)")
     print(f"  load : {load * 1000:6.1f} ms  (target < 1 s)")
 
-    from planner.kinematics import FOOT
-    from planner.moves import MetamoduleState, generate_moves, self_collides, transition_cloud
-    from planner.occupancy import OccupancyGrid
+    from planner.geometry.kinematics import FOOT
+    from planner.navigation.moves import (
+        MetamoduleState,
+        generate_moves,
+        self_collides,
+        transition_cloud,
+    )
+    from planner.navigation.occupancy import OccupancyGrid
 
     grid = OccupancyGrid((-20, -20, 0), (40, 40, 12))
     grid.set_floor(-20, -20, 20, 20)

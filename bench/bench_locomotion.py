@@ -23,11 +23,11 @@ import time
 
 import numpy as np
 
-from sim.cpg import cpg_program, initial_state, run_segment
-from sim.evaluate import Evaluator
+from sim.locomotion.cpg import cpg_program, initial_state, run_segment
+from sim.locomotion.evaluate import Evaluator
+from sim.locomotion.optimize import run_gait
+from sim.locomotion.robots import get_robot
 from sim.model_builder import PhysicsParams
-from sim.optimize import run_gait
-from sim.robots import get_robot
 
 
 def raw_segments(ev: Evaluator, states: np.ndarray, ctrl: np.ndarray) -> None:

@@ -1,7 +1,7 @@
 """The move generator, ours against its first version, side by side (issue 4, Table I speed).
 
 generate_moves is the controllers' hot path (every decision, every node of the exact last-steps
-search, every fold check). Its first version (planner.moves.reference_generate_moves, kept as
+search, every fold check). Its first version (planner.navigation.moves.reference_generate_moves, kept as
 the tests' oracle) looked up the world cells of every candidate's collision cloud in the grid;
 ours looks the grid up once around the fixed cell (OccupancyGrid.near) and indexes that with the
 cloud table's local cells, makes world cells only for the clouds asked for, and builds the
@@ -26,10 +26,11 @@ import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent))
 
-from planner.configurations import config_table  # noqa: E402
-from planner.lattice import ROTATIONS  # noqa: E402
-from planner.metamodule import TYPE_NAMES  # noqa: E402
-from planner.moves import (  # noqa: E402
+from planner.geometry.configurations import config_table  # noqa: E402
+from planner.geometry.lattice import ROTATIONS  # noqa: E402
+from planner.geometry.metamodule import TYPE_NAMES  # noqa: E402
+from planner.io.templates import load_template  # noqa: E402
+from planner.navigation.moves import (  # noqa: E402
     END_FACE,
     MetamoduleState,
     generate_moves,
@@ -37,8 +38,7 @@ from planner.moves import (  # noqa: E402
     reference_generate_moves,
     reference_landing_cells,
 )
-from planner.occupancy import OccupancyGrid  # noqa: E402
-from planner.templates import load_template  # noqa: E402
+from planner.navigation.occupancy import OccupancyGrid  # noqa: E402
 
 
 def _world() -> OccupancyGrid:

@@ -30,12 +30,12 @@ TARGET = {4: 10.0, 16: 1.0}
 
 
 def main(cap_s: float = CAP_S, agree: int = 0) -> None:
-    from planner.assembly import default_starts, run_assembly
-    from planner.lattice_world import WorldConfig
-    from planner.recipes import solve_recipe
-    from planner.templates import load_template
-    from sim.assembly_params import AssemblyPhysics
-    from sim.assembly_world import run_mujoco_assembly
+    from planner.io.templates import load_template
+    from planner.recipes.solver import solve_recipe
+    from planner.worlds.assemble import default_starts, run_assembly
+    from planner.worlds.lattice import WorldConfig
+    from sim.assembly.params import AssemblyPhysics
+    from sim.assembly.world import run_mujoco_assembly
 
     print(f"load average {os.getloadavg()[0]:.2f} (2 shared cores); physics capped at {cap_s} s")
     print(
@@ -63,7 +63,7 @@ def main(cap_s: float = CAP_S, agree: int = 0) -> None:
             flush=True,
         )
     if agree:
-        from sim.assembly_compare import compare_worlds
+        from sim.assembly.compare import compare_worlds
 
         _, cells = load_template("cube16")
         recipe = solve_recipe(cells, "SRZ", time_limit_s=30.0)

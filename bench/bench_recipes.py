@@ -11,10 +11,10 @@ from __future__ import annotations
 import sys
 import time
 
-from planner.metamodule import TYPE_NAMES
-from planner.recipes import solve_recipe
-from planner.recipes_errors import RecipeError
-from planner.templates import list_templates, load_template
+from planner.geometry.metamodule import TYPE_NAMES
+from planner.io.templates import list_templates, load_template
+from planner.recipes.errors import RecipeError
+from planner.recipes.solver import solve_recipe
 
 LIMIT_S = 30.0
 

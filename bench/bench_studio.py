@@ -10,7 +10,7 @@ scene and the design view's camera. Ours: no shadow maps, ``--webgl-antialiasing
 the floor as line segments, one batched mesh for all parts (1 node, one atomic update a frame)
 with the low-poly hemisphere, the panel docked beside the canvas (no pixel drawn under it), the
 camera framing the assembly's floor, the foot traces as flat ribbons (straight runs merged), the
-player sending 80 poses/s. Browser flags: studio/browser_flags.py.
+player sending 80 poses/s. Browser flags: studio/web/browser_flags.py.
 
 Run: .venv/bin/python bench/bench_studio.py [--edits 20] [--seconds 5] [--clients 5]
 Prints one line per figure (and the machine load, since the 2 cores are shared).
@@ -31,12 +31,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from studio import service  # noqa: E402
-from studio.browser_flags import ARGS, CHROMIUM, OLD_ARGS  # noqa: E402
-from studio.job_kinds import register_default_kinds  # noqa: E402
-from studio.jobs import JobManager  # noqa: E402
+from studio.core import service  # noqa: E402
+from studio.core.job_kinds import register_default_kinds  # noqa: E402
+from studio.core.jobs import JobManager  # noqa: E402
 from studio.ui.app import StudioUI  # noqa: E402
 from studio.ui.design_panel import centred  # noqa: E402
+from studio.web.browser_flags import ARGS, CHROMIUM, OLD_ARGS  # noqa: E402
 
 CANVAS = 'canvas[data-engine^="three.js"]'
 VIEWPORT = {"width": 960, "height": 640}
@@ -335,7 +335,7 @@ class OldMetamoduleView:
 def old_stream(ui: StudioUI, page, res: dict, seconds: float, profile: str | None):
     """The old path replaying ``res`` at 10x: (updates/s sent, frames/s drawn, longest gap,
     canvas size, browser CPU ms per drawn frame)."""
-    from studio.assembly_playback import AssemblyTimeline
+    from studio.playback.assembly import AssemblyTimeline
 
     tl = AssemblyTimeline(res["type"], res)
     view = OldMetamoduleView(ui.server, res["type"], tl.n)

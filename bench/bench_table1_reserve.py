@@ -14,8 +14,8 @@ from concurrent.futures import ProcessPoolExecutor
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent))
 
-from planner.assembly import run_assembly  # noqa: E402
-from planner.table1 import CONDITIONS, goal_recipe  # noqa: E402
+from planner.experiments.table1 import CONDITIONS, goal_recipe  # noqa: E402
+from planner.worlds.assemble import run_assembly  # noqa: E402
 
 SEEDS = (10, 11, 12)
 

@@ -16,7 +16,7 @@ import manifold3d as m3d
 import numpy as np
 import trimesh
 
-from planner.lattice import PITCH_M
+from planner.geometry.lattice import PITCH_M
 from sim.model_builder import MODULE_PARTS
 
 MESH_DIR = pathlib.Path(__file__).resolve().parent.parent / "web_assets" / "meshes"

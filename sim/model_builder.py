@@ -3,7 +3,7 @@
 A structure is a set of modules, each placed on the lattice at its home pose (all joints at 0),
 and rigid bolts between parts of different modules. Every module has four rigid parts
 (hemispheres, chain order A_outer, A_inner, B_inner, B_outer) and three continuous hinge joints
-(docs/conventions.md, planner.metamodule); a joint is either actuated by a position servo or, for
+(docs/conventions.md, planner.geometry.metamodule); a joint is either actuated by a position servo or, for
 structures that use only some joints (Quad6), rigid (no MuJoCo joint at all).
 
 Physics choices (DESIGN §4, docs/locomotion.md): 0.35 kg per hemisphere; collision geometry one
@@ -11,7 +11,7 @@ ball of radius ``collision_radius`` cells per cube, on the cube's outer half (a 
 the cube centre is invariant under the cube's own outer joint, whose axis passes through that
 centre, so which half carries it does not matter); position servos limited to the hardware torque;
 back-EMF passive damping (stall torque / twice the rated speed) and armature; the servo speed limit
-is applied to the targets (sim.cpg.rate_limit). Module–module contact is read from one contact
+is applied to the targets (sim.locomotion.cpg.rate_limit). Module–module contact is read from one contact
 sensor (robot subtree against itself); parent–child parts never collide (MuJoCo's filter).
 """
 
@@ -23,8 +23,8 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from planner.lattice import PITCH_M
-from planner.metamodule import MODULE_MASS_KG, SPEED_RAD_S, TORQUE_NM, TYPES
+from planner.geometry.lattice import PITCH_M
+from planner.geometry.metamodule import MODULE_MASS_KG, SPEED_RAD_S, TORQUE_NM, TYPES
 
 MODULE_PARTS: tuple[str, ...] = ("A_outer", "A_inner", "B_inner", "B_outer")
 """The four parts of a module in chain order; joint k connects part k and part k+1."""

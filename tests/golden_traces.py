@@ -33,12 +33,12 @@ def case_name(world: str, template: str, type_name: str, strategy: str, seed: in
 
 
 def _recipe(template: str, type_name: str):
-    from planner.formats import load_json_file, recipe_from_json, recipe_to_json, save_json_file
+    from planner.io.formats import load_json_file, recipe_from_json, recipe_to_json, save_json_file
 
     path = GOLDEN / f"recipe-{template}-{type_name}.json"
     if not path.exists():
-        from planner.recipes import solve_recipe
-        from planner.templates import load_template
+        from planner.io.templates import load_template
+        from planner.recipes.solver import solve_recipe
 
         name, cells = load_template(template)
         save_json_file(path, recipe_to_json(solve_recipe(cells, type_name, 60.0, name)))
@@ -46,7 +46,7 @@ def _recipe(template: str, type_name: str):
 
 
 def lattice_trace(template: str, type_name: str, strategy: str, seed: int) -> dict:
-    from planner.assembly import run_assembly
+    from planner.worlds.assemble import run_assembly
 
     r = run_assembly(_recipe(template, type_name), strategy, seed=seed)
     return {
@@ -59,7 +59,7 @@ def lattice_trace(template: str, type_name: str, strategy: str, seed: int) -> di
 
 
 def mujoco_trace(template: str, type_name: str, strategy: str, seed: int) -> dict:
-    from sim.assembly_world import run_mujoco_assembly
+    from sim.assembly.world import run_mujoco_assembly
 
     r = run_mujoco_assembly(_recipe(template, type_name), strategy, seed=seed)
     out = r.as_json()

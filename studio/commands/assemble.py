@@ -1,8 +1,8 @@
 """`roombots assemble RECIPE.json`: assemble a recipe by the distributed controllers.
 
 The recipe is built in an order in which every seed can be reached from the floor
-(planner.assembly_order); a recipe with no such order (solve_recipe's sofa) is replaced by
-another cover of its cells (planner.assembly_recipe), said on stderr.
+(planner.recipes.build_order); a recipe with no such order (solve_recipe's sofa) is replaced by
+another cover of its cells (planner.recipes.for_assembly), said on stderr.
 
 Bad input (unreadable or invalid recipe or start file, unknown strategy) exits with status 2
 and a message naming the problem; nothing is written.
@@ -16,9 +16,9 @@ import sys
 
 import numpy as np
 
-from planner.assembly import load_starts, run_assembly
-from planner.force import STRATEGIES
-from planner.formats import FormatError, load_json_file, recipe_from_json
+from planner.control.force import STRATEGIES
+from planner.io.formats import FormatError, load_json_file, recipe_from_json
+from planner.worlds.assemble import load_starts, run_assembly
 from studio.cli import UsageError
 from studio.commands import assemble_mujoco
 from studio.commands.report import print_result
@@ -88,9 +88,9 @@ def run(args: argparse.Namespace) -> int:
 
 def _buildable(recipe, path: str):
     """The recipe in an order in which every seed can be reached from the floor; when it has
-    none, another cover of its cells (planner.assembly_recipe, said on stderr)."""
-    from planner.assembly_recipe import buildable_recipe
-    from planner.recipes_errors import RecipeError
+    none, another cover of its cells (planner.recipes.for_assembly, said on stderr)."""
+    from planner.recipes.errors import RecipeError
+    from planner.recipes.for_assembly import buildable_recipe
 
     def note(cover: int, message: str) -> None:
         print(f"{path}: no order in which every seed can be reached; {message}", file=sys.stderr)

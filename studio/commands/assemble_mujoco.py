@@ -1,7 +1,7 @@
-"""`roombots assemble RECIPE.json --world mujoco`: the physical assembly (sim.assembly_world).
+"""`roombots assemble RECIPE.json --world mujoco`: the physical assembly (sim.assembly.world).
 
 With ``--seeds N`` it runs both worlds for seeds 0..N-1 and reports whether they agree on
-success, and why they differ where they do (sim.assembly_compare).
+success, and why they differ where they do (sim.assembly.compare).
 """
 
 from __future__ import annotations
@@ -28,9 +28,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace, recipe, starts) -> int:
-    from sim.assembly_compare import compare_worlds
-    from sim.assembly_params import AssemblyPhysics
-    from sim.assembly_world import run_mujoco_assembly
+    from sim.assembly.compare import compare_worlds
+    from sim.assembly.params import AssemblyPhysics
+    from sim.assembly.world import run_mujoco_assembly
 
     if not 0 < args.frame_rate <= 1000:
         raise UsageError(f"--frame-rate must be in (0, 1000], got {args.frame_rate}")

@@ -6,8 +6,8 @@ import argparse
 import json
 import time
 
-from planner.clouds import _table_path, build_tables, cloud_table
-from planner.metamodule import TYPE_NAMES
+from planner.geometry.clouds import _table_path, build_tables, cloud_table
+from planner.geometry.metamodule import TYPE_NAMES
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -7,9 +7,9 @@ import pathlib
 
 from tqdm import tqdm
 
-from sim.evaluate import EpisodeSpec
-from sim.fig10 import BASELINES, ROBOTS, campaign, run_campaign, summarise, write_outputs
-from sim.gait import SETTINGS
+from sim.locomotion.evaluate import EpisodeSpec
+from sim.locomotion.fig10 import BASELINES, ROBOTS, campaign, run_campaign, summarise, write_outputs
+from sim.locomotion.gait import SETTINGS
 
 
 def register(sub: argparse._SubParsersAction) -> None:

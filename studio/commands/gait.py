@@ -1,4 +1,4 @@
-"""`roombots gait`: optimise a gait for a robot and write the gait file (sim.optimize)."""
+"""`roombots gait`: optimise a gait for a robot and write the gait file (sim.locomotion.optimize)."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import pathlib
 
 from tqdm import tqdm
 
-from sim.evaluate import EpisodeSpec
-from sim.gait import SETTINGS
-from sim.optimize import OPTIMIZERS, run_gait
-from sim.robots import ROBOT_NAMES
+from sim.locomotion.evaluate import EpisodeSpec
+from sim.locomotion.gait import SETTINGS
+from sim.locomotion.optimize import OPTIMIZERS, run_gait
+from sim.locomotion.robots import ROBOT_NAMES
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -7,7 +7,7 @@
     roombots recipe --list-templates
 
 --for-assembly also checks that every seed can be reached from the floor in the recipe's order (its
-approach map, planner.assembly_recipe) and changes the cut where one cannot: seconds to minutes
+approach map, planner.recipes.for_assembly) and changes the cut where one cannot: seconds to minutes
 the first time (the maps are cached on disk), what `roombots assemble` needs for the sofa.
 --json prints a summary (or the error) as JSON. A shape without a recipe, a bad file or a time-out
 exits with status 2 and says what to fix; the cells to fix are listed too.
@@ -19,17 +19,17 @@ import argparse
 import json
 import sys
 
-from planner.formats import (
+from planner.geometry.metamodule import TYPE_NAMES
+from planner.io.formats import (
     FormatError,
     load_recipe_file,
     load_shape_file,
     recipe_to_json,
     save_json_file,
 )
-from planner.metamodule import TYPE_NAMES
-from planner.recipes import Recipe, solve_recipe
-from planner.recipes_errors import RecipeError
-from planner.templates import list_templates, load_template, template_description
+from planner.io.templates import list_templates, load_template, template_description
+from planner.recipes.errors import RecipeError
+from planner.recipes.solver import Recipe, solve_recipe
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -117,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
         return _fail_format(args, exc)
     try:
         if args.for_assembly:
-            from planner.assembly_recipe import assembly_recipe
+            from planner.recipes.for_assembly import assembly_recipe
 
             def note(cover: int, message: str) -> None:
                 if not args.json:

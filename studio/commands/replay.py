@@ -6,7 +6,7 @@ import argparse
 import json
 import pathlib
 
-from sim.optimize import replay
+from sim.locomotion.optimize import replay
 
 
 def register(sub: argparse._SubParsersAction) -> None:

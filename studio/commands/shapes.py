@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
-from planner.metamodule import TYPE_NAMES
-from planner.repertoire import repertoire
+from planner.geometry.metamodule import TYPE_NAMES
+from planner.geometry.repertoire import repertoire
 
 
 def register(sub: argparse._SubParsersAction) -> None:

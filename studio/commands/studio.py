@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import threading
 
-from studio.library import default_db_path
+from studio.core.library import default_db_path
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -25,7 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from studio.cli import UsageError
-    from studio.server import start_studio
+    from studio.web.server import start_studio
 
     for name in ("port", "api_port"):
         value = getattr(args, name)
@@ -44,8 +44,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from exc
     if studio.ui is not None:
         print(f"Studio UI:  http://{args.host}:{studio.ui.port}/", flush=True)  # type: ignore[attr-defined]
-    print(f"REST API:   http://{args.host}:{studio.api.port}/docs", flush=True)
-    print(f"Library:    {studio.library.path}", flush=True)
+    print(f"REST API:   http://{args.host}:{studio.web.api.port}/docs", flush=True)
+    print(f"Library:    {studio.core.library.path}", flush=True)
     print("Press Ctrl+C to stop.", flush=True)
     try:
         threading.Event().wait()

@@ -21,8 +21,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from planner.table1 import run_table1, table1_markdown
-    from studio.plots_table1 import write_plots
+    from planner.experiments.table1 import run_table1, table1_markdown
+    from studio.commands.table1_plots import write_plots
 
     if not 1 <= args.workers <= 64:
         raise UsageError(f"--workers must be 1..64, got {args.workers}")

@@ -14,10 +14,10 @@ from pathlib import Path
 
 import viser
 
-from studio.editor import Bounds, Cell, VoxelEditor
-from studio.library import Library
-from studio.recipe_worker import RecipeWorker
-from studio.service import RecipeOutcome, generate_recipe, seed_view
+from studio.core.editor import Bounds, Cell, VoxelEditor
+from studio.core.library import Library
+from studio.core.recipe_worker import RecipeWorker
+from studio.core.service import RecipeOutcome, generate_recipe, seed_view
 from studio.ui.scene import DesignScene
 
 SCENE_WAIT_S = 0.25
@@ -216,11 +216,11 @@ def _preload() -> None:
     import importlib
 
     for name in (
-        "sim.evaluate",
-        "sim.optimize",
+        "sim.locomotion.evaluate",
+        "sim.locomotion.optimize",
         "sim.meshes",
-        "sim.assembly_world",
-        "planner.assembly",
+        "sim.assembly.world",
+        "planner.worlds.assemble",
     ):
         with contextlib.suppress(ImportError):
             importlib.import_module(name)

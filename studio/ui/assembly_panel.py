@@ -1,8 +1,8 @@
 """The Assemble tab: strategy, world and seed; Assemble runs a job whose poses stream into the
 scene while it is computed; then a timeline to scrub and replay, foot traces, result figures.
 
-The job (studio.job_kinds) streams a header and then lattice TransitionRecords or MuJoCo frames;
-they fill a frame source (studio.pose_stream) that a player thread draws at up to 80 updates/s,
+The job (studio.core.job_kinds) streams a header and then lattice TransitionRecords or MuJoCo frames;
+they fill a frame source (studio.playback.pose_stream) that a player thread draws at up to 80 updates/s,
 never ahead of the last final frame. All parts are one batched mesh (studio.ui.metamodules), so
 a frame is one node update whatever the number of metamodules.
 """
@@ -16,10 +16,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from studio import service
-from studio.job_kinds import WORLDS, mujoco_world_available
-from studio.jobs import DONE, FINISHED
-from studio.pose_stream import LatticeFrames, SampledFrames
+from studio.core import service
+from studio.core.job_kinds import WORLDS, mujoco_world_available
+from studio.core.jobs import DONE, FINISHED
+from studio.playback.pose_stream import LatticeFrames, SampledFrames
 from studio.ui.scene import seed_colour
 
 if TYPE_CHECKING:
@@ -161,7 +161,7 @@ class AssemblyPanel:
         self.world = gui.add_dropdown("World", WORLDS, initial_value="lattice")
         self.mujoco = mujoco_world_available()
         self.world_note = gui.add_markdown(
-            "" if self.mujoco else NO_MUJOCO.format(module="sim.assembly_world")
+            "" if self.mujoco else NO_MUJOCO.format(module="sim.assembly.world")
         )
         self.seed = gui.add_number("Random seed", initial_value=0, step=1, min=0)
         self.button = gui.add_button("Assemble")
@@ -353,7 +353,7 @@ class AssemblyPanel:
 
     def show_result(self, res: dict[str, Any]) -> None:
         """The finished run: figures, timeline and traces (also for a result given directly)."""
-        from studio.assembly_playback import AssemblyTimeline
+        from studio.playback.assembly import AssemblyTimeline
 
         self.result = res
         if self.source is None or not self._stream_matches(res):

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from studio import service
-from studio.editor import Cell, EditError, Hit, Symmetry, pick
+from studio.core import service
+from studio.core.editor import Cell, EditError, Hit, Symmetry, pick
 
 if TYPE_CHECKING:
     from studio.ui.app import StudioUI

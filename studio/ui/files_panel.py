@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 from typing import TYPE_CHECKING
 
-from studio import service
-from studio.editor import EditError
+from studio.core import service
+from studio.core.editor import EditError
 
 if TYPE_CHECKING:
     from studio.ui.app import StudioUI

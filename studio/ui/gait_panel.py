@@ -10,10 +10,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from studio.jobs import DONE, FINISHED
+from studio.core.jobs import DONE, FINISHED
 
 if TYPE_CHECKING:
-    from studio.gait_playback import GaitFrames
+    from studio.playback.gait import GaitFrames
     from studio.ui.app import StudioUI
 
 DESIGN = "current design"
@@ -104,7 +104,7 @@ class GaitPanel:
     def _design_robot(self) -> tuple[str, str] | None:
         """The current design's recipe as a structure file, or None (with a message) if the
         design has no valid recipe."""
-        from studio import service
+        from studio.core import service
 
         ui = self.ui
         with ui.lock:
@@ -180,7 +180,7 @@ class GaitPanel:
             record = json.loads(content)
             if not isinstance(record, dict) or "robot" not in record or "joints" not in record:
                 raise ValueError("not a gait file (needs 'robot' and 'joints')")
-            from studio.gait_playback import gait_frames
+            from studio.playback.gait import gait_frames
 
             frames = gait_frames(record)
         except (ValueError, KeyError, TypeError, UnicodeDecodeError) as exc:
@@ -205,7 +205,7 @@ class GaitPanel:
             self.say("No gait yet: optimise or load one first.")
             return False
         if self.frames is None:
-            from studio.gait_playback import gait_frames
+            from studio.playback.gait import gait_frames
 
             self.frames = gait_frames(self.record)
         f = self.frames

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from studio import service
-from studio.editor import EditError
-from studio.library import LibraryError
+from studio.core import service
+from studio.core.editor import EditError
+from studio.core.library import LibraryError
 
 if TYPE_CHECKING:
     from studio.ui.app import StudioUI

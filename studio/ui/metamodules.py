@@ -6,7 +6,7 @@ with a fixed turn per kind (``KIND_TURN``) and a colour per instance draws all o
 frame of any number of metamodules is one node updated once (positions and orientations in one
 atomic update), instead of one node and two messages per part kind.
 
-Poses come from planner.kinematics (cell units): part p of metamodule n has orientation
+Poses come from planner.geometry.kinematics (cell units): part p of metamodule n has orientation
 ``rot[n, p]`` (the home frame carried by the part) and cube centre ``pos[n, p]``; M2's parts are
 turned by the type's ``m2_rotation`` into M2's module frame, the frame of the meshes.
 """
@@ -21,9 +21,9 @@ import trimesh
 import viser
 import viser.transforms as vtf
 
-from planner.kinematics import FOOT, part_poses
-from planner.lattice import PITCH_M, ROTATIONS
-from planner.metamodule import TYPES
+from planner.geometry.kinematics import FOOT, part_poses
+from planner.geometry.lattice import PITCH_M, ROTATIONS
+from planner.geometry.metamodule import TYPES
 
 MESH_DIR = Path(__file__).resolve().parents[2] / "web_assets" / "meshes"
 
@@ -100,7 +100,7 @@ def metamodule_kinds(n: int) -> tuple[str, ...]:
 
 def seed_pose(type_name: str, seed, theta: np.ndarray | None = None):
     """World part poses of a recipe seed (its lattice configuration, or joint angles ``theta``)."""
-    from planner.configurations import config_table
+    from planner.geometry.configurations import config_table
 
     table = config_table(type_name)
     angles = table.angles[int(seed.config)] if theta is None else theta

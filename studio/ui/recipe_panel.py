@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from planner.metamodule import TYPE_NAMES
+from planner.geometry.metamodule import TYPE_NAMES
 
 if TYPE_CHECKING:
     from studio.ui.app import StudioUI

@@ -12,7 +12,7 @@ import numpy as np
 import trimesh
 import viser
 
-from studio.editor import Bounds, Cell
+from studio.core.editor import Bounds, Cell
 
 VOXEL_COLOUR = (170, 178, 190)
 PROBLEM_COLOUR = (235, 40, 40)

@@ -1,0 +1,115 @@
+"""Broadcast messages between metamodules (paper §IV-c) and the decisions a controller returns.
+
+Status messages are heard within force.RANGE_CELLS; seed messages by every metamodule. Our
+extension: a status message carries the sender's four cells (its shape, which a metamodule can
+sense from its joint angles), not only its foot, so that cloud checks can use it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planner.navigation.moves import MetamoduleState
+
+Cell = tuple[int, int, int]
+
+
+@dataclass(frozen=True)
+class Status:
+    """Sent before each transition (and each retry): who and where."""
+
+    sender: int
+    time: float
+    foot: Cell
+    cells: tuple[Cell, ...]
+    seed_distance: float
+    """Distance (cells) from the sender's fixed end to the active seed; inf when done. Our
+    strategy sends its priority key here instead (controller.Controller.rank: steps on the
+    seed's approach map, or OFF_MAP + cells, plus YIELD_COST per hand-over)."""
+    done: bool = False
+
+
+@dataclass(frozen=True)
+class SeedTaken:
+    """The sender stands on the seed's connector and folds in; it needs ``clear`` kept free
+    (the clouds of its fold, planned against the structure alone)."""
+
+    sender: int
+    time: float
+    seed: int
+    clear: frozenset = frozenset()
+
+
+@dataclass(frozen=True)
+class SeedFilled:
+    sender: int
+    time: float
+    seed: int
+    cells: tuple[Cell, ...]
+
+
+@dataclass(frozen=True)
+class Reserve:
+    """Our strategy: the cells of the cloud the sender is about to sweep, until ``until``."""
+
+    sender: int
+    time: float
+    cells: frozenset[Cell]
+    until: float
+
+
+@dataclass(frozen=True)
+class Release:
+    sender: int
+    time: float
+
+
+@dataclass(frozen=True)
+class MakeWay:
+    """Our strategy: the metamodule with priority, a few steps from the active seed, has a way
+    in that only its neighbours block: the cells that way sweeps, to be left free until
+    ``until`` by every metamodule whose priority key is worse than ``key``."""
+
+    sender: int
+    time: float
+    seed: int
+    cells: frozenset[Cell]
+    until: float
+    key: float
+
+
+Message = Status | SeedTaken | SeedFilled | Reserve | Release | MakeWay
+
+
+@dataclass(frozen=True)
+class Move:
+    """Decision: make a transition to configuration ``target`` (end fixed)."""
+
+    target: int
+    kind: str
+    """"step" (the free end latches, roles swap), "turn" (foot kept, before a fold) or "fold"."""
+    cloud: np.ndarray = field(repr=False)
+    """(n, 3) world cells the transition sweeps."""
+    duration_s: float
+    after: MetamoduleState
+    """Where the metamodule stands afterwards (roles swapped unless it is a fold)."""
+    force: np.ndarray = field(repr=False)
+    confirm: bool = False
+    """Our strategy: wait for the reservation round before moving."""
+
+    @property
+    def fold(self) -> bool:
+        return self.kind == "fold"
+
+
+@dataclass(frozen=True)
+class Wait:
+    """Decision: do nothing for ``seconds`` (or until a new message arrives)."""
+
+    seconds: float
+    reason: str
+    wake: bool = False
+    """Wake early when a seed is taken or filled (a stand-off has nothing to do until then
+    but follow the crowd, so it looks less often)."""

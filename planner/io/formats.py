@@ -1,0 +1,326 @@
+"""Shape and recipe files (JSON, versioned; docs/formats.md, schemas in planner/io/schemas/).
+
+Import validates everything before building anything, and rejects a bad file whole with a
+FormatError that names the field (a JSON path such as "seeds[3].cells[1][2]") and the seed. Sizes
+are checked before contents, so hostile files (a million cells, huge numbers, deep nesting) are
+refused quickly. Export then import gives an equal object.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Sequence
+
+from planner.geometry.lattice import PITCH_M
+from planner.geometry.metamodule import TYPE_NAMES
+from planner.geometry.shapes import SHAPES
+from planner.recipes.errors import MAX_CELLS, MAX_COORD
+from planner.recipes.solver import Recipe, Seed
+from planner.recipes.verify import verify_seeds
+
+SHAPE_FORMAT = "roombots-shape"
+RECIPE_FORMAT = "roombots-recipe"
+VERSION = 1
+MAX_FILE_BYTES = 4_000_000
+"""Largest file read: a full MAX_CELLS recipe is about 0.5 MB."""
+MAX_NAME = 200
+N_CONFIGS = 1296
+N_ROTATIONS = 24
+
+SHAPE_KEYS = {"format", "version", "name", "cells", "description"}
+RECIPE_KEYS = {"format", "version", "name", "pitch_m", "type", "seeds", "solve_time_s", "solver"}
+SEED_KEYS = {"order", "shape", "cells", "foot_face", "config", "foot_rot", "support", "arrival"}
+
+
+class FormatError(ValueError):
+    """A file that is not a valid shape or recipe; nothing of it was loaded."""
+
+    def __init__(self, field: str, message: str, seed: int | None = None) -> None:
+        where = f"{field}: " if field else ""
+        which = f"seed {seed}: " if seed is not None else ""
+        super().__init__(f"{which}{where}{message}")
+        self.field = field
+        self.seed = seed
+        self.message = message
+
+
+# ---------------------------------------------------------------- small typed readers
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _int(v, field: str, lo: int, hi: int, seed: int | None = None) -> int:
+    if not _is_int(v):
+        raise FormatError(field, f"must be an integer, got {_kind(v)}", seed)
+    if not lo <= v <= hi:
+        raise FormatError(field, f"must be between {lo} and {hi}, got {_short(v)}", seed)
+    return v
+
+
+def _str(v, field: str, max_len: int = MAX_NAME, seed: int | None = None) -> str:
+    if not isinstance(v, str):
+        raise FormatError(field, f"must be a string, got {_kind(v)}", seed)
+    if not 0 < len(v) <= max_len:
+        raise FormatError(field, f"must be 1 to {max_len} characters", seed)
+    return v
+
+
+def _list(v, field: str, lo: int, hi: int, seed: int | None = None) -> list:
+    if not isinstance(v, list):
+        raise FormatError(field, f"must be a list, got {_kind(v)}", seed)
+    if not lo <= len(v) <= hi:
+        raise FormatError(
+            field,
+            f"must have {lo}" + (f" to {hi}" if hi != lo else "") + f" entries, got {len(v)}",
+            seed,
+        )
+    return v
+
+
+def _obj(v, field: str, keys: set[str], required: set[str], seed: int | None = None) -> dict:
+    if not isinstance(v, dict):
+        raise FormatError(field, f"must be an object, got {_kind(v)}", seed)
+    for k in sorted(required - v.keys()):
+        raise FormatError(_join(field, k), "is missing", seed)
+    for k in sorted(v.keys() - keys, key=str):
+        raise FormatError(_join(field, str(k)[:40]), "is not a known field", seed)
+    return v
+
+
+def _cell(v, field: str, seed: int | None = None) -> tuple[int, int, int]:
+    _list(v, field, 3, 3, seed)
+    i = _int(v[0], f"{field}[0]", -MAX_COORD, MAX_COORD, seed)
+    j = _int(v[1], f"{field}[1]", -MAX_COORD, MAX_COORD, seed)
+    k = _int(v[2], f"{field}[2]", 0, MAX_COORD, seed)
+    return (i, j, k)
+
+
+def _join(field: str, key: str) -> str:
+    return f"{field}.{key}" if field else key
+
+
+def _kind(v) -> str:
+    return {
+        bool: "a boolean",
+        int: "an integer",
+        float: "a number",
+        str: "a string",
+        list: "a list",
+        dict: "an object",
+        type(None): "null",
+    }.get(type(v), type(v).__name__)
+
+
+def _short(v) -> str:
+    s = repr(v)
+    return s if len(s) <= 30 else s[:27] + "..."
+
+
+def _header(obj, fmt: str, keys: set[str], required: set[str]) -> dict:
+    if not isinstance(obj, dict):
+        raise FormatError("", f"a {fmt} file is a JSON object, got {_kind(obj)}")
+    if obj.get("format") != fmt:
+        raise FormatError("format", f"must be {fmt!r}, got {_short(obj.get('format'))}")
+    if not _is_int(obj.get("version")) or obj["version"] != VERSION:
+        raise FormatError(
+            "version",
+            f"version {_short(obj.get('version'))} is not supported "
+            f"(this program reads version {VERSION})",
+        )
+    return _obj(obj, "", keys, required)
+
+
+# ---------------------------------------------------------------- shapes
+
+
+def shape_to_json(name: str, cells, description: str | None = None) -> dict:
+    """A shape file object for ``cells`` (kept in the given order)."""
+    out = {"format": SHAPE_FORMAT, "version": VERSION, "name": name}
+    if description:
+        out["description"] = description
+    out["cells"] = [[int(c[0]), int(c[1]), int(c[2])] for c in cells]
+    return out
+
+
+def shape_from_json(obj) -> tuple[str, list[tuple[int, int, int]]]:
+    """(name, cells) of a shape file object; FormatError when anything is wrong."""
+    obj = _header(obj, SHAPE_FORMAT, SHAPE_KEYS, {"format", "version", "name", "cells"})
+    name = _str(obj["name"], "name")
+    if "description" in obj:
+        _str(obj["description"], "description", 2000)
+    raw = _list(obj["cells"], "cells", 1, MAX_CELLS)
+    cells = [_cell(c, f"cells[{n}]") for n, c in enumerate(raw)]
+    seen: dict[tuple[int, int, int], int] = {}
+    for n, c in enumerate(cells):
+        if c in seen:
+            raise FormatError(
+                f"cells[{n}]", f"cell {list(c)} is listed twice (also cells[{seen[c]}])"
+            )
+        seen[c] = n
+    return name, cells
+
+
+def shape_description(obj) -> str:
+    """The optional description of a (valid) shape file object."""
+    return obj.get("description", "") if isinstance(obj, dict) else ""
+
+
+# ---------------------------------------------------------------- recipes
+
+
+def recipe_to_json(recipe: Recipe) -> dict:
+    return {
+        "format": RECIPE_FORMAT,
+        "version": VERSION,
+        "name": recipe.name,
+        "pitch_m": recipe.pitch_m,
+        "type": recipe.type_name,
+        "solver": recipe.solver,
+        "solve_time_s": recipe.solve_time_s,
+        "seeds": [
+            {
+                "order": s.order,
+                "shape": s.shape,
+                "cells": [list(c) for c in s.cells],
+                "foot_face": list(s.foot_face),
+                "config": s.config,
+                "foot_rot": s.foot_rot,
+                "support": s.support,
+                "arrival": s.arrival,
+            }
+            for s in recipe.seeds
+        ],
+    }
+
+
+def _seed(v, n: int) -> Seed:
+    f = f"seeds[{n}]"
+    _obj(v, f, SEED_KEYS, SEED_KEYS, n)
+    order = _int(v["order"], f"{f}.order", 0, MAX_CELLS, n)
+    if order != n:
+        raise FormatError(f"{f}.order", f"must be {n} (seeds are listed in build order)", n)
+    shape = v["shape"]
+    if shape not in SHAPES:
+        raise FormatError(
+            f"{f}.shape", f"must be one of {', '.join(SHAPES)}, got {_short(shape)}", n
+        )
+    cells = tuple(
+        _cell(c, f"{f}.cells[{i}]", n)
+        for i, c in enumerate(_list(v["cells"], f"{f}.cells", 4, 4, n))
+    )
+    face = _list(v["foot_face"], f"{f}.foot_face", 3, 3, n)
+    face_t = tuple(_int(x, f"{f}.foot_face[{i}]", -1, 1, n) for i, x in enumerate(face))
+    if sum(abs(x) for x in face_t) != 1:
+        raise FormatError(f"{f}.foot_face", "must be a unit axis vector such as [0, 0, -1]", n)
+    return Seed(
+        order=order,
+        shape=shape,
+        cells=cells,
+        foot_face=face_t,
+        config=_int(v["config"], f"{f}.config", 0, N_CONFIGS - 1, n),
+        foot_rot=_int(v["foot_rot"], f"{f}.foot_rot", 0, N_ROTATIONS - 1, n),
+        support=_int(v["support"], f"{f}.support", -1, n - 1, n),
+        arrival=_int(v["arrival"], f"{f}.arrival", 0, N_CONFIGS - 1, n),
+    )
+
+
+def recipe_from_json(obj, shape_cells: Sequence | None = None) -> Recipe:
+    """The Recipe of a recipe file object, checked to be buildable; FormatError otherwise.
+
+    ``shape_cells``, when given, must be exactly the cells the recipe covers.
+    """
+    obj = _header(
+        obj, RECIPE_FORMAT, RECIPE_KEYS, {"format", "version", "name", "pitch_m", "type", "seeds"}
+    )
+    name = _str(obj["name"], "name")
+    pitch = obj["pitch_m"]
+    if not isinstance(pitch, (int, float)) or isinstance(pitch, bool) or not math.isfinite(pitch):
+        raise FormatError("pitch_m", f"must be a number, got {_kind(pitch)}")
+    if abs(pitch - PITCH_M) > 1e-9:
+        raise FormatError("pitch_m", f"must be {PITCH_M} (the Roombots grid), got {_short(pitch)}")
+    type_name = obj["type"]
+    if type_name not in TYPE_NAMES:
+        raise FormatError(
+            "type", f"must be one of {', '.join(TYPE_NAMES)}, got {_short(type_name)}"
+        )
+    solve_time = obj.get("solve_time_s", 0.0)
+    if (
+        not isinstance(solve_time, (int, float))
+        or isinstance(solve_time, bool)
+        or not math.isfinite(solve_time)
+        or not 0 <= solve_time <= 1e6
+    ):
+        raise FormatError("solve_time_s", "must be a number of seconds >= 0")
+    solver = _str(obj["solver"], "solver", 100) if "solver" in obj else "cp-sat"
+    raw = _list(obj["seeds"], "seeds", 1, MAX_CELLS // 4)
+    seeds = tuple(_seed(v, n) for n, v in enumerate(raw))
+    problems = verify_seeds(type_name, seeds, shape_cells)
+    if problems:
+        p = problems[0]
+        raise FormatError(p.field, p.message, p.seed)
+    return Recipe(name, type_name, float(pitch), seeds, float(solve_time), solver)
+
+
+# ---------------------------------------------------------------- files
+
+
+def _reject_constant(name: str):
+    raise ValueError(f"{name} is not allowed")
+
+
+def load_json_file(path) -> object:
+    """Parse a JSON file, refusing big files, NaN/Infinity and absurd nesting (FormatError)."""
+    try:
+        size = os.path.getsize(path)
+    except OSError as exc:
+        raise FormatError("", f"cannot read {path}: {exc.strerror or exc}") from None
+    if size > MAX_FILE_BYTES:
+        raise FormatError("", f"file is {size} bytes, more than the {MAX_FILE_BYTES} allowed")
+    try:
+        with open(path, encoding="utf-8") as fh:
+            text = fh.read()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise FormatError("", f"cannot read {path}: {exc}") from None
+    return loads(text)
+
+
+def loads(text: str) -> object:
+    """json.loads with the same refusals as load_json_file."""
+    if len(text) > MAX_FILE_BYTES:
+        raise FormatError("", f"text is longer than the {MAX_FILE_BYTES} characters allowed")
+    try:
+        return json.loads(text, parse_constant=_reject_constant)
+    except json.JSONDecodeError as exc:
+        raise FormatError(
+            "", f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
+        ) from None
+    except (ValueError, RecursionError) as exc:
+        raise FormatError("", f"not acceptable JSON: {exc}") from None
+
+
+def load_shape_file(path) -> tuple[str, list[tuple[int, int, int]]]:
+    return shape_from_json(load_json_file(path))
+
+
+def load_recipe_file(path, shape_cells: Sequence | None = None) -> Recipe:
+    return recipe_from_json(load_json_file(path), shape_cells)
+
+
+def dump_json(obj: dict) -> str:
+    """Compact but readable file text: one cell or seed per line."""
+    if obj.get("format") == SHAPE_FORMAT:
+        head = {k: v for k, v in obj.items() if k != "cells"}
+        body = ",\n".join("    " + json.dumps(c) for c in obj["cells"])
+        return json.dumps(head, indent=2)[:-2] + ',\n  "cells": [\n' + body + "\n  ]\n}\n"
+    head = {k: v for k, v in obj.items() if k != "seeds"}
+    body = ",\n".join("    " + json.dumps(s) for s in obj["seeds"])
+    return json.dumps(head, indent=2)[:-2] + ',\n  "seeds": [\n' + body + "\n  ]\n}\n"
+
+
+def save_json_file(path, obj: dict) -> None:
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.write(dump_json(obj))

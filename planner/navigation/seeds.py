@@ -1,0 +1,201 @@
+"""What a recipe's seed asks of an arriving metamodule: the poses it may arrive in and fold from."""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+
+import numpy as np
+
+from planner.geometry.kinematics import FOOT, HEAD
+from planner.geometry.lattice import ROTATIONS
+from planner.navigation.approach import expand
+from planner.navigation.moves import (
+    END_FACE,
+    MetamoduleState,
+    _rotated_cells,
+    generate_moves,
+)
+from planner.navigation.occupancy import OccupancyGrid
+
+
+@functools.cache
+def fold_targets(type_name: str, cells: tuple, foot_face: tuple) -> dict[tuple[int, int], tuple]:
+    """For a seed's cells (foot first) and foot face: every (fixed end, rotation) of a
+    metamodule standing on the seed's foot connector from which some configuration covers the
+    seed's cells in order, and those configurations."""
+    want = np.asarray(cells, dtype=np.int64)
+    rel = want - want[0]
+    out: dict[tuple[int, int], tuple] = {}
+    for end in (FOOT, HEAD):
+        for rot in range(24):
+            if not (ROTATIONS[rot] @ END_FACE[end] == np.asarray(foot_face)).all():
+                continue
+            c = _rotated_cells(type_name, end, rot)
+            ordered = c if end == FOOT else c[:, ::-1]
+            match = np.flatnonzero((ordered == rel).all(axis=(1, 2)))
+            if len(match):
+                out[(end, rot)] = tuple(int(m) for m in match)
+    return out
+
+
+def fold_plan(state, grid, targets, cache: dict | None = None) -> tuple | None:
+    """How to fold a metamodule standing on a seed's connector into one of ``targets``.
+
+    Returns (moves, index, final): move ``index`` of ``moves`` either is the fold (final) or a
+    turn, foot kept, into a configuration from which the fold's cloud is free; (None, None,
+    True) when the metamodule already stands in one of ``targets``. Clouds are
+    symmetric, so the configurations that fold into b are those reachable from b (``cache``
+    keeps those per folded state while ``grid`` does not change). None when no fold of at most
+    two transitions is free in ``grid``.
+    """
+    targets = np.asarray(targets, dtype=np.int64)
+    if state.config in targets:
+        return None, None, True  # it arrived in the seed's configuration: nothing to fold
+    direct = generate_moves(state, grid, targets=targets, require_landing=False)
+    if len(direct):
+        return direct, 0, True
+    cache = {} if cache is None else cache
+    entry = set()
+    for b in targets.tolist():
+        folded = MetamoduleState(state.type_name, b, state.fixed_end, state.rot, state.cell)
+        if folded not in cache:
+            back = generate_moves(folded, grid, require_landing=False)
+            cache[folded] = dict(zip(back.target.tolist(), back.duration_s.tolist(), strict=True))
+        entry |= set(cache[folded])
+    if not entry:
+        return None
+    here = generate_moves(state, grid, targets=np.array(sorted(entry)), require_landing=False)
+    if not len(here):
+        return None
+    return here, int(np.argmin(here.duration_s)), False
+
+
+def structure_grid(cells: tuple, earlier: tuple, margin: int) -> OccupancyGrid:
+    """A connector floor around a seed with the ``earlier`` seeds' cells in place (dockable)."""
+    every = np.array(list(cells) + list(earlier), dtype=np.int64)
+    grid = OccupancyGrid.around(every, margin=margin)
+    lo, hi = grid.lo, grid.lo + grid.shape
+    grid.set_floor(int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1]))
+    if earlier:
+        grid.add(np.array(earlier, dtype=np.int64), dockable=True)
+    return grid
+
+
+@functools.cache
+def foldable_poses(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple) -> dict:
+    """fold_targets restricted to the arrival poses from which the seed's cells can be folded
+    into with the ``earlier`` seeds' cells already in place (and nothing else around)."""
+    grid = structure_grid(cells, earlier, margin=6)
+    foot = tuple(int(v) for v in cells[0])
+    out = {}
+    for (end, rot), targets in fold_targets(type_name, cells, foot_face).items():
+        for b in targets:
+            folded = MetamoduleState(type_name, b, end, rot, foot)
+            if len(generate_moves(folded, grid, require_landing=False)):
+                out[(end, rot)] = targets
+                break
+    return out
+
+
+MAP_MARGIN = 3
+"""The approach map covers fixed-end cells within this many cells (x, y) of the seed's cells."""
+MAP_HEADROOM = 3
+"""... and up to this many cells above the highest cell of the seed and the earlier seeds."""
+
+
+def approach_map(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple) -> dict:
+    """approach_states' distances: pose -> fewest steps to an arrival pose."""
+    return approach_states(type_name, cells, foot_face, earlier)[0]
+
+
+MAP_VERSION = "approach-v1"
+
+
+@functools.cache
+def approach_states(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple):
+    """_approach_states, cached on disk beside the cloud tables (a map takes seconds to build
+    and a recipe's maps are the same every run)."""
+    from planner.geometry.clouds import cache_dir, cached_pickle, kinematics_key
+    from planner.navigation.approach import PER_POSE
+
+    blob = repr(
+        (
+            MAP_VERSION,
+            MAP_MARGIN,
+            MAP_HEADROOM,
+            PER_POSE,
+            kinematics_key(type_name),
+            type_name,
+            cells,
+            foot_face,
+            tuple(sorted(earlier)),
+        )
+    )
+    path = cache_dir() / "approach" / (hashlib.sha256(blob.encode()).hexdigest()[:24] + ".pkl")
+    return cached_pickle(path, lambda: _approach_states(type_name, cells, foot_face, earlier))
+
+
+def _approach_states(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple):
+    """(distances, configurations). Distances: fewest caterpillar steps from a fixed-end pose (end, rotation, cell) to an arrival pose on
+    the seed's connector, with the ``earlier`` seeds in place and nothing else around.
+
+    A breadth-first search outward from the arrival poses in their fold-ready configurations,
+    over feasible moves (landing on a connector, collision cloud free of the structure: clouds
+    are symmetric, so a step found outward can be taken inward), one representative
+    configurations per pose (approach.PER_POSE; configurations[pose] holds them: from one of them
+    a step to a pose one closer is free). It covers every pose reachable within MAP_MARGIN cells of the seed
+    (poses found just outside are kept, not expanded). Computed once per seed and cached; a
+    recipe may carry it, a controller only reads it. Arrival poses map to 0.
+    """
+    every = np.array(list(cells) + list(earlier), dtype=np.int64)
+    grid = structure_grid(cells, earlier, margin=MAP_MARGIN + 4)
+    seed = np.asarray(cells, dtype=np.int64)
+    lo = seed.min(axis=0) - MAP_MARGIN
+    hi = seed.max(axis=0) + MAP_MARGIN
+    top = int(every[:, 2].max()) + MAP_HEADROOM
+    foot = tuple(int(v) for v in cells[0])
+    poses = foldable_poses(type_name, cells, foot_face, earlier)
+    dist: dict[tuple, int] = {(e, r, foot): 0 for (e, r) in poses}
+    # the fold-ready states: the seed's own configurations, or one turn (foot kept) from them
+    front: list[MetamoduleState] = []
+    for (e, r), targets in poses.items():
+        good = set(targets)
+        for b in targets:
+            folded = MetamoduleState(type_name, b, e, r, foot)
+            good |= set(generate_moves(folded, grid, require_landing=False).target.tolist())
+        front += [MetamoduleState(type_name, b, e, r, foot) for b in sorted(good)]
+    # visited poses in a dense array over the grid box: most landings of a step are poses
+    # already found, and only the new ones need their collision clouds checked
+    seen = np.zeros((2, 24, *(int(v) for v in grid.shape)), dtype=bool)
+    for e, r, c in dist:
+        seen[(e, r, *(np.asarray(c) - grid.lo))] = True
+    front = {
+        e: (
+            np.array([q.rot for q in front if q.fixed_end == e], dtype=np.int64),
+            np.array([q.cell for q in front if q.fixed_end == e], dtype=np.int64).reshape(-1, 3),
+            np.array([q.config for q in front if q.fixed_end == e], dtype=np.int64),
+        )
+        for e in (FOOT, HEAD)
+    }
+    held: dict[tuple, list] = {}
+    depth = 0
+    while any(len(f[0]) for f in front.values()):
+        depth += 1
+        found = {}
+        for e, (rots, at, configs) in front.items():
+            if depth > 1:
+                keep = (
+                    (at[:, :2] >= lo[:2]).all(axis=1)
+                    & (at[:, :2] <= hi[:2]).all(axis=1)
+                    & (at[:, 2] <= top)
+                )
+                rots, at, configs = rots[keep], at[keep], configs[keep]
+            found[1 - e] = expand(type_name, e, rots, at, configs, grid, seen)
+        for e, (rots, at, cfg) in found.items():
+            for r, c, b in zip(rots.tolist(), at.tolist(), cfg.tolist(), strict=True):
+                key = (e, r, (c[0], c[1], c[2]))
+                dist[key] = depth
+                held.setdefault(key, []).append(b)
+        front = found
+    return dist, {k: tuple(v) for k, v in held.items()}

@@ -1,0 +1,178 @@
+"""Order the seeds of a cover so that every stage is supported and every seed can be folded into.
+
+Rules for seed s to be placed next (the placed set P grows one seed at a time):
+
+1. support: s's foot rests on the floor or on a cell of a seed in P (so every stage is connected
+   to the floor through feet);
+2. fold-in: s has an arrival (recipes_arrivals) whose head rests on the floor or on P and whose
+   pose and a -> b collision cloud miss P;
+3. way in: that arrival pose lies in free space connected to the open space around the structure
+   (a flood fill over the free cells of the structure's bounding box grown by a margin, from the
+   box's sides and top). This is cheap and guarantees only that the pose is not sealed in a
+   cavity; the walk there is the reconfiguration controller's job;
+4. bottom up: no placed seed has a cell above one of s's cells in the same column (x, y). A
+   seed under an overhang is reached only through a tunnel one cell high: in a room of cube
+   stools one lying flat under the arm of an L placed before it had a way in by the flood fill
+   but an approach map of 28 poses, none on the floor, and the metamodule that took it could
+   not fold in.
+
+Placing a seed gives others support and heads a place to rest, but it can only take arrivals and
+ways in away. So the search is depth first and prefers the seed whose cells seal no other seed
+(take away all its remaining arrivals), then the seed with the fewest arrivals left, then the
+lowest index; it backtracks as soon as some unplaced seed has no arrival left, and is bounded by
+a node budget and the deadline.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.recipes.arrivals import Arrivals
+from planner.recipes.wayin import OpenSpace, WayIn
+
+
+@dataclass(frozen=True)
+class OrderResult:
+    order: tuple[int, ...]
+    """Seed indices in build order (empty when no order was found)."""
+    arrival: tuple[int, ...]
+    """Arrival configuration chosen for each seed of ``order``."""
+    stuck: tuple[int, ...]
+    """When no order was found: seeds left unplaced at the deepest point of the search."""
+    timed_out: bool
+
+
+class _ArrivalTable:
+    """Every arrival of every seed in flat arrays, with a count of placed cells blocking each."""
+
+    def __init__(self, n_cells: int, arrivals: list[Arrivals]) -> None:
+        sizes = np.array([len(a.config) for a in arrivals], dtype=np.int64)
+        self.base = np.concatenate([[0], np.cumsum(sizes)])
+        self.seed_of = np.repeat(np.arange(len(arrivals)), sizes)
+        self.need = np.concatenate([a.need_cell for a in arrivals] + [np.empty(0, np.int64)])
+        flat_ids = [
+            np.repeat(self.base[s] + np.arange(len(a.config)), np.diff(a.block_ptr))
+            for s, a in enumerate(arrivals)
+        ]
+        ids = np.concatenate(flat_ids + [np.empty(0, np.int64)])
+        cells = np.concatenate([a.block_idx for a in arrivals] + [np.empty(0, np.int64)])
+        order = np.argsort(cells, kind="stable")
+        self.hit_ids = ids[order]
+        self.hit_ptr = np.searchsorted(cells[order], np.arange(n_cells + 1))
+        self.count = np.zeros(len(self.seed_of), dtype=np.int64)
+
+    def hits(self, cell: int) -> np.ndarray:
+        """Flat ids of the arrivals that need ``cell`` free."""
+        return self.hit_ids[self.hit_ptr[cell] : self.hit_ptr[cell + 1]]
+
+
+def order_seeds(
+    cells: np.ndarray,
+    seed_cells: np.ndarray,
+    support: np.ndarray,
+    arrivals: list[Arrivals],
+    deadline: float,
+    max_nodes: int | None = None,
+) -> OrderResult:
+    """A build order of the seeds (``seed_cells`` (S, 4) cell indices, ``support`` (S,) cell
+    index or -1 for the floor), or the seeds it got stuck on."""
+    n_seeds = len(seed_cells)
+    n_cells = len(cells)
+    owner = np.full(n_cells, -1, dtype=np.int64)
+    for s, row in enumerate(seed_cells):
+        owner[row] = s
+    parent = np.array([owner[c] if c >= 0 else -1 for c in support.tolist()], dtype=np.int64)
+    # over[s, t]: seed t has a cell above a cell of seed s in the same column (rule 4)
+    v = np.asarray(cells, dtype=np.int64)
+    over = np.zeros((n_seeds, n_seeds), dtype=bool)
+    for s_i, row in enumerate(seed_cells.tolist()):
+        for t_i, other in enumerate(seed_cells.tolist()):
+            if s_i != t_i:
+                a, b = v[row], v[other]
+                same = (a[:, None, :2] == b[None, :, :2]).all(axis=2)
+                over[s_i, t_i] = (same & (b[None, :, 2] > a[:, None, 2])).any()
+    space = OpenSpace(np.asarray(cells, dtype=np.int64))
+    table = _ArrivalTable(n_cells, arrivals)
+    seed_hits = [np.concatenate([table.hits(c) for c in row]) for row in seed_cells.tolist()]
+    max_nodes = max_nodes if max_nodes is not None else 20 * n_seeds + 50
+    placed = np.zeros(n_cells + 1, dtype=bool)
+    placed[-1] = True  # need == -1 (the floor) always holds
+    done_seed = np.zeros(n_seeds + 1, dtype=bool)
+    done_seed[-1] = True  # parent == -1 (the floor) is always there
+    # the deepest dead end seen: (seeds left, the seeds that could not go on there)
+    best_stuck: list[tuple[int, tuple[int, ...]]] = [(n_seeds + 1, tuple(range(n_seeds)))]
+    nodes = [0]
+    timed_out = [False]
+    done: list[int] = []
+    chosen: list[int] = []
+
+    def place(s: int, sign: int) -> None:
+        for c in seed_cells[s].tolist():
+            table.count[table.hits(c)] += sign
+        placed[seed_cells[s]] = sign > 0
+        done_seed[s] = sign > 0
+
+    def dfs() -> bool:
+        if len(done) == n_seeds:
+            return True
+        nodes[0] += 1
+        if nodes[0] > max_nodes or time.perf_counter() > deadline:
+            timed_out[0] = time.perf_counter() > deadline
+            return False
+        rest = ~done_seed[:n_seeds]
+        alive = table.count == 0
+        n_alive = np.bincount(table.seed_of, weights=alive, minlength=n_seeds)
+        overhung = (over & done_seed[:n_seeds][None, :]).any(axis=1)
+        dead = rest & ((n_alive == 0) | overhung)
+        if dead.any():
+            if int(rest.sum()) < best_stuck[0][0]:
+                best_stuck[0] = (int(rest.sum()), tuple(np.flatnonzero(dead).tolist()))
+            return False
+        valid = alive & placed[table.need]
+        n_valid = np.bincount(table.seed_of, weights=valid, minlength=n_seeds)
+        ready_ids = np.flatnonzero(rest & done_seed[parent] & (n_valid > 0))
+        if not len(ready_ids):
+            if int(rest.sum()) < best_stuck[0][0]:
+                best_stuck[0] = (int(rest.sum()), tuple(np.flatnonzero(rest).tolist()))
+            return False
+        ready = []
+        for s in ready_ids.tolist():
+            # seeds whose every remaining arrival needs one of s's cells free: s would seal them
+            h = seed_hits[s]
+            h = h[alive[h]]
+            per_q = np.bincount(table.seed_of[h], minlength=n_seeds)
+            sealed = rest & ((per_q == n_alive) | over[:, s])
+            sealed[s] = False
+            ready.append((int(sealed.sum()), int(n_valid[s]), s))
+        ready.sort()
+        way_in = WayIn(space, placed[:n_cells])
+        for _, _, s in ready:
+            lo, hi = table.base[s], table.base[s + 1]
+            way = next(
+                (
+                    int(i)
+                    for i in np.flatnonzero(valid[lo:hi])
+                    if way_in.reachable(arrivals[s].cells[i])
+                ),
+                None,
+            )
+            if way is None:
+                continue
+            done.append(s)
+            chosen.append(arrivals[s].config[way])
+            place(s, +1)
+            if dfs():
+                return True
+            place(s, -1)
+            done.pop()
+            chosen.pop()
+            if nodes[0] > max_nodes or timed_out[0]:
+                return False
+        return False
+
+    if dfs():
+        return OrderResult(tuple(done), tuple(chosen), (), False)
+    return OrderResult((), (), best_stuck[0][1], timed_out[0])

@@ -1,0 +1,226 @@
+"""The job kinds the studio runs: assembly and gait optimisation, as adapters over planner/sim.
+
+Each takes JSON parameters and a JobContext, reports progress through it, and returns a JSON
+result. A missing engine makes the job fail with a message naming the missing module.
+
+An assembly job streams its poses while it runs (``ctx.stream``), first a header, then items:
+
+- lattice world: ``{"stream": "lattice", "type", "starts"}``, then ``{"record": <the
+  TransitionRecord as JSON>}`` as each transition is computed;
+- MuJoCo world: ``{"stream": "frames", "type", "parts", "starts"}``, then ``{"frame": (time s,
+  pos (P, 3) m, quat (P, 4) w x y z)}`` for each frame of sim's pose stream (numpy arrays).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+from typing import Any
+
+from studio.core import service
+from studio.core.jobs import Cancelled, JobContext, JobManager
+
+WORLDS = ("lattice", "mujoco")
+MUJOCO_MODULE = "sim.assembly.world"
+"""Where sim's physical assembly world lives (run_mujoco_assembly, issue 6)."""
+
+
+def mujoco_world_available() -> bool:
+    try:
+        return hasattr(
+            service._module(MUJOCO_MODULE, "the MuJoCo assembly world"),  # noqa: SLF001
+            "run_mujoco_assembly",
+        )
+    except Exception:  # noqa: BLE001 - a module that fails to import is not usable
+        return False
+
+
+IN_PROCESS = os.environ.get("ROOMBOTS_STUDIO_JOBS_IN_PROCESS") == "1"
+"""Run lattice assembly jobs in the studio's own process (thread) instead of a forked child."""
+
+
+class _PipeContext:
+    """The JobContext a forked child sees: reports go up the pipe, cancel comes down it."""
+
+    def __init__(self, conn: Any) -> None:
+        self.conn = conn
+        self._cancelled = False
+
+    @property
+    def cancelled(self) -> bool:
+        if not self._cancelled and self.conn.poll():
+            self._cancelled = self.conn.recv() == "cancel"
+        return self._cancelled
+
+    def progress(self, fraction: float, message: str = "", data: Any = None) -> None:
+        if self.cancelled:
+            raise Cancelled()
+        self.conn.send(("progress", fraction, message, data))
+
+    def stream(self, item: Any) -> None:
+        if self.cancelled:
+            raise Cancelled()
+        self.conn.send(("stream", item))
+
+
+CHILD_NICE = int(os.environ.get("ROOMBOTS_STUDIO_CHILD_NICE", "10"))
+"""The planner child runs this much nicer than the studio: on 2 cores its loop took the core
+that the player thread needed, and the poses left in bursts (gaps up to 0.35 s while computing)."""
+
+
+def _child(params: dict[str, Any], conn: Any) -> None:
+    with contextlib.suppress(OSError):  # not allowed here: run at the studio's priority
+        os.nice(CHILD_NICE)
+    try:
+        out = _assembly(params, _PipeContext(conn))  # type: ignore[arg-type]
+    except Cancelled:
+        conn.send(("cancelled",))
+    except BaseException as exc:  # noqa: BLE001 - reported to the parent, which raises it
+        conn.send(("error", type(exc).__name__, str(exc), isinstance(exc, service.BadInput)))
+    else:
+        conn.send(("done", out))
+    conn.close()
+
+
+def _in_child(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
+    """Run the assembly in a forked child (it inherits the studio's warm planner caches), so the
+    planner does not share this process's interpreter lock with viser's websocket sender while
+    poses stream; its reports reach ``ctx`` here, cancellation kills it."""
+    mp = multiprocessing.get_context("fork")
+    here, there = mp.Pipe()
+    child = mp.Process(target=_child, args=(params, there), daemon=True)
+    child.start()
+    there.close()
+    try:
+        while True:
+            if ctx.cancelled:
+                raise Cancelled()
+            if not here.poll(0.05):
+                if not child.is_alive() and not here.poll():
+                    raise RuntimeError(f"the assembly process ended ({child.exitcode})")
+                continue
+            msg = here.recv()
+            if msg[0] == "progress":
+                ctx.progress(*msg[1:])
+            elif msg[0] == "stream":
+                ctx.stream(msg[1])
+            elif msg[0] == "done":
+                return msg[1]
+            elif msg[0] == "cancelled":
+                raise Cancelled()
+            else:
+                _, name, text, bad = msg
+                raise (service.BadInput if bad else RuntimeError)(
+                    text if bad else f"{name}: {text}"
+                )
+    finally:
+        if child.is_alive():
+            child.kill()
+        child.join(timeout=5)
+        here.close()
+
+
+def assembly_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
+    """params: recipe (a recipe document), strategy, world, seed. Result: figures + trace.
+
+    The lattice world runs in a forked child process (``_in_child``) unless
+    ``ROOMBOTS_STUDIO_JOBS_IN_PROCESS=1``; the MuJoCo world runs here."""
+    if params.get("world", "lattice") == "lattice" and not IN_PROCESS:
+        return _in_child(params, ctx)
+    return _assembly(params, ctx)
+
+
+def _assembly(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
+    recipe = service.recipe_from_json(params["recipe"])
+    asm = service._module("planner.worlds.assemble", "assembly")  # noqa: SLF001
+    from planner.worlds.lattice import state_json
+
+    world = params.get("world", "lattice")
+    if world not in WORLDS:
+        raise service.BadInput(f"world must be one of {', '.join(WORLDS)}, got {world!r}")
+    strategy = str(params.get("strategy", "greedy"))
+    seed = int(params.get("seed", 0))
+    recipe, recipe_changed = _buildable(recipe, ctx)
+    starts = asm.default_starts(recipe)
+    fraction = [0.0]
+
+    def progress(*args: Any, **kwargs: Any) -> None:
+        fraction[0], message, data = service.assembly_progress_args(args, kwargs)
+        ctx.progress(fraction[0], message, data)
+
+    if world == "lattice":
+        ctx.stream(
+            {
+                "stream": "lattice",
+                "type": recipe.type_name,
+                "starts": [state_json(s) for s in starts],
+            }
+        )
+        result = asm.run_assembly(
+            recipe,
+            strategy=strategy,
+            seed=seed,
+            starts=starts,
+            progress=progress,
+            on_transition=lambda rec: ctx.stream({"record": rec.as_json()}),
+            reorder=False,
+        )
+    else:
+        mj = service._module(MUJOCO_MODULE, "the MuJoCo assembly world")  # noqa: SLF001
+        from planner.geometry.metamodule import PART_NAMES
+
+        filled = [0]
+
+        def on_frame(frame: Any) -> None:
+            for ev in getattr(frame, "events", ()):
+                if ev.get("kind") == "seed_filled":
+                    filled[0] += 1
+                    progress(filled[0], len(recipe.seeds), float(frame.time))
+            ctx.stream({"frame": (float(frame.time), frame.pos, frame.quat)})
+
+        ctx.stream(
+            {
+                "stream": "frames",
+                "type": recipe.type_name,
+                "parts": [p.split(".")[-1] for _ in starts for p in PART_NAMES],
+                "starts": [state_json(s) for s in starts],
+            }
+        )
+        result = mj.run_mujoco_assembly(recipe, strategy, seed, starts=starts, on_frame=on_frame)
+    out = result.as_json(with_trace=True)
+    out["type"] = recipe.type_name
+    out["strategy"] = strategy
+    out["seed"] = seed
+    out["world"] = world
+    out["recipe_changed"] = recipe_changed
+    if recipe_changed:
+        out["recipe"] = service.recipe_to_json(recipe)
+    return out
+
+
+def _buildable(recipe: Any, ctx: JobContext) -> tuple[Any, bool]:
+    """The recipe in an order in which every seed can be reached from the floor; another
+    cover of the same cells when it has none (planner.recipes.for_assembly; minutes for a sofa with
+    an empty map cache, reported as progress)."""
+    rec = service._module("planner.recipes.for_assembly", "assembly recipes")  # noqa: SLF001
+    ctx.progress(0.0, "finding a build order (approach maps)")
+
+    def note(cover: int, message: str) -> None:
+        ctx.progress(0.0, f"the recipe's seeds cannot all be reached: {message}")
+
+    try:
+        return rec.buildable_recipe(recipe, progress=note)
+    except rec.RecipeError as exc:
+        raise service.BadInput(f"no buildable recipe: {exc}") from exc
+
+
+def gait_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
+    """params: robot, mode, particles, iterations, seed, duration (see service)."""
+    return service.run_gait_optimisation(params, ctx.progress)
+
+
+def register_default_kinds(jobs: JobManager) -> JobManager:
+    jobs.register("assembly", assembly_job)
+    jobs.register("gait", gait_job)
+    return jobs

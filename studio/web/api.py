@@ -1,0 +1,370 @@
+"""The studio's REST API (FastAPI, OpenAPI at /openapi.json, docs at /docs).
+
+Same operations as the UI: shapes and recipes (generate, validate, import, export), templates,
+the design library, assembly and gait jobs. Bad input answers 422 with a ``detail`` that names
+the problem; request bodies over ``max_body_bytes`` answer 413 before they are read whole.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from fastapi import FastAPI, HTTPException, Path, Query, Request
+from fastapi.responses import JSONResponse
+from pydantic import BaseModel, ConfigDict, Field
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+from planner.geometry.metamodule import TYPE_NAMES
+from studio.core import service
+from studio.core.job_kinds import mujoco_world_available
+from studio.core.jobs import FAILED, JobError, JobManager
+from studio.core.library import Library, LibraryError, NotFound
+
+MAX_BODY_BYTES = 2_000_000
+MAX_CELLS = 4000
+
+TypeName = Literal["PAR", "PER", "SRS", "SRZ"]
+assert set(TYPE_NAMES) == {"PAR", "PER", "SRS", "SRZ"}
+Coord = Annotated[int, Field(ge=-service.COORD_LIMIT, le=service.COORD_LIMIT)]
+CellT = Annotated[list[Coord], Field(min_length=3, max_length=3)]
+Cells = Annotated[list[CellT], Field(max_length=MAX_CELLS)]
+Name = Annotated[str, Field(min_length=1, max_length=120)]
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class ShapeIn(Strict):
+    name: Name = "design"
+    cells: Cells
+
+
+class GenerateIn(ShapeIn):
+    type: TypeName = "SRZ"
+    time_limit_s: Annotated[float, Field(gt=0, le=60)] = 5.0
+
+
+class DesignIn(Strict):
+    name: Name
+    cells: Cells
+    recipe: dict[str, Any] | None = None
+    gaits: list[dict[str, Any]] = []
+    places: list[dict[str, Any]] = []
+    overwrite: bool = False
+
+
+class DesignPatch(Strict):
+    name: Name | None = None
+    cells: Cells | None = None
+    recipe: dict[str, Any] | None = None
+    gaits: list[dict[str, Any]] | None = None
+    places: list[dict[str, Any]] | None = None
+
+
+class AssemblyIn(Strict):
+    recipe: dict[str, Any]
+    strategy: Annotated[str, Field(min_length=1, max_length=40)] = "greedy"
+    world: Literal["lattice", "mujoco"] = "lattice"
+    seed: Annotated[int, Field(ge=0, le=2**31 - 1)] = 0
+
+
+class GaitIn(Strict):
+    robot: Literal["module", "PAR", "PER", "SRS", "SRZ", "quad6", "design"] = "PER"
+    """"design": the structure built from ``recipe`` (studio.core.design_robot)."""
+    recipe: dict[str, Any] | None = None
+    mode: Literal["rotation", "hybrid-rotation", "oscillation", "hybrid"] = "hybrid"
+    optimizer: Literal["pso"] = "pso"
+    particles: Annotated[int, Field(ge=2, le=200)] = 12
+    iterations: Annotated[int, Field(ge=1, le=500)] = 20
+    seed: Annotated[int, Field(ge=0, le=2**31 - 1)] = 0
+    duration: Annotated[float, Field(ge=3.0, le=30.0)] = 6.0
+
+
+class BodyLimit:
+    """ASGI middleware: refuse request bodies larger than ``limit`` bytes with 413."""
+
+    def __init__(self, app: ASGIApp, limit: int) -> None:
+        self.app = app
+        self.limit = limit
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        for key, value in scope.get("headers", []):
+            if key == b"content-length" and value.isdigit() and int(value) > self.limit:
+                await JSONResponse(
+                    {"detail": f"request body larger than {self.limit} bytes"}, status_code=413
+                )(scope, receive, send)
+                return
+        seen = 0
+
+        async def limited() -> Message:
+            nonlocal seen
+            msg = await receive()
+            if msg["type"] == "http.request":
+                seen += len(msg.get("body", b""))
+                if seen > self.limit:
+                    raise _TooLarge()
+            return msg
+
+        try:
+            await self.app(scope, limited, send)
+        except _TooLarge:
+            await JSONResponse(
+                {"detail": f"request body larger than {self.limit} bytes"}, status_code=413
+            )(scope, receive, send)
+
+
+class _TooLarge(Exception):
+    pass
+
+
+def _bad(exc: Exception, status: int = 422) -> HTTPException:
+    return HTTPException(status_code=status, detail=str(exc))
+
+
+def _cells(cells: list[list[int]]) -> list[tuple[int, int, int]]:
+    try:
+        return service.parse_cells(cells)
+    except service.BadInput as exc:
+        raise _bad(exc) from exc
+
+
+def _jsonable(item: Any) -> Any:
+    """A stream item with numpy arrays as (rounded) lists."""
+    import numpy as np
+
+    if isinstance(item, dict):
+        return {k: _jsonable(v) for k, v in item.items()}
+    if isinstance(item, list | tuple):
+        return [_jsonable(v) for v in item]
+    if isinstance(item, np.ndarray):
+        return np.round(item.astype(np.float64), 5).tolist()
+    return item
+
+
+def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BODY_BYTES) -> FastAPI:
+    app = FastAPI(
+        title="Roombots Studio API",
+        version="1",
+        description="Design furniture from Roombots metamodules: recipes, library, jobs.",
+    )
+    app.state.library = library
+    app.state.jobs = jobs
+
+    @app.exception_handler(service.Unavailable)
+    async def _unavailable(_: Request, exc: service.Unavailable) -> JSONResponse:
+        return JSONResponse({"detail": str(exc)}, status_code=503)
+
+    @app.get("/api/health")
+    def health() -> dict[str, Any]:
+        return {"ok": True, "features": service.feature_status()}
+
+    # --- templates and shapes ---------------------------------------------------------------
+    @app.get("/api/templates")
+    def templates() -> list[str]:
+        return service.list_templates()
+
+    @app.get("/api/templates/{name}")
+    def template(name: Annotated[str, Path(max_length=80)]) -> dict[str, Any]:
+        try:
+            tname, cells = service.load_template(name)
+        except service.BadInput as exc:
+            raise _bad(exc, 404) from exc
+        return service.shape_to_json(tname, cells)
+
+    @app.post("/api/shapes/validate")
+    def validate_shape(body: ShapeIn) -> dict[str, Any]:
+        return service.shape_summary(_cells(body.cells))
+
+    @app.post("/api/shapes/export")
+    def export_shape(body: ShapeIn) -> dict[str, Any]:
+        return service.shape_to_json(body.name, _cells(body.cells))
+
+    @app.post("/api/shapes/import")
+    def import_shape(doc: dict[str, Any]) -> dict[str, Any]:
+        try:
+            name, cells = service.shape_from_json(doc)
+        except service.BadInput as exc:
+            raise _bad(exc) from exc
+        return {"name": name, "cells": [list(c) for c in cells], **service.shape_summary(cells)}
+
+    # --- recipes -----------------------------------------------------------------------------
+    @app.post("/api/recipes/generate")
+    def generate(body: GenerateIn) -> JSONResponse:
+        outcome = service.generate_recipe(
+            _cells(body.cells), body.type, time_limit_s=body.time_limit_s, name=body.name
+        )
+        if outcome.error and outcome.error.get("code") == "unavailable":
+            raise HTTPException(503, outcome.error["message"])
+        return JSONResponse(outcome.as_json(), status_code=200 if outcome.ok else 422)
+
+    @app.post("/api/recipes/validate")
+    def validate_recipe(doc: dict[str, Any]) -> dict[str, Any]:
+        try:
+            recipe = service.recipe_from_json(doc)
+        except service.BadInput as exc:
+            raise _bad(exc) from exc
+        return {
+            "ok": True,
+            "name": recipe.name,
+            "type": recipe.type_name,
+            "seeds": len(recipe.seeds),
+        }
+
+    @app.post("/api/recipes/import")
+    def import_recipe(doc: dict[str, Any]) -> dict[str, Any]:
+        try:
+            recipe = service.recipe_from_json(doc)
+        except service.BadInput as exc:
+            raise _bad(exc) from exc
+        cells = sorted({tuple(int(v) for v in c) for s in recipe.seeds for c in s.cells})
+        return {"recipe": service.recipe_to_json(recipe), "cells": [list(c) for c in cells]}
+
+    @app.post("/api/recipes/export")
+    def export_recipe(doc: dict[str, Any]) -> dict[str, Any]:
+        """Normalise a recipe document to the current file format (validating it)."""
+        try:
+            return service.recipe_to_json(service.recipe_from_json(doc))
+        except service.BadInput as exc:
+            raise _bad(exc) from exc
+
+    # --- library -----------------------------------------------------------------------------
+    @app.get("/api/designs")
+    def list_designs() -> list[dict[str, Any]]:
+        return [d.summary() for d in library.list()]
+
+    @app.post("/api/designs", status_code=201)
+    def save_design(body: DesignIn) -> dict[str, Any]:
+        try:
+            d = library.save(
+                body.name,
+                [list(c) for c in _cells(body.cells)],
+                body.recipe,
+                body.gaits,
+                body.places,
+                overwrite=body.overwrite,
+            )
+        except LibraryError as exc:
+            raise _bad(exc, 409 if "exists" in str(exc) else 422) from exc
+        return d.as_json()
+
+    @app.get("/api/designs/{design_id}")
+    def get_design(design_id: Annotated[int, Path(ge=1, le=2**62)]) -> dict[str, Any]:
+        try:
+            return library.get(design_id).as_json()
+        except NotFound as exc:
+            raise _bad(exc, 404) from exc
+
+    @app.patch("/api/designs/{design_id}")
+    def patch_design(
+        design_id: Annotated[int, Path(ge=1, le=2**62)], body: DesignPatch
+    ) -> dict[str, Any]:
+        fields = body.model_dump(exclude_unset=True)
+        if "cells" in fields and fields["cells"] is not None:
+            fields["cells"] = [list(c) for c in _cells(fields["cells"])]
+        for key in ("name", "cells", "gaits", "places"):
+            if key in fields and fields[key] is None:
+                raise HTTPException(422, f"{key} cannot be null")
+        try:
+            return library.update(design_id, **fields).as_json()
+        except NotFound as exc:
+            raise _bad(exc, 404) from exc
+        except LibraryError as exc:
+            raise _bad(exc, 409 if "exists" in str(exc) else 422) from exc
+
+    @app.delete("/api/designs/{design_id}", status_code=204)
+    def delete_design(design_id: Annotated[int, Path(ge=1, le=2**62)]) -> None:
+        try:
+            library.delete(design_id)
+        except NotFound as exc:
+            raise _bad(exc, 404) from exc
+
+    # --- jobs --------------------------------------------------------------------------------
+    def _submit(kind: str, params: dict[str, Any]) -> dict[str, Any]:
+        try:
+            return jobs.submit(kind, params).status()
+        except JobError as exc:
+            raise _bad(exc, 429 if "too many" in str(exc) else 422) from exc
+
+    @app.post("/api/jobs/assembly", status_code=202)
+    def start_assembly(body: AssemblyIn) -> dict[str, Any]:
+        strategies = service.assembly_strategies()
+        if body.strategy not in strategies:
+            raise HTTPException(
+                422, f"unknown strategy {body.strategy!r}; valid: {', '.join(strategies)}"
+            )
+        try:
+            service.recipe_from_json(body.recipe)
+        except service.BadInput as exc:
+            raise _bad(exc) from exc
+        if body.world == "mujoco" and not mujoco_world_available():
+            raise HTTPException(
+                422, "world 'mujoco' is not available in this build (sim.assembly.world is missing)"
+            )
+        return _submit("assembly", body.model_dump())
+
+    @app.post("/api/jobs/gait", status_code=202)
+    def start_gait(body: GaitIn) -> dict[str, Any]:
+        params = body.model_dump()
+        recipe = params.pop("recipe")
+        if body.robot == "design":
+            if recipe is None:
+                raise HTTPException(422, "robot 'design' needs a 'recipe' (a recipe document)")
+            try:
+                params["robot"], _ = service.design_robot(recipe, str(recipe.get("name", "design")))
+            except (service.BadInput, ValueError) as exc:
+                raise _bad(exc) from exc
+        elif recipe is not None:
+            raise HTTPException(422, "'recipe' is only for robot 'design'")
+        return _submit("gait", params)
+
+    @app.get("/api/jobs")
+    def list_jobs() -> list[dict[str, Any]]:
+        return [j.status() for j in jobs.list()]
+
+    def _job(job_id: str):
+        try:
+            return jobs.get(job_id)
+        except JobError as exc:
+            raise _bad(exc, 404) from exc
+
+    @app.get("/api/jobs/{job_id}")
+    def job_status(job_id: Annotated[str, Path(max_length=64)]) -> dict[str, Any]:
+        return _job(job_id).status()
+
+    @app.get("/api/jobs/{job_id}/result")
+    def job_result(job_id: Annotated[str, Path(max_length=64)]) -> dict[str, Any]:
+        job = _job(job_id)
+        if job.state == FAILED:
+            raise HTTPException(409, f"job failed: {job.error}")
+        if job.result is None:
+            raise HTTPException(409, f"job is {job.state}: no result yet")
+        return job.result
+
+    @app.get("/api/jobs/{job_id}/stream")
+    def job_stream(
+        job_id: Annotated[str, Path(max_length=64)],
+        since: Annotated[int, Query(ge=0)] = 0,
+        limit: Annotated[int, Query(ge=1, le=2000)] = 500,
+    ) -> dict[str, Any]:
+        """What the job streamed from index ``since``: an assembly's header, then its lattice
+        records or MuJoCo frames (time, pos in m, quat w x y z), while it runs and after."""
+        job = _job(job_id)
+        items = job.stream[since : since + limit]
+        return {
+            "since": since,
+            "next": since + len(items),
+            "state": job.state,
+            "items": [_jsonable(it) for it in items],
+        }
+
+    @app.post("/api/jobs/{job_id}/cancel")
+    def cancel_job(job_id: Annotated[str, Path(max_length=64)]) -> dict[str, Any]:
+        _job(job_id)
+        return jobs.cancel(job_id).status()
+
+    app.add_middleware(BodyLimit, limit=max_body_bytes)
+    return app
