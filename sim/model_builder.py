@@ -6,7 +6,7 @@ and rigid bolts between parts of different modules. Every module has four rigid 
 (docs/conventions.md, planner.geometry.metamodule); a joint is either actuated by a position servo or, for
 structures that use only some joints (Quad6), rigid (no MuJoCo joint at all).
 
-Physics choices (DESIGN §4, docs/locomotion.md): 0.35 kg per hemisphere; collision geometry one
+Physics choices (docs/locomotion.md, "Models"): 0.35 kg per hemisphere; collision geometry one
 ball of radius ``collision_radius`` cells per cube, on the cube's outer half (a ball centred on
 the cube centre is invariant under the cube's own outer joint, whose axis passes through that
 centre, so which half carries it does not matter); position servos limited to the hardware torque;
@@ -52,7 +52,7 @@ class PhysicsParams:
     timestep: float = 0.02 / 3
     """Physics step (s): 3 per 0.02 s control period. Gait speeds at this step agree with
     0.004 s and 0.002 s as closely as those two agree with each other (docs/locomotion.md);
-    0.0025 or less is needed only for stiff docking welds (DESIGN §4)."""
+    0.0025 or less is needed only for stiff docking welds (docs/mujoco_assembly.md, "Tuning")."""
     part_mass: float = MODULE_MASS_KG / 4
     """Mass of one hemisphere (kg)."""
     collision_radius: float = 0.48

@@ -134,7 +134,7 @@ def run_table1(workers: int | None = None, progress=None) -> list[dict]:
     Each type's recipe (and with it its seeds' approach maps) and floor step table are built
     once, into the disk cache, the four types on the pool; then the 48 runs go to ``workers``
     processes one at a time, longest first (LONGEST_FIRST), so that neither process waits for
-    the other at the end (one process per type left PAR's runs as the long pole)."""
+    the other at the end (PAR's runs are the longest)."""
     workers = workers or min(2, os.cpu_count() or 1)
     jobs = [(t, s, c) for t in LONGEST_FIRST for s in STRATEGY_COLUMNS for c in CONDITIONS]
     total = len(jobs)

@@ -1,4 +1,5 @@
-"""Collision clouds: every cell a metamodule touches during a shape transition (DESIGN §5).
+"""Collision clouds: every cell a metamodule touches during a shape transition (docs/conventions.md,
+"Shape transitions and collision clouds").
 
 Geometry: each hemisphere is sphere-like and lies within the ball of radius 0.5 cell around its
 cube's centre, so a motion touches a cell when the ball around some moving cube centre enters

@@ -1,4 +1,5 @@
-"""The Roombots module and the four metamodule types as data (DESIGN §4).
+"""The Roombots module and the four metamodule types as data (docs/conventions.md, "The module
+and the metamodule").
 
 Everything is expressed in the metamodule's *home frame* (all joints at 0, cell units): cube 0
 (M1.A) centred at the origin and the chain running along +x to cube 3 (M2.B) at (3, 0, 0).

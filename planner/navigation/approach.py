@@ -142,8 +142,8 @@ def _down_stack(type_name: str, end: int) -> np.ndarray:
 
 
 def _reference_expand(type_name, end, rots, cells, configs, grid, seen):
-    """_expand as first written (world cells of every candidate looked up in the grid): the
-    oracle of tests/test_moves.py."""
+    """_expand written the plain way (world cells of every candidate looked up in the grid): the
+    oracle of tests/planner/navigation/test_moves.py."""
     body_of, face_of = _stacks(type_name, end)
     table = config_table(type_name)
     per = [_rows_from(type_name, end, int(c)) for c in configs.tolist()]

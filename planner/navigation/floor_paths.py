@@ -3,9 +3,8 @@
 Off a seed's approach map a metamodule of ours heads for a waypoint a few cells on towards the
 seed and scores its steps by the open-floor step table (planner.navigation.floor_steps). That table knows
 nothing of the structure: with a built piece of furniture between the metamodule and the seed,
-the straight waypoint lies behind it and the metamodule swings in front of it for ever (a room
-of 16 cube stools, built from the near side: two metamodules stepped back and forth between
-two cells for 250 s in front of the first row). Here the waypoint follows the floor around the
+the straight waypoint lies behind it and the metamodule swings in front of it for ever
+(docs/assembly.md, "At scale: rooms of furniture"). Here the waypoint follows the floor around the
 structure instead: a breadth-first distance field over the floor cells (x, y) that the
 structure leaves free up to two cells high, grown by one cell so that paths keep a body's
 width from it, from the seed's cells outward. The field is a pure function of the structure

@@ -354,10 +354,10 @@ def reference_generate_moves(
     targets: np.ndarray | None = None,
     require_landing: bool = True,
 ) -> tuple:
-    """generate_moves as it was first written (the world cells of every candidate cloud
-    looked up in the grid): the slow obvious oracle of tests/test_moves.py and the baseline of
-    bench/bench_moves.py. Returns (targets, cells, landing cells, durations, cloud indptr,
-    cloud world cells), the fields of the Moves it gave."""
+    """generate_moves written the plain way (the world cells of every candidate cloud
+    looked up in the grid): the slow obvious oracle of tests/planner/navigation/test_moves.py
+    and the baseline of bench/bench_moves.py. Returns (targets, cells, landing cells,
+    durations, cloud indptr, cloud world cells), the fields of the Moves it gave."""
     end = start.fixed_end
     tname = start.type_name
     _, dur, cand = _rows_from(tname, end, start.config)
@@ -376,7 +376,7 @@ def reference_generate_moves(
 
 
 def reference_landing_cells(start: MetamoduleState, grid: OccupancyGrid) -> np.ndarray:
-    """landing_cells as first written: the oracle of tests/test_moves.py."""
+    """landing_cells written the plain way: the oracle of tests/planner/navigation/test_moves.py."""
     end = start.fixed_end
     cand = _reference_landing(start, grid, _rows_from(start.type_name, end, start.config)[2])
     cells = _rotated_cells(start.type_name, end, start.rot)[cand] + start.cell

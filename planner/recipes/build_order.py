@@ -32,9 +32,8 @@ def _opens_to_floor(steps: dict, lo: np.ndarray, hi: np.ndarray, seed_cells) -> 
     """Whether an approach map reaches the open floor: it holds a floor pose outside the goal's
     box (x, y) that its breadth-first search found at its rim, beyond MAP_MARGIN cells of the
     seed (so joined to the floor beyond the map). A floor pose inside the rim need not be
-    enterable from the floor: in a room of two cube stools a seed between two placed ones had
-    one, one step from its arrival, reached only from the top of the structure, and nobody got
-    in."""
+    enterable from the floor: it may be reached only from the top of the structure
+    (docs/assembly.md, "At scale: rooms of furniture")."""
     seed = np.asarray(seed_cells)
     rim_lo = seed.min(axis=0)[:2] - MAP_MARGIN
     rim_hi = seed.max(axis=0)[:2] + MAP_MARGIN
@@ -263,10 +262,8 @@ def disassembly_order(recipe, budget: int | None = None, check: _MapCheck | None
     Of the seeds that may go, the one placed last is the easiest to reach (fewest steps on its
     map from the floor to its arrival; then the latest in the recipe's order): a seed that is
     hard to reach among all its neighbours is left in, so it is placed earlier, with fewer of
-    them around. Taking the first that opens (the latest in the recipe's order) instead gave
-    the sofa an order with its arm's slot seed placed late, 8 steps up from the floor, and 3
-    of 8 runs assembled; this rule, 7 of 8. Greedy, at most ``budget`` map look-ups (default
-    12 per seed + 16)."""
+    them around (measured on the sofa: docs/assembly.md, "Recipes that can be assembled: the
+    sofa"). Greedy, at most ``budget`` map look-ups (default 12 per seed + 16)."""
     seeds = recipe.seeds
     n = len(seeds)
     check = _MapCheck(recipe) if check is None else check

@@ -13,7 +13,7 @@ loop (seed A resting on B resting on A is held up by nothing). Two ways to get t
 - lazy cuts on the full candidate set: solve, find the loops in the support graph (each seed has
   one parent, the seed holding its foot), forbid each loop, solve again (``support_cycles``).
 
-A model with integer levels per cell is exact too, but measured 20x slower; it is kept out.
+A model with integer levels per cell is exact too, but much slower (docs/recipes.md).
 The search runs on one worker with a fixed seed, and its phases are bounded by deterministic
 work, not wall time, so the same input gives the same cover (unless the wall-clock limit stops
 it).

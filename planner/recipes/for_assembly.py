@@ -15,7 +15,7 @@ there is none it changes the cover where the search stuck and tries again:
   stuck (CoverModel.prefer), so it differs where it has to and the maps of the rest are mostly
   the ones computed already (on disk).
 
-The sofa needs three covers (about 130 s with an empty map cache, 1 s with a warm one); a shape
+The sofa needs three covers (docs/assembly.md, "Recipes that can be assembled: the sofa"); a shape
 whose first recipe works comes back as approach_order(solve_recipe(...)).
 
 ``buildable_recipe`` is what the studio's assembly job runs: a given recipe in an order that

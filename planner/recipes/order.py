@@ -11,10 +11,9 @@ Rules for seed s to be placed next (the placed set P grows one seed at a time):
    box's sides and top). This is cheap and guarantees only that the pose is not sealed in a
    cavity; the walk there is the reconfiguration controller's job;
 4. bottom up: no placed seed has a cell above one of s's cells in the same column (x, y). A
-   seed under an overhang is reached only through a tunnel one cell high: in a room of cube
-   stools one lying flat under the arm of an L placed before it had a way in by the flood fill
-   but an approach map of 28 poses, none on the floor, and the metamodule that took it could
-   not fold in.
+   seed under an overhang is reached only through a tunnel one cell high, so it can pass the
+   flood fill of rule 3 and still have no approach from the floor (docs/assembly.md, "At
+   scale: rooms of furniture").
 
 Placing a seed gives others support and heads a place to rest, but it can only take arrivals and
 ways in away. So the search is depth first and prefers the seed whose cells seal no other seed

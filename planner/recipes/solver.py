@@ -1,4 +1,4 @@
-"""Automatic seeding recipes (DESIGN §6): a voxel shape -> ordered, buildable metamodule seeds.
+"""Automatic seeding recipes: a voxel shape -> ordered, buildable seeds (docs/recipes.md).
 
 solve_recipe checks the shape (recipes_errors), lists the placements of the type that fit
 (cover_placements), finds an exact cover whose support does not loop (cover), then orders the

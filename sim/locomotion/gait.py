@@ -16,8 +16,8 @@ R_MAX = np.pi
 """Upper bound of the oscillation amplitude (rad): a swing of +-pi about X covers the whole
 circle, and the servo's speed limit already turns amplitudes above about 1.9 rad (outer joints at
 0.26 Hz) into a slew-limited wave whose swing tends to the triangle wave of the rated speed (3.0
-rad outer, 2.0 rad centre), so pi leaves that whole range to the optimiser. (2.5 rad until
-issue 5's second round; amplitudes sat at that bound.)"""
+rad outer, 2.0 rad centre), so pi leaves that whole range to the optimiser
+(docs/locomotion.md, "CPG")."""
 
 R_MAX_BEFORE = 2.5
 """The amplitude bound of gait files that do not record theirs (``r_max``)."""

@@ -1,4 +1,4 @@
-"""The paper's two-layer particle swarm (section V.C, DESIGN §8).
+"""The paper's two-layer particle swarm (section V.C; docs/locomotion.md, "Optimiser").
 
 Inner layer: a constriction PSO (eq. 6) on the continuous parameters, one swarm per combination
 of joint modes: a particle is pulled toward its own best since it joined its combination and

@@ -51,7 +51,7 @@ def _grid(by: dict, path: pathlib.Path, condition: int) -> None:
             if (t, s, condition) in by:
                 _draw(axes[i, j], by[(t, s, condition)])
     fig.suptitle(f"Foot traces (top view, cells) and force vectors, condition {condition}")
-    # fixed margins: tight_layout measured every tick label and took a third of the plotting
+    # fixed margins: tight_layout measures every tick label, a third of the plotting time
     fig.subplots_adjust(left=0.03, right=0.99, bottom=0.03, top=0.93, wspace=0.2, hspace=0.3)
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -65,8 +65,8 @@ class _PipeContext:
 
 
 CHILD_NICE = int(os.environ.get("ROOMBOTS_STUDIO_CHILD_NICE", "10"))
-"""The planner child runs this much nicer than the studio: on 2 cores its loop took the core
-that the player thread needed, and the poses left in bursts (gaps up to 0.35 s while computing)."""
+"""The planner child runs this much nicer than the studio, so that on few cores its loop does
+not take the core that the player thread and viser's sender need (docs/studio.md, "Figures")."""
 
 
 def _child(params: dict[str, Any], conn: Any) -> None:

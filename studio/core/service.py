@@ -272,7 +272,7 @@ def seed_view(recipe: Any) -> list[dict[str, Any]]:
     return out
 
 
-# --- assembly and gaits (adapters filled in as planner.worlds.assemble and sim land) ----------------
+# --- assembly and gaits -------------------------------------------------------------------------
 def assembly_progress_args(args: tuple, kwargs: dict) -> tuple[float, str, Any]:
     """run_assembly's progress(filled, n_seeds, sim_time_s) as (fraction, message, data)."""
     if len(args) >= 2:

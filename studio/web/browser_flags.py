@@ -30,7 +30,7 @@ BACKGROUND = [
 throttled as a background or occluded window."""
 
 SOFTWARE_WEBGL = ["--webgl-antialiasing-mode=none"]
-"""Software MSAA cost a third of a frame (7 -> 11 frames/s); a browser with a GPU keeps its
+"""Software MSAA costs about a third of a frame (docs/studio.md); a browser with a GPU keeps its
 antialiasing."""
 
 ARGS = [*REQUIRED, *BACKGROUND, *SOFTWARE_WEBGL]

@@ -1,4 +1,5 @@
-"""The kinematic facts of DESIGN §4 and the two forward-kinematics directions."""
+"""The kinematic facts of docs/conventions.md ("Facts to check an implementation against") and
+the two forward-kinematics directions."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""The move generator against a slow, obvious reference, and the walking fact of DESIGN §4."""
+"""The move generator against a slow, obvious reference, and the walking fact of
+docs/conventions.md, "Facts to check an implementation against"."""
 
 from __future__ import annotations
 
@@ -120,7 +121,7 @@ def _floor_successors(type_name, state):
 
 @pytest.mark.parametrize("type_name", TYPE_NAMES)
 def test_ten_cells_any_direction_in_six_steps(type_name):
-    """DESIGN §4: checking end poses only, 10 cells in any axis direction take 6 steps."""
+    """End poses only: 10 cells in any axis direction take 6 steps (docs/conventions.md)."""
     front = {(FOOT, r, (0, 0, 0)) for r in DOWN_ROTS[FOOT]}
     seen = set(front)
     first = {}
