@@ -1,4 +1,5 @@
-"""The virtual force field of eq. 1 and the alpha strategies of eq. 2 (paper §IV, DESIGN §7).
+"""The virtual force field of eq. 1 and the alpha strategies of eq. 2 (paper §IV;
+docs/assembly.md, "What the controller does").
 
 Seeds attract ("sinks") and neighbours repel ("sources"), as the paper's text says; the printed
 eq. 1 has the seed term's sign the other way round. Positions are fixed-end cells (cell units).
@@ -6,11 +7,16 @@ eq. 1 has the seed term's sign the other way round. Positions are fixed-end cell
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 
-PAPER_STRATEGIES: tuple[str, ...] = ("greedy", "slope", "step")
-OUR_STRATEGY = "reserve"
-STRATEGIES: tuple[str, ...] = (*PAPER_STRATEGIES, "slope-as-printed", OUR_STRATEGY)
+StrategyName = Literal["greedy", "slope", "step", "slope-as-printed", "reserve"]
+"""A controller strategy: the paper's three, its printed slope, and ours."""
+PAPER_STRATEGIES: tuple[StrategyName, ...] = ("greedy", "slope", "step")
+"""The strategies of the paper's Table I."""
+OUR_STRATEGY: StrategyName = "reserve"
+STRATEGIES: tuple[StrategyName, ...] = (*PAPER_STRATEGIES, "slope-as-printed", OUR_STRATEGY)
 
 RANGE_CELLS = 8.0
 """Status messages are heard within this distance between fixed ends (cells)."""
@@ -18,7 +24,7 @@ PAUSE_CELLS = 4.0
 """Greedy: pause while a higher-priority neighbour is this close (cells)."""
 
 
-def alpha(strategy: str, distance: np.ndarray) -> np.ndarray:
+def alpha(strategy: StrategyName, distance: np.ndarray) -> np.ndarray:
     """Weight of a neighbour's repelling term at ``distance`` (cells), within RANGE_CELLS.
 
     greedy 0; step 1; slope falls from 1 at 4 cells or less to 0 at 8 or more (the text);
@@ -44,7 +50,7 @@ def _units(vectors: np.ndarray) -> np.ndarray:
 
 
 def force_vector(
-    foot: np.ndarray, seeds: np.ndarray, neighbours: np.ndarray, strategy: str
+    foot: np.ndarray, seeds: np.ndarray, neighbours: np.ndarray, strategy: StrategyName
 ) -> np.ndarray:
     """Eq. 1: sum of unit vectors to the active ``seeds`` (k, 3) minus alpha-weighted unit
     vectors to the ``neighbours`` (n, 3) heard within range, from ``foot`` (3,)."""

@@ -8,12 +8,15 @@ sense from its joint angles), not only its foot, so that cloud checks can use it
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal, NamedTuple
 
 import numpy as np
 
 from planner.navigation.moves import MetamoduleState
 
 Cell = tuple[int, int, int]
+MoveKind = Literal["step", "turn", "fold"]
+"""A step (the free end latches, roles swap), a turn (foot kept, before a fold) or the fold."""
 
 
 @dataclass(frozen=True)
@@ -26,8 +29,8 @@ class Status:
     cells: tuple[Cell, ...]
     seed_distance: float
     """Distance (cells) from the sender's fixed end to the active seed; inf when done. Our
-    strategy sends its priority key here instead (controller.Controller.rank: steps on the
-    seed's approach map, or OFF_MAP + cells, plus YIELD_COST per hand-over)."""
+    strategy sends its priority key here instead (ours.priority.Priority.key: steps on the
+    seed's approach map, or ControllerParams.off_map + cells, plus yield_cost per hand-over)."""
     done: bool = False
 
 
@@ -88,7 +91,7 @@ class Move:
     """Decision: make a transition to configuration ``target`` (end fixed)."""
 
     target: int
-    kind: str
+    kind: MoveKind
     """"step" (the free end latches, roles swap), "turn" (foot kept, before a fold) or "fold"."""
     cloud: np.ndarray = field(repr=False)
     """(n, 3) world cells the transition sweeps."""
@@ -113,3 +116,17 @@ class Wait:
     wake: bool = False
     """Wake early when a seed is taken or filled (a stand-off has nothing to do until then
     but follow the crowd, so it looks less often)."""
+
+
+class Decided(NamedTuple):
+    """What Controller.decide returns: the decision, and what to broadcast before acting."""
+
+    decision: Move | Wait
+    messages: list[Message]
+
+
+class Confirmed(NamedTuple):
+    """What Controller.confirm returns: whether to go ahead, and what to broadcast."""
+
+    go: bool
+    messages: list[Message]

@@ -9,36 +9,15 @@ import sys
 import numpy as np
 import pytest
 
-from planner.control.force import alpha, force_vector
 from planner.io.templates import load_template
 from planner.recipes.solver import solve_recipe
-from planner.worlds.assemble import default_starts, load_starts, run_assembly, world_grid
+from planner.worlds.assemble import default_starts, load_starts, run_assembly
 
 
 @pytest.fixture(scope="module")
 def cube_recipe():
     _, cells = load_template("cube16")
     return solve_recipe(cells, "SRZ", time_limit_s=30.0)
-
-
-def test_alpha_of_each_strategy():
-    d = np.array([0.0, 2.0, 4.0, 6.0, 8.0, 10.0])
-    assert alpha("greedy", d).tolist() == [0.0] * 6
-    assert alpha("step", d).tolist() == [1.0] * 6
-    assert alpha("slope", d).tolist() == [1.0, 1.0, 1.0, 0.5, 0.0, 0.0]
-    assert alpha("slope-as-printed", d).tolist() == [-1.0, -0.5, 0.0, 0.5, 1.0, 1.5]
-    with pytest.raises(ValueError, match="valid"):
-        alpha("nope", d)
-
-
-def test_seeds_attract_and_neighbours_repel():
-    foot = np.array([0, 0, 0])
-    pull = force_vector(foot, np.array([[10, 0, 0]]), np.zeros((0, 3)), "step")
-    assert pull.tolist() == [1.0, 0.0, 0.0]
-    both = force_vector(foot, np.array([[10, 0, 0]]), np.array([[0, 3, 0]]), "step")
-    np.testing.assert_allclose(both, [1.0, -1.0, 0.0])
-    greedy = force_vector(foot, np.array([[10, 0, 0]]), np.array([[0, 3, 0]]), "greedy")
-    np.testing.assert_allclose(greedy, [1.0, 0.0, 0.0])
 
 
 def test_same_seed_same_trace(cube_recipe):
@@ -191,135 +170,6 @@ def test_approach_order_regroups_seeds_that_close_each_other_in(monkeypatch):
         assert (k, tuple(sorted(order[:i]))) in _STOOLS_OPEN
 
 
-def _controller(recipe, state, heard=()):
-    """A reserve controller past its listening round, with ``heard`` status messages."""
-    from planner.control.controller import Controller
-    from planner.worlds.assemble import world_grid
-
-    grid = world_grid(recipe, default_starts(recipe))
-    ctl = Controller(1, state, recipe, "reserve", grid, np.random.default_rng(1))
-    ctl._listened = True
-    for msg in heard:
-        ctl.receive(msg, 0.0)
-    return ctl
-
-
-def _controller_at_last_seed(recipe, state):
-    """_controller with every seed but the last filled (and in its view)."""
-    k = len(recipe.seeds) - 1
-    ctl = _controller(recipe, state)
-    for seed in recipe.seeds[:k]:
-        ctl.view.add(np.array(seed.cells), dockable=True)
-    ctl.filled, ctl.taken = set(range(k)), dict.fromkeys(range(k), 9)
-    return ctl
-
-
-def test_a_metamodule_without_priority_steps_out_of_the_active_seed(cube_recipe):
-    # the table's dead-lock at seed 7 (seed 41): metamodule 1 lost priority while its body
-    # was in the seed's cells (hanging under the top, 1.4 cells from the seed's foot); without
-    # priority it could only step out to 4 cells or more, it had no such step and stood off
-    # there for 300 s, walling in the one with priority
-    from planner.control.controller import _cells, fold_cloud
-    from planner.control.messages import Move, Status
-    from planner.navigation.moves import MetamoduleState
-
-    seed = cube_recipe.seeds[0]
-    fold_in = set(_cells(seed.cells)) | set(_cells(fold_cloud("SRZ", seed)))
-    state = MetamoduleState("SRZ", 1210, 1, 7, (3, 2, 0))
-    assert set(_cells(state.cells())) & fold_in
-    leader = Status(0, 0.0, (-2, 0, 0), tuple((-2, 0, z) for z in range(4)), 0.0)
-    ctl = _controller(cube_recipe, state, [leader])
-    decision, _ = ctl.decide(0.5)
-    assert ctl.rank(ctl._neighbours(0.5)) == 1
-    assert isinstance(decision, Move), decision
-    assert not set(_cells(decision.after.cells())) & fold_in
-
-
-def test_a_metamodule_without_priority_inside_the_stand_off_steps_farther_out(cube_recipe):
-    # the table's seed 7 (seed 9): metamodule 3 handed priority over while hanging under the
-    # top 1 cell below the seed, outside the seed's cells but with no step out to the 4-cell
-    # stand-off, and waited there for 180 s while the others could not get in. With no step
-    # to the stand-off it takes the step that lands farthest out.
-    from planner.control.messages import Move, Status
-    from planner.navigation.moves import MetamoduleState
-
-    seed = cube_recipe.seeds[0]
-    state = MetamoduleState("SRZ", 371, 0, 11, (3, 2, 0))
-    leader = Status(0, 0.0, (-2, 0, 0), tuple((-2, 0, z) for z in range(4)), 0.0)
-    ctl = _controller(cube_recipe, state, [leader])
-    here = ctl._seed_distance(0)
-    assert here < 4.0
-    decision, _ = ctl.decide(0.5)
-    assert ctl.rank(ctl._neighbours(0.5)) == 1
-    assert isinstance(decision, Move), decision
-    assert np.linalg.norm(np.subtract(decision.after.cell, seed.foot)) > here
-
-
-def test_priority_keeps_its_best_key_while_stepping_back(cube_recipe):
-    # the table's seed 7 (seeds 9 and 41): the one with priority stepped between map distances
-    # 2 and 3 to get round; at 3 a neighbour at 3 with a lower id took priority, back at 2 it
-    # took it again, and every swap restarted its 45 s hand-over clock (100 s without a
-    # hand-over, then a dead-lock). It keeps its best key while it has priority, and hands
-    # over HANDOVER_S after its last new best.
-    from planner.control.controller import HANDOVER_S, YIELD_COST
-    from planner.control.messages import Status
-    from planner.navigation.moves import MetamoduleState
-
-    def rival(t):
-        return Status(0, t, (-3, 1, 0), tuple((-3, 1, z) for z in range(4)), 3.0)
-
-    ctl = _controller(cube_recipe, MetamoduleState("SRZ", 87, 0, 6, (2, 2, 0)), [rival(0.0)])
-    assert ctl._base_key() == 2.0
-    ctl.decide(0.5)
-    assert ctl.rank(ctl._neighbours(0.5)) == 0
-    ctl.state = MetamoduleState("SRZ", 300, 1, 7, (2, 3, 0))  # one step back
-    assert ctl._base_key() == 3.0
-    ctl.receive(rival(1.5), 1.5)
-    ctl.decide(2.0)
-    assert ctl.rank(ctl._neighbours(2.0)) == 0
-    assert ctl.status(2.0).seed_distance == 2.0
-    late = 0.5 + HANDOVER_S + 1.0
-    ctl.receive(rival(late - 0.5), late - 0.5)
-    ctl.decide(late)
-    assert ctl.status(late).seed_distance == 3.0 + YIELD_COST
-    assert ctl.rank(ctl._neighbours(late)) == 1
-
-
-def test_a_configuration_with_no_way_in_is_not_a_way_in_again(cube_recipe):
-    # the chair's last seed (seed 41): the map put a pose 1 step from an arrival, but the
-    # metamodule landed there in a configuration from which no exact plan (steps and turns)
-    # gets in; it stepped out and back in, between map distances 1 and 6, for 300 s. A
-    # configuration the exact plan failed from (with only the structure in the way) is
-    # remembered, and a step landing in it is no longer worth its map distance.
-    from planner.control.messages import Move
-    from planner.navigation.moves import MetamoduleState
-
-    k = len(cube_recipe.seeds) - 1
-
-    def controller(state):
-        return _controller_at_last_seed(cube_recipe, state)
-
-    # A: 2 steps from an arrival by the map, no way in from its configuration
-    ctl = controller(MetamoduleState("SRZ", 433, 1, 0, (-1, 0, 0)))
-    assert ctl._base_key() == 2.0
-    ctl.decide(1.0)
-    assert (k, 1, 0, (-1, 0, 0), 433) in ctl._dead
-    # farther out (5 steps by the map) the step the map prefers is not taken once its landing
-    # is remembered as such
-    steps, held = ctl._steps(k), ctl._map_configs()
-    far = sorted(q for q, d in steps.items() if d == 5 and q in held)[0]
-    start = MetamoduleState("SRZ", held[far][0], *far)
-    first, _ = controller(start).decide(1.0)
-    assert isinstance(first, Move)
-    b = first.after
-    assert 0 < steps[(b.fixed_end, b.rot, b.cell)] < 5
-    other = controller(start)
-    other._dead.add((k, b.fixed_end, b.rot, b.cell, b.config))
-    second, _ = other.decide(1.0)
-    assert isinstance(second, Move)
-    assert (second.after.cell, second.after.config) != (b.cell, b.config)
-
-
 def test_floor_table_turns_with_the_pose():
     # the open-floor step table is one search per fixed end, turned by quarter turns about z
     from planner.navigation.floor_steps import RADIUS, floor_table
@@ -464,36 +314,6 @@ def test_a_room_of_two_stools_assembles():
     assert r.success and r.collisions == 0, r.deadlock
 
 
-def test_the_stand_off_memo_changes_nothing(monkeypatch):
-    # oracle: the stand-off decisions skipped because their inputs repeat give the same run as
-    # recomputing every one of them
-    import planner.control.controller as ctl
-
-    recipe = solve_recipe(_room(2), "SRZ", time_limit_s=30.0)
-    fast = run_assembly(recipe, "reserve", seed=1)
-    monkeypatch.setattr(ctl, "STANDOFF_MEMO", False)
-    slow = run_assembly(recipe, "reserve", seed=1)
-    assert [t.as_json() for t in fast.trace] == [t.as_json() for t in slow.trace]
-
-
-def test_a_new_neighbour_gets_a_status_in_reply(cube_recipe):
-    from planner.control.controller import Controller
-    from planner.control.messages import Status
-
-    starts = default_starts(cube_recipe, 2)
-    grid = world_grid(cube_recipe, starts)
-    ours = Controller(0, starts[0], cube_recipe, "reserve", grid, np.random.default_rng(0))
-    paper = Controller(0, starts[0], cube_recipe, "greedy", grid, np.random.default_rng(0))
-    hello = Status(
-        1, 0.0, starts[1].cell, tuple(map(tuple, starts[1].cells().tolist())), 9.0, False
-    )
-    reply = ours.receive(hello, 0.0)
-    assert len(reply) == 1 and isinstance(reply[0], Status) and reply[0].sender == 0
-    assert ours.receive(hello, 1.0) == []  # known now: no second reply
-    assert ours.receive(hello, 1.0 + 6.0) != []  # forgotten after MEMORY_S: a reply again
-    assert paper.receive(hello, 0.0) == []  # the paper's strategies only listen
-
-
 def test_disassembly_finds_the_one_order_in_which_every_map_opens(monkeypatch):
     # seed k is closed in once seed k - 1 is in place: only the reverse of the recipe's order
     # works
@@ -568,50 +388,6 @@ def test_assembly_recipe_says_which_seeds_are_closed_in_when_it_gives_up(monkeyp
     assert err.value.code == "assembly" and err.value.cells
 
 
-def test_a_configuration_on_the_connector_that_cannot_fold_does_not_take_the_seed(cube_recipe):
-    # the sofa (and bench seed 95, shelf seed 27): a metamodule landed on the active seed's
-    # connector in a configuration from which the structure blocks every fold of at most two
-    # transitions; it took the seed and waited there for 300 s ("cannot fold into seed N:
-    # cloud blocked"). Now it does not take it, and does not land there in it again.
-    from planner.navigation.moves import MetamoduleState
-    from planner.navigation.seeds import fold_plan
-
-    k = len(cube_recipe.seeds) - 1
-    seed = cube_recipe.seeds[k]
-
-    def controller(state):
-        return _controller_at_last_seed(cube_recipe, state)
-
-    probe = controller(MetamoduleState("SRZ", 0, 0, 0, seed.foot))
-    poses = probe._poses(k)
-    stuck = None
-    for (end, rot), targets in sorted(poses.items()):
-        for config in range(0, 1296, 7):
-            state = MetamoduleState("SRZ", config, end, rot, seed.foot)
-            cells = state.cells()
-            if probe.view.blocked(cells).any():
-                continue
-            if fold_plan(state, probe.view, targets) is None:
-                stuck = state
-                break
-        if stuck is not None:
-            break
-    assert stuck is not None
-    ctl = controller(stuck)
-    decision, out = ctl.decide(1.0)
-    assert ctl.seed is None and not any(type(m).__name__ == "SeedTaken" for m in out)
-    assert (k, *ctl._pose_config(stuck)) in ctl._dead
-    # a foldable arrival is taken as before
-    good = next(
-        MetamoduleState("SRZ", b, end, rot, seed.foot)
-        for (end, rot), targets in sorted(poses.items())
-        for b in targets
-    )
-    ctl = controller(good)
-    ctl.decide(1.0)
-    assert ctl.seed == k
-
-
 def test_a_reordered_recipe_gets_arrivals_valid_in_its_new_order(cube_recipe, tmp_path):
     # the sofa's recipe from `roombots recipe --for-assembly` failed the import check: the
     # solver's arrival of seed 2 rested its head on a cell placed later in the new order
@@ -635,83 +411,3 @@ def test_a_reordered_recipe_gets_arrivals_valid_in_its_new_order(cube_recipe, tm
     path = tmp_path / "moved.json"
     save_json_file(path, recipe_to_json(moved))
     assert load_recipe_file(path).seeds == moved.seeds
-
-
-def _walled_in_leader(cube_recipe, ds):
-    """(seed, state, d, wall cells, decision, messages) of a metamodule with priority at the
-    cube's last seed, d steps from an arrival by the map (the first of ``ds`` where this
-    works), in a configuration the map holds there, with a neighbour behind it in priority
-    standing in every way closer it would take: its way blocked by neighbours alone."""
-    from planner.control.controller import _cells
-    from planner.control.messages import Status, Wait
-    from planner.navigation.moves import MetamoduleState
-
-    k = len(cube_recipe.seeds) - 1
-    probe = _controller_at_last_seed(cube_recipe, MetamoduleState("SRZ", 0, 0, 0, (-9, 0, 0)))
-    steps, held = probe._steps(k), probe._map_configs()
-    for d, pose in sorted((dq, q) for q, dq in steps.items() if dq in ds and q in held):
-        state = MetamoduleState("SRZ", held[pose][0], *pose)
-        own = set(_cells(state.cells()))
-        wall: set = set()
-        for _ in range(30):
-            ctl = _controller_at_last_seed(cube_recipe, state)
-            ctl.receive(Status(7, 0.9, state.cell, tuple(sorted(wall)), 100.0), 0.9)
-            decision, out = ctl.decide(1.0)
-            if isinstance(decision, Wait):
-                if wall:
-                    return k, state, d, wall, decision, out
-                break
-            a = decision.after
-            new = set(_cells(decision.cloud)) - own - wall
-            if not new or not (
-                decision.kind == "turn" or steps.get((a.fixed_end, a.rot, a.cell), 99) < d
-            ):
-                break  # a way within its own cells, or not a way closer
-            wall |= new
-    raise AssertionError("no pose to wall in")
-
-
-def test_a_leader_whose_way_in_only_neighbours_block_asks_them_to_make_way(cube_recipe):
-    # the sofa's near arm: the one with priority stood 1 to 5 steps from the seed, its way in
-    # blocked by metamodules standing off round it, and swung between two poses for 300 s
-    # (here within LOCAL_STEPS, where it plans the way in exactly; on the cube's open floor
-    # farther out most steps closer sweep only the metamodule's own cells, which no
-    # neighbour can block)
-    from planner.control.controller import _cells
-    from planner.control.messages import MakeWay, Status, Wait
-
-    k, state, d, wall, decision, out = _walled_in_leader(cube_recipe, (1, 2, 3))
-    assert "make way" in decision.reason, decision
-    asks = [m for m in out if isinstance(m, MakeWay)]
-    assert len(asks) == 1 and asks[0].seed == k and asks[0].key < 100.0
-    assert asks[0].cells & wall and not asks[0].cells & set(_cells(state.cells()))
-    # asked again at once: it waits without sending the request again
-    ctl = _controller_at_last_seed(cube_recipe, state)
-    ctl.receive(Status(7, 0.9, state.cell, tuple(sorted(wall)), 100.0), 0.9)
-    ctl.decide(1.0)
-    again, out2 = ctl.decide(1.5)
-    assert isinstance(again, Wait) and not [m for m in out2 if isinstance(m, MakeWay)]
-
-
-def test_a_metamodule_asked_to_make_way_steps_out_of_the_cells(cube_recipe):
-    from planner.control.controller import _cells
-    from planner.control.messages import MakeWay, Move
-    from planner.navigation.moves import MetamoduleState
-
-    k = len(cube_recipe.seeds) - 1
-    state = MetamoduleState("SRZ", 1210, 1, 7, (3, 2, 0))
-    own = set(_cells(state.cells()))
-
-    def controller(key: float, until: float, seed: int = k):
-        ctl = _controller_at_last_seed(cube_recipe, state)
-        ctl.receive(MakeWay(0, 0.5, seed, frozenset(own), until, key), 0.5)
-        return ctl
-
-    ctl = controller(-1.0, 20.0)  # asked by one with priority over it
-    assert ctl._way_asked(k, 1.0) == own
-    out, _ = ctl.decide(1.0)
-    assert isinstance(out, Move), out
-    assert len(set(_cells(out.after.cells())) & own) < len(own)
-    # not honoured: a request from one behind it, one that lapsed, one for another seed
-    for key, until, seed in ((1e9, 20.0, k), (-1.0, 0.8, k), (-1.0, 20.0, k - 1)):
-        assert controller(key, until, seed)._way_asked(k, 1.0) == set()

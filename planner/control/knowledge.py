@@ -1,0 +1,126 @@
+"""What one metamodule knows when it decides: itself, the environment as it sees it, what it
+heard, and the recipe's seeds with their approach maps. Every part of the controller reads and
+updates this one object (docs/assembly.md, "What the controller does")."""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterator
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from planner.control.cells import DeadEnd, Pose, cell_distance, cell_tuples
+from planner.control.hearing import Hearing
+from planner.control.messages import Cell
+from planner.control.params import ControllerParams
+from planner.navigation.moves import MetamoduleState
+from planner.navigation.occupancy import OccupancyGrid
+from planner.navigation.seeds import approach_map, approach_states, foldable_poses
+
+if TYPE_CHECKING:
+    from planner.recipes.solver import Recipe, Seed
+
+
+class SeedMaps:
+    """The recipe's seeds and what is computed from them alone, per seed order: the cells of
+    the seeds before it, its approach map, and the arrival poses it can be folded from."""
+
+    def __init__(self, recipe: Recipe) -> None:
+        self.recipe = recipe
+        self._earlier: dict[int, tuple[Cell, ...]] = {}
+
+    def seed(self, order: int) -> Seed:
+        return self.recipe.seeds[order]
+
+    def earlier_cells(self, order: int) -> tuple[Cell, ...]:
+        """Cells of the seeds before seed ``order`` in the recipe (the key of its maps)."""
+        if order not in self._earlier:
+            self._earlier[order] = tuple(c for s in self.recipe.seeds[:order] for c in s.cells)
+        return self._earlier[order]
+
+    def approach_map(self, order: int) -> dict[Pose, int]:
+        """Pose -> fewest feasible steps to an arrival on seed ``order`` (0: an arrival)."""
+        seed = self.seed(order)
+        return approach_map(
+            self.recipe.type_name, seed.cells, seed.foot_face, self.earlier_cells(order)
+        )
+
+    def map_configs(self, order: int) -> dict[Pose, tuple[int, ...]]:
+        """Pose -> the configurations the approach map of seed ``order`` holds there."""
+        seed = self.seed(order)
+        return approach_states(
+            self.recipe.type_name, seed.cells, seed.foot_face, self.earlier_cells(order)
+        )[1]
+
+    def poses(self, order: int) -> dict[tuple[int, int], tuple]:
+        """(fixed end, orientation) of an arrival pose on seed ``order``'s connector -> the
+        configurations there from which it can be folded into."""
+        seed = self.seed(order)
+        return foldable_poses(
+            self.recipe.type_name, seed.cells, seed.foot_face, self.earlier_cells(order)
+        )
+
+
+class Knowledge:
+    """One metamodule's state of knowledge, shared by the parts of its controller."""
+
+    def __init__(
+        self,
+        mm_id: int,
+        state: MetamoduleState,
+        recipe: Recipe,
+        static: OccupancyGrid,
+        rng: np.random.Generator,
+        params: ControllerParams,
+    ) -> None:
+        self.id = mm_id
+        self.state = state
+        self.params = params
+        self.rng = rng
+        self.view = OccupancyGrid(tuple(static.lo), tuple(static.shape))
+        """The static environment, the filled seeds, and during a decision the cells of the
+        neighbours and their reservations (``blocking``)."""
+        self.view.count[:] = static.count
+        self.view.dockable[:] = static.dockable
+        self.view.floor[:] = static.floor
+        self.hearing = Hearing(mm_id, recipe, self.view)
+        self.seeds = SeedMaps(recipe)
+        self.blocking = np.zeros((0, 3), dtype=np.int64)
+        """Cells of the neighbours (and ours: their reservations) the decision under way added
+        to the view."""
+        self.force = np.zeros(3)
+        """The force of the last decision that computed one (eq. 1)."""
+        self.last_step = 0.0
+        """When the last transition (step, turn or fold) finished (s)."""
+        self.previous_cell: Cell | None = None
+        """The fixed-end cell before the last step."""
+        self.turns = 0
+        """Turns (foot kept) made since the last step."""
+        self.visits: dict[Pose, int] = {}
+        """Steps that ended on each pose, for ControllerParams.revisit_cost."""
+        self.dead: set[DeadEnd] = set()
+        """(seed, end, rot, cell, config) close to an arrival by the map from which the exact
+        plan found no way in: landing there again is worth nothing on the map."""
+
+    @property
+    def type_name(self) -> str:
+        return self.seeds.recipe.type_name
+
+    def own_cells(self) -> set[Cell]:
+        return set(cell_tuples(self.state.cells()))
+
+    def seed_distance(self, order: int | None) -> float:
+        """Cells from the fixed end to seed ``order``'s foot (inf for None)."""
+        if order is None:
+            return float("inf")
+        return cell_distance(self.seeds.seed(order).foot, self.state.cell)
+
+    @contextlib.contextmanager
+    def structure_only(self) -> Iterator[None]:
+        """The view without the neighbours this decision added to it."""
+        self.view.remove(self.blocking, dockable=False)
+        try:
+            yield
+        finally:
+            self.view.add(self.blocking, dockable=False)

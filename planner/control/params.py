@@ -1,0 +1,80 @@
+"""The controller's numbers, one frozen record passed to each Controller (docs/assembly.md).
+
+The defaults are the values every Table I run and golden trace was made with. Fields marked
+"ours" are read only by our strategy (planner/control/ours/); the others by every strategy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    """Timings, limits and scores of one metamodule's controller."""
+
+    retry_s: float = 1.0
+    """How long to wait before trying again when blocked (s)."""
+    memory_s: float = 5.0
+    """Ours: how long a neighbour's last status is kept (s); retries come every ~1 s."""
+    max_turns: int = 2
+    """Turns (foot kept) in a row while looking for a way closer to a seed (count)."""
+    unjam_s: float = 40.0
+    """Ours: after this long without a step, take a random feasible step (s)."""
+    waypoint_cells: float = 7.0
+    """Ours, on open floor: steps are counted to a waypoint this far on towards the seed
+    (cells)."""
+    listen_s: float = 1.5
+    """Ours: the first decision waits this long for the neighbours' first status messages
+    (s)."""
+    revisit_cost: float = 6.0
+    """On the approach map, score lost per earlier step onto the same pose (score points; one
+    map level is 20)."""
+    local_steps: int = 3
+    """Within this many steps of an arrival (by the approach map) the controller plans exactly
+    (steps)."""
+    local_nodes: int = 150
+    """Move generations one exact plan may use (count)."""
+    local_turns: int = 12
+    """Turns (foot kept) tried before the exact plan, besides those the map holds (count)."""
+    chain_bonus: float = 30.0
+    """Score of landing in a configuration the approach map holds at that pose (score points;
+    one step closer is 20): the map's chain of configurations down to the seed is free step by
+    step."""
+    off_map: float = 50.0
+    """Ours, the priority key of a metamodule off the active seed's approach map: this plus its
+    distance in cells (key units = map steps; on the map the key is the map's steps to an
+    arrival, at most ~15)."""
+    handover_s: float = 45.0
+    """Ours: the metamodule with priority that has not lowered its key for this long hands the
+    priority over (its key goes up by yield_cost, broadcast with its status) (s). Also how long
+    a MakeWay for the same cells is waited for."""
+    yield_cost: float = 100.0
+    """Ours: added to the priority key per hand-over, until the active seed is taken (key
+    units)."""
+    standoff_cells: float = 4.0
+    """Ours: metamodules without priority keep their fixed end at least this far from the seed
+    (cells)."""
+    detour_s: float = 20.0
+    """Ours: a waypoint round the structure is followed at most this long before a new one
+    (s)."""
+    standoff_memo: bool = True
+    """Ours: skip a stand-off decision whose inputs equal the last one's (tests compare with it
+    off)."""
+    standoff_wait_s: float = 3.0
+    """Time between looks of a metamodule that waits for a seed to activate or stands off (s;
+    it is woken when a seed is taken or filled: three quarters of the decisions of 64
+    metamodules were stand-offs, looking again every retry_s)."""
+    makeway_s: float = 10.0
+    """Ours: how long a MakeWay request is honoured unless renewed (s); the sender renews it
+    every makeway_s / 2 while it waits for the way in."""
+    hold_factor: float = 2.0
+    """Ours: a reservation lapses hold_factor x the move's hardware duration plus hold_slack_s
+    after it is made, even if its Release never arrives (the sender may have moved out of range
+    before releasing) (ratio)."""
+    hold_slack_s: float = 2.0
+    """Ours: see hold_factor (s)."""
+
+
+DEFAULT_PARAMS = ControllerParams()
+"""Today's values: what a Controller gets unless it is given others."""

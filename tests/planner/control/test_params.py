@@ -1,0 +1,74 @@
+"""ControllerParams: the controller's numbers, passed in, today's values by default."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import planner.control as control
+from planner.control import DEFAULT_PARAMS, Controller, ControllerParams
+from planner.worlds.assemble import default_starts, world_grid
+
+
+def test_defaults_are_the_values_of_every_golden_run():
+    p = ControllerParams()
+    assert p == DEFAULT_PARAMS
+    assert (p.retry_s, p.memory_s, p.max_turns, p.unjam_s, p.waypoint_cells) == (
+        1.0,
+        5.0,
+        2,
+        40.0,
+        7.0,
+    )
+    assert (p.listen_s, p.revisit_cost, p.local_steps, p.local_nodes, p.local_turns) == (
+        1.5,
+        6.0,
+        3,
+        150,
+        12,
+    )
+    assert (p.chain_bonus, p.off_map, p.handover_s, p.yield_cost, p.standoff_cells) == (
+        30.0,
+        50.0,
+        45.0,
+        100.0,
+        4.0,
+    )
+    assert (p.detour_s, p.standoff_memo, p.standoff_wait_s, p.makeway_s) == (20.0, True, 3.0, 10.0)
+    assert (p.hold_factor, p.hold_slack_s) == (2.0, 2.0)
+    assert p.retry_s == control.RETRY_S  # the worlds' bridge
+
+
+def test_every_field_has_a_docstring_with_its_meaning():
+    import ast
+    import inspect
+
+    import planner.control.params as module
+
+    tree = ast.parse(inspect.getsource(module))
+    body = next(n for n in tree.body if isinstance(n, ast.ClassDef)).body
+    documented = {
+        a.target.id
+        for a, b in zip(body, body[1:], strict=False)
+        if isinstance(a, ast.AnnAssign)
+        and isinstance(a.target, ast.Name)
+        and isinstance(b, ast.Expr)
+        and isinstance(b.value, ast.Constant)
+    }
+    assert documented == {f.name for f in dataclasses.fields(ControllerParams)}
+
+
+def test_params_are_frozen_and_reach_the_controller(cube_recipe):
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        DEFAULT_PARAMS.retry_s = 2.0  # type: ignore[misc]
+    starts = default_starts(cube_recipe, 1)
+    grid = world_grid(cube_recipe, starts)
+    rng = np.random.default_rng(0)
+    assert Controller(0, starts[0], cube_recipe, "reserve", grid, rng).params is DEFAULT_PARAMS
+    quick = dataclasses.replace(ControllerParams(), listen_s=0.25)
+    ctl = Controller(0, starts[0], cube_recipe, "reserve", grid, rng, params=quick)
+    assert ctl.params is quick
+    first, _ = ctl.decide(0.0)
+    assert first.seconds == 0.25  # the listening round

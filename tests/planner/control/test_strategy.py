@@ -1,0 +1,59 @@
+"""The strategies behind one interface: the paper's force-field controller and ours."""
+
+from __future__ import annotations
+
+import typing
+
+import numpy as np
+import pytest
+
+from planner.control import (
+    OUR_STRATEGY,
+    PAPER_STRATEGIES,
+    STRATEGIES,
+    Controller,
+    PaperStrategy,
+    ReserveStrategy,
+    Strategy,
+    StrategyName,
+)
+from planner.worlds.assemble import default_starts, world_grid
+
+
+def test_strategy_names_are_one_closed_set():
+    assert set(typing.get_args(StrategyName)) == set(STRATEGIES)
+    assert set(PAPER_STRATEGIES) | {"slope-as-printed", OUR_STRATEGY} == set(STRATEGIES)
+
+
+def test_each_name_gets_its_strategy(cube_recipe):
+    starts = default_starts(cube_recipe, 1)
+    grid = world_grid(cube_recipe, starts)
+
+    def make(name):
+        return Controller(0, starts[0], cube_recipe, name, grid, np.random.default_rng(0))
+
+    for name in STRATEGIES:
+        rules = make(name).strategy
+        assert isinstance(rules, Strategy) and rules.name == name
+        if name == OUR_STRATEGY:
+            assert isinstance(rules, ReserveStrategy)
+            assert rules.confirms and rules.alpha == "slope"
+        else:
+            assert isinstance(rules, PaperStrategy)
+            assert not rules.confirms and rules.alpha == name
+    with pytest.raises(ValueError, match="valid"):
+        make("fastest")
+
+
+def test_only_ours_reserves_and_releases(cube_recipe):
+    starts = default_starts(cube_recipe, 1)
+    grid = world_grid(cube_recipe, starts)
+    for name in ("greedy", OUR_STRATEGY):
+        ctl = Controller(0, starts[0], cube_recipe, name, grid, np.random.default_rng(0))
+        decisions = [ctl.decide(t) for t in (0.0, 2.0)]
+        kinds = {type(m).__name__ for d in decisions for m in d.messages}
+        bumped = {type(m).__name__ for m in ctl.bumped(3.0)}
+        if name == OUR_STRATEGY:
+            assert "Reserve" in kinds and "Release" in bumped
+        else:
+            assert kinds == {"Status"} and bumped == {"Status"}
