@@ -286,7 +286,7 @@ class Controller:
             if no_plan.decision is not None:
                 return no_plan.decision
             # the map counts poses, not configurations: landed here in one from which no way
-            # in exists (the chair's last seed: 300 s between map distances 1 and 6)
+            # in exists, it would swing between map distances for ever
             if no_plan.dead:
                 k.dead.add((target, *pose_config(k.state)))
         closer = c.dist >= 0

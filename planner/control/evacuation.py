@@ -17,9 +17,9 @@ def evacuate(
 ) -> Move | Wait:
     """Step out of ``clear``: fewest body cells left inside, then farthest from seed
     ``target``. ``look_ahead`` (ours): when no step gets all of it out, the step from which the
-    next step leaves fewest cells inside, not back where it came from (one step at a time, the
-    table's and the sofa's metamodules swung between two poses in a MakeWay's cells, each step
-    leaving one cell inside). ``confirm``: the move waits for the reservation round."""
+    next step leaves fewest cells inside, not back where it came from (one step at a time can
+    swing between two poses, each leaving one cell inside; docs/assembly.md, "Our strategy:
+    reserve"). ``confirm``: the move waits for the reservation round."""
     moves = generate_moves(k.state, k.view)
     if len(moves) == 0:
         return Wait(k.params.retry_s, "in the way of a fold, with no step out")

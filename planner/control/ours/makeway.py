@@ -91,8 +91,8 @@ class MakeWayRequests:
     def when_stuck(
         self, target: int, steps: dict, here_d: int, poses: dict, now: float, out: list[Message]
     ) -> Wait | None:
-        """No step closer, but one that only the neighbours block: ask them to make way (the
-        crowd round the sofa's late seeds walled the leader in)."""
+        """No step closer, but one that only the neighbours block: ask them to make way (a
+        crowd round a late seed can wall the leader in; docs/assembly.md, "Our strategy: reserve")."""
         step = self._step_in(target, steps, here_d, poses)
         if step is not None and self.ask(target, step, now, out):
             return Wait(

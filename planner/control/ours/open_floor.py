@@ -84,8 +84,8 @@ class OpenFloor:
         """The straight waypoint ``way`` (x, y), or, when the structure stands between this
         metamodule and it, the waypoint as far along the floor field around it. A detour
         waypoint is kept until reached (within a cell) or ControllerParams.detour_s old: taken
-        afresh at every step, it flipped with the line test between the stools of a room, and
-        a metamodule swung between (14, 11) and (17, 11) for 300 s at the room's last seed."""
+        afresh at every step it would flip with the line test between two structures
+        (docs/assembly.md, "At scale: rooms of furniture")."""
         k = self.k
         here_w = np.asarray(k.state.cell[:2])
         if self.detour is not None:

@@ -45,9 +45,8 @@ class Priority:
         base = self.base_key()
         if self.leading and self.lead_seed == self.k.hearing.active_seed():
             # while it has priority it keeps its best key: stepping back one level to get
-            # round (the table: keys 2, 3, 2, ...) must not hand priority to a neighbour at
-            # the level it left, which restarted the hand-over clock at every swap (100 s
-            # of swapping on the table's seed 7 without a hand-over)
+            # round must not hand priority to a neighbour at the level it left (each swap
+            # would restart the hand-over clock; docs/assembly.md, "Priority keeps its best key")
             base = min(base, self.best_key)
         return base + self.k.params.yield_cost * self.yields
 

@@ -73,9 +73,8 @@ class ReserveStrategy(Strategy):
         if self._folding.can_fold(targets):
             return True
         # landed on the connector in a configuration from which the structure itself blocks
-        # every fold of at most two transitions (the sofa: taken, it waited there for 300 s
-        # with "cloud blocked"); not taken, it walks on like any other, and does not land in
-        # this configuration here again
+        # every fold of at most two transitions: taken, it would wait there for ever; not
+        # taken, it walks on like any other, and does not land in this configuration here again
         self.k.dead.add((target, *pose_config(self.k.state)))
         return False
 

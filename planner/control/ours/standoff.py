@@ -48,8 +48,8 @@ class StandOff:
         cells = [c for s in k.seeds.recipe.seeds if s.order not in filled for c in s.cells]
         active = k.hearing.active_seed()
         if active is not None:
-            # the sofa: one that had handed priority over swung between stepping out of this
-            # cloud (evacuate) and stepping back in (the stand-off's farthest step)
+            # keep out of the active seed's fold-in cloud too, or one steps out of it
+            # (evacuate) and back in (the stand-off's farthest step) for ever
             cells.extend(cell_tuples(fold_cloud(k.type_name, k.seeds.seed(active))))
         own = k.own_cells()
         arr = np.array([c for c in cells if c not in own], dtype=np.int64).reshape(-1, 3)
@@ -98,9 +98,8 @@ class StandOff:
         here_cells = k.seed_distance(target)
         inside = here_cells < reach
         if inside and not far.any() and (away > here_cells).any():
-            # no step reaches the stand-off from here (the table, seed 9: one that had
-            # handed priority over hung under the top 1 cell below the seed for 180 s):
-            # the step that lands farthest out
+            # no step reaches the stand-off from here (under a table top, say): the step
+            # that lands farthest out
             far = away > here_cells
             c.score = away
         if not far.any() or (c.score[far].max() <= 0 and not inside):
