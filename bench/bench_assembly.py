@@ -143,8 +143,9 @@ def bench_table1(cold: bool = True, baseline: str | None = None, empty: bool = F
 
 
 def bench_scaling(sizes, layout: str = "room", seed: int = 0) -> None:
+    from planner.recipes.build_order import approach_order
     from planner.recipes.solver import solve_recipe
-    from planner.worlds.assemble import approach_order, run_assembly
+    from planner.worlds.assemble import run_assembly
 
     rows = []
     print(

@@ -32,8 +32,9 @@ TARGET = {4: 10.0, 16: 1.0}
 def main(cap_s: float = CAP_S, agree: int = 0) -> None:
     from planner.io.templates import load_template
     from planner.recipes.solver import solve_recipe
-    from planner.worlds.assemble import default_starts, run_assembly
+    from planner.worlds.assemble import run_assembly
     from planner.worlds.lattice import WorldConfig
+    from planner.worlds.starts import default_starts
     from sim.assembly.params import AssemblyPhysics
     from sim.assembly.world import run_mujoco_assembly
 

@@ -60,8 +60,8 @@ def goal_recipe(type_name: str):
     )
 
     def build():
+        from planner.recipes.build_order import approach_order
         from planner.recipes.solver import solve_recipe
-        from planner.worlds.assemble import approach_order
 
         _, cells = load_template("cube16")
         # a generous limit: on a loaded machine the default 5 s can run out

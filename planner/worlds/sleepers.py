@@ -2,15 +2,14 @@
 
 A sleeping metamodule has one pending decide event carrying a token; news of a seed (taken,
 filled, or a request to make way into it) replaces it by an earlier one with a new token, and
-the old event goes stale. Both worlds (planner.worlds.lattice, sim.assembly.world) keep one of
-these.
+the old event goes stale. Every world keeps one (planner.worlds.base.EventWorld.asleep).
 """
 
 from __future__ import annotations
 
 import itertools
 
-from planner.control.messages import MakeWay, SeedFilled, SeedTaken
+from planner.control.messages import MakeWay, Message, SeedFilled, SeedTaken
 
 
 class Sleepers:
@@ -26,7 +25,7 @@ class Sleepers:
         self.token[i] = next(self.seq)
         return self.token[i]
 
-    def wake(self, j: int, msg) -> int | None:
+    def wake(self, j: int, msg: Message) -> int | None:
         """A message reached ``j``: the token of an earlier decide event to schedule when it
         is a seed's news for a sleeping metamodule, else None."""
         if j in self.token and isinstance(msg, (SeedTaken, SeedFilled, MakeWay)):

@@ -24,7 +24,7 @@ import heapq
 import itertools
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -44,20 +44,16 @@ from planner.control.messages import (
 from planner.geometry.configurations import all_steps, config_table
 from planner.geometry.motion import joint_deltas
 from planner.navigation.moves import MetamoduleState
-from planner.worlds.assemble import default_starts, world_grid
-from planner.worlds.lattice import (
-    RELEASE_RANGE_CELLS,
-    RESERVE_RANGE_CELLS,
-    TransitionRecord,
-    result_fields,
-    state_json,
-    trace_fields,
-)
+from planner.worlds.grid import world_grid
+from planner.worlds.reach import RELEASE_RANGE_CELLS, RESERVE_RANGE_CELLS
+from planner.worlds.results import TransitionRecord, state_json
 from planner.worlds.sleepers import Sleepers
+from planner.worlds.starts import default_starts
 from sim.assembly.checks import placement_errors
 from sim.assembly.docking import END_PART, mat_quat, pose_error, state_body_poses, weld_data
 from sim.assembly.frames import Frame, FrameRecorder
 from sim.assembly.params import AssemblyPhysics
+from sim.assembly.results import MujocoAssemblyResult
 from sim.assembly.scene import OBSTACLE_OWNER, Scene, build_scene
 
 MAX_IDLE_STEPS = 50
@@ -86,59 +82,6 @@ class _Motion:
     t_start: float = 0.0
     landing: tuple[np.ndarray, np.ndarray] | None = None
     """Lattice poses of the bodies after a step (computed when settling starts)."""
-
-
-@dataclass
-class MujocoAssemblyResult:
-    """The lattice world's result fields plus the physics figures."""
-
-    success: bool
-    moves_total: int
-    moves_per_metamodule: list[int]
-    collisions: int
-    deadlock: bool | str
-    sim_time_s: float
-    wall_time_s: float
-    seeds_filled: int
-    physics_time_s: float
-    real_time_factor: float
-    """Physics time / wall time of the whole run (controllers included)."""
-    max_weld_error_mm: float
-    """Largest distance between a latched end and its connector pose seen at any check (mm)."""
-    failed_latches: int = 0
-    servo_failures: int = 0
-    failure: str | None = None
-    """Why the run was stopped by a physical failure (toppled metamodule), else None."""
-    placement_error_mm: float | None = None
-    """Largest distance of a placed metamodule's cube centre from its recipe cell (mm)."""
-    physics_wall_s: float = 0.0
-    """Wall time spent stepping the physics (s); the rest is controllers and the world."""
-    trace: list[TransitionRecord] = field(default_factory=list, repr=False)
-    final_cells: list = field(default_factory=list, repr=False)
-    final_states: list = field(default_factory=list, repr=False)
-    starts: list = field(default_factory=list, repr=False)
-    collision_log: list = field(default_factory=list, repr=False)
-    events: list = field(default_factory=list, repr=False)
-
-    def as_json(self, with_trace: bool = False) -> dict:
-        out = result_fields(self)
-        out |= {
-            "physics_time_s": round(self.physics_time_s, 3),
-            "real_time_factor": round(self.real_time_factor, 2),
-            "max_weld_error_mm": round(self.max_weld_error_mm, 3),
-            "failed_latches": self.failed_latches,
-            "servo_failures": self.servo_failures,
-            "failure": self.failure,
-            "placement_error_mm": (
-                None if self.placement_error_mm is None else round(self.placement_error_mm, 3)
-            ),
-            "physics_wall_s": round(self.physics_wall_s, 3),
-        }
-        if with_trace:
-            out.update(trace_fields(self))
-            out["collision_log"] = self.collision_log
-            out["events"] = self.events
-        return out
 
 
 class MujocoWorld:
@@ -567,28 +510,28 @@ class MujocoWorld:
         done = [i for i, c in enumerate(self.ctl) if c.done]
         final = sorted(tuple(c) for i in done for c in self.ctl[i].state.cells().tolist())
         self.result = MujocoAssemblyResult(
-            success,
-            sum(self.moves),
-            list(self.moves),
-            self.collisions,
-            False if success or self.failure else (deadlock or "no events left"),
-            float(d.time),
-            wall,
-            len(self.filled),
-            float(d.time),
-            float(d.time) / max(wall, 1e-9),
-            1e3 * self.max_weld_error,
-            self.failed_latches,
-            self.servo_failures,
-            self.failure,
-            self.placement_error_mm(),
-            self.step_wall_s,
-            self.trace,
-            [list(c) for c in final],
-            [state_json(c.state) for c in self.ctl],
-            self.starts,
-            self.collision_log,
-            self.events,
+            success=success,
+            moves_total=sum(self.moves),
+            moves_per_metamodule=list(self.moves),
+            collisions=self.collisions,
+            deadlock=False if success or self.failure else (deadlock or "no events left"),
+            sim_time_s=float(d.time),
+            wall_time_s=wall,
+            seeds_filled=len(self.filled),
+            physics_time_s=float(d.time),
+            real_time_factor=float(d.time) / max(wall, 1e-9),
+            max_weld_error_mm=1e3 * self.max_weld_error,
+            failed_latches=self.failed_latches,
+            servo_failures=self.servo_failures,
+            failure=self.failure,
+            placement_error_mm=self.placement_error_mm(),
+            physics_wall_s=self.step_wall_s,
+            trace=self.trace,
+            final_cells=[list(c) for c in final],
+            final_states=[state_json(c.state) for c in self.ctl],
+            starts=self.starts,
+            collision_log=self.collision_log,
+            events=self.events,
         )
 
     def execute(self, i: int, move: Move, max_s: float = 30.0) -> str:

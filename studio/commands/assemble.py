@@ -18,7 +18,8 @@ import numpy as np
 
 from planner.control.force import STRATEGIES
 from planner.io.formats import FormatError, load_json_file, recipe_from_json
-from planner.worlds.assemble import load_starts, run_assembly
+from planner.worlds.assemble import run_assembly
+from planner.worlds.starts import load_starts
 from studio.cli import UsageError
 from studio.commands import assemble_mujoco
 from studio.commands.report import print_result

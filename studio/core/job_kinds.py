@@ -134,7 +134,7 @@ def assembly_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
 def _assembly(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
     recipe = service.recipe_from_json(params["recipe"])
     asm = service._module("planner.worlds.assemble", "assembly")  # noqa: SLF001
-    from planner.worlds.lattice import state_json
+    from planner.worlds.results import state_json
 
     world = params.get("world", "lattice")
     if world not in WORLDS:

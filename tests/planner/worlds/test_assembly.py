@@ -12,7 +12,7 @@ import pytest
 from planner.control.force import alpha, force_vector
 from planner.io.templates import load_template
 from planner.recipes.solver import solve_recipe
-from planner.worlds.assemble import default_starts, load_starts, run_assembly, world_grid
+from planner.worlds import default_starts, load_starts, run_assembly, world_grid
 
 
 @pytest.fixture(scope="module")
@@ -194,7 +194,7 @@ def test_approach_order_regroups_seeds_that_close_each_other_in(monkeypatch):
 def _controller(recipe, state, heard=()):
     """A reserve controller past its listening round, with ``heard`` status messages."""
     from planner.control.controller import Controller
-    from planner.worlds.assemble import world_grid
+    from planner.worlds.grid import world_grid
 
     grid = world_grid(recipe, default_starts(recipe))
     ctl = Controller(1, state, recipe, "reserve", grid, np.random.default_rng(1))

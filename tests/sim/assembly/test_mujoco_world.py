@@ -17,7 +17,7 @@ from planner.io.templates import load_template
 from planner.navigation.moves import MetamoduleState, generate_moves
 from planner.navigation.occupancy import OccupancyGrid
 from planner.recipes.solver import solve_recipe
-from planner.worlds.assemble import standing_pose
+from planner.worlds.starts import standing_pose
 from sim.assembly.checks import furniture_stands, furniture_welds, recipe_states
 from sim.assembly.docking import state_body_poses, weld_data
 from sim.assembly.frames import load_frames
