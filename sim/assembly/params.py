@@ -1,4 +1,4 @@
-"""Numbers of the physical assembly world (issue 6), kept apart from the locomotion defaults.
+"""Numbers of the physical assembly world, kept apart from the locomotion defaults.
 
 The locomotion models (sim.model_builder.PhysicsParams) use soft servos (kp 60) and default
 welds; assembly needs a latched metamodule to hold its pose within a few millimetres, so it has

@@ -1,7 +1,7 @@
 """The MuJoCo scene of a physical assembly: N metamodules, docking welds, connector floor, obstacles.
 
 Every metamodule is the model builder's 8 rigid parts and 6 servoed joints under a free joint
-(sim.model_builder.add_metamodule). Docking (DESIGN §7, issue 6): each metamodule has one weld
+(sim.model_builder.add_metamodule). Docking (docs/mujoco_assembly.md): each metamodule has one weld
 per end (foot M1.A_outer, head M2.B_outer) to the world body, declared inactive; the world
 switches it with ``data.eq_active`` and writes the connector's pose into ``model.eq_data`` when
 the end latches. One weld per end is enough because everything an end can latch on (a floor
@@ -23,13 +23,16 @@ import numpy as np
 
 from planner.geometry.lattice import PITCH_M
 from planner.geometry.metamodule import PART_NAMES, TYPE_NAMES
+from sim.assembly.floor import add_checker, add_plates
 from sim.assembly.params import AssemblyPhysics
-from sim.model_builder import add_metamodule, new_spec
+from sim.model_builder import PhysicsParams, add_metamodule, new_spec
 
 BALL_PARTS = (0, 3, 4, 7)
 """Parts that carry a collision ball (the outer halves)."""
 FLOOR_OWNER = -1
 OBSTACLE_OWNER = -2
+VISUAL_OWNER = -3
+"""Owner of a geom that collides with nothing (plates, the checker)."""
 
 
 def mm_name(i: int) -> str:
@@ -60,7 +63,7 @@ class Scene:
     weld: np.ndarray
     """(N, 2) equality id of the foot and head welds."""
     geom_owner: np.ndarray
-    """(ngeom,) metamodule of each geom, FLOOR_OWNER or OBSTACLE_OWNER (-3: visual only)."""
+    """(ngeom,) metamodule of each geom, FLOOR_OWNER, OBSTACLE_OWNER or VISUAL_OWNER."""
 
     @property
     def n(self) -> int:
@@ -83,9 +86,7 @@ def build_scene(
 
     ``plate_cells`` (K, 2) floor cells (i, j) that get a visible connector plate box;
     ``floor_box`` (i0, j0, i1, j1) the connector floor, drawn as one checker-textured plane
-    with a square per cell (a box per cell of a large floor cost 25 % of the physics step:
-    MuJoCo places every geom each step); ``obstacles`` (M, 3) cells filled by a fixed box each.
-    Plates and the checker are visual only (contype 0).
+    (sim.assembly.floor); ``obstacles`` (M, 3) cells filled by a fixed box each.
     """
     if type_name not in TYPE_NAMES:
         raise ValueError(f"unknown metamodule type {type_name!r}; valid: {', '.join(TYPE_NAMES)}")
@@ -94,22 +95,20 @@ def build_scene(
     physics = AssemblyPhysics() if physics is None else physics
     params = physics.model_params()
     spec = new_spec(params)
-    plates = np.zeros((0, 2)) if plate_cells is None else np.asarray(plate_cells).reshape(-1, 2)
-    for k, (i, j) in enumerate(plates):
-        spec.worldbody.add_geom(
-            name=f"plate{k}",
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=[0.42 * PITCH_M, 0.42 * PITCH_M, 0.0005],
-            pos=[(i + 0.5) * PITCH_M, (j + 0.5) * PITCH_M, 0.0005],
-            contype=0,
-            conaffinity=0,
-            group=1,
-            rgba=[0.55, 0.6, 0.68, 1],
-        )
+    if plate_cells is not None:
+        add_plates(spec, np.asarray(plate_cells).reshape(-1, 2))
     if floor_box is not None:
-        _add_checker(spec, *floor_box)
-    obst = np.zeros((0, 3)) if obstacles is None else np.asarray(obstacles).reshape(-1, 3)
-    for k, c in enumerate(obst):
+        add_checker(spec, *floor_box)
+    if obstacles is not None:
+        _add_obstacles(spec, np.asarray(obstacles).reshape(-1, 3))
+    for i in range(n):
+        _add_metamodule(spec, i, type_name, physics, params)
+    return _indexed(spec.compile(), type_name, n)
+
+
+def _add_obstacles(spec: mujoco.MjSpec, cells: np.ndarray) -> None:
+    """A fixed box filling each cell of ``cells`` (M, 3)."""
+    for k, c in enumerate(cells):
         spec.worldbody.add_geom(
             name=f"obstacle{k}",
             type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -117,41 +116,37 @@ def build_scene(
             pos=(np.asarray(c, dtype=np.float64) + 0.5) * PITCH_M,
             rgba=[0.45, 0.3, 0.25, 1],
         )
-    for i in range(n):
-        add_metamodule(spec, mm_name(i), type_name, params)
-        for end, part in (("foot", 0), ("head", 7)):
-            eq = spec.add_equality(
-                name=f"{mm_name(i)}.{end}",
-                type=mujoco.mjtEq.mjEQ_WELD,
-                name1=f"{mm_name(i)}.{PART_NAMES[part]}",
-                objtype=mujoco.mjtObj.mjOBJ_BODY,
-            )
-            eq.active = False
-            eq.solref = list(physics.weld_solref)
-            eq.solimp = list(physics.weld_solimp)
-        for a, b in itertools.combinations(BALL_PARTS, 2):
-            spec.add_exclude(
-                bodyname1=f"{mm_name(i)}.{PART_NAMES[a]}",
-                bodyname2=f"{mm_name(i)}.{PART_NAMES[b]}",
-            )
-    model = spec.compile()
+
+
+def _add_metamodule(
+    spec: mujoco.MjSpec, i: int, type_name: str, physics: AssemblyPhysics, params: PhysicsParams
+) -> None:
+    """Metamodule ``i``, its two inactive end welds, and no collisions among its own balls."""
+    add_metamodule(spec, mm_name(i), type_name, params)
+    for end, part in (("foot", 0), ("head", 7)):
+        eq = spec.add_equality(
+            name=f"{mm_name(i)}.{end}",
+            type=mujoco.mjtEq.mjEQ_WELD,
+            name1=f"{mm_name(i)}.{PART_NAMES[part]}",
+            objtype=mujoco.mjtObj.mjOBJ_BODY,
+        )
+        eq.active = False
+        eq.solref = list(physics.weld_solref)
+        eq.solimp = list(physics.weld_solimp)
+    for a, b in itertools.combinations(BALL_PARTS, 2):
+        spec.add_exclude(
+            bodyname1=f"{mm_name(i)}.{PART_NAMES[a]}",
+            bodyname2=f"{mm_name(i)}.{PART_NAMES[b]}",
+        )
+
+
+def _indexed(model: mujoco.MjModel, type_name: str, n: int) -> Scene:
+    """The Scene of a compiled model: the ids and addresses the world needs."""
     part_body = np.array(
         [[model.body(f"{mm_name(i)}.{p}").id for p in PART_NAMES] for i in range(n)]
     )
     jids = np.array([[model.joint(j).id for j in joint_names(i)] for i in range(n)])
     free = np.array([model.joint(f"{mm_name(i)}.free").id for i in range(n)])
-    owner = np.full(model.ngeom, -3, dtype=np.int64)
-    body_mm = np.full(model.nbody, -1, dtype=np.int64)
-    for i in range(n):
-        body_mm[part_body[i]] = i
-    for g in range(model.ngeom):
-        name = model.geom(g).name
-        if name == "floor":
-            owner[g] = FLOOR_OWNER
-        elif name.startswith("obstacle"):
-            owner[g] = OBSTACLE_OWNER
-        elif body_mm[model.geom_bodyid[g]] >= 0:
-            owner[g] = body_mm[model.geom_bodyid[g]]
     return Scene(
         model,
         type_name,
@@ -161,35 +156,34 @@ def build_scene(
         model.jnt_dofadr[jids].copy(),
         np.array([[model.actuator(j).id for j in joint_names(i)] for i in range(n)]),
         np.array([[model.eq(f"{mm_name(i)}.{e}").id for e in ("foot", "head")] for i in range(n)]),
-        owner,
+        _geom_owners(model, part_body),
     )
 
 
-def _add_checker(spec: mujoco.MjSpec, i0: int, j0: int, i1: int, j1: int) -> None:
-    """A visual plane over cells [i0, i1) x [j0, j1) whose checker squares are the cells."""
-    # whole texture tiles (2 x 2 squares) from a cell corner, so squares land on cells
-    w, h = 2 * ((i1 - i0 + 1) // 2), 2 * ((j1 - j0 + 1) // 2)
-    spec.add_texture(
-        name="connectors",
-        type=mujoco.mjtTexture.mjTEXTURE_2D,
-        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
-        width=64,
-        height=64,
-        rgb1=[0.62, 0.66, 0.72],
-        rgb2=[0.5, 0.54, 0.6],
-    )
-    mat = spec.add_material(name="connectors", texrepeat=[w / 2, h / 2], texuniform=False)
-    mat.textures[int(mujoco.mjtTextureRole.mjTEXROLE_RGB)] = "connectors"
-    spec.worldbody.add_geom(
-        name="connector_floor",
-        type=mujoco.mjtGeom.mjGEOM_PLANE,
-        size=[0.5 * w * PITCH_M, 0.5 * h * PITCH_M, 0.01],
-        pos=[(i0 + 0.5 * w) * PITCH_M, (j0 + 0.5 * h) * PITCH_M, 0.0002],
-        material="connectors",
-        contype=0,
-        conaffinity=0,
-        group=1,
-    )
+def _geom_owners(model: mujoco.MjModel, part_body: np.ndarray) -> np.ndarray:
+    """(ngeom,) the metamodule of each geom, FLOOR_OWNER, OBSTACLE_OWNER or VISUAL_OWNER."""
+    owner = np.full(model.ngeom, VISUAL_OWNER, dtype=np.int64)
+    body_mm = np.full(model.nbody, -1, dtype=np.int64)
+    for i in range(len(part_body)):
+        body_mm[part_body[i]] = i
+    for g in range(model.ngeom):
+        name = model.geom(g).name
+        if name == "floor":
+            owner[g] = FLOOR_OWNER
+        elif name.startswith("obstacle"):
+            owner[g] = OBSTACLE_OWNER
+        elif body_mm[model.geom_bodyid[g]] >= 0:
+            owner[g] = body_mm[model.geom_bodyid[g]]
+    return owner
 
 
-__all__ = ["BALL_PARTS", "Scene", "build_scene", "joint_names", "mm_name"]
+__all__ = [
+    "BALL_PARTS",
+    "FLOOR_OWNER",
+    "OBSTACLE_OWNER",
+    "VISUAL_OWNER",
+    "Scene",
+    "build_scene",
+    "joint_names",
+    "mm_name",
+]

@@ -1,4 +1,4 @@
-"""The physical assembly world (issue 6): stepping, docking, collisions, frames, checks, CLI."""
+"""The physical assembly world: stepping, docking, collisions, frames, checks, CLI."""
 
 from __future__ import annotations
 
@@ -18,9 +18,9 @@ from planner.navigation.moves import MetamoduleState, generate_moves
 from planner.navigation.occupancy import OccupancyGrid
 from planner.recipes.solver import solve_recipe
 from planner.worlds.starts import standing_pose
-from sim.assembly.checks import furniture_stands, furniture_welds, recipe_states
 from sim.assembly.docking import state_body_poses, weld_data
 from sim.assembly.frames import load_frames
+from sim.assembly.stands import furniture_stands, furniture_welds, recipe_states
 from sim.assembly.world import MujocoWorld, run_mujoco_assembly
 
 

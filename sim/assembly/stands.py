@@ -1,4 +1,4 @@
-"""Checks of a physical assembly: placed metamodules in their cells, and the furniture stands.
+"""Does the finished furniture stand? A simulation of it alone, with every weld a real one.
 
 ``furniture_stands`` builds the finished furniture on its own (every metamodule in its recipe
 configuration, servos holding it) with every weld a real one: an end face on the floor is welded
@@ -16,27 +16,13 @@ import numpy as np
 
 from planner.geometry.configurations import config_table
 from planner.geometry.kinematics import FOOT, part_poses
-from planner.geometry.lattice import PITCH_M, ROTATIONS
+from planner.geometry.lattice import ROTATIONS
 from planner.geometry.metamodule import PART_NAMES, TYPES
 from planner.navigation.moves import MetamoduleState
 from sim.assembly.docking import END_PART, mat_quat, state_body_poses, weld_data
 from sim.assembly.params import AssemblyPhysics
 from sim.assembly.scene import joint_names, mm_name
 from sim.model_builder import add_metamodule, new_spec
-
-
-def placement_errors(world) -> dict[int, float]:
-    """For each placed metamodule of a MujocoWorld: the largest distance (m) of one of its cube
-    centres from the nearest cell centre of its seed."""
-    out = {}
-    for i, c in enumerate(world.ctl):
-        if not c.done or c.seed is None:
-            continue
-        want = (np.array(world.recipe.seeds[c.seed].cells, dtype=np.float64) + 0.5) * PITCH_M
-        got = world.data.xpos[world.scene.part_body[i, ::2]]
-        dist = np.linalg.norm(got[:, None, :] - want[None, :, :], axis=2).min(axis=1)
-        out[i] = float(dist.max())
-    return out
 
 
 def recipe_states(recipe) -> list[MetamoduleState]:
@@ -176,6 +162,5 @@ __all__ = [
     "StandsResult",
     "furniture_stands",
     "furniture_welds",
-    "placement_errors",
     "recipe_states",
 ]

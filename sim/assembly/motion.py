@@ -1,0 +1,79 @@
+"""A transition under way in the MuJoCo world: the servo path and its phases.
+
+A motion goes toward its target along the joint path at the hardware speeds ("go"); it is
+reversed along the same path ("back") after a collision, a failed latch or a servo that does
+not arrive; a step whose free end has latched waits for the connector ("latch") before the old
+end lets go. Pure state and arithmetic: sim.assembly.world decides when a phase changes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from planner.control.messages import Move
+
+Phase = Literal["go", "back", "latch"]
+Reversal = Literal["collision", "latch_failed", "servo_failed"]
+"""Why a motion is driven back."""
+
+
+@dataclass
+class Motion:
+    """A transition under way."""
+
+    move: Move
+    t0: float
+    """Start of the current phase (s)."""
+    duration: float
+    """Time of the whole path at the hardware speeds (s)."""
+    a0: np.ndarray
+    """(6,) joint targets at the start (rad)."""
+    delta: np.ndarray
+    """(6,) joint change of the whole path (rad)."""
+    phase: Phase = "go"
+    s_from: float = 0.0
+    """Path parameter where the current phase started."""
+    t_end: float = 0.0
+    """go/back: when the path's targets arrive; latch: when the old end lets go (s)."""
+    why: Reversal | None = None
+    """Why the motion is reversed."""
+    t_start: float = 0.0
+    """When the transition started (s)."""
+    landing: tuple[np.ndarray, np.ndarray] | None = None
+    """Lattice poses of the bodies after a step (computed when settling starts)."""
+
+    @classmethod
+    def begin(cls, move: Move, a0: np.ndarray, delta: np.ndarray, now: float) -> Motion:
+        mo = cls(move, now, float(move.duration_s), a0, delta)
+        mo.t_end = now + mo.duration
+        mo.t_start = now
+        return mo
+
+    @property
+    def target(self) -> np.ndarray:
+        """(6,) joint targets at the end of the path (rad)."""
+        return self.a0 + self.delta
+
+    def _gone(self, now: float) -> float:
+        """Path parameter reached going toward the target at ``now``."""
+        return 1.0 if self.duration <= 0 else min(1.0, (now - self.t0) / self.duration)
+
+    def servo_targets(self, now: float) -> np.ndarray:
+        """(6,) joint targets at ``now`` along the path, going or coming back (rad)."""
+        if self.phase == "go":
+            s = self._gone(now)
+        else:
+            s = max(0.0, self.s_from - (now - self.t0) / self.duration)
+        return self.a0 + s * self.delta
+
+    def reverse(self, now: float, why: Reversal) -> None:
+        """Drive back from where the path has got to, at the same speed."""
+        s = self._gone(now)
+        self.phase, self.s_from, self.t0, self.why = "back", s, now, why
+        self.t_end = now + s * self.duration
+
+
+__all__ = ["Motion", "Phase", "Reversal"]
