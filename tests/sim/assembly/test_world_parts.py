@@ -1,0 +1,119 @@
+"""The MuJoCo world's parts: the start checks it shares with the lattice world, a motion's
+servo path, and its result's JSON."""
+
+from __future__ import annotations
+
+import pathlib
+
+import numpy as np
+import pytest
+
+from planner.control.messages import Move
+from planner.geometry.kinematics import FOOT
+from planner.io.formats import load_json_file, recipe_from_json
+from planner.navigation.moves import MetamoduleState
+from planner.worlds.grid import world_grid
+from planner.worlds.lattice import LatticeWorld
+from planner.worlds.starts import standing_pose
+from sim.assembly.motion import Motion
+from sim.assembly.results import MujocoAssemblyResult
+from sim.assembly.world import MujocoWorld
+
+GOLDEN = pathlib.Path(__file__).resolve().parents[2] / "golden" / "traces"
+
+
+@pytest.fixture(scope="module")
+def recipe():
+    return recipe_from_json(load_json_file(GOLDEN / "recipe-cube16-SRZ.json"))
+
+
+def _standing(cell) -> MetamoduleState:
+    cfg, rot = standing_pose("SRZ")
+    return MetamoduleState("SRZ", cfg, FOOT, rot, cell)
+
+
+def _refusal(make) -> str:
+    with pytest.raises(ValueError) as err:
+        make()
+    return str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("starts", "why"),
+    [
+        ([(-12, 0, 0), (-12, 0, 0)], "both start in cell"),
+        ([(-12, 0, 0), (-12, 0, 1)], "both start in cell"),
+        ([(-12, 0, 1)], "does not start on a connector"),
+    ],
+)
+def test_both_worlds_refuse_the_same_starts_alike(recipe, starts, why):
+    states = [_standing(c) for c in starts]
+    rng = np.random.default_rng
+
+    def lattice():
+        LatticeWorld(recipe, states, "reserve", world_grid(recipe, states), rng(0))
+
+    lat = _refusal(lattice)
+    muj = _refusal(lambda: MujocoWorld(recipe, states, "reserve", rng(0)))
+    assert why in lat
+    assert lat == muj
+
+
+def _motion(duration: float) -> Motion:
+    s = _standing((0, 0, 0))
+    move = Move(0, "turn", np.zeros((0, 3)), duration, s, np.zeros(3))
+    return Motion.begin(move, np.zeros(6), np.full(6, 2.0), now=10.0)
+
+
+def test_a_motion_goes_and_comes_back_along_its_path():
+    mo = _motion(4.0)
+    assert mo.t_start == 10.0 and mo.t_end == 14.0
+    np.testing.assert_allclose(mo.servo_targets(11.0), 0.5)
+    np.testing.assert_allclose(mo.servo_targets(20.0), 2.0)  # holds the target after the end
+    mo.reverse(12.0, "collision")  # half way: back in half the time
+    assert (mo.phase, mo.why, mo.s_from, mo.t_end) == ("back", "collision", 0.5, 14.0)
+    np.testing.assert_allclose(mo.servo_targets(13.0), 0.5)
+    np.testing.assert_allclose(mo.servo_targets(15.0), 0.0)
+    np.testing.assert_allclose(mo.target, 2.0)
+
+
+def test_the_mujoco_result_is_the_lattice_result_and_the_physics_figures():
+    r = MujocoAssemblyResult(
+        success=True,
+        moves_total=3,
+        moves_per_metamodule=[3],
+        collisions=0,
+        deadlock=False,
+        sim_time_s=1.23456,
+        wall_time_s=0.5,
+        seeds_filled=1,
+        physics_time_s=1.23456,
+        real_time_factor=2.469,
+        max_weld_error_mm=0.1234,
+    )
+    out = r.as_json(with_trace=True)
+    assert list(out)[:8] == [
+        "success",
+        "moves_total",
+        "moves_per_metamodule",
+        "collisions",
+        "deadlock",
+        "sim_time_s",
+        "wall_time_s",
+        "seeds_filled",
+    ]
+    assert list(out)[8:] == [
+        "physics_time_s",
+        "real_time_factor",
+        "max_weld_error_mm",
+        "failed_latches",
+        "servo_failures",
+        "failure",
+        "placement_error_mm",
+        "physics_wall_s",
+        "starts",
+        "trace",
+        "collision_log",
+        "events",
+    ]
+    assert out["sim_time_s"] == 1.235 and out["real_time_factor"] == 2.47
