@@ -3,26 +3,30 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from planner.control.force import STRATEGIES
 from planner.navigation.moves import MetamoduleState
 from planner.recipes.build_order import approach_order
-from planner.worlds.grid import world_grid
+from planner.worlds.grid import CellsLike, world_grid
 from planner.worlds.lattice import LatticeWorld, WorldConfig
 from planner.worlds.results import AssemblyResult, TransitionRecord
 from planner.worlds.starts import default_starts
 
+if TYPE_CHECKING:
+    from planner.recipes.solver import Recipe
+
 
 def run_assembly(
-    recipe,
+    recipe: Recipe,
     strategy: str = "reserve",
     seed: int = 0,
     starts: list[MetamoduleState] | None = None,
     condition: int = 0,
     config: WorldConfig | None = None,
-    obstacles=None,
+    obstacles: CellsLike | None = None,
     check: bool = False,
     progress: Callable[[int, int, float], None] | None = None,
     on_transition: Callable[[TransitionRecord], None] | None = None,

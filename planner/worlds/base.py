@@ -19,7 +19,7 @@ import heapq
 import itertools
 from abc import ABC, abstractmethod
 from collections.abc import Callable
-from typing import Any, Generic, Literal, NamedTuple, Protocol, TypeVar
+from typing import TYPE_CHECKING, Any, Generic, Literal, NamedTuple, Protocol, TypeVar
 
 import numpy as np
 
@@ -30,6 +30,9 @@ from planner.navigation.occupancy import OccupancyGrid
 from planner.worlds.reach import hearers, reach_cells, squared_distances
 from planner.worlds.results import TransitionRecord, state_json
 from planner.worlds.sleepers import Sleepers
+
+if TYPE_CHECKING:
+    from planner.recipes.solver import Recipe
 
 EventKind = Literal["deliver", "decide", "confirm", "done"]
 """deliver: a message (payload) reaches the metamodule; decide: it decides (payload: a sleep
@@ -80,7 +83,7 @@ class EventWorld(ABC, Generic[Timing]):
 
     def __init__(
         self,
-        recipe,
+        recipe: Recipe,
         starts: list[MetamoduleState],
         strategy: str,
         grid: OccupancyGrid,
@@ -248,6 +251,7 @@ class EventWorld(ABC, Generic[Timing]):
         msgs = c.moved(move, self.now)
         self.moves[i] += 1
         if move.fold:
+            assert c.seed is not None  # a metamodule folds into the seed it has taken
             self.filled.append(c.seed)
             self.grid.add(c.state.cells(), dockable=True)
             self.last_progress = self.now

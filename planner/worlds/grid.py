@@ -2,19 +2,34 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from planner.navigation.moves import MetamoduleState
 from planner.navigation.occupancy import OccupancyGrid
+
+if TYPE_CHECKING:
+    from planner.recipes.solver import Recipe
 
 FLOOR_MARGIN = 8
 """Cells of floor around the goal, the starts and the obstacles."""
 HEIGHT = 14
 """Cells of the world box above the floor."""
 
+CellsLike = np.ndarray | Sequence[Sequence[int]]
+"""(M, 3) integer cells, as an array or a list."""
 
-def world_grid(recipe, starts: list[MetamoduleState], obstacles=None, floor=None) -> OccupancyGrid:
-    """The world box around goal and starts, its connector floor and obstacle cells."""
+
+def world_grid(
+    recipe: Recipe,
+    starts: list[MetamoduleState],
+    obstacles: CellsLike | None = None,
+    floor: tuple[int, int, int, int] | None = None,
+) -> OccupancyGrid:
+    """The world box around goal and starts, its connector floor and obstacle cells ``obstacles``
+    (M, 3); ``floor`` (i0, j0, i1, j1) the connector floor, else the whole box."""
     pts = [np.array(recipe.cells)] + [s.cells() for s in starts]
     if obstacles is not None and len(obstacles):
         pts.append(np.asarray(obstacles))

@@ -14,6 +14,7 @@ import heapq
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,6 +23,9 @@ from planner.navigation.moves import MetamoduleState
 from planner.navigation.occupancy import OccupancyGrid
 from planner.worlds.base import EventWorld
 from planner.worlds.results import AssemblyResult, TransitionRecord
+
+if TYPE_CHECKING:
+    from planner.recipes.solver import Recipe
 
 Cells = set[tuple[int, ...]]
 
@@ -51,7 +55,7 @@ class LatticeWorld(EventWorld[WorldConfig]):
 
     def __init__(
         self,
-        recipe,
+        recipe: Recipe,
         starts: list[MetamoduleState],
         strategy: str,
         grid: OccupancyGrid,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import json
 import pathlib
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -13,6 +14,9 @@ from planner.geometry.kinematics import FOOT
 from planner.geometry.lattice import ROTATIONS
 from planner.geometry.metamodule import FOOT_FACE
 from planner.navigation.moves import MetamoduleState
+
+if TYPE_CHECKING:
+    from planner.recipes.solver import Recipe
 
 START_DISTANCE = 18
 """Default start: this many cells in -x from the goal's near edge (~20 Manhattan to seeds)."""
@@ -37,7 +41,9 @@ def standing_pose(type_name: str, shape: str = "I") -> tuple[int, int]:
     raise AssertionError(f"{type_name} cannot stand straight up")
 
 
-def default_starts(recipe, n: int | None = None, condition: int = 0) -> list[MetamoduleState]:
+def default_starts(
+    recipe: Recipe, n: int | None = None, condition: int = 0
+) -> list[MetamoduleState]:
     """Metamodules standing straight (the paper's Fig. 5) in rows left of the goal.
 
     ``condition`` shifts the rows by 2 cells per step (the paper's "shifted by a few steps").

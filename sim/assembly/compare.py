@@ -8,18 +8,26 @@ why a run failed (the dead-lock reason, a collision count, a physical failure).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, TypedDict
 
+from planner.navigation.moves import MetamoduleState
 from planner.worlds.assemble import run_assembly
 from sim.assembly.params import AssemblyPhysics
 from sim.assembly.world import run_mujoco_assembly
+
+if TYPE_CHECKING:
+    from planner.recipes.solver import Recipe
 
 
 @dataclass(frozen=True)
 class WorldsRow:
     seed: int
-    lattice: dict
-    mujoco: dict
+    lattice: dict[str, Any]
+    """The lattice world's result (AssemblyResult.as_json)."""
+    mujoco: dict[str, Any]
+    """The MuJoCo world's result (MujocoAssemblyResult.as_json)."""
 
     @property
     def agree(self) -> bool:
@@ -35,17 +43,36 @@ class WorldsRow:
         return f"{world} failed at seed {bad['seeds_filled']}: {reason}"
 
 
+class RowJson(TypedDict):
+    seed: int
+    lattice: dict[str, Any]
+    mujoco: dict[str, Any]
+    agree: bool
+    why: str
+
+
+class ComparisonJson(TypedDict):
+    recipe: str
+    type: str
+    strategy: str
+    runs: int
+    agreement: float
+    """Fraction of the seeds on which both worlds succeed or both fail."""
+    lattice_success: float
+    mujoco_success: float
+    rows: list[RowJson]
+
+
 def compare_worlds(
-    recipe,
+    recipe: Recipe,
     strategy: str = "reserve",
     seeds: range | list[int] = range(20),
-    starts=None,
+    starts: list[MetamoduleState] | None = None,
     condition: int = 0,
     physics: AssemblyPhysics | None = None,
-    progress=None,
-) -> dict:
-    """Run both worlds for each seed; returns {"runs", "agreement", "lattice_success",
-    "mujoco_success", "rows": [{seed, lattice, mujoco, agree, why}]}."""
+    progress: Callable[[WorldsRow], None] | None = None,
+) -> ComparisonJson:
+    """Run both worlds for each seed; ``progress(row)`` after each."""
     rows = []
     for seed in seeds:
         lat = run_assembly(recipe, strategy, seed, starts, condition).as_json()
@@ -75,4 +102,4 @@ def compare_worlds(
     }
 
 
-__all__ = ["WorldsRow", "compare_worlds"]
+__all__ = ["ComparisonJson", "RowJson", "WorldsRow", "compare_worlds"]

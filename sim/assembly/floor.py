@@ -6,11 +6,16 @@ the connectors they latch on are welds (sim.assembly.hardware), not geoms.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import mujoco
 import numpy as np
 
 from planner.geometry.lattice import PITCH_M
 from planner.navigation.occupancy import OccupancyGrid
+
+if TYPE_CHECKING:
+    from planner.recipes.solver import Recipe
 
 PLATE_MARGIN = 2
 """Connector cells this far around the furniture's footprint get a plate box."""
@@ -25,7 +30,7 @@ def floor_box(grid: OccupancyGrid) -> tuple[int, int, int, int] | None:
     return int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1])
 
 
-def plate_cells(grid: OccupancyGrid, recipe, margin: int = PLATE_MARGIN) -> np.ndarray:
+def plate_cells(grid: OccupancyGrid, recipe: Recipe, margin: int = PLATE_MARGIN) -> np.ndarray:
     """(K, 2) connector cells within ``margin`` of the furniture's footprint."""
     foot = np.array(recipe.cells)[:, :2]
     lo, hi = foot.min(axis=0) - margin, foot.max(axis=0) + margin

@@ -10,6 +10,7 @@ compliance only (a few mm); one with a metamodule resting on nothing falls.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -24,11 +25,16 @@ from sim.assembly.params import AssemblyPhysics
 from sim.assembly.scene import joint_names, mm_name
 from sim.model_builder import add_metamodule, new_spec
 
+if TYPE_CHECKING:
+    from planner.recipes.solver import Recipe
 
-def recipe_states(recipe) -> list[MetamoduleState]:
+
+def recipe_states(recipe: Recipe) -> list[MetamoduleState]:
     """Each seed of ``recipe`` as a metamodule standing in its final configuration, foot fixed."""
     return [
-        MetamoduleState(recipe.type_name, s.config, FOOT, s.foot_rot, tuple(s.foot))
+        MetamoduleState(
+            recipe.type_name, s.config, FOOT, s.foot_rot, (s.foot[0], s.foot[1], s.foot[2])
+        )
         for s in recipe.seeds
     ]
 

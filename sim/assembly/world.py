@@ -22,8 +22,10 @@ plus the frame stream). docs/mujoco_assembly.md has the event kinds and the meas
 from __future__ import annotations
 
 import heapq
+import pathlib
 import time
 from collections.abc import Callable, Iterator
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -35,7 +37,7 @@ from planner.geometry.lattice import PITCH_M
 from planner.geometry.motion import joint_deltas
 from planner.navigation.moves import MetamoduleState
 from planner.worlds.base import EventWorld
-from planner.worlds.grid import world_grid
+from planner.worlds.grid import CellsLike, world_grid
 from planner.worlds.results import state_json
 from planner.worlds.starts import default_starts
 from sim.assembly.docking import END_PART, state_body_poses
@@ -47,6 +49,9 @@ from sim.assembly.params import AssemblyPhysics
 from sim.assembly.results import MujocoAssemblyResult
 from sim.assembly.scene import OBSTACLE_OWNER, Scene, build_scene
 
+if TYPE_CHECKING:
+    from planner.recipes.solver import Recipe
+
 MAX_IDLE_STEPS = 50
 """Most physics steps taken in one call while no metamodule moves (dead-lock checks between)."""
 
@@ -56,12 +61,12 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
 
     def __init__(
         self,
-        recipe,
+        recipe: Recipe,
         starts: list[MetamoduleState],
         strategy: str,
         rng: np.random.Generator,
         physics: AssemblyPhysics | None = None,
-        obstacles=None,
+        obstacles: CellsLike | None = None,
         frame_rate_hz: float = 30.0,
     ) -> None:
         if strategy not in STRATEGIES:
@@ -372,16 +377,16 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
 
 
 def run_mujoco_assembly(
-    recipe,
+    recipe: Recipe,
     strategy: str = "reserve",
     seed: int = 0,
     starts: list[MetamoduleState] | None = None,
     condition: int = 0,
-    obstacles=None,
+    obstacles: CellsLike | None = None,
     physics: AssemblyPhysics | None = None,
     frame_rate_hz: float = 30.0,
     on_frame: Callable[[Frame], None] | None = None,
-    frames_path=None,
+    frames_path: str | pathlib.Path | None = None,
 ) -> MujocoAssemblyResult:
     """Assemble ``recipe`` in MuJoCo physics; same inputs and seed give the same result.
 
@@ -410,7 +415,7 @@ def run_mujoco_assembly(
             on_frame(frame)
         if rec is not None:
             rec.add(frame)
-    if rec is not None:
+    if rec is not None and frames_path is not None:
         rec.save(frames_path)
     assert world.result is not None
     return world.result
