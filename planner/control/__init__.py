@@ -6,7 +6,7 @@ force-field controller (``PaperStrategy``: greedy, slope, step, slope-as-printed
 """
 
 from planner.control.cells import cell_distance, cell_tuples, pose_config, pose_of
-from planner.control.controller import RETRY_S, Controller, make_strategy
+from planner.control.controller import Controller, make_strategy
 from planner.control.folding import Folding, fold_cloud
 from planner.control.force import (
     OUR_STRATEGY,
@@ -47,7 +47,6 @@ __all__ = [
     "PAPER_STRATEGIES",
     "PAUSE_CELLS",
     "RANGE_CELLS",
-    "RETRY_S",
     "STRATEGIES",
     "Cell",
     "Confirmed",

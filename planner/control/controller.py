@@ -49,10 +49,6 @@ from planner.navigation.occupancy import OccupancyGrid
 if TYPE_CHECKING:
     from planner.recipes.solver import Recipe
 
-RETRY_S = DEFAULT_PARAMS.retry_s
-"""Bridge for the worlds, which still import it: they are to read ``controller.params.retry_s``
-instead, and then this name goes."""
-
 
 def make_strategy(
     name: StrategyName, knowledge: Knowledge, folding: Folding, local: LocalPlanner

@@ -7,7 +7,6 @@ import dataclasses
 import numpy as np
 import pytest
 
-import planner.control as control
 from planner.control import DEFAULT_PARAMS, Controller, ControllerParams
 from planner.worlds.assemble import default_starts, world_grid
 
@@ -38,7 +37,6 @@ def test_defaults_are_the_values_of_every_golden_run():
     )
     assert (p.detour_s, p.standoff_memo, p.standoff_wait_s, p.makeway_s) == (20.0, True, 3.0, 10.0)
     assert (p.hold_factor, p.hold_slack_s) == (2.0, 2.0)
-    assert p.retry_s == control.RETRY_S  # the worlds' bridge
 
 
 def test_every_field_has_a_docstring_with_its_meaning():

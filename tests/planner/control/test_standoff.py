@@ -6,9 +6,7 @@ import dataclasses
 
 import numpy as np
 
-import planner.worlds.lattice as lattice
 from planner.control import (
-    Controller,
     ControllerParams,
     Move,
     Status,
@@ -68,20 +66,14 @@ def _room(n_stools: int) -> list[tuple[int, int, int]]:
     ]
 
 
-def test_the_stand_off_memo_changes_nothing(monkeypatch):
+def test_the_stand_off_memo_changes_nothing():
     # oracle: the stand-off decisions skipped because their inputs repeat give the same run as
-    # recomputing every one of them. run_assembly takes no ControllerParams, so the lattice
-    # world's controllers are made with them here.
+    # recomputing every one of them (and the params do reach the controllers: another listen_s
+    # gives another run)
     recipe = solve_recipe(_room(2), "SRZ", time_limit_s=30.0)
     fast = run_assembly(recipe, "reserve", seed=1)
     slow = dataclasses.replace(ControllerParams(), standoff_memo=False)
-    made: list[Controller] = []
-
-    def make(*args, **kwargs) -> Controller:
-        made.append(Controller(*args, **kwargs, params=slow))
-        return made[-1]
-
-    monkeypatch.setattr(lattice, "Controller", make)
-    slower = run_assembly(recipe, "reserve", seed=1)
-    assert made and all(c.params.standoff_memo is False for c in made)
+    slower = run_assembly(recipe, "reserve", seed=1, params=slow)
     assert [t.as_json() for t in fast.trace] == [t.as_json() for t in slower.trace]
+    other = run_assembly(recipe, "reserve", seed=1, params=dataclasses.replace(slow, listen_s=3.0))
+    assert [t.as_json() for t in fast.trace] != [t.as_json() for t in other.trace]

@@ -11,7 +11,7 @@ import pytest
 
 from planner.io.templates import load_template
 from planner.recipes.solver import solve_recipe
-from planner.worlds.assemble import default_starts, load_starts, run_assembly
+from planner.worlds import default_starts, load_starts, run_assembly
 
 
 @pytest.fixture(scope="module")
