@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from studio.playback.poses import display_rotations, seed_pose
+
 JOINT_DIRS = np.array([[-1.0, 1.0, 1.0], [1.0, 0.0, 0.0], [1.0, 1.0, 1.0]])
 """Module joint axes in the module frame (j1 cube A's outer, j2 centre, j3 cube B's outer)."""
 HALF_DIRS = np.array([[-1.0, 1.0, 1.0], [1.0, -1.0, -1.0], [-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]])
@@ -60,8 +62,6 @@ def module_angles(frames: np.ndarray) -> tuple[float, float, float]:
 
 def design_structure(recipe, name: str = "design") -> DesignStructure:
     """The structure of a built ``recipe`` (planner.recipes.solver.Recipe)."""
-    from studio.ui.metamodules import display_rotations, seed_pose
-
     modules, bolts, turned = [], [], 0
     cube_owner: dict[tuple[int, int, int], tuple[int, int, np.ndarray, np.ndarray]] = {}
     for s, seed in enumerate(recipe.seeds):
@@ -83,7 +83,8 @@ def design_structure(recipe, name: str = "design") -> DesignStructure:
                 }
             )
             for c in (0, 1):  # cube A (parts 0, 1) and cube B (parts 2, 3) of this module
-                cell = tuple(int(v) for v in np.floor(poses.pos[4 * k + 2 * c]))
+                x, y, z = (int(v) for v in np.floor(poses.pos[4 * k + 2 * c]))
+                cell = (x, y, z)
                 halves = np.stack([frames[4 * k + p] @ HALF_DIRS[p] for p in (2 * c, 2 * c + 1)])
                 cube_owner[cell] = (s, mi, np.array([2 * c, 2 * c + 1]), halves)
         bolts.append([2 * s, 3, 2 * s + 1, 0])

@@ -22,7 +22,7 @@ import numpy as np
 
 from planner.geometry.lattice import PITCH_M
 from studio.playback.assembly import AssemblyTimeline
-from studio.ui.metamodules import metamodule_kinds, metamodule_wxyz
+from studio.playback.poses import metamodule_kinds, metamodule_wxyz
 
 
 class LatticeFrames:

@@ -3,21 +3,22 @@
 from __future__ import annotations
 
 import json
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+
+import viser
 
 from studio.core import service
 from studio.core.editor import EditError
-
-if TYPE_CHECKING:
-    from studio.ui.app import StudioUI
+from studio.ui.session import DesignSession
 
 MAX_UPLOAD_BYTES = 2_000_000
 
 
 class FilesPanel:
-    def __init__(self, ui: StudioUI) -> None:
-        self.ui = ui
-        gui = ui.server.gui
+    """The Files tab: the session's design and recipe to and from JSON files."""
+
+    def __init__(self, gui: viser.GuiApi, session: DesignSession) -> None:
+        self.session = session
         gui.add_markdown("Shapes and recipes as JSON files (docs/formats.md).")
         self.down_shape = gui.add_button("Download shape")
         self.down_recipe = gui.add_button("Download recipe")
@@ -26,30 +27,33 @@ class FilesPanel:
         self.message = gui.add_markdown("")
         self.down_shape.on_click(lambda ev: self._download_shape(ev.client))
         self.down_recipe.on_click(lambda ev: self._download_recipe(ev.client))
-        self.up_shape.on_upload(lambda _: self.upload_shape(self.up_shape.value.content))
-        self.up_recipe.on_upload(lambda _: self.upload_recipe(self.up_recipe.value.content))
+        self.up_shape.on_upload(lambda _: self._on_upload(self.upload_shape, self.up_shape))
+        self.up_recipe.on_upload(lambda _: self._on_upload(self.upload_recipe, self.up_recipe))
 
     def say(self, text: str) -> None:
         self.message.content = text
 
-    def _download_shape(self, client) -> None:
-        with self.ui.lock:
-            data = service.shape_to_json(self.ui.design_name, self.ui.editor.sorted_cells())
-        if client is not None:
-            client.send_file_download(
-                f"{self.ui.design_name}.shape.json", json.dumps(data, indent=1).encode()
-            )
+    @staticmethod
+    def _on_upload(load: Callable[[bytes], bool], button: viser.GuiUploadButtonHandle) -> None:
+        load(button.value.content)
 
-    def _download_recipe(self, client) -> None:
-        ui = self.ui
-        with ui.lock:
-            outcome = ui.outcome if ui.recipe_is_current() else None
+    def _download_shape(self, client: viser.ClientHandle | None) -> None:
+        session = self.session
+        with session.lock:
+            name = session.design_name
+            data = service.shape_to_json(name, session.editor.sorted_cells())
+        if client is not None:
+            client.send_file_download(f"{name}.shape.json", json.dumps(data, indent=1).encode())
+
+    def _download_recipe(self, client: viser.ClientHandle | None) -> None:
+        outcome = self.session.current_outcome()
         if outcome is None or not outcome.ok or outcome.recipe_json is None:
             self.say("No recipe to download: the design has no valid recipe yet.")
             return
         if client is not None:
             client.send_file_download(
-                f"{ui.design_name}.recipe.json", json.dumps(outcome.recipe_json, indent=1).encode()
+                f"{self.session.design_name}.recipe.json",
+                json.dumps(outcome.recipe_json, indent=1).encode(),
             )
 
     def upload_shape(self, content: bytes) -> bool:
@@ -59,7 +63,7 @@ class FilesPanel:
             return False
         try:
             name, cells = service.shape_from_json(content)
-            self.ui.load_cells(name, cells)
+            self.session.load_cells(name, cells)
         except (service.BadInput, service.Unavailable, EditError) as exc:
             self.say(f"**Refused:** {exc}")
             return False
@@ -73,16 +77,7 @@ class FilesPanel:
             return False
         try:
             recipe = service.recipe_from_json(content)
-            cells = sorted({tuple(int(v) for v in c) for s in recipe.seeds for c in s.cells})
-            ui = self.ui
-            with ui.lock:
-                ui.editor.set_cells(cells)
-                ui.design_name = str(recipe.name)
-                ui.type_name = str(recipe.type_name)
-                outcome = service.RecipeOutcome(cells, ui.type_name)  # type: ignore[arg-type]
-                outcome.recipe = recipe
-                outcome.recipe_json = service.recipe_to_json(recipe)
-            ui.show_recipe(outcome)
+            self.session.load_recipe(recipe)
         except (service.BadInput, service.Unavailable, EditError) as exc:
             self.say(f"**Recipe refused:** {exc}")
             return False

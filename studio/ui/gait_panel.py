@@ -6,25 +6,45 @@ import json
 import threading
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
+import viser
+from viser import uplot
 
-from studio.core.jobs import DONE, FINISHED
-
-if TYPE_CHECKING:
-    from studio.playback.gait import GaitFrames
-    from studio.ui.app import StudioUI
+from studio.core import service
+from studio.core.jobs import DONE, FINISHED, Job, JobManager
+from studio.playback.gait import GaitFrames, gait_frames
+from studio.playback.player import Player, Tick
+from studio.ui.metamodules import BodyView
+from studio.ui.scene import DesignScene, seed_colour
+from studio.ui.session import DesignSession
+from studio.ui.view_geometry import centring_offset
 
 DESIGN = "current design"
 ROBOTS = ("PER", "PAR", "SRS", "SRZ", "module", "quad6", DESIGN)
 SETTINGS = ("hybrid", "oscillation", "rotation", "hybrid-rotation")
+PLAYBACK = ("Play", "Stop")
+FPS = 25.0
+"""Poses per second the gait player sends."""
 
 
 class GaitPanel:
-    def __init__(self, ui: StudioUI) -> None:
-        self.ui = ui
-        gui = ui.server.gui
+    """The Gait tab; gait jobs run on ``jobs``, the robot plays in the scene instead of the
+    design."""
+
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        session: DesignSession,
+        scene: DesignScene,
+        jobs: JobManager | None,
+    ) -> None:
+        self.server = server
+        self.session = session
+        self.scene = scene
+        self.jobs = jobs
+        gui = server.gui
         self.robot = gui.add_dropdown("Robot", ROBOTS, initial_value="PER")
         self.setting = gui.add_dropdown("Joint modes", SETTINGS, initial_value="oscillation")
         self.particles = gui.add_number("Particles", initial_value=12, min=2, max=200, step=1)
@@ -40,7 +60,7 @@ class GaitPanel:
             visible=False,
             scales={"x": {"time": False}},
         )
-        self.play = gui.add_button_group("Playback", ("Play", "Stop"))
+        self.play = gui.add_button_group("Playback", PLAYBACK)
         self.time = gui.add_slider(
             "Time (s)", min=0.0, max=1.0, step=0.04, initial_value=0.0, disabled=True
         )
@@ -58,16 +78,17 @@ class GaitPanel:
         self.job_id: str | None = None
         self.record: dict[str, Any] | None = None
         self.frames: GaitFrames | None = None
-        self.view = None
-        self._history: list[tuple[int, float]] = []
-        self._playing = threading.Event()
+        self.view: BodyView | None = None
+        self.history: list[tuple[int, float]] = []
+        """(iteration, best cm/s) of the running optimisation, as it reported them."""
+        self.player = Player(self._new_loop, FPS, name="gait-player")
         self._last_plot = 0.0
         row.on_click(lambda ev: self.start() if ev.target.value == "Start" else self.cancel())
         self.play.on_click(
             lambda ev: self.start_playback() if ev.target.value == "Play" else self.stop_playback()
         )
         self.time.on_update(lambda _: self._show_time(float(self.time.value)))
-        self.upload.on_upload(lambda _: self.load_file(self.upload.value.content))
+        self.upload.on_upload(lambda _: self._on_upload())
         self.download.on_click(lambda ev: self._download(ev.client))
 
     def say(self, text: str) -> None:
@@ -75,7 +96,7 @@ class GaitPanel:
 
     # --- optimisation -------------------------------------------------------------------------
     def start(self) -> None:
-        if self.ui.jobs is None:
+        if self.jobs is None:
             self.say("No job runner in this studio.")
             return
         robot, what = self.robot.value, self.robot.value
@@ -92,25 +113,23 @@ class GaitPanel:
             "seed": int(self.seed.value),
             "duration": 6.0,
         }
-        self._history = []
+        self.history = []
         self.progress.value = 0.0
         self.progress.visible = True
         self.plot.visible = True
-        job = self.ui.jobs.submit("gait", params, listener=self._on_progress)  # type: ignore[attr-defined]
+        job = self.jobs.submit("gait", params, listener=self._on_progress)
         self.job_id = job.id
         self.say(f"Optimising a gait for {what} ({params['mode']}) ... job {job.id}")
-        threading.Thread(target=self._wait, args=(job.id,), daemon=True).start()
+        threading.Thread(target=self._wait, args=(self.jobs, job.id), daemon=True).start()
 
     def _design_robot(self) -> tuple[str, str] | None:
         """The current design's recipe as a structure file, or None (with a message) if the
         design has no valid recipe."""
-        from studio.core import service
-
-        ui = self.ui
-        with ui.lock:
-            outcome = ui.outcome if ui.recipe_is_current() else None
-            name = ui.design_name
-            count = ui.editor.count
+        session = self.session
+        with session.lock:
+            outcome = session.current_outcome()
+            name = session.design_name
+            count = session.editor.count
         if outcome is None or not outcome.ok or outcome.recipe is None:
             why = (
                 "it has no cells"
@@ -137,29 +156,29 @@ class GaitPanel:
         )
 
     def cancel(self) -> None:
-        if self.job_id is not None and self.ui.jobs is not None:
-            self.ui.jobs.cancel(self.job_id)  # type: ignore[attr-defined]
+        if self.job_id is not None and self.jobs is not None:
+            self.jobs.cancel(self.job_id)
 
-    def _on_progress(self, job, data) -> None:
+    def _on_progress(self, job: Job, data: Any) -> None:
         self.progress.value = round(100.0 * job.progress, 1)
         if isinstance(data, dict) and "best_cm_s" in data:
-            self._history.append((int(data["iteration"]), float(data["best_cm_s"])))
+            self.history.append((int(data["iteration"]), float(data["best_cm_s"])))
             now = time.monotonic()
             if now - self._last_plot > 0.2 or job.progress >= 1.0:
                 self._last_plot = now
-                it = np.array([h[0] for h in self._history], dtype=float)
-                best = np.array([h[1] for h in self._history], dtype=float)
+                it = np.array([h[0] for h in self.history], dtype=float)
+                best = np.array([h[1] for h in self.history], dtype=float)
                 if len(it) == 1:
                     it, best = np.array([0.0, it[0]]), np.array([best[0], best[0]])
                 self.plot.data = (it, best)
             self.say(job.message)
 
-    def _wait(self, job_id: str) -> None:
-        job = self.ui.jobs.wait(job_id, None)  # type: ignore[attr-defined]
+    def _wait(self, jobs: JobManager, job_id: str) -> None:
+        job = jobs.wait(job_id, None)
         while job.state not in FINISHED:
-            job = self.ui.jobs.wait(job_id, 1.0)  # type: ignore[attr-defined]
+            job = jobs.wait(job_id, 1.0)
         self.progress.visible = False
-        if job.state != DONE:
+        if job.state != DONE or job.result is None:
             self.say(f"Gait job {job.state}: {job.error or job.message}")
             return
         self.set_record(job.result)
@@ -180,8 +199,6 @@ class GaitPanel:
             record = json.loads(content)
             if not isinstance(record, dict) or "robot" not in record or "joints" not in record:
                 raise ValueError("not a gait file (needs 'robot' and 'joints')")
-            from studio.playback.gait import gait_frames
-
             frames = gait_frames(record)
         except (ValueError, KeyError, TypeError, UnicodeDecodeError) as exc:
             self.say(f"**Gait file refused:** {exc}")
@@ -191,7 +208,10 @@ class GaitPanel:
         self.say(f"Loaded gait for **{robot_label(record['robot'])}**. Press Play.")
         return True
 
-    def _download(self, client) -> None:
+    def _on_upload(self) -> None:
+        self.load_file(self.upload.value.content)
+
+    def _download(self, client: viser.ClientHandle | None) -> None:
         if self.record is None:
             self.say("No gait yet: optimise or load one first.")
             return
@@ -200,33 +220,27 @@ class GaitPanel:
             client.send_file_download(name, json.dumps(self.record, indent=1).encode())
 
     # --- playback ---------------------------------------------------------------------------
-    def _ensure_frames(self) -> bool:
+    def ensure_frames(self) -> bool:
+        """The record's frames, a robot in the scene and the joint plot; False (with a message)
+        while there is no gait."""
         if self.record is None:
             self.say("No gait yet: optimise or load one first.")
             return False
         if self.frames is None:
-            from studio.playback.gait import gait_frames
-
             self.frames = gait_frames(self.record)
         f = self.frames
         if self.view is not None:
             self.view.remove()
-        from studio.ui.metamodules import BodyView
-
-        self.view = BodyView(self.ui.server, "/gait", f.kinds)
+        self.view = BodyView(self.server, "/gait", f.kinds)
         self.time.max = float(f.times[-1])
         self.time.disabled = False
-        series = [{"label": "t (s)"}] + [
-            {
-                "label": n.split(".")[-1] if len(f.joint_names) <= 6 else n,
-                "stroke": _colour(i),
-                "width": 1.5,
-            }
-            for i, n in enumerate(f.joint_names)
-        ]
+        series: list[uplot.Series] = [{"label": "t (s)"}]
+        for i, n in enumerate(f.joint_names):
+            label = n.split(".")[-1] if len(f.joint_names) <= 6 else n
+            series.append({"label": label, "stroke": _colour(i), "width": 1.5})
         # the plot made in the Gait tab, updated in place (a plot added from this callback's
         # thread would land outside the tab, under every tab)
-        with self.ui.server.atomic():
+        with self.server.atomic():
             self.joint_plot.series = tuple(series)
             self.joint_plot.data = (f.times, *[f.joints[:, j] for j in range(f.joints.shape[1])])
             self.joint_plot.title = f"Joint angles (rad), {robot_label(f.robot)}"
@@ -234,38 +248,41 @@ class GaitPanel:
         return True
 
     def start_playback(self) -> None:
-        if not self._ensure_frames():
+        """Play the gait in a loop, in the scene instead of the design."""
+        if not self.ensure_frames():
             return
-        self.ui.scene.set_visible(False)
-        self._playing.set()
-        threading.Thread(target=self._play_loop, daemon=True).start()
+        self.scene.set_visible(False)
+        self.player.start()
 
     def stop_playback(self) -> None:
         """Stop playing and take the robot out of the scene (the design shows again)."""
-        self._playing.clear()
+        self.player.stop()
         view, self.view = self.view, None
         if view is not None:
             view.remove()
-        self.ui.scene.set_visible(True)
+        self.scene.set_visible(True)
 
-    def _play_loop(self) -> None:
+    def _new_loop(self) -> Tick:
+        """A loop's tick: the gait from its start, over and over."""
         f = self.frames
         assert f is not None
+        period = float(f.times[-1])
         t0 = time.monotonic()
-        while self._playing.is_set():
-            t = (time.monotonic() - t0) % float(f.times[-1])
+
+        def tick(_dt: float) -> bool:
+            t = (time.monotonic() - t0) % period
             self.time.value = round(t, 2)
             self._show_time(t)
-            time.sleep(1 / 25)
+            return True
+
+        return tick
 
     def _show_time(self, t: float) -> None:
         f, view = self.frames, self.view
         if f is None or view is None:
             return
         i = int(np.clip(np.searchsorted(f.times, t), 0, len(f.times) - 1))
-        b = self.ui.bounds
-        offset = np.array([b.nx / 2, b.ny / 2, 0.0]) - np.r_[f.pos[0, :, :2].mean(axis=0), 0.0]
-        view.update(f.pos[i] + offset, f.wxyz[i])
+        view.update(f.pos[i] + centring_offset(f.pos[0], self.session.bounds), f.wxyz[i])
 
 
 def robot_label(robot: str) -> str:
@@ -274,7 +291,5 @@ def robot_label(robot: str) -> str:
 
 
 def _colour(i: int) -> str:
-    from studio.ui.scene import seed_colour
-
     r, g, b = seed_colour(i)
     return f"#{r:02x}{g:02x}{b:02x}"

@@ -2,42 +2,50 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Literal
+
+import viser
 
 from studio.core import service
 from studio.core.editor import EditError
-from studio.core.library import LibraryError
+from studio.core.library import Library, LibraryError
+from studio.ui.session import DesignSession
 
-if TYPE_CHECKING:
-    from studio.ui.app import StudioUI
-
-NONE = "(no designs)"
+NONE: str = "(no designs)"
+"""The one option while the library holds no design (typed str: the options are names)."""
+ACTIONS = ("Open", "Rename", "Delete")
+DesignAction = Literal["Open", "Rename", "Delete"]
 
 
 class LibraryPanel:
-    def __init__(self, ui: StudioUI) -> None:
-        self.ui = ui
-        gui = ui.server.gui
+    """The Library tab: the session's design saved to and opened from ``library``."""
+
+    def __init__(self, gui: viser.GuiApi, session: DesignSession, library: Library | None) -> None:
+        self.session = session
+        self.library = library
         self.name = gui.add_text("Name", initial_value="my design")
         self.save = gui.add_button("Save design")
         self.pick = gui.add_dropdown("Designs", (NONE,), initial_value=NONE)
-        row = gui.add_button_group("Design", ("Open", "Rename", "Delete"))
+        row = gui.add_button_group("Design", ACTIONS)
         with gui.add_folder("Preferred places", expand_by_default=False):
             self.px = gui.add_number("x (cells)", initial_value=0, step=1)
             self.py = gui.add_number("y (cells)", initial_value=0, step=1)
             self.prot = gui.add_dropdown("Rotation", ("0", "90", "180", "270"), initial_value="0")
             self.add_place = gui.add_button("Add place to selected design")
         self.message = gui.add_markdown("")
-        self.save.on_click(lambda _: self.save_current(self.name.value))
-        row.on_click(lambda ev: self._action(ev.target.value))
-        self.add_place.on_click(lambda _: self._add_place())
+        self.save.on_click(lambda _: self._on_save())
+        row.on_click(lambda ev: self.act(ev.target.value))  # type: ignore[arg-type]
+        self.add_place.on_click(lambda _: self.add_selected_place())
         self.reload()
+
+    def _on_save(self) -> None:
+        self.save_current(self.name.value)
 
     def say(self, text: str) -> None:
         self.message.content = text
 
     def reload(self) -> None:
-        lib = self.ui.library
+        lib = self.library
         if lib is None:
             self.say("No library configured.")
             return
@@ -52,16 +60,17 @@ class LibraryPanel:
         return None if v == NONE else int(v.split(":", 1)[0])
 
     def save_current(self, name: str) -> bool:
-        ui = self.ui
-        if ui.library is None:
+        """Save the design (and its recipe, when current) as ``name``; False when refused."""
+        session, lib = self.session, self.library
+        if lib is None:
             return False
-        with ui.lock:
-            cells = [list(c) for c in ui.editor.sorted_cells()]
-            outcome = ui.outcome if ui.recipe_is_current() else None
+        with session.lock:
+            cells = [list(c) for c in session.editor.sorted_cells()]
+            outcome = session.current_outcome()
             recipe = outcome.recipe_json if outcome is not None and outcome.ok else None
         try:
-            old = ui.library.find(name) if isinstance(name, str) else None
-            d = ui.library.save(
+            old = lib.find(name) if isinstance(name, str) else None
+            d = lib.save(
                 name,
                 cells,
                 recipe=recipe,
@@ -72,14 +81,16 @@ class LibraryPanel:
         except LibraryError as exc:
             self.say(f"**Refused:** {exc}")
             return False
-        ui.design_name = d.name
+        with session.lock:
+            session.design_name = d.name
         self.reload()
         self.pick.value = f"{d.id}: {d.name}"
         self.say(f"Saved **{d.name}** ({len(cells)} cells{', with recipe' if recipe else ''}).")
         return True
 
-    def _action(self, which: str) -> None:
-        lib = self.ui.library
+    def act(self, which: DesignAction) -> None:
+        """What the Design buttons do to the selected design: Open, Rename or Delete it."""
+        lib = self.library
         design_id = self._selected_id()
         if lib is None or design_id is None:
             self.say("Select a design first.")
@@ -87,7 +98,7 @@ class LibraryPanel:
         try:
             if which == "Open":
                 d = lib.get(design_id)
-                self.ui.load_cells(d.name, [tuple(c) for c in d.cells])  # type: ignore[misc]
+                self.session.load_cells(d.name, [tuple(c) for c in d.cells])  # type: ignore[misc]
                 self.name.value = d.name
                 self.say(f"Opened **{d.name}**; places: {d.places or 'none'}.")
             elif which == "Rename":
@@ -102,8 +113,9 @@ class LibraryPanel:
         except (LibraryError, EditError, service.BadInput) as exc:
             self.say(f"**Refused:** {exc}")
 
-    def _add_place(self) -> None:
-        lib = self.ui.library
+    def add_selected_place(self) -> None:
+        """Add the place of the x, y and rotation fields to the selected design."""
+        lib = self.library
         design_id = self._selected_id()
         if lib is None or design_id is None:
             self.say("Select a design first.")

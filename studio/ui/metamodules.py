@@ -6,9 +6,7 @@ with a fixed turn per kind (``KIND_TURN``) and a colour per instance draws all o
 frame of any number of metamodules is one node updated once (positions and orientations in one
 atomic update), instead of one node and two messages per part kind.
 
-Poses come from planner.geometry.kinematics (cell units): part p of metamodule n has orientation
-``rot[n, p]`` (the home frame carried by the part) and cube centre ``pos[n, p]``; M2's parts are
-turned by the type's ``m2_rotation`` into M2's module frame, the frame of the meshes.
+Poses come from studio.playback.poses (cell units, module-frame orientations).
 """
 
 from __future__ import annotations
@@ -21,9 +19,8 @@ import trimesh
 import viser
 import viser.transforms as vtf
 
-from planner.geometry.kinematics import FOOT, part_poses
-from planner.geometry.lattice import PITCH_M, ROTATIONS
-from planner.geometry.metamodule import TYPES
+from planner.geometry.lattice import PITCH_M
+from studio.playback.poses import metamodule_kinds, metamodule_wxyz
 
 MESH_DIR = Path(__file__).resolve().parents[2] / "web_assets" / "meshes"
 
@@ -31,9 +28,6 @@ SEGMENTS = 16
 """Sphere segments of the design-view mesh (134 triangles, against 742 in the GLB files)."""
 STREAM_SEGMENTS = 12
 """Sphere segments of the low-poly mesh drawn while streaming and replaying (88 triangles)."""
-
-PART_KINDS = ("A_outer", "A_inner", "B_inner", "B_outer")
-"""Mesh of each of the 4 parts of a module; metamodule part p uses PART_KINDS[p % 4]."""
 
 KIND_TURN = {
     "B_outer": np.eye(3),
@@ -66,6 +60,7 @@ def part_mesh(kind: str, segments: int = SEGMENTS) -> trimesh.Trimesh:
         mesh = hemisphere(kind, segments=segments)
     except ImportError:
         mesh = trimesh.load(MESH_DIR / f"{kind}.glb", force="mesh")
+    assert isinstance(mesh, trimesh.Trimesh), f"{kind}.glb holds no mesh"
     mesh = mesh.copy()
     mesh.apply_scale(1.0 / PITCH_M)
     return mesh
@@ -78,34 +73,6 @@ def kind_colour(kind: str) -> tuple[int, int, int]:
         return tuple(int(v) for v in COLOURS[kind][:3])  # type: ignore[return-value]
     except ImportError:
         return KIND_COLOUR[kind]
-
-
-def display_rotations(type_name: str, rot: np.ndarray) -> np.ndarray:
-    """(..., 8, 3, 3) mesh orientations from part frames (M2's parts turned into M2's frame)."""
-    out = np.array(rot, dtype=np.float64, copy=True)
-    out[..., 4:, :, :] = out[..., 4:, :, :] @ TYPES[type_name].m2_rotation
-    return out
-
-
-def metamodule_wxyz(type_name: str, rot: np.ndarray) -> np.ndarray:
-    """(N, 8, 4) quaternions of the module frames of N metamodules' parts (rot (N, 8, 3, 3))."""
-    rot = display_rotations(type_name, rot)
-    return vtf.SO3.from_matrix(rot.reshape(-1, 3, 3)).wxyz.reshape(rot.shape[:-2] + (4,))
-
-
-def metamodule_kinds(n: int) -> tuple[str, ...]:
-    """Mesh kind of each of the 8 n parts of n metamodules, metamodule-major."""
-    return tuple(PART_KINDS[p % 4] for _ in range(n) for p in range(8))
-
-
-def seed_pose(type_name: str, seed, theta: np.ndarray | None = None):
-    """World part poses of a recipe seed (its lattice configuration, or joint angles ``theta``)."""
-    from planner.geometry.configurations import config_table
-
-    table = config_table(type_name)
-    angles = table.angles[int(seed.config)] if theta is None else theta
-    foot = np.asarray(seed.cells[0], dtype=np.float64) + 0.5
-    return part_poses(TYPES[type_name], angles, FOOT, ROTATIONS[int(seed.foot_rot)], foot)
 
 
 class PartsView:

@@ -1,13 +1,12 @@
-"""The Recipe tab: type selector, the live recipe summary, seed list and problems in words."""
+"""The Recipe tab: type selector, the live recipe summary, seed list and problems in words; and
+the status line above the tabs (the design's size and its recipe summary)."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import viser
 
 from planner.geometry.metamodule import TYPE_NAMES
-
-if TYPE_CHECKING:
-    from studio.ui.app import StudioUI
+from studio.ui.session import DesignSession
 
 PROBLEM_TITLES = {
     "count": "Cell count",
@@ -20,12 +19,13 @@ PROBLEM_TITLES = {
 }
 
 
-def recipe_summary(ui: StudioUI) -> str:
-    """The text of the recipe box (a pure function of the UI state, used by tests too)."""
-    with ui.lock:
-        outcome = ui.outcome if ui.recipe_is_current() else None
-        count = ui.editor.count
-        type_name = ui.type_name
+def recipe_summary(session: DesignSession) -> str:
+    """The text of the recipe box (a pure function of the session's state, used by tests too)."""
+    with session.lock:
+        outcome = session.current_outcome()
+        count = session.editor.count
+        type_name = session.type_name
+        imported = session.imported_recipe
     if count == 0:
         return "Add cells or load a template to get a recipe."
     if outcome is None:
@@ -36,7 +36,7 @@ def recipe_summary(ui: StudioUI) -> str:
         for s in seeds:
             shapes[str(s.shape)] = shapes.get(str(s.shape), 0) + 1
         mix = ", ".join(f"{n} {k}" for k, n in sorted(shapes.items()))
-        src = "from file" if ui.imported_recipe else f"solved in {outcome.wall_s:.2f} s"
+        src = "from file" if imported else f"solved in {outcome.wall_s:.2f} s"
         return f"**Recipe: {len(seeds)} {outcome.type_name} metamodules** ({mix}), {src}."
     err = outcome.error or {}
     title = PROBLEM_TITLES.get(err.get("code", ""), "Problem")
@@ -48,9 +48,9 @@ def recipe_summary(ui: StudioUI) -> str:
     return text
 
 
-def seed_table(ui: StudioUI) -> str:
-    with ui.lock:
-        outcome = ui.outcome if ui.recipe_is_current() else None
+def seed_table(session: DesignSession) -> str:
+    """The recipe's seeds as a markdown table (empty without a current recipe)."""
+    outcome = session.current_outcome()
     if outcome is None or not outcome.ok:
         return ""
     rows = ["| # | shape | foot cell | head cell |", "|---|---|---|---|"]
@@ -60,17 +60,42 @@ def seed_table(ui: StudioUI) -> str:
     return "\n".join(rows)
 
 
+def status_text(session: DesignSession) -> str:
+    """The status line: the design's size, then its recipe summary."""
+    with session.lock:
+        return f"**{session.editor.summary()}**\n\n{recipe_summary(session)}"
+
+
+class StatusLine:
+    """The line above the tabs; ``refresh`` is a session listener."""
+
+    def __init__(self, gui: viser.GuiApi, session: DesignSession) -> None:
+        self.session = session
+        self.markdown = gui.add_markdown("**0 cells**")
+
+    @property
+    def content(self) -> str:
+        return self.markdown.content
+
+    def refresh(self, scene: bool = True) -> None:
+        with self.session.lock:
+            self.markdown.content = status_text(self.session)
+
+
 class RecipePanel:
-    def __init__(self, ui: StudioUI) -> None:
-        self.ui = ui
-        gui = ui.server.gui
-        self.type = gui.add_dropdown("Metamodule type", TYPE_NAMES, initial_value=ui.type_name)
+    """The Recipe tab; ``refresh`` is a session listener."""
+
+    def __init__(self, gui: viser.GuiApi, session: DesignSession) -> None:
+        self.session = session
+        self.type = gui.add_dropdown("Metamodule type", TYPE_NAMES, initial_value=session.type_name)
         self.summary = gui.add_markdown("")
         self.seeds = gui.add_markdown("")
-        self.type.on_update(lambda _: ui.set_type(self.type.value))
+        self.type.on_update(lambda _: session.set_type(self.type.value))
 
-    def refresh(self) -> None:
-        self.summary.content = recipe_summary(self.ui)
-        self.seeds.content = seed_table(self.ui)
-        if self.type.value != self.ui.type_name:
-            self.type.value = self.ui.type_name
+    def refresh(self, scene: bool = True) -> None:
+        session = self.session
+        with session.lock:
+            self.summary.content = recipe_summary(session)
+            self.seeds.content = seed_table(session)
+            if self.type.value != session.type_name:
+                self.type.value = session.type_name

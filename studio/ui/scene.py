@@ -1,4 +1,5 @@
-"""Drawing the design in the viser scene: floor, voxels, seeds, problem cells, box anchor.
+"""Drawing the design in the viser scene: floor, voxels, seeds, problem cells, box anchor, and
+the cameras of every connected browser.
 
 The scene is in cell units (one unit = one 110 mm cell), +z up, matching docs/conventions.md.
 Voxels of one kind are a single batched mesh node, so hundreds of cells cost one draw call.
@@ -6,13 +7,15 @@ Voxels of one kind are a single batched mesh node, so hundreds of cells cost one
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
 import trimesh
 import viser
 
 from studio.core.editor import Bounds, Cell
+from studio.core.service import RecipeOutcome, seed_view
+from studio.ui.view_geometry import CameraPose, design_view, floor_sockets, lattice_lines
 
 VOXEL_COLOUR = (170, 178, 190)
 PROBLEM_COLOUR = (235, 40, 40)
@@ -49,15 +52,12 @@ BOX_VERTICES = np.asarray(_BOX.vertices, dtype=np.float32)
 BOX_FACES = np.asarray(_BOX.faces, dtype=np.uint32)
 
 
-def floor_lines(nx: int, ny: int, step: int, z: float = 0.002) -> np.ndarray:
-    """(S, 2, 3) segments of every ``step``-th grid line of an nx x ny floor."""
-    xs, ys = np.arange(0, nx + 1, step), np.arange(0, ny + 1, step)
-    segs = [[(x, 0, z), (x, ny, z)] for x in xs] + [[(0, y, z), (nx, y, z)] for y in ys]
-    return np.array(segs, dtype=np.float32)
-
-
 def _centres(cells: Sequence[Cell]) -> np.ndarray:
     return np.asarray(cells, dtype=np.float32).reshape(-1, 3) + 0.5
+
+
+def _centre(cell: Sequence[int]) -> tuple[float, float, float]:
+    return (float(cell[0]) + 0.5, float(cell[1]) + 0.5, float(cell[2]) + 0.5)
 
 
 class DesignScene:
@@ -72,6 +72,8 @@ class DesignScene:
         self._visible = True
         self._nodes: dict[str, object] = {}
         self._floor: list[object] = []
+        self.design_view = design_view(bounds)
+        """The camera of the design view, restored when the assembly view closes."""
         self.draw_floor()
 
     def draw_floor(self) -> None:
@@ -104,7 +106,7 @@ class DesignScene:
             self._floor += [
                 scene.add_line_segments(
                     f"/floor/{name}",
-                    points=floor_lines(b.nx, b.ny, step),
+                    points=lattice_lines((0, 0), (b.nx, b.ny), 0.002, step),
                     colors=colour,
                     thickness=width,
                     thickness_units="screen",
@@ -114,12 +116,9 @@ class DesignScene:
                     ("sections", 5, (140, 146, 156), 1.5),
                 )
             ]
-        # connector sockets: one dot in the middle of each floor cell
-        ii, jj = np.meshgrid(np.arange(b.nx), np.arange(b.ny), indexing="ij")
-        pts = np.stack([ii.ravel() + 0.5, jj.ravel() + 0.5, np.full(ii.size, 0.03)], axis=1)
         dots = scene.add_point_cloud(
             "/floor/connectors",
-            points=pts.astype(np.float32),
+            points=floor_sockets(b.nx, b.ny),
             colors=(120, 130, 140),
             point_size=0.08,
             point_shape="circle",
@@ -183,7 +182,7 @@ class DesignScene:
         wanted = {
             f"/design/seed_labels/{s['order']}": (
                 f"{s['order'] + 1} {s['shape']}",
-                tuple(float(v) + 0.5 for v in s["cells"][0]),
+                _centre(s["cells"][0]),
             )
             for s in seeds or []
         }
@@ -197,6 +196,18 @@ class DesignScene:
                 )
                 handle.visible = self._visible
                 self._labels[name] = ((text, foot), handle)
+
+    def show_design(self, cells: Iterable[Cell], outcome: RecipeOutcome | None) -> None:
+        """The design's voxels, coloured by the seeds of its recipe, or with the cells of its
+        problem in red (``outcome`` None: the recipe is still being solved)."""
+        seeds = None
+        problems: list[Cell] = []
+        if outcome is not None and outcome.ok:
+            seeds = seed_view(outcome.recipe)
+        elif outcome is not None and outcome.error:
+            problems = [tuple(c) for c in outcome.error.get("cells", [])]  # type: ignore[misc]
+        self.show_cells(cells, seeds)
+        self.show_problems(problems)
 
     def show_problems(self, cells: Iterable[Cell]) -> None:
         self._batched("/design/problems", sorted(cells), PROBLEM_COLOUR, 1.06, opacity=0.55)
@@ -217,3 +228,26 @@ class DesignScene:
             node.visible = visible  # type: ignore[attr-defined]
         for _, lab in self._labels.values():
             lab.visible = visible
+
+    def on_ray_click(self, handler: Callable[[tuple, tuple, bool], object]) -> None:
+        """Call ``handler(ray origin, ray direction, shift held)`` (cells) for every click on
+        the scene."""
+
+        def click(ev: viser.SceneClickEvent) -> None:
+            handler(ev.ray_origin, ev.ray_direction, False)
+
+        def shift_click(ev: viser.SceneClickEvent) -> None:
+            handler(ev.ray_origin, ev.ray_direction, True)
+
+        self.server.scene.on_click()(click)
+        self.server.scene.on_click(modifier="shift")(shift_click)
+
+    def point_cameras(self, pose: CameraPose) -> None:
+        """Move every connected browser's camera (and new browsers' first one) to ``pose``."""
+        server = self.server
+        server.initial_camera.position = pose.position
+        server.initial_camera.look_at = pose.look_at
+        for client in list(server.get_clients().values()):
+            with client.atomic():
+                client.camera.position = pose.position
+                client.camera.look_at = pose.look_at

@@ -8,8 +8,9 @@ import pytest
 from studio.core import service
 from studio.core.editor import Bounds
 from studio.playback.pose_stream import LatticeFrames, SampledFrames
-from studio.ui.design_panel import centred
-from studio.ui.metamodules import KIND_TURN, PART_KINDS, part_mesh
+from studio.playback.poses import PART_KINDS
+from studio.ui.metamodules import KIND_TURN, part_mesh
+from studio.ui.view_geometry import centred
 
 
 @pytest.mark.parametrize("kind", PART_KINDS)
@@ -87,7 +88,7 @@ def test_design_robot_is_built_in_the_recipe_configurations():
     from sim.locomotion.robots import robot_from_structure, structure_from_json
     from sim.model_builder import PhysicsParams, part_name
     from studio.core.design_robot import design_structure
-    from studio.ui.metamodules import display_rotations, seed_pose
+    from studio.playback.poses import display_rotations, seed_pose
 
     cells = centred(service.load_template("chair")[1], Bounds())
     out = service.generate_recipe(cells, "SRZ", time_limit_s=30)

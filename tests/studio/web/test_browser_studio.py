@@ -85,10 +85,10 @@ def page(ui, shared_page):
 
 
 def _reset(ui) -> None:
-    with ui.lock:
-        ui.editor.clear()
-    ui.edited()
-    ui.worker.wait_idle(30)
+    with ui.session.lock:
+        ui.session.editor.clear()
+    ui.session.edited()
+    ui.session.worker.wait_idle(30)
 
 
 def _wait(predicate, timeout=20.0) -> bool:
@@ -113,17 +113,17 @@ def test_click_adds_and_shift_click_removes(ui, page):
     _reset(ui)
     page.get_by_text("0 cells").first.wait_for(timeout=10_000)
     _canvas_click(page, 0.4, 0.6)
-    assert _wait(lambda: ui.editor.count == 1), "a click on the floor did not add a voxel"
+    assert _wait(lambda: ui.session.editor.count == 1), "a click on the floor did not add a voxel"
     page.get_by_text("1 cells, 11 x 11 x 11 cm").first.wait_for(timeout=10_000)
-    (first,) = ui.editor.cells
+    (first,) = ui.session.editor.cells
     _canvas_click(page, 0.4, 0.6)  # the same ray now hits a face of that voxel
-    assert _wait(lambda: ui.editor.count == 2)
-    (second,) = ui.editor.cells - {first}
+    assert _wait(lambda: ui.session.editor.count == 2)
+    (second,) = ui.session.editor.cells - {first}
     assert sum(abs(a - b) for a, b in zip(first, second, strict=True)) == 1  # face neighbour
     _canvas_click(page, 0.4, 0.6, modifiers=["Shift"])
-    assert _wait(lambda: ui.editor.count == 1)
+    assert _wait(lambda: ui.session.editor.count == 1)
     page.get_by_role("button", name="Undo").click()
-    assert _wait(lambda: ui.editor.count == 2)
+    assert _wait(lambda: ui.session.editor.count == 2)
     page.get_by_text("2 cells").first.wait_for(timeout=10_000)
 
 
@@ -134,8 +134,8 @@ def test_chair_template_shows_recipe(ui, page):
     page.get_by_label("Template").click()
     page.get_by_role("option", name="chair").click()
     page.get_by_role("button", name="Load template").click()
-    assert _wait(lambda: ui.editor.count > 0)
-    n = ui.editor.count
+    assert _wait(lambda: ui.session.editor.count > 0)
+    n = ui.session.editor.count
     page.get_by_text(f"{n} cells").first.wait_for(timeout=10_000)
     page.get_by_text("Recipe:").first.wait_for(timeout=30_000)
     text = page.get_by_text("Recipe:").first.inner_text()
@@ -145,10 +145,10 @@ def test_chair_template_shows_recipe(ui, page):
 def test_assemble_streams_while_computing_then_shows_result(ui, page):
     if "cube16" not in service.list_templates() or not service.feature_status()["assembly"]:
         pytest.skip("the cube16 template or planner.worlds.assemble is not in this checkout yet")
-    from studio.ui.design_panel import centred
+    from studio.ui.view_geometry import centred
 
     _reset(ui)
-    ui.load_cells("cube16", centred(service.load_template("cube16")[1], ui.bounds))
+    ui.session.load_cells("cube16", centred(service.load_template("cube16")[1], ui.session.bounds))
     page.get_by_text("Recipe: 4").first.wait_for(timeout=30_000)
     page.get_by_role("tab", name="Assemble").click()
     page.get_by_role("button", name="Assemble").click()
@@ -198,10 +198,10 @@ def test_current_design_as_gait_robot(ui, page, tmp_path, monkeypatch):
     page.get_by_role("button", name="Start").click()  # the design is empty: refused in words
     page.get_by_text("cannot be a gait robot").first.wait_for(timeout=10_000)
     assert gp.job_id is None
-    with ui.lock:
-        ui.editor.add([(4, 4, 0), (5, 4, 0), (6, 4, 0), (7, 4, 0)])
-    ui.edited()
-    assert ui.worker.wait_idle(30) and ui.recipe_is_current()
+    with ui.session.lock:
+        ui.session.editor.add([(4, 4, 0), (5, 4, 0), (6, 4, 0), (7, 4, 0)])
+    ui.session.edited()
+    assert ui.session.worker.wait_idle(30) and ui.session.recipe_is_current()
     gp.particles.value, gp.iterations.value = 2, 1
     page.get_by_role("button", name="Start").click()
     assert _wait(lambda: gp.job_id is not None, 10)
@@ -218,17 +218,17 @@ def test_current_design_as_gait_robot(ui, page, tmp_path, monkeypatch):
 
 def test_malformed_recipe_upload_is_refused(ui, page, tmp_path):
     _reset(ui)
-    with ui.lock:
-        ui.editor.add([(2, 2, 0), (3, 2, 0)])
-    ui.edited()
-    before = ui.editor.cells
+    with ui.session.lock:
+        ui.session.editor.add([(2, 2, 0), (3, 2, 0)])
+    ui.session.edited()
+    before = ui.session.editor.cells
     bad = tmp_path / "bad.recipe.json"
     bad.write_text('{"format": "roombots-recipe", "version": 1, "seeds": [{"cells": "oops"}]}')
     page.get_by_role("tab", name="Files").click()
     upload = page.locator(f"#file_upload_{ui.files_panel.up_recipe._impl.uuid}")
     upload.set_input_files(str(bad))
     page.get_by_text("Recipe refused").first.wait_for(timeout=20_000)
-    assert ui.editor.cells == before  # nothing changed
+    assert ui.session.editor.cells == before  # nothing changed
     page.get_by_text("2 cells").first.wait_for(timeout=5_000)
 
 
@@ -236,16 +236,16 @@ def test_screenshot_is_not_blank(ui, page, tmp_path):
     from PIL import Image
 
     _reset(ui)
-    from studio.ui.design_panel import centred
+    from studio.ui.view_geometry import centred
 
     cells = (
         service.load_template("chair")[1]
         if "chair" in service.list_templates()
         else [(i, j, k) for i in range(3) for j in range(3) for k in range(2)]
     )
-    cells = centred(cells, ui.bounds)
-    ui.load_cells("chair", cells)
-    ui.worker.wait_idle(30)
+    cells = centred(cells, ui.session.bounds)
+    ui.session.load_cells("chair", cells)
+    ui.session.worker.wait_idle(30)
     page.get_by_text(f"{len(cells)} cells").first.wait_for(timeout=10_000)
     time.sleep(1.5)  # let the software renderer settle
     png = page.locator(CANVAS).screenshot()
