@@ -1,8 +1,8 @@
 """The current design as a gait robot: its recipe's metamodules as a structure file for sim.
 
 Every seed of the recipe is a metamodule in a lattice configuration; its two modules go where
-the recipe puts them (planner.geometry.kinematics poses), and bolts join each module pair of a metamodule
-(M1's B_outer to M2's A_outer, as sim.model_builder.metamodule_structure) and every two
+the recipe puts them (planner.geometry.kinematics poses), and bolts join each module pair of a
+metamodule (M1's B_outer to M2's A_outer, as sim.model_builder.metamodule_structure) and every two
 face-adjacent cubes of different metamodules, on the hemispheres that own those faces. Each
 module is written as the frame of its part A_outer (``rot``), cube A's centre (``pos``) and the
 joint angles of its configuration (``angles_deg``, sim.model_builder.ModulePlacement.angles), so
@@ -57,7 +57,8 @@ def _joint_angle(rel: np.ndarray, axis: np.ndarray) -> float:
 def module_angles(frames: np.ndarray) -> tuple[float, float, float]:
     """Joint angles (rad) of a module whose 4 parts have module frames ``frames`` (4, 3, 3):
     part k + 1's frame is part k's turned about joint k (sim's hinge sense)."""
-    return tuple(_joint_angle(frames[k].T @ frames[k + 1], JOINT_DIRS[k]) for k in range(3))  # type: ignore[return-value]
+    j1, j2, j3 = (_joint_angle(frames[k].T @ frames[k + 1], JOINT_DIRS[k]) for k in range(3))
+    return j1, j2, j3
 
 
 def design_structure(recipe, name: str = "design") -> DesignStructure:

@@ -2,9 +2,10 @@
 
 Adapter over planner/: a trace record holds a transition's start state (configuration, fixed
 end, its rotation and cell), its target configuration and its time span; joint angles along it
-come from planner.geometry.motion.joint_path and poses from planner.geometry.kinematics.part_poses, the same
-motion model the planner used. Between transitions a metamodule holds its last pose. Records
-can be added one by one while the run is computed (``add``), in the order the world emits them.
+come from planner.geometry.motion.joint_path and poses from
+planner.geometry.kinematics.part_poses, the same motion model the planner used. Between
+transitions a metamodule holds its last pose. Records can be added one by one while the run is
+computed (``add``), in the order the world emits them.
 """
 
 from __future__ import annotations

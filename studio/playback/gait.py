@@ -34,7 +34,8 @@ class GaitFrames:
     joint_names: tuple[str, ...]
     speed_cm_s: float
     """Net horizontal speed of the robot's centre of mass after settling, computed as the
-    evaluator does (``sim.locomotion.evaluate.fitness_from_sensors``), before the collision penalty."""
+    evaluator does (``sim.locomotion.evaluate.fitness_from_sensors``), before the collision
+    penalty."""
     collided: bool = False
     """A module–module contact happened (the evaluator scores such an episode 0)."""
     start: int | None = 0

@@ -6,9 +6,10 @@ A source grows while its world runs; ``safe_until()`` is the latest time whose f
 change any more, so a viewer playing behind it never shows a pose that is later rewritten.
 
 - ``LatticeFrames``: TransitionRecords of the lattice world (planner.worlds.lattice), poses by
-  joint-space interpolation along planner.geometry.motion (studio.playback.assembly). A record arrives
-  when its transition ends, so a transition still running at the newest record's end time is
-  not known yet: frames are final only up to that time less the longest transition seen.
+  joint-space interpolation along planner.geometry.motion (studio.playback.assembly). A record
+  arrives when its transition ends, so a transition still running at the newest record's end
+  time is not known yet: frames are final only up to that time less the longest transition
+  seen.
 - ``SampledFrames``: frames sampled by a physics world (sim's MuJoCo assembly: part positions
   in metres and quaternions), interpolated linearly between samples.
 """

@@ -62,7 +62,8 @@ def test_merged_path_and_framing():
     pos, at = (np.asarray(v) for v in framing(lo, hi))
     assert at[:2] == pytest.approx([7.0, 7.0])
     # through a 75 degree (vertical, viser's default) camera on a canvas 0.9 as wide as high,
-    # the floor's corners are all in the picture, and not all of them well inside it (the floor fills the view)
+    # the floor's corners are all in the picture, and not all of them well inside it (the floor
+    # fills the view)
     f = at - pos
     f /= np.linalg.norm(f)
     r = np.cross(f, [0.0, 0.0, 1.0])
