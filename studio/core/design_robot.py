@@ -1,8 +1,8 @@
 """The current design as a gait robot: its recipe's metamodules as a structure file for sim.
 
 Every seed of the recipe is a metamodule in a lattice configuration; its two modules go where
-the recipe puts them (planner.geometry.kinematics poses), and bolts join each module pair of a metamodule
-(M1's B_outer to M2's A_outer, as sim.model_builder.metamodule_structure) and every two
+the recipe puts them (planner.geometry.kinematics poses), and bolts join each module pair of a
+metamodule (M1's B_outer to M2's A_outer, as sim.model_builder.metamodule_structure) and every two
 face-adjacent cubes of different metamodules, on the hemispheres that own those faces. Each
 module is written as the frame of its part A_outer (``rot``), cube A's centre (``pos``) and the
 joint angles of its configuration (``angles_deg``, sim.model_builder.ModulePlacement.angles), so
@@ -20,6 +20,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from studio.playback.poses import display_rotations, seed_pose
 
 JOINT_DIRS = np.array([[-1.0, 1.0, 1.0], [1.0, 0.0, 0.0], [1.0, 1.0, 1.0]])
 """Module joint axes in the module frame (j1 cube A's outer, j2 centre, j3 cube B's outer)."""
@@ -55,13 +57,12 @@ def _joint_angle(rel: np.ndarray, axis: np.ndarray) -> float:
 def module_angles(frames: np.ndarray) -> tuple[float, float, float]:
     """Joint angles (rad) of a module whose 4 parts have module frames ``frames`` (4, 3, 3):
     part k + 1's frame is part k's turned about joint k (sim's hinge sense)."""
-    return tuple(_joint_angle(frames[k].T @ frames[k + 1], JOINT_DIRS[k]) for k in range(3))  # type: ignore[return-value]
+    j1, j2, j3 = (_joint_angle(frames[k].T @ frames[k + 1], JOINT_DIRS[k]) for k in range(3))
+    return j1, j2, j3
 
 
 def design_structure(recipe, name: str = "design") -> DesignStructure:
     """The structure of a built ``recipe`` (planner.recipes.solver.Recipe)."""
-    from studio.ui.metamodules import display_rotations, seed_pose
-
     modules, bolts, turned = [], [], 0
     cube_owner: dict[tuple[int, int, int], tuple[int, int, np.ndarray, np.ndarray]] = {}
     for s, seed in enumerate(recipe.seeds):
@@ -83,7 +84,8 @@ def design_structure(recipe, name: str = "design") -> DesignStructure:
                 }
             )
             for c in (0, 1):  # cube A (parts 0, 1) and cube B (parts 2, 3) of this module
-                cell = tuple(int(v) for v in np.floor(poses.pos[4 * k + 2 * c]))
+                x, y, z = (int(v) for v in np.floor(poses.pos[4 * k + 2 * c]))
+                cell = (x, y, z)
                 halves = np.stack([frames[4 * k + p] @ HALF_DIRS[p] for p in (2 * c, 2 * c + 1)])
                 cube_owner[cell] = (s, mi, np.array([2 * c, 2 * c + 1]), halves)
         bolts.append([2 * s, 3, 2 * s + 1, 0])
