@@ -35,7 +35,7 @@ from studio.core import service  # noqa: E402
 from studio.core.job_kinds import register_default_kinds  # noqa: E402
 from studio.core.jobs import JobManager  # noqa: E402
 from studio.ui.app import StudioUI  # noqa: E402
-from studio.ui.design_panel import centred  # noqa: E402
+from studio.ui.view_geometry import centred  # noqa: E402
 from studio.web.browser_flags import ARGS, CHROMIUM, OLD_ARGS  # noqa: E402
 
 CANVAS = 'canvas[data-engine^="three.js"]'
@@ -155,19 +155,19 @@ class CpuMeter:
 
 
 def _toggle_edit(ui: StudioUI, n: int) -> None:
-    b = ui.bounds
-    with ui.lock:
+    b = ui.session.bounds
+    with ui.session.lock:
         if n % 2 == 0:  # a 4-cell line on the floor in front of the chair: 11 seeds
-            ui.editor.box((b.nx // 2 - 2, 2, 0), (b.nx // 2 + 1, 2, 0))
+            ui.session.editor.box((b.nx // 2 - 2, 2, 0), (b.nx // 2 + 1, 2, 0))
         else:
-            ui.editor.undo()
-    ui.edited()
+            ui.session.editor.undo()
+    ui.session.edited()
 
 
 def edit_latency(ui: StudioUI, edits: int) -> list[float]:
     """Seconds from an edit to its recipe being in the UI state (server side)."""
     got = threading.Event()
-    ui.listeners.append(lambda: got.set() if ui.recipe_is_current() else None)
+    ui.listeners.append(lambda: got.set() if ui.session.recipe_is_current() else None)
     lat = []
     for n in range(edits):
         got.clear()
@@ -176,8 +176,10 @@ def edit_latency(ui: StudioUI, edits: int) -> list[float]:
         if not got.wait(30):
             raise RuntimeError("no recipe within 30 s")
         lat.append(time.perf_counter() - t0)
-        assert ui.outcome is not None and ui.outcome.ok, ui.outcome and ui.outcome.error
-    ui.listeners.pop()
+        assert ui.session.outcome is not None and ui.session.outcome.ok, (
+            ui.session.outcome and ui.session.outcome.error
+        )
+    ui.session.listeners.pop()
     return lat
 
 
@@ -277,7 +279,7 @@ def old_scene(ui: StudioUI, on: bool) -> None:
     else:
         ui.server.gui.main_panel.dock_right()
     if on:
-        b = ui.bounds
+        b = ui.session.bounds
         ui._old_grid = scene.add_grid(  # type: ignore[attr-defined]
             "/old/grid",
             width=b.nx,
@@ -298,7 +300,8 @@ class OldMetamoduleView:
     """The old path's view: one batched mesh node per part kind (16-segment meshes)."""
 
     def __init__(self, server, type_name: str, n: int) -> None:
-        from studio.ui.metamodules import PART_KINDS, part_mesh
+        from studio.playback.poses import PART_KINDS
+        from studio.ui.metamodules import part_mesh
 
         self.server, self.type_name, self.n = server, type_name, n
         self.handles = [
@@ -317,7 +320,7 @@ class OldMetamoduleView:
     def update(self, rot: np.ndarray, pos: np.ndarray) -> None:
         import viser.transforms as vtf
 
-        from studio.ui.metamodules import display_rotations
+        from studio.playback.poses import display_rotations
 
         rot = display_rotations(self.type_name, rot)
         wxyz = vtf.SO3.from_matrix(rot.reshape(-1, 3, 3)).wxyz.reshape(self.n, 8, 4)
@@ -340,7 +343,7 @@ def old_stream(ui: StudioUI, page, res: dict, seconds: float, profile: str | Non
     tl = AssemblyTimeline(res["type"], res)
     view = OldMetamoduleView(ui.server, res["type"], tl.n)
     lo, hi = tl.extent()
-    b = ui.bounds
+    b = ui.session.bounds
     lo, hi = np.minimum(lo, 0) - 2, np.maximum(hi, [b.nx, b.ny, 0]) + 2
     floor = ui.server.scene.add_box(
         "/old/floor",
@@ -398,15 +401,15 @@ def new_stream(ui: StudioUI, jobs: JobManager, pages, seconds: float, profile: s
     job = jobs.wait(ap.job_id, 600)
     while ap.timeline is None:
         time.sleep(0.1)
-    ap._replay("Pause")
+    ap.replay("Pause")
     time.sleep(0.3)
-    ap._t = 0.0
-    ap._replay("Play")
+    ap.show_time(0.0)
+    ap.replay("Play")
     time.sleep(1.0)
     meter, t0 = CpuMeter(profile), time.perf_counter()
     replay, rate_r, poses_r = timed2(lambda: drawn(pages, seconds), shown, poses)
     cpu_r = meter.per_frame(replay[0][2], time.perf_counter() - t0)
-    ap._replay("Pause")
+    ap.replay("Pause")
     return (
         (rate_c, poses_c, computing, still, waited, cpu_c),
         (rate_r, poses_r, replay, cpu_r),
@@ -424,11 +427,11 @@ def main() -> int:
 
     jobs = register_default_kinds(JobManager(1))
     ui = StudioUI(port=random.randint(20000, 40000), jobs=jobs, environment=False)
-    chair = centred(service.load_template("chair")[1], ui.bounds)
+    chair = centred(service.load_template("chair")[1], ui.session.bounds)
     try:
         print(f"load average at start: {load()}")
-        ui.load_cells("chair", chair)
-        ui.worker.wait_idle(60)
+        ui.session.load_cells("chair", chair)
+        ui.session.worker.wait_idle(60)
         lat = edit_latency(ui, args.edits)
         print(
             f"edit -> recipe (chair, 40/44 cells, SRZ), server side: median "
@@ -461,15 +464,19 @@ def main() -> int:
                 f"(max {max(old_lat[1]):.3f})"
             )
 
-            ui.load_cells("two cubes", centred(eight_metamodule_recipe_cells(), ui.bounds))
-            ui.worker.wait_idle(60)
-            assert ui.outcome is not None and ui.outcome.ok, ui.outcome and ui.outcome.error
-            n = len(ui.outcome.recipe.seeds)
+            ui.session.load_cells(
+                "two cubes", centred(eight_metamodule_recipe_cells(), ui.session.bounds)
+            )
+            ui.session.worker.wait_idle(60)
+            assert ui.session.outcome is not None and ui.session.outcome.ok, (
+                ui.session.outcome and ui.session.outcome.error
+            )
+            n = len(ui.session.outcome.recipe.seeds)
             computing, replaying, res = new_stream(ui, jobs, [npage], args.seconds, new_prof)
             rate_c, poses_c, comp, still, waited, cpu_c = computing
             rate_r, poses_r, rep, cpu_r = replaying
             size = canvas_size(npage)
-            ui.assembly_panel._replay("Close")
+            ui.assembly_panel.replay("Close")
             nctx.close()
             old_scene(ui, True)
             octx, opage, _ = open_page(old_b, ui.port)
@@ -509,21 +516,21 @@ def main() -> int:
                 pages.append(pg)
                 ctxs.append(ctx)
             ui.assembly_panel.show_result(res)
-            ui.assembly_panel._t = 0.0
-            ui.assembly_panel._replay("Play")
+            ui.assembly_panel.show_time(0.0)
+            ui.assembly_panel.replay("Play")
             time.sleep(1.0)
             many, rate = timed(
                 lambda: drawn(pages, args.seconds), lambda: ui.assembly_panel.frames_shown
             )
-            ui.assembly_panel._replay("Close")
+            ui.assembly_panel.replay("Close")
             print(
                 f"assembly replay with {len(pages)} clients: sent {rate:.1f} updates/s; new "
                 f"frames/s drawn per client {', '.join(f'{f[0]:.1f}' for f in many)} (in all "
                 f"{', '.join(f'{f[2]:.1f}' for f in many)}); longest gap "
                 f"{max(f[1] for f in many):.2f} s"
             )
-            ui.load_cells("chair", chair)
-            ui.worker.wait_idle(60)
+            ui.session.load_cells("chair", chair)
+            ui.session.worker.wait_idle(60)
             for pg in pages:
                 pg.get_by_text("Recipe: 10").first.wait_for(timeout=60_000)
             shown, seen = browser_latency(ui, pages, 4)

@@ -1,6 +1,7 @@
-"""The studio's viser UI: the shared design session, its scene, the panels and their geometry.
+"""The studio's viser UI: the scene, the panels and their geometry.
 
-``StudioUI`` (studio.ui.app) composes them; the panels get the session and what else they use
+``StudioUI`` (studio.ui.app) composes them around the shared design session
+(studio.core.session); the panels get the session and what else they use
 (the GUI, the scene, the job runner, the library) explicitly."""
 
 from studio.ui.app import StudioUI
@@ -13,7 +14,6 @@ from studio.ui.library_panel import LibraryPanel
 from studio.ui.metamodules import BodyView, MetamoduleView, PartsView, part_mesh
 from studio.ui.recipe_panel import RecipePanel, StatusLine, recipe_summary, seed_table
 from studio.ui.scene import DesignScene, seed_colour
-from studio.ui.session import SCENE_WAIT_S, DesignSession, Listener
 from studio.ui.view_geometry import (
     CameraPose,
     FloorRect,
@@ -31,19 +31,16 @@ from studio.ui.view_geometry import (
 )
 
 __all__ = [
-    "SCENE_WAIT_S",
     "AssemblyPanel",
     "AssemblyView",
     "BodyView",
     "CameraPose",
     "DesignPanel",
     "DesignScene",
-    "DesignSession",
     "FilesPanel",
     "FloorRect",
     "GaitPanel",
     "LibraryPanel",
-    "Listener",
     "Mesh",
     "MetamoduleView",
     "PartsView",

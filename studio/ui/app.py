@@ -1,4 +1,4 @@
-"""The studio's viser UI, composed: the server, the shared design session (studio.ui.session), its
+"""The studio's viser UI, composed: the server, the shared design session (studio.core.session), its
 scene and the panels around it, and the listeners that redraw them when the design changes."""
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ import viser
 from studio.core.editor import Bounds
 from studio.core.jobs import JobManager
 from studio.core.library import Library
+from studio.core.session import DesignSession, warm_up
 from studio.playback.poses import PART_KINDS
 from studio.ui.assembly_panel import AssemblyPanel
 from studio.ui.design_panel import DesignPanel
@@ -21,7 +22,6 @@ from studio.ui.library_panel import LibraryPanel
 from studio.ui.metamodules import STREAM_SEGMENTS, part_mesh
 from studio.ui.recipe_panel import RecipePanel, StatusLine
 from studio.ui.scene import DesignScene
-from studio.ui.session import DesignSession, warm_up
 
 
 class StudioUI:
@@ -107,7 +107,7 @@ def _configure(server: viser.ViserServer, environment: bool) -> None:
 
 def _preload() -> None:
     """Import MuJoCo-backed modules on this (main) thread: importing them first inside a
-    callback thread stalled behind the import lock while other threads were importing."""
+    callback thread can stall behind the import lock while other threads import."""
     for name in (
         "sim.locomotion.evaluate",
         "sim.locomotion.optimize",

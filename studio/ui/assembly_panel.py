@@ -23,13 +23,13 @@ import viser
 from studio.core import service
 from studio.core.job_kinds import WORLDS, mujoco_world_available
 from studio.core.jobs import DONE, FINISHED, Job, JobManager
+from studio.core.session import DesignSession
 from studio.playback.assembly import AssemblyTimeline
 from studio.playback.player import Player, Tick
 from studio.playback.pose_stream import LatticeFrames, SampledFrames
 from studio.ui.assembly_view import AssemblyView
 from studio.ui.metamodules import PartsView
 from studio.ui.scene import DesignScene
-from studio.ui.session import DesignSession
 
 SPEEDS = ("10x", "30x", "100x", "1x")
 REPLAY = ("Play", "Pause", "Close")
@@ -37,8 +37,8 @@ ReplayAction = Literal["Play", "Pause", "Close"]
 FPS = 80.0
 """Poses per second the player sends, about twice what a software-rendered browser draws: a
 browser shows the newest pose at each frame it draws, and poses arriving out of phase with its
-frames leave frames without a new pose (40 sent/s: 19-29 of 30-52 drawn frames/s were new; 80
-sent/s: 29-36 of 41-48, same run, docs/studio.md). Poses a browser has no frame for are dropped."""
+frames leave frames without a new pose (docs/studio.md, "Where a software-rendered frame goes").
+Poses a browser has no frame for are dropped."""
 FOLLOW_S = 1.0
 """Time constant (s) with which the player, while the run is computed, closes its gap to the last
 final frame, so poses keep moving smoothly instead of waiting and jumping record by record."""

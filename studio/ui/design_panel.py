@@ -8,8 +8,8 @@ import viser
 
 from studio.core import service
 from studio.core.editor import Cell, EditError, Hit, Symmetry, pick
+from studio.core.session import DesignSession
 from studio.ui.scene import DesignScene
-from studio.ui.session import DesignSession
 from studio.ui.view_geometry import centred
 
 TOOLS = ("Voxel", "Box")

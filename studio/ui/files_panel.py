@@ -9,7 +9,7 @@ import viser
 
 from studio.core import service
 from studio.core.editor import EditError
-from studio.ui.session import DesignSession
+from studio.core.session import DesignSession
 
 MAX_UPLOAD_BYTES = 2_000_000
 

@@ -14,11 +14,11 @@ from viser import uplot
 
 from studio.core import service
 from studio.core.jobs import DONE, FINISHED, Job, JobManager
+from studio.core.session import DesignSession
 from studio.playback.gait import GaitFrames, gait_frames
 from studio.playback.player import Player, Tick
 from studio.ui.metamodules import BodyView
 from studio.ui.scene import DesignScene, seed_colour
-from studio.ui.session import DesignSession
 from studio.ui.view_geometry import centring_offset
 
 DESIGN = "current design"

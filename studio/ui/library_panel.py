@@ -9,7 +9,7 @@ import viser
 from studio.core import service
 from studio.core.editor import EditError
 from studio.core.library import Library, LibraryError
-from studio.ui.session import DesignSession
+from studio.core.session import DesignSession
 
 NONE: str = "(no designs)"
 """The one option while the library holds no design (typed str: the options are names)."""

@@ -6,7 +6,7 @@ from __future__ import annotations
 import viser
 
 from planner.geometry.metamodule import TYPE_NAMES
-from studio.ui.session import DesignSession
+from studio.core.session import DesignSession
 
 PROBLEM_TITLES = {
     "count": "Cell count",

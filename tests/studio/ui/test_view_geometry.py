@@ -187,7 +187,7 @@ def test_centring_offset_moves_the_mean_to_the_middle():
 
 
 @pytest.mark.parametrize(
-    "module", ["studio/ui/view_geometry.py", "studio/ui/session.py", "studio/playback/poses.py"]
+    "module", ["studio/ui/view_geometry.py", "studio/core/session.py", "studio/playback/poses.py"]
 )
 def test_pure_modules_import_no_gui(module):
     """The geometry, the session and the poses import neither viser nor trimesh."""

@@ -9,7 +9,7 @@ import pytest
 
 from studio.core import service
 from studio.core.service import RecipeOutcome
-from studio.ui.session import SCENE_WAIT_S, DesignSession
+from studio.core.session import SCENE_WAIT_S, DesignSession
 
 LINE = [(4, 4, 0), (5, 4, 0), (6, 4, 0), (7, 4, 0)]
 

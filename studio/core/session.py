@@ -21,7 +21,7 @@ if TYPE_CHECKING:
 
 SCENE_WAIT_S = 0.25
 """How long the scene waits after an edit for its recipe before drawing the edit alone (s): a
-chair's solve takes 0.06-0.16 s on the shared machine (0.28 s at worst), and drawing the edit
+chair's solve takes about a tenth of a second (docs/studio.md, "Figures"), and drawing the edit
 first costs a software-rendered browser one more frame before the recipe's."""
 
 Listener = Callable[[bool], None]
