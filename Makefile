@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: studio test bench lint format system-deps venv
+.PHONY: studio test test-fast bench lint format system-deps venv
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -20,10 +20,12 @@ system-deps:
 studio: venv
 	$(VENV)/bin/roombots studio
 
-test: venv system-deps
-	$(PY) -m ruff check .
-	$(PY) -m ruff format --check .
+test: lint system-deps
 	$(PY) -m pytest -q
+
+# The unit tests only: no slow solves or assemblies, no browser.
+test-fast: venv
+	$(PY) -m pytest -q -m "not slow and not browser"
 
 bench: venv
 	$(PY) bench/run_all.py
@@ -31,6 +33,7 @@ bench: venv
 lint: venv
 	$(PY) -m ruff check .
 	$(PY) -m ruff format --check .
+	$(VENV)/bin/pyright
 
 format: venv
 	$(PY) -m ruff format .
