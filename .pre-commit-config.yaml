@@ -9,7 +9,7 @@ repos:
         types_or: [python, pyi]
       - id: ruff-format
         name: ruff format
-        entry: .venv/bin/ruff format --force-exclude --check
+        entry: .venv/bin/ruff format --force-exclude
         language: system
         types_or: [python, pyi]
       - id: pyright
