@@ -1,4 +1,4 @@
-"""Collision clouds: every cell a metamodule touches during a shape transition (DESIGN §5).
+"""Collision clouds: every cell a metamodule touches during a shape transition (docs/conventions.md).
 
 Geometry: each hemisphere is sphere-like and lies within the ball of radius 0.5 cell around its
 cube's centre, so a motion touches a cell when the ball around some moving cube centre enters
@@ -26,7 +26,7 @@ import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -69,7 +69,7 @@ LOCAL_OFFSETS = np.stack(
 """(729, 3) the offset of each local cloud cell index."""
 
 
-def _local_index(off: np.ndarray) -> np.ndarray:
+def local_index(off: np.ndarray) -> np.ndarray:
     o = off + LOCAL_R
     return (o[..., 0] * LOCAL_N + o[..., 1]) * LOCAL_N + o[..., 2]
 
@@ -186,7 +186,7 @@ def build_end(type_name: str, end: int) -> tuple[np.ndarray, np.ndarray, np.ndar
     c2 = (g_r @ home[m2]) + g_t - fixed  # (1296, S, 3)
     mask1 = _mark(c1, _grow(w0))
     mask2 = _mark(c2, _grow(w3))
-    fixed_bit = int(_local_index(np.zeros(3, dtype=np.int64)))
+    fixed_bit = int(local_index(np.zeros(3, dtype=np.int64)))
     d2_fixed = np.linalg.norm(c2, axis=-1).min(axis=1)  # cube m2 against the fixed cube
 
     counts = np.zeros(N_ROWS, dtype=np.int64)
@@ -240,7 +240,7 @@ class CloudTable:
     """Per end, (N_ROWS,) True where the metamodule hits itself during the transition."""
     path: pathlib.Path | None = None
 
-    def rows(self, end: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    def rows(self, end: int, a: np.ndarray | int, b: np.ndarray | int) -> np.ndarray:
         """Rows of transitions between configuration indices a and b (broadcast)."""
         steps = all_steps()
         return row_index(end, steps[np.asarray(a)], steps[np.asarray(b)])
@@ -265,20 +265,44 @@ class CloudTable:
         """Whether the metamodule hits itself going from configuration a to b."""
         return bool(self.self_hit[end][int(self.rows(end, a, b))])
 
-    def stats(self) -> dict:
+    def stats(self) -> CloudStats:
         """Counts over all transitions between distinct configurations, both ends."""
         n_cfg = int(np.prod(STEPS_PER_TURN))
         transitions = 2 * n_cfg * (n_cfg - 1)
         # each row stands for the 3 x 3 step pairs of the end cube's spin joint
         rejected = 9 * int(self.self_hit[0].sum() + self.self_hit[1].sum())
         sizes = np.concatenate([np.diff(p) for p in self.indptr])
+        return CloudStats(
+            type_name=self.type_name,
+            transitions=transitions,
+            table_rows=2 * N_ROWS,
+            rejected_self_collision=rejected,
+            mean_cloud_cells=float(sizes.mean()),
+            max_cloud_cells=int(sizes.max()),
+        )
+
+
+@dataclass(frozen=True)
+class CloudStats:
+    """CloudTable.stats: counts over all transitions between distinct configurations."""
+
+    type_name: str
+    transitions: int
+    """Both ends."""
+    table_rows: int
+    rejected_self_collision: int
+    """Transitions in which the metamodule hits itself."""
+    mean_cloud_cells: float
+    max_cloud_cells: int
+
+    def as_json(self) -> dict[str, Any]:
         return {
             "type": self.type_name,
-            "transitions": transitions,
-            "table_rows": 2 * N_ROWS,
-            "rejected_self_collision": rejected,
-            "mean_cloud_cells": float(sizes.mean()),
-            "max_cloud_cells": int(sizes.max()),
+            "transitions": self.transitions,
+            "table_rows": self.table_rows,
+            "rejected_self_collision": self.rejected_self_collision,
+            "mean_cloud_cells": self.mean_cloud_cells,
+            "max_cloud_cells": self.max_cloud_cells,
         }
 
 
@@ -320,7 +344,7 @@ def cached_pickle(path: pathlib.Path, build: Callable[[], T]) -> T:
     return out
 
 
-def _table_path(type_name: str) -> pathlib.Path:
+def table_path(type_name: str) -> pathlib.Path:
     return cache_dir() / f"clouds-{type_name}-{kinematics_key(type_name)}"
 
 
@@ -347,7 +371,7 @@ def build_tables(type_names: tuple[str, ...] = TYPE_NAMES, workers: int = 2) -> 
 
     Returns the build time (s) of each table that was missing.
     """
-    todo = [t for t in type_names if not (_table_path(t) / "done").exists()]
+    todo = [t for t in type_names if not (table_path(t) / "done").exists()]
     jobs = [(t, e) for t in todo for e in (FOOT, HEAD)]
     times: dict[str, float] = {}
     if not jobs:
@@ -366,7 +390,7 @@ def build_tables(type_names: tuple[str, ...] = TYPE_NAMES, workers: int = 2) -> 
 
 
 def _save(type_name: str, parts: dict) -> None:
-    final = _table_path(type_name)
+    final = table_path(type_name)
     final.parent.mkdir(parents=True, exist_ok=True)
     tmp = pathlib.Path(tempfile.mkdtemp(prefix=final.name + ".", dir=final.parent))
     for e, (indptr, cells, hit) in parts.items():
@@ -385,7 +409,7 @@ def cloud_table(type_name: str) -> CloudTable:
     """The cloud table of ``type_name``, loaded from the cache or built (and cached) first."""
     if type_name not in TYPES:
         raise ValueError(f"unknown metamodule type {type_name!r}; valid: {', '.join(TYPE_NAMES)}")
-    path = _table_path(type_name)
+    path = table_path(type_name)
     if not (path / "done").exists():
         build_tables((type_name,))
     return _load(type_name, path)

@@ -42,7 +42,11 @@ def joint_transform(
     return r, q - r @ q
 
 
-def _compose(a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray]):
+Motion = tuple[np.ndarray, np.ndarray]
+"""A rigid motion (R (..., 3, 3), t (..., 3))."""
+
+
+def _compose(a: Motion, b: Motion) -> Motion:
     ra, ta = a
     rb, tb = b
     return ra @ rb, (ra @ tb[..., None])[..., 0] + ta
@@ -79,10 +83,10 @@ def part_poses(
     batch = theta.shape[:-1]
     anchor_rot = np.eye(3) if anchor_rot is None else np.asarray(anchor_rot, dtype=np.float64)
     anchor_pos = np.zeros(3) if anchor_pos is None else np.asarray(anchor_pos, dtype=np.float64)
-    ident = (np.broadcast_to(np.eye(3), batch + (3, 3)), np.zeros(batch + (3,)))
+    ident: Motion = (np.broadcast_to(np.eye(3), batch + (3, 3)), np.zeros(batch + (3,)))
     home_centres = np.zeros((8, 3))
     home_centres[:, 0] = PART_CUBE
-    motions = [None] * 8
+    motions: list[Motion] = [ident] * 8  # each one set below
     if fixed_end == FOOT:
         g = ident
         motions[0] = g

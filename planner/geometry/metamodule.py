@@ -1,4 +1,4 @@
-"""The Roombots module and the four metamodule types as data (DESIGN §4).
+"""The Roombots module and the four metamodule types as data (docs/conventions.md).
 
 Everything is expressed in the metamodule's *home frame* (all joints at 0, cell units): cube 0
 (M1.A) centred at the origin and the chain running along +x to cube 3 (M2.B) at (3, 0, 0).
@@ -80,13 +80,17 @@ class MetamoduleType:
     """For each of the 8 parts, the outward normals of the cube faces it owns (home frame)."""
 
 
+def _int3(v: np.ndarray) -> tuple[int, int, int]:
+    return (int(v[0]), int(v[1]), int(v[2]))
+
+
 def _module_faces(rot: np.ndarray) -> list[tuple[tuple[int, int, int], ...]]:
     a_outer = [(-1, 0, 0), (0, 1, 0), (0, 0, 1)]
     a_inner = [(1, 0, 0), (0, -1, 0), (0, 0, -1)]
     b_inner = [(-1, 0, 0), (0, -1, 0), (0, 0, -1)]
     b_outer = [(1, 0, 0), (0, 1, 0), (0, 0, 1)]
     return [
-        tuple(tuple(int(v) for v in rot @ np.array(f)) for f in faces)
+        tuple(_int3(rot @ np.array(f)) for f in faces)
         for faces in (a_outer, a_inner, b_inner, b_outer)
     ]
 

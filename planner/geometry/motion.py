@@ -1,4 +1,4 @@
-"""The motion model of a shape transition (DESIGN §5), written down once.
+"""The motion model of a shape transition (docs/conventions.md), written down once.
 
 A transition moves the joints from one lattice configuration to another with one end fixed:
 every joint turns the shorter way round (outer joints 0 or +-120 deg, inner 0, +-90 or 180

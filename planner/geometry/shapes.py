@@ -1,4 +1,4 @@
-"""Shape classification of a metamodule's four-cell path (DESIGN §4)."""
+"""Shape classification of a metamodule's four-cell path (docs/conventions.md)."""
 
 from __future__ import annotations
 

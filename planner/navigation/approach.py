@@ -10,6 +10,7 @@ the new ones the collision cloud.
 from __future__ import annotations
 
 import functools
+from typing import NamedTuple
 
 import numpy as np
 
@@ -18,12 +19,12 @@ from planner.geometry.configurations import config_table
 from planner.geometry.lattice import ROT_COMPOSE
 from planner.navigation.moves import (
     FREE_CUBE,
-    _face_down,
-    _local_body,
-    _rotated_cells,
-    _rotated_faces,
-    _rotated_local,
-    _rows_from,
+    face_down,
+    local_body,
+    rotated_cells,
+    rotated_faces,
+    rotated_local,
+    rows_from,
 )
 from planner.navigation.occupancy import OccupancyGrid
 
@@ -33,17 +34,34 @@ CHUNK = 128
 """Poses expanded per array batch (bounds the memory of one batch to some tens of MB)."""
 
 
+class PoseStates(NamedTuple):
+    """Poses held by a fixed end, one state each: expand's answer."""
+
+    rot: np.ndarray
+    """(n,) orientation of the fixed part's frame, index into lattice.ROTATIONS."""
+    cell: np.ndarray
+    """(n, 3) cell of the fixed cube."""
+    config: np.ndarray
+    """(n,) lattice configuration index."""
+
+
+def _no_poses() -> PoseStates:
+    return PoseStates(
+        rot=np.zeros(0, np.int64), cell=np.zeros((0, 3), np.int64), config=np.zeros(0, np.int64)
+    )
+
+
 @functools.cache
 def _stacks(type_name: str, end: int) -> tuple[np.ndarray, np.ndarray]:
     """(24, 1296, 4, 3) cells and (24, 1296, 3) free faces of every configuration, per rotation."""
-    cells = np.stack([_rotated_cells(type_name, end, r) for r in range(24)])
-    faces = np.stack([_rotated_faces(type_name, end, r) for r in range(24)])
+    cells = np.stack([rotated_cells(type_name, end, r) for r in range(24)])
+    faces = np.stack([rotated_faces(type_name, end, r) for r in range(24)])
     return cells, faces
 
 
 @functools.cache
 def _local_stack() -> np.ndarray:
-    return np.stack([_rotated_local(r) for r in range(24)])
+    return np.stack([rotated_local(r) for r in range(24)])
 
 
 def expand(
@@ -54,7 +72,7 @@ def expand(
     configs: np.ndarray,
     grid: OccupancyGrid,
     seen: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> PoseStates:
     """The poses one feasible step away from the poses (``end`` fixed, ``rots`` (F,), ``cells``
     (F, 3), ``configs`` (F,)) that ``seen`` (2, 24, *grid.shape) does not hold yet.
 
@@ -76,28 +94,37 @@ def expand(
             )
         )
     if not out:
-        return np.zeros(0, np.int64), np.zeros((0, 3), np.int64), np.zeros(0, np.int64)
-    return tuple(np.concatenate(x) for x in zip(*out, strict=True))
+        return _no_poses()
+    rot, cell, config = (np.concatenate(x) for x in zip(*out, strict=True))
+    return PoseStates(rot=rot, cell=cell, config=config)
 
 
-def _expand(type_name, end, rots, cells, configs, grid, seen):
-    """One chunk of ``expand``: the same result as _reference_expand, with the grid looked up
+def _expand(
+    type_name: str,
+    end: int,
+    rots: np.ndarray,
+    cells: np.ndarray,
+    configs: np.ndarray,
+    grid: OccupancyGrid,
+    seen: np.ndarray,
+) -> PoseStates:
+    """One chunk of ``expand``: the same result as reference_expand, with the grid looked up
     once around each pose (OccupancyGrid.near, as planner.navigation.moves does) and every candidate's
     end pose, landing and cloud read from those arrays by local cell index."""
     table = config_table(type_name)
-    per = [_rows_from(type_name, end, int(c)) for c in configs.tolist()]
+    per = [rows_from(type_name, end, int(c)) for c in configs.tolist()]
     lens = np.array([len(p[2]) for p in per])
     owner = np.repeat(np.arange(len(per)), lens)
     tgt = np.concatenate([p[2] for p in per])
     rot = rots[owner]
     near = [
-        grid.near(c, _rotated_local(r), ("moves.local", r))
+        grid.near(c, rotated_local(r), ("moves.local", r))
         for r, c in zip(rots.tolist(), cells.tolist(), strict=True)
     ]
     blocked = np.stack([n[0] for n in near]).reshape(-1)
     dock = np.stack([n[1] for n in near]).reshape(-1)
     floor = np.stack([n[2] for n in near]).reshape(-1)
-    body_idx, free_idx, ahead_idx = _local_body(type_name, end)
+    body_idx, free_idx, ahead_idx = local_body(type_name, end)
     at = owner * N_LOCAL
     ok = dock[at + ahead_idx[tgt]] | (
         _down_stack(type_name, end)[rot, tgt] & floor[at + free_idx[tgt]]
@@ -112,7 +139,7 @@ def _expand(type_name, end, rots, cells, configs, grid, seen):
     new_rot = ROT_COMPOSE[rot, table.free_rot[end][tgt]]
     keep = ~seen[1 - end, new_rot, loc[:, 0], loc[:, 1], loc[:, 2]]
     if not keep.any():
-        return np.zeros(0, np.int64), np.zeros((0, 3), np.int64), np.zeros(0, np.int64)
+        return _no_poses()
     owner, tgt, free, loc, new_rot = owner[keep], tgt[keep], free[keep], loc[keep], new_rot[keep]
     # collision clouds of the surviving candidates only
     rows = np.stack([p[0] for p in per])[owner, tgt]
@@ -132,21 +159,29 @@ def _expand(type_name, end, rots, cells, configs, grid, seen):
     pick = pick[np.sort(order[rank < PER_POSE])]
     li = loc[pick]
     seen[1 - end, new_rot[pick], li[:, 0], li[:, 1], li[:, 2]] = True
-    return new_rot[pick], free[pick], tgt[pick]
+    return PoseStates(rot=new_rot[pick], cell=free[pick], config=tgt[pick])
 
 
 @functools.cache
 def _down_stack(type_name: str, end: int) -> np.ndarray:
     """(24, 1296) whether the free end face points straight down, per rotation."""
-    return np.stack([_face_down(type_name, end, r) for r in range(24)])
+    return np.stack([face_down(type_name, end, r) for r in range(24)])
 
 
-def _reference_expand(type_name, end, rots, cells, configs, grid, seen):
-    """_expand as first written (world cells of every candidate looked up in the grid): the
-    oracle of tests/test_moves.py."""
+def reference_expand(
+    type_name: str,
+    end: int,
+    rots: np.ndarray,
+    cells: np.ndarray,
+    configs: np.ndarray,
+    grid: OccupancyGrid,
+    seen: np.ndarray,
+) -> PoseStates:
+    """expand as first written (world cells of every candidate looked up in the grid), for
+    fronts of at most CHUNK poses: the oracle of tests/planner/navigation/test_moves.py."""
     body_of, face_of = _stacks(type_name, end)
     table = config_table(type_name)
-    per = [_rows_from(type_name, end, int(c)) for c in configs.tolist()]
+    per = [rows_from(type_name, end, int(c)) for c in configs.tolist()]
     lens = np.array([len(p[2]) for p in per])
     owner = np.repeat(np.arange(len(per)), lens)
     tgt = np.concatenate([p[2] for p in per])
@@ -163,7 +198,7 @@ def _reference_expand(type_name, end, rots, cells, configs, grid, seen):
     novel = ~seen[1 - end, new_rot[idx], li[:, 0], li[:, 1], li[:, 2]]
     idx = idx[novel]
     if not len(idx):
-        return np.zeros(0, np.int64), np.zeros((0, 3), np.int64), np.zeros(0, np.int64)
+        return _no_poses()
     # collision clouds of the surviving candidates only
     rows = np.stack([p[0] for p in per])[owner[idx], tgt[idx]]
     tab = cloud_table(type_name)
@@ -194,4 +229,4 @@ def _reference_expand(type_name, end, rots, cells, configs, grid, seen):
     idx = idx[np.sort(order[rank < PER_POSE])]
     li = loc[idx]
     seen[1 - end, new_rot[idx], li[:, 0], li[:, 1], li[:, 2]] = True
-    return new_rot[idx], free[idx], tgt[idx]
+    return PoseStates(rot=new_rot[idx], cell=free[idx], config=tgt[idx])

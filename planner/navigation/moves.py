@@ -12,15 +12,16 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from planner.geometry.clouds import (
     LOCAL_OFFSETS,
     LOCAL_R,
-    _local_index,
     any_per_segment,
     cloud_table,
+    local_index,
     row_index,
 )
 from planner.geometry.configurations import all_steps, config_table
@@ -53,7 +54,7 @@ class MetamoduleState:
 
     def cells(self) -> np.ndarray:
         """(4, 3) world cells of the four cubes in chain order (cube 0 = M1.A)."""
-        return _rotated_cells(self.type_name, self.fixed_end, self.rot)[self.config] + self.cell
+        return rotated_cells(self.type_name, self.fixed_end, self.rot)[self.config] + self.cell
 
     def fixed_face(self) -> np.ndarray:
         """Outward normal of the fixed end face (points at the connector it holds)."""
@@ -64,7 +65,7 @@ class MetamoduleState:
 
     def free_face(self) -> np.ndarray:
         """World normal of the free end face."""
-        return _rotated_faces(self.type_name, self.fixed_end, self.rot)[self.config]
+        return rotated_faces(self.type_name, self.fixed_end, self.rot)[self.config]
 
     def swapped(self) -> MetamoduleState:
         """The same pose held by the other end (after latching the free end)."""
@@ -75,26 +76,35 @@ class MetamoduleState:
             self.config,
             1 - self.fixed_end,
             new_rot,
-            tuple(int(v) for v in self.free_cell()),
+            _cell(self.free_cell()),
         )
 
 
+def _cell(v: np.ndarray) -> tuple[int, int, int]:
+    return (int(v[0]), int(v[1]), int(v[2]))
+
+
 @functools.cache
-def _rotated_cells(type_name: str, end: int, rot: int) -> np.ndarray:
+def rotated_cells(type_name: str, end: int, rot: int) -> np.ndarray:
+    """(1296, 4, 3) cells of the four cubes per configuration, fixed end ``end`` at the origin
+    in orientation ``rot`` (read-only)."""
     cells = config_table(type_name).cells[end] @ ROTATIONS[rot].T
     cells.setflags(write=False)
     return cells
 
 
 @functools.cache
-def _rotated_faces(type_name: str, end: int, rot: int) -> np.ndarray:
+def rotated_faces(type_name: str, end: int, rot: int) -> np.ndarray:
+    """(1296, 3) outward normal of the free end face per configuration, orientation ``rot``
+    (read-only)."""
     faces = config_table(type_name).free_face[end] @ ROTATIONS[rot].T
     faces.setflags(write=False)
     return faces
 
 
 @functools.cache
-def _rotated_local(rot: int) -> np.ndarray:
+def rotated_local(rot: int) -> np.ndarray:
+    """clouds.LOCAL_OFFSETS turned by orientation ``rot`` (read-only)."""
     off = LOCAL_OFFSETS @ ROTATIONS[rot].T
     off.setflags(write=False)
     return off
@@ -111,8 +121,19 @@ def _joint_times() -> tuple[np.ndarray, ...]:
     return tuple(out)
 
 
+class TransitionRows(NamedTuple):
+    """rows_from's answer: the transitions from one configuration to every configuration."""
+
+    rows: np.ndarray
+    """(1296,) cloud-table row of each transition."""
+    duration_s: np.ndarray
+    """(1296,) time each takes at the hardware speeds (s)."""
+    targets: np.ndarray
+    """Sorted targets (other than the start) reachable without self-collision."""
+
+
 @functools.cache
-def _rows_from(type_name: str, end: int, config: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def rows_from(type_name: str, end: int, config: int) -> TransitionRows:
     """Table rows and durations of the transitions from ``config`` to every configuration, and
     the targets (other than ``config``) reachable without self-collision."""
     steps = all_steps()
@@ -124,15 +145,15 @@ def _rows_from(type_name: str, end: int, config: int) -> tuple[np.ndarray, np.nd
     ok[config] = False
     for a in (rows, dur):
         a.setflags(write=False)
-    return rows, dur, np.flatnonzero(ok)
+    return TransitionRows(rows=rows, duration_s=dur, targets=np.flatnonzero(ok))
 
 
 @functools.cache
 def _landing_groups(type_name: str, end: int, rot: int):
     """Distinct (free cell offset, free face) pairs over all configurations, and each
     configuration's pair: landing is checked once per distinct pair, not per configuration."""
-    cells = _rotated_cells(type_name, end, rot)[:, FREE_CUBE[end]]
-    faces = _rotated_faces(type_name, end, rot)
+    cells = rotated_cells(type_name, end, rot)[:, FREE_CUBE[end]]
+    faces = rotated_faces(type_name, end, rot)
     key = np.concatenate([cells, faces], axis=1)
     uniq, inverse = np.unique(key, axis=0, return_inverse=True)
     return uniq[:, :3], uniq[:, 3:], inverse.reshape(-1)
@@ -170,12 +191,12 @@ class Moves:
     @functools.cached_property
     def cloud_cells(self) -> np.ndarray:
         """World cells of the clouds, concatenated."""
-        return _rotated_local(self.start.rot)[self.cloud_local] + self.start.cell
+        return rotated_local(self.start.rot)[self.cloud_local] + self.start.cell
 
     def cloud(self, i: int) -> np.ndarray:
         """(n, 3) world cells move ``i`` touches."""
         local = self.cloud_local[self.cloud_indptr[i] : self.cloud_indptr[i + 1]]
-        return _rotated_local(self.start.rot)[local] + self.start.cell
+        return rotated_local(self.start.rot)[local] + self.start.cell
 
     @functools.cached_property
     def _after(self) -> list[MetamoduleState]:
@@ -196,21 +217,32 @@ class Moves:
 
 def transition_cloud(start: MetamoduleState, target: int) -> np.ndarray:
     """(n, 3) world cells touched going from ``start`` to configuration ``target`` (end fixed)."""
-    rows = _rows_from(start.type_name, start.fixed_end, start.config)[0]
+    rows = rows_from(start.type_name, start.fixed_end, start.config)[0]
     tab = cloud_table(start.type_name)
     r = rows[target]
     lo, hi = tab.indptr[start.fixed_end][r], tab.indptr[start.fixed_end][r + 1]
-    return _rotated_local(start.rot)[tab.cells[start.fixed_end][lo:hi]] + start.cell
+    return rotated_local(start.rot)[tab.cells[start.fixed_end][lo:hi]] + start.cell
 
 
 def self_collides(start: MetamoduleState, target: int) -> bool:
     """Whether the transition from ``start`` to configuration ``target`` hits itself."""
-    rows = _rows_from(start.type_name, start.fixed_end, start.config)[0]
+    rows = rows_from(start.type_name, start.fixed_end, start.config)[0]
     return bool(cloud_table(start.type_name).self_hit[start.fixed_end][rows[target]])
 
 
+class LocalBody(NamedTuple):
+    """Per configuration, local cell indices (clouds.LOCAL_OFFSETS, the fixed part's frame)."""
+
+    body: np.ndarray
+    """(1296, 4) of the four cubes."""
+    free: np.ndarray
+    """(1296,) of the free cube."""
+    ahead: np.ndarray
+    """(1296,) of the cell the free end face points at."""
+
+
 @functools.cache
-def _local_body(type_name: str, end: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def local_body(type_name: str, end: int) -> LocalBody:
     """Per configuration (fixed end ``end``), local cell indices (clouds.LOCAL_OFFSETS, the
     fixed part's frame) of the four cubes (1296, 4), of the free cube (1296,) and of the cell
     the free end face points at (1296,)."""
@@ -219,17 +251,17 @@ def _local_body(type_name: str, end: int) -> tuple[np.ndarray, np.ndarray, np.nd
     ahead = cells[:, FREE_CUBE[end]] + table.free_face[end]
     if np.abs(cells).max() > LOCAL_R or np.abs(ahead).max() > LOCAL_R:
         raise AssertionError("an end pose leaves the local cloud grid")
-    body = _local_index(cells)
-    out = (body, body[:, FREE_CUBE[end]].copy(), _local_index(ahead))
+    body = local_index(cells)
+    out = LocalBody(body=body, free=body[:, FREE_CUBE[end]].copy(), ahead=local_index(ahead))
     for a in out:
         a.setflags(write=False)
     return out
 
 
 @functools.cache
-def _face_down(type_name: str, end: int, rot: int) -> np.ndarray:
+def face_down(type_name: str, end: int, rot: int) -> np.ndarray:
     """(1296,) whether the free end face points straight down (onto a floor plate)."""
-    down = (_rotated_faces(type_name, end, rot) == (0, 0, -1)).all(axis=-1)
+    down = (rotated_faces(type_name, end, rot) == (0, 0, -1)).all(axis=-1)
     down.setflags(write=False)
     return down
 
@@ -243,24 +275,27 @@ class _Around:
 
     def __init__(self, grid: OccupancyGrid, start: MetamoduleState, connectors: bool) -> None:
         near = grid.near(
-            start.cell, _rotated_local(start.rot), ("moves.local", start.rot), connectors
+            start.cell, rotated_local(start.rot), ("moves.local", start.rot), connectors
         )
         self.blocked, self.dock, self.floor = near
 
     def lands(self, start: MetamoduleState, cand: np.ndarray) -> np.ndarray:
         """Which configurations ``cand`` put the free end face on a connector
         (OccupancyGrid.is_connector of the free cube's cell and face); needs connectors=True."""
-        _, free, ahead = _local_body(start.type_name, start.fixed_end)
-        down = _face_down(start.type_name, start.fixed_end, start.rot)[cand]
+        assert self.dock is not None and self.floor is not None
+        _, free, ahead = local_body(start.type_name, start.fixed_end)
+        down = face_down(start.type_name, start.fixed_end, start.rot)[cand]
         return self.dock[ahead[cand]] | (down & self.floor[free[cand]])
 
 
-def _free_clouds(start: MetamoduleState, cand: np.ndarray, around: _Around):
+def _free_clouds(
+    start: MetamoduleState, cand: np.ndarray, around: _Around
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For candidate targets: which clouds are free of blocked cells, the clouds' local cell
     indices (concatenated) and their segments."""
     end = start.fixed_end
     tab = cloud_table(start.type_name)
-    local, seg = tab.gather(end, _rows_from(start.type_name, end, start.config)[0][cand])
+    local, seg = tab.gather(end, rows_from(start.type_name, end, start.config)[0][cand])
     return ~any_per_segment(around.blocked[local], seg), local, seg
 
 
@@ -280,7 +315,7 @@ def generate_moves(
     """
     end = start.fixed_end
     tname = start.type_name
-    _, dur, cand = _rows_from(tname, end, start.config)
+    _, dur, cand = rows_from(tname, end, start.config)
     if targets is not None:
         # the sorted intersection (np.intersect1d), cand being sorted and unique
         want = np.zeros(N_CONFIGS, dtype=bool)
@@ -295,7 +330,7 @@ def generate_moves(
     indptr = np.zeros(int(ok.sum()) + 1, dtype=np.int64)
     np.cumsum(lens[ok], out=indptr[1:])
     kept = cand[ok]
-    cells = _rotated_cells(tname, end, start.rot)[kept] + start.cell
+    cells = rotated_cells(tname, end, start.rot)[kept] + start.cell
     local = local[np.repeat(ok, lens)]
     return Moves(start, kept, cells, cells[:, FREE_CUBE[end]], dur[kept], indptr, local)
 
@@ -304,11 +339,11 @@ def landing_cells(start: MetamoduleState, grid: OccupancyGrid) -> np.ndarray:
     """(K, 3) cells the free end can latch on from ``start``, checking end poses only (no
     clouds): a cheap look-ahead for choosing among moves."""
     end = start.fixed_end
-    cand = _rows_from(start.type_name, end, start.config)[2]
+    cand = rows_from(start.type_name, end, start.config)[2]
     around = _Around(grid, start, True)
     cand = cand[around.lands(start, cand)]
-    cand = cand[~around.blocked[_local_body(start.type_name, end)[0][cand]].any(axis=1)]
-    return _rotated_cells(start.type_name, end, start.rot)[cand, FREE_CUBE[end]] + start.cell
+    cand = cand[~around.blocked[local_body(start.type_name, end)[0][cand]].any(axis=1)]
+    return rotated_cells(start.type_name, end, start.rot)[cand, FREE_CUBE[end]] + start.cell
 
 
 __all__ = [
@@ -317,10 +352,19 @@ __all__ = [
     "FIXED_CUBE",
     "MetamoduleState",
     "Moves",
+    "LocalBody",
+    "ReferenceMoves",
+    "TransitionRows",
+    "face_down",
     "generate_moves",
     "landing_cells",
+    "local_body",
     "reference_generate_moves",
     "reference_landing_cells",
+    "rotated_cells",
+    "rotated_faces",
+    "rotated_local",
+    "rows_from",
     "self_collides",
     "transition_cloud",
 ]
@@ -330,7 +374,7 @@ def _reference_free_clouds(start: MetamoduleState, cand: np.ndarray, grid: Occup
     """For candidate targets: which clouds are free of blocked cells, and the clouds."""
     end = start.fixed_end
     tab = cloud_table(start.type_name)
-    rows = _rows_from(start.type_name, end, start.config)[0]
+    rows = rows_from(start.type_name, end, start.config)[0]
     r = rows[cand]
     indptr, cells = tab.indptr[end], tab.cells[end]
     starts = np.asarray(indptr[r])
@@ -339,7 +383,7 @@ def _reference_free_clouds(start: MetamoduleState, cand: np.ndarray, grid: Occup
     seg = np.zeros(len(cand) + 1, dtype=np.int64)
     np.cumsum(lens, out=seg[1:])
     gather = np.arange(total) - np.repeat(seg[:-1] - starts, lens)
-    world = _rotated_local(start.rot)[np.asarray(cells[gather])] + start.cell
+    world = rotated_local(start.rot)[np.asarray(cells[gather])] + start.cell
     hit = grid.blocked(world)
     bad = np.zeros(len(cand), dtype=bool)
     if total:
@@ -348,37 +392,56 @@ def _reference_free_clouds(start: MetamoduleState, cand: np.ndarray, grid: Occup
     return ~bad, world, seg
 
 
+class ReferenceMoves(NamedTuple):
+    """reference_generate_moves' answer: the fields of the Moves generate_moves gives."""
+
+    target: np.ndarray
+    cells: np.ndarray
+    landing_cell: np.ndarray
+    duration_s: np.ndarray
+    cloud_indptr: np.ndarray
+    cloud_cells: np.ndarray
+    """World cells of the clouds, concatenated."""
+
+
 def reference_generate_moves(
     start: MetamoduleState,
     grid: OccupancyGrid,
     targets: np.ndarray | None = None,
     require_landing: bool = True,
-) -> tuple:
+) -> ReferenceMoves:
     """generate_moves as it was first written (the world cells of every candidate cloud
     looked up in the grid): the slow obvious oracle of tests/test_moves.py and the baseline of
     bench/bench_moves.py. Returns (targets, cells, landing cells, durations, cloud indptr,
     cloud world cells), the fields of the Moves it gave."""
     end = start.fixed_end
     tname = start.type_name
-    _, dur, cand = _rows_from(tname, end, start.config)
+    _, dur, cand = rows_from(tname, end, start.config)
     if targets is not None:
         cand = np.intersect1d(cand, np.asarray(targets, dtype=np.int64))
     if require_landing:
         cand = _reference_landing(start, grid, cand)
-    cells = _rotated_cells(tname, end, start.rot)[cand] + start.cell
+    cells = rotated_cells(tname, end, start.rot)[cand] + start.cell
     free = cells[:, FREE_CUBE[end]]
     ok, world, seg = _reference_free_clouds(start, cand, grid)
     lens = np.diff(seg)
     indptr = np.zeros(int(ok.sum()) + 1, dtype=np.int64)
     np.cumsum(lens[ok], out=indptr[1:])
     world = world[np.repeat(ok, lens)]
-    return cand[ok], cells[ok], free[ok], dur[cand[ok]], indptr, world
+    return ReferenceMoves(
+        target=cand[ok],
+        cells=cells[ok],
+        landing_cell=free[ok],
+        duration_s=dur[cand[ok]],
+        cloud_indptr=indptr,
+        cloud_cells=world,
+    )
 
 
 def reference_landing_cells(start: MetamoduleState, grid: OccupancyGrid) -> np.ndarray:
     """landing_cells as first written: the oracle of tests/test_moves.py."""
     end = start.fixed_end
-    cand = _reference_landing(start, grid, _rows_from(start.type_name, end, start.config)[2])
-    cells = _rotated_cells(start.type_name, end, start.rot)[cand] + start.cell
+    cand = _reference_landing(start, grid, rows_from(start.type_name, end, start.config)[2])
+    cells = rotated_cells(start.type_name, end, start.rot)[cand] + start.cell
     cells = cells[~grid.blocked(cells).any(axis=1)]
     return cells[:, FREE_CUBE[end]]

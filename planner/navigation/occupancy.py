@@ -6,11 +6,33 @@ world's bounds act as walls) and offer no connector; every cell below the floor 
 
 from __future__ import annotations
 
+from collections.abc import Hashable, Iterable
+from typing import Literal, NamedTuple, overload
+
 import numpy as np
 
 PAD = 4
 """Blocked, undockable border cells around the box: look-ups clip onto it, and every cell
 within PAD of a cell in the box lies in the padded arrays (``near`` needs no clipping)."""
+
+
+class Near(NamedTuple):
+    """OccupancyGrid.near's answer, per cell around a fixed cell."""
+
+    blocked: np.ndarray
+    """Whether the cell is blocked."""
+    dock: np.ndarray
+    """Whether it offers a connector face to a neighbour."""
+    floor: np.ndarray
+    """Whether it sits on a floor connector plate."""
+
+
+class NearBlocked(NamedTuple):
+    """OccupancyGrid.near's answer when connectors were not asked for."""
+
+    blocked: np.ndarray
+    dock: None
+    floor: None
 
 
 class OccupancyGrid:
@@ -65,7 +87,7 @@ class OccupancyGrid:
 
     def _local(self, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         loc = np.asarray(cells, dtype=np.int64) - self.lo
-        inside = (loc.astype(np.uint64) < self.shape.astype(np.uint64)).all(axis=-1)
+        inside = np.asarray((loc.astype(np.uint64) < self.shape.astype(np.uint64)).all(axis=-1))
         return loc, inside
 
     def inside(self, cells: np.ndarray) -> np.ndarray:
@@ -77,7 +99,23 @@ class OccupancyGrid:
         loc = np.clip(np.asarray(cells, dtype=np.int64) - self.lo + PAD, 0, self._hi)
         return loc @ self._strides
 
-    def near(self, cell, offsets: np.ndarray, key, connectors: bool = True) -> tuple:
+    @overload
+    def near(
+        self,
+        cell: Iterable[int],
+        offsets: np.ndarray,
+        key: Hashable,
+        connectors: Literal[True] = True,
+    ) -> Near: ...
+
+    @overload
+    def near(
+        self, cell: Iterable[int], offsets: np.ndarray, key: Hashable, connectors: bool
+    ) -> Near | NearBlocked: ...
+
+    def near(
+        self, cell: Iterable[int], offsets: np.ndarray, key: Hashable, connectors: bool = True
+    ) -> Near | NearBlocked:
         """(blocked, dock, floor_connector) of the cells ``cell + offsets`` (N, 3), for many
         calls with the same offsets (named by ``key``, hashable): their flat indices are kept,
         and a cell within PAD of the box needs no clipping. ``connectors=False``: dock and
@@ -104,13 +142,15 @@ class OccupancyGrid:
             f = flat + (i * s0 + j * s1 + k)
             blocked = self._count_flat[f] > 0
             if not connectors:
-                return blocked, None, None
+                return NearBlocked(blocked=blocked, dock=None, floor=None)
             floor = (dz == -z) & self._floor_flat[flat2 + (i * self._st2 + j)]
-            return blocked, self._dock_flat[f] > 0, floor
+            return Near(blocked=blocked, dock=self._dock_flat[f] > 0, floor=floor)
         cells = off + (x, y, z)
         if not connectors:
-            return self.blocked(cells), None, None
-        return self.blocked(cells), self.dock(cells), self.floor_connector(cells)
+            return NearBlocked(blocked=self.blocked(cells), dock=None, floor=None)
+        return Near(
+            blocked=self.blocked(cells), dock=self.dock(cells), floor=self.floor_connector(cells)
+        )
 
     def add(self, cells: np.ndarray, dockable: bool = True, sign: int = 1) -> None:
         """Block ``cells`` (N, 3) (sign -1 unblocks them); they must lie in the grid."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+from typing import NamedTuple
 
 import numpy as np
 
@@ -13,25 +14,32 @@ from planner.navigation.approach import expand
 from planner.navigation.moves import (
     END_FACE,
     MetamoduleState,
-    _rotated_cells,
+    Moves,
     generate_moves,
+    rotated_cells,
 )
 from planner.navigation.occupancy import OccupancyGrid
 
+Cell = tuple[int, int, int]
+Pose = tuple[int, int, Cell]
+"""Where a metamodule's fixed end stands: (fixed end, rotation index, cell)."""
+FoldTargets = dict[tuple[int, int], tuple[int, ...]]
+"""(fixed end, rotation) -> the configurations that cover a seed's cells from there."""
+
 
 @functools.cache
-def fold_targets(type_name: str, cells: tuple, foot_face: tuple) -> dict[tuple[int, int], tuple]:
+def fold_targets(type_name: str, cells: tuple, foot_face: tuple) -> FoldTargets:
     """For a seed's cells (foot first) and foot face: every (fixed end, rotation) of a
     metamodule standing on the seed's foot connector from which some configuration covers the
     seed's cells in order, and those configurations."""
     want = np.asarray(cells, dtype=np.int64)
     rel = want - want[0]
-    out: dict[tuple[int, int], tuple] = {}
+    out: FoldTargets = {}
     for end in (FOOT, HEAD):
         for rot in range(24):
             if not (ROTATIONS[rot] @ END_FACE[end] == np.asarray(foot_face)).all():
                 continue
-            c = _rotated_cells(type_name, end, rot)
+            c = rotated_cells(type_name, end, rot)
             ordered = c if end == FOOT else c[:, ::-1]
             match = np.flatnonzero((ordered == rel).all(axis=(1, 2)))
             if len(match):
@@ -39,7 +47,28 @@ def fold_targets(type_name: str, cells: tuple, foot_face: tuple) -> dict[tuple[i
     return out
 
 
-def fold_plan(state, grid, targets, cache: dict | None = None) -> tuple | None:
+class FoldPlan(NamedTuple):
+    """fold_plan's answer."""
+
+    moves: Moves | None
+    """The moves from where the metamodule stands; None when it already stands folded."""
+    index: int | None
+    """Which of them to take."""
+    final: bool
+    """Whether that move is the fold itself (else a turn into a configuration that folds)."""
+
+
+FoldCache = dict[MetamoduleState, dict[int, float]]
+"""fold_plan's cache: per folded state, the configurations one free step away and its time
+(s)."""
+
+
+def fold_plan(
+    state: MetamoduleState,
+    grid: OccupancyGrid,
+    targets: np.ndarray | tuple[int, ...],
+    cache: FoldCache | None = None,
+) -> FoldPlan | None:
     """How to fold a metamodule standing on a seed's connector into one of ``targets``.
 
     Returns (moves, index, final): move ``index`` of ``moves`` either is the fold (final) or a
@@ -51,10 +80,11 @@ def fold_plan(state, grid, targets, cache: dict | None = None) -> tuple | None:
     """
     targets = np.asarray(targets, dtype=np.int64)
     if state.config in targets:
-        return None, None, True  # it arrived in the seed's configuration: nothing to fold
+        # it arrived in the seed's configuration: nothing to fold
+        return FoldPlan(moves=None, index=None, final=True)
     direct = generate_moves(state, grid, targets=targets, require_landing=False)
     if len(direct):
-        return direct, 0, True
+        return FoldPlan(moves=direct, index=0, final=True)
     cache = {} if cache is None else cache
     entry = set()
     for b in targets.tolist():
@@ -68,7 +98,7 @@ def fold_plan(state, grid, targets, cache: dict | None = None) -> tuple | None:
     here = generate_moves(state, grid, targets=np.array(sorted(entry)), require_landing=False)
     if not len(here):
         return None
-    return here, int(np.argmin(here.duration_s)), False
+    return FoldPlan(moves=here, index=int(np.argmin(here.duration_s)), final=False)
 
 
 def structure_grid(cells: tuple, earlier: tuple, margin: int) -> OccupancyGrid:
@@ -83,12 +113,12 @@ def structure_grid(cells: tuple, earlier: tuple, margin: int) -> OccupancyGrid:
 
 
 @functools.cache
-def foldable_poses(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple) -> dict:
+def foldable_poses(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple) -> FoldTargets:
     """fold_targets restricted to the arrival poses from which the seed's cells can be folded
     into with the ``earlier`` seeds' cells already in place (and nothing else around)."""
     grid = structure_grid(cells, earlier, margin=6)
-    foot = tuple(int(v) for v in cells[0])
-    out = {}
+    foot = (int(cells[0][0]), int(cells[0][1]), int(cells[0][2]))
+    out: FoldTargets = {}
     for (end, rot), targets in fold_targets(type_name, cells, foot_face).items():
         for b in targets:
             folded = MetamoduleState(type_name, b, end, rot, foot)
@@ -104,16 +134,27 @@ MAP_HEADROOM = 3
 """... and up to this many cells above the highest cell of the seed and the earlier seeds."""
 
 
-def approach_map(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple) -> dict:
+def approach_map(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple) -> dict[Pose, int]:
     """approach_states' distances: pose -> fewest steps to an arrival pose."""
-    return approach_states(type_name, cells, foot_face, earlier)[0]
+    return approach_states(type_name, cells, foot_face, earlier).steps
 
 
 MAP_VERSION = "approach-v1"
 
 
+class ApproachStates(NamedTuple):
+    """A seed's approach map (see _approach_states)."""
+
+    steps: dict[Pose, int]
+    """Pose -> fewest caterpillar steps to an arrival pose (0 for the arrival poses)."""
+    configs: dict[Pose, tuple[int, ...]]
+    """Pose -> the configurations kept for it (approach.PER_POSE at most)."""
+
+
 @functools.cache
-def approach_states(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple):
+def approach_states(
+    type_name: str, cells: tuple, foot_face: tuple, earlier: tuple
+) -> ApproachStates:
     """_approach_states, cached on disk beside the cloud tables (a map takes seconds to build
     and a recipe's maps are the same every run)."""
     from planner.geometry.clouds import cache_dir, cached_pickle, kinematics_key
@@ -133,10 +174,16 @@ def approach_states(type_name: str, cells: tuple, foot_face: tuple, earlier: tup
         )
     )
     path = cache_dir() / "approach" / (hashlib.sha256(blob.encode()).hexdigest()[:24] + ".pkl")
-    return cached_pickle(path, lambda: _approach_states(type_name, cells, foot_face, earlier))
+    # the disk cache holds plain tuples
+    steps, configs = cached_pickle(
+        path, lambda: _approach_states(type_name, cells, foot_face, earlier)
+    )
+    return ApproachStates(steps=steps, configs=configs)
 
 
-def _approach_states(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple):
+def _approach_states(
+    type_name: str, cells: tuple, foot_face: tuple, earlier: tuple
+) -> tuple[dict[Pose, int], dict[Pose, tuple[int, ...]]]:
     """(distances, configurations). Distances: fewest caterpillar steps from a fixed-end pose (end, rotation, cell) to an arrival pose on
     the seed's connector, with the ``earlier`` seeds in place and nothing else around.
 
@@ -154,17 +201,17 @@ def _approach_states(type_name: str, cells: tuple, foot_face: tuple, earlier: tu
     lo = seed.min(axis=0) - MAP_MARGIN
     hi = seed.max(axis=0) + MAP_MARGIN
     top = int(every[:, 2].max()) + MAP_HEADROOM
-    foot = tuple(int(v) for v in cells[0])
+    foot = (int(cells[0][0]), int(cells[0][1]), int(cells[0][2]))
     poses = foldable_poses(type_name, cells, foot_face, earlier)
-    dist: dict[tuple, int] = {(e, r, foot): 0 for (e, r) in poses}
+    dist: dict[Pose, int] = {(e, r, foot): 0 for (e, r) in poses}
     # the fold-ready states: the seed's own configurations, or one turn (foot kept) from them
-    front: list[MetamoduleState] = []
+    ready: list[MetamoduleState] = []
     for (e, r), targets in poses.items():
         good = set(targets)
         for b in targets:
             folded = MetamoduleState(type_name, b, e, r, foot)
             good |= set(generate_moves(folded, grid, require_landing=False).target.tolist())
-        front += [MetamoduleState(type_name, b, e, r, foot) for b in sorted(good)]
+        ready += [MetamoduleState(type_name, b, e, r, foot) for b in sorted(good)]
     # visited poses in a dense array over the grid box: most landings of a step are poses
     # already found, and only the new ones need their collision clouds checked
     seen = np.zeros((2, 24, *(int(v) for v in grid.shape)), dtype=bool)
@@ -172,17 +219,17 @@ def _approach_states(type_name: str, cells: tuple, foot_face: tuple, earlier: tu
         seen[(e, r, *(np.asarray(c) - grid.lo))] = True
     front = {
         e: (
-            np.array([q.rot for q in front if q.fixed_end == e], dtype=np.int64),
-            np.array([q.cell for q in front if q.fixed_end == e], dtype=np.int64).reshape(-1, 3),
-            np.array([q.config for q in front if q.fixed_end == e], dtype=np.int64),
+            np.array([q.rot for q in ready if q.fixed_end == e], dtype=np.int64),
+            np.array([q.cell for q in ready if q.fixed_end == e], dtype=np.int64).reshape(-1, 3),
+            np.array([q.config for q in ready if q.fixed_end == e], dtype=np.int64),
         )
         for e in (FOOT, HEAD)
     }
-    held: dict[tuple, list] = {}
+    held: dict[Pose, list[int]] = {}
     depth = 0
     while any(len(f[0]) for f in front.values()):
         depth += 1
-        found = {}
+        found: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         for e, (rots, at, configs) in front.items():
             if depth > 1:
                 keep = (

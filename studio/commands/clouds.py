@@ -6,7 +6,7 @@ import argparse
 import json
 import time
 
-from planner.geometry.clouds import _table_path, build_tables, cloud_table
+from planner.geometry.clouds import build_tables, cloud_table, table_path
 from planner.geometry.metamodule import TYPE_NAMES
 
 
@@ -18,7 +18,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    path = _table_path(args.type)
+    path = table_path(args.type)
     cached = (path / "done").exists()
     t0 = time.perf_counter()
     if not cached:
@@ -27,7 +27,7 @@ def run(args: argparse.Namespace) -> int:
     t1 = time.perf_counter()
     table = cloud_table(args.type)
     loaded = time.perf_counter() - t1
-    out = table.stats() | {
+    out = table.stats().as_json() | {
         "cached": cached,
         "build_time_s": None if cached else round(built, 3),
         "load_time_s": round(loaded, 4),

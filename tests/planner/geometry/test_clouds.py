@@ -107,6 +107,6 @@ def test_same_inputs_give_same_table():
 
 def test_stats_are_consistent():
     s = cloud_table("SRZ").stats()
-    assert s["transitions"] == 2 * 1296 * 1295
-    assert 0 < s["rejected_self_collision"] < s["transitions"]
-    assert 4 <= s["mean_cloud_cells"] <= s["max_cloud_cells"]
+    assert s.transitions == 2 * 1296 * 1295
+    assert 0 < s.rejected_self_collision < s.transitions
+    assert 4 <= s.mean_cloud_cells <= s.max_cloud_cells

@@ -1,4 +1,4 @@
-"""The kinematic facts of DESIGN §4 and the two forward-kinematics directions."""
+"""The kinematic facts of docs/conventions.md and the two forward-kinematics directions."""
 
 from __future__ import annotations
 

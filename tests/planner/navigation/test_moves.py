@@ -1,4 +1,4 @@
-"""The move generator against a slow, obvious reference, and the walking fact of DESIGN §4."""
+"""The move generator against a slow, obvious reference, and the walking fact of docs/conventions.md."""
 
 from __future__ import annotations
 
@@ -120,7 +120,7 @@ def _floor_successors(type_name, state):
 
 @pytest.mark.parametrize("type_name", TYPE_NAMES)
 def test_ten_cells_any_direction_in_six_steps(type_name):
-    """DESIGN §4: checking end poses only, 10 cells in any axis direction take 6 steps."""
+    """docs/conventions.md: checking end poses only, 10 cells in any axis direction take 6 steps."""
     front = {(FOOT, r, (0, 0, 0)) for r in DOWN_ROTS[FOOT]}
     seen = set(front)
     first = {}
@@ -214,39 +214,39 @@ def test_fast_generator_equals_first_version(type_name, seed):
 def test_near_equals_cell_lookups(seed):
     """OccupancyGrid.near (kept flat offsets, no clipping inside the box) gives what blocked,
     dock and floor_connector give cell by cell, in the box, on its border and far outside."""
-    from planner.navigation.moves import _rotated_local
+    from planner.navigation.moves import rotated_local
 
     rng = np.random.default_rng(seed)
     grid = _random_grid(rng)
     for _ in range(8):
         rot = int(rng.integers(24))
         cell = rng.integers(grid.lo - 7, grid.lo + grid.shape + 7)
-        cells = _rotated_local(rot) + cell
-        blocked, dock, floor = grid.near(cell, _rotated_local(rot), ("test", rot))
+        cells = rotated_local(rot) + cell
+        blocked, dock, floor = grid.near(cell, rotated_local(rot), ("test", rot))
         assert np.array_equal(blocked, grid.blocked(cells))
         assert np.array_equal(dock, grid.dock(cells))
         assert np.array_equal(floor, grid.floor_connector(cells))
 
 
 def test_durations_from_joint_tables_equal_motion_model():
-    """_rows_from's durations (joint time tables) are motion.duration_s's, float for float."""
+    """rows_from's durations (joint time tables) are motion.duration_s's, float for float."""
     from planner.geometry.configurations import all_steps
     from planner.geometry.motion import duration_s
-    from planner.navigation.moves import _rows_from
+    from planner.navigation.moves import rows_from
 
     steps = all_steps()
     for config in range(0, 1296, 5):
-        got = _rows_from("SRS", HEAD, config)[1]
+        got = rows_from("SRS", HEAD, config)[1]
         assert np.array_equal(got, duration_s(steps[config][None, :], steps))
 
 
 @settings(max_examples=30, deadline=None)
 @given(type_name=st.sampled_from(TYPE_NAMES), seed=st.integers(0, 2**32 - 1))
 def test_fast_map_layer_equals_first_version(type_name, seed):
-    """approach._expand (the approach maps' and floor tables' breadth-first layer, reading the
+    """approach.expand (the approach maps' and floor tables' breadth-first layer, reading the
     cells around each pose once) finds exactly the states its first version found, and marks
     the same poses seen, on random fronts (in, on and off the box) in random worlds."""
-    from planner.navigation.approach import _expand, _reference_expand
+    from planner.navigation.approach import expand, reference_expand
 
     rng = np.random.default_rng(seed)
     grid = _random_grid(rng)
@@ -257,13 +257,13 @@ def test_fast_map_layer_equals_first_version(type_name, seed):
     configs = rng.integers(0, 1296, n)
     seen = rng.random((2, 24, *(int(v) for v in grid.shape))) < 0.3
     mine, first = seen.copy(), seen.copy()
-    got = _expand(type_name, FOOT, rots, cells, configs, grid, mine)
-    want = _reference_expand(type_name, FOOT, rots, cells, configs, grid, first)
+    got = expand(type_name, FOOT, rots, cells, configs, grid, mine)
+    want = reference_expand(type_name, FOOT, rots, cells, configs, grid, first)
     for a, b in zip(got, want, strict=True):
         assert np.array_equal(a, b) and a.dtype == b.dtype
     assert np.array_equal(mine, first)
-    got = _expand(type_name, HEAD, rots, cells, configs, grid, mine)
-    want = _reference_expand(type_name, HEAD, rots, cells, configs, grid, first)
+    got = expand(type_name, HEAD, rots, cells, configs, grid, mine)
+    want = reference_expand(type_name, HEAD, rots, cells, configs, grid, first)
     for a, b in zip(got, want, strict=True):
         assert np.array_equal(a, b) and a.dtype == b.dtype
     assert np.array_equal(mine, first)
