@@ -11,13 +11,14 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
+from typing import Any, NamedTuple
 
 from planner.geometry.lattice import PITCH_M
 from planner.geometry.metamodule import TYPE_NAMES
 from planner.geometry.shapes import SHAPES
 from planner.recipes.errors import MAX_CELLS, MAX_COORD
-from planner.recipes.solver import Recipe, Seed
+from planner.recipes.solver import Cell, Recipe, Seed
 from planner.recipes.verify import verify_seeds
 
 SHAPE_FORMAT = "roombots-shape"
@@ -69,7 +70,7 @@ def _str(v, field: str, max_len: int = MAX_NAME, seed: int | None = None) -> str
     return v
 
 
-def _list(v, field: str, lo: int, hi: int, seed: int | None = None) -> list:
+def _list(v, field: str, lo: int, hi: int, seed: int | None = None) -> list[Any]:
     if not isinstance(v, list):
         raise FormatError(field, f"must be a list, got {_kind(v)}", seed)
     if not lo <= len(v) <= hi:
@@ -81,7 +82,9 @@ def _list(v, field: str, lo: int, hi: int, seed: int | None = None) -> list:
     return v
 
 
-def _obj(v, field: str, keys: set[str], required: set[str], seed: int | None = None) -> dict:
+def _obj(
+    v, field: str, keys: set[str], required: set[str], seed: int | None = None
+) -> dict[str, Any]:
     if not isinstance(v, dict):
         raise FormatError(field, f"must be an object, got {_kind(v)}", seed)
     for k in sorted(required - v.keys()):
@@ -91,7 +94,7 @@ def _obj(v, field: str, keys: set[str], required: set[str], seed: int | None = N
     return v
 
 
-def _cell(v, field: str, seed: int | None = None) -> tuple[int, int, int]:
+def _cell(v, field: str, seed: int | None = None) -> Cell:
     _list(v, field, 3, 3, seed)
     i = _int(v[0], f"{field}[0]", -MAX_COORD, MAX_COORD, seed)
     j = _int(v[1], f"{field}[1]", -MAX_COORD, MAX_COORD, seed)
@@ -120,7 +123,7 @@ def _short(v) -> str:
     return s if len(s) <= 30 else s[:27] + "..."
 
 
-def _header(obj, fmt: str, keys: set[str], required: set[str]) -> dict:
+def _header(obj, fmt: str, keys: set[str], required: set[str]) -> dict[str, Any]:
     if not isinstance(obj, dict):
         raise FormatError("", f"a {fmt} file is a JSON object, got {_kind(obj)}")
     if obj.get("format") != fmt:
@@ -137,16 +140,26 @@ def _header(obj, fmt: str, keys: set[str], required: set[str]) -> dict:
 # ---------------------------------------------------------------- shapes
 
 
-def shape_to_json(name: str, cells, description: str | None = None) -> dict:
+def shape_to_json(
+    name: str, cells: Iterable[Sequence[int]], description: str | None = None
+) -> dict[str, Any]:
     """A shape file object for ``cells`` (kept in the given order)."""
-    out = {"format": SHAPE_FORMAT, "version": VERSION, "name": name}
+    out: dict[str, Any] = {"format": SHAPE_FORMAT, "version": VERSION, "name": name}
     if description:
         out["description"] = description
     out["cells"] = [[int(c[0]), int(c[1]), int(c[2])] for c in cells]
     return out
 
 
-def shape_from_json(obj) -> tuple[str, list[tuple[int, int, int]]]:
+class Shape(NamedTuple):
+    """A shape file's content."""
+
+    name: str
+    cells: list[Cell]
+    """In the file's order."""
+
+
+def shape_from_json(obj) -> Shape:
     """(name, cells) of a shape file object; FormatError when anything is wrong."""
     obj = _header(obj, SHAPE_FORMAT, SHAPE_KEYS, {"format", "version", "name", "cells"})
     name = _str(obj["name"], "name")
@@ -154,14 +167,14 @@ def shape_from_json(obj) -> tuple[str, list[tuple[int, int, int]]]:
         _str(obj["description"], "description", 2000)
     raw = _list(obj["cells"], "cells", 1, MAX_CELLS)
     cells = [_cell(c, f"cells[{n}]") for n, c in enumerate(raw)]
-    seen: dict[tuple[int, int, int], int] = {}
+    seen: dict[Cell, int] = {}
     for n, c in enumerate(cells):
         if c in seen:
             raise FormatError(
                 f"cells[{n}]", f"cell {list(c)} is listed twice (also cells[{seen[c]}])"
             )
         seen[c] = n
-    return name, cells
+    return Shape(name=name, cells=cells)
 
 
 def shape_description(obj) -> str:
@@ -172,7 +185,7 @@ def shape_description(obj) -> str:
 # ---------------------------------------------------------------- recipes
 
 
-def recipe_to_json(recipe: Recipe) -> dict:
+def recipe_to_json(recipe: Recipe) -> dict[str, Any]:
     return {
         "format": RECIPE_FORMAT,
         "version": VERSION,
@@ -208,18 +221,19 @@ def _seed(v, n: int) -> Seed:
         raise FormatError(
             f"{f}.shape", f"must be one of {', '.join(SHAPES)}, got {_short(shape)}", n
         )
-    cells = tuple(
+    c0, c1, c2, c3 = (
         _cell(c, f"{f}.cells[{i}]", n)
         for i, c in enumerate(_list(v["cells"], f"{f}.cells", 4, 4, n))
     )
     face = _list(v["foot_face"], f"{f}.foot_face", 3, 3, n)
-    face_t = tuple(_int(x, f"{f}.foot_face[{i}]", -1, 1, n) for i, x in enumerate(face))
+    fx, fy, fz = (_int(x, f"{f}.foot_face[{i}]", -1, 1, n) for i, x in enumerate(face))
+    face_t = (fx, fy, fz)
     if sum(abs(x) for x in face_t) != 1:
         raise FormatError(f"{f}.foot_face", "must be a unit axis vector such as [0, 0, -1]", n)
     return Seed(
         order=order,
         shape=shape,
-        cells=cells,
+        cells=(c0, c1, c2, c3),
         foot_face=face_t,
         config=_int(v["config"], f"{f}.config", 0, N_CONFIGS - 1, n),
         foot_rot=_int(v["foot_rot"], f"{f}.foot_rot", 0, N_ROTATIONS - 1, n),
@@ -302,7 +316,7 @@ def loads(text: str) -> object:
         raise FormatError("", f"not acceptable JSON: {exc}") from None
 
 
-def load_shape_file(path) -> tuple[str, list[tuple[int, int, int]]]:
+def load_shape_file(path) -> Shape:
     return shape_from_json(load_json_file(path))
 
 
@@ -310,7 +324,7 @@ def load_recipe_file(path, shape_cells: Sequence | None = None) -> Recipe:
     return recipe_from_json(load_json_file(path), shape_cells)
 
 
-def dump_json(obj: dict) -> str:
+def dump_json(obj: dict[str, Any]) -> str:
     """Compact but readable file text: one cell or seed per line."""
     if obj.get("format") == SHAPE_FORMAT:
         head = {k: v for k, v in obj.items() if k != "cells"}
@@ -321,6 +335,6 @@ def dump_json(obj: dict) -> str:
     return json.dumps(head, indent=2)[:-2] + ',\n  "seeds": [\n' + body + "\n  ]\n}\n"
 
 
-def save_json_file(path, obj: dict) -> None:
+def save_json_file(path, obj: dict[str, Any]) -> None:
     with open(path, "w", encoding="utf-8") as fh:
         fh.write(dump_json(obj))

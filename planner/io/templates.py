@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import pathlib
 
-from planner.io.formats import FormatError, load_json_file, shape_description, shape_from_json
+from planner.io.formats import (
+    FormatError,
+    Shape,
+    load_json_file,
+    shape_description,
+    shape_from_json,
+)
 
 TEMPLATE_DIR = pathlib.Path(__file__).resolve().parents[2] / "web_assets" / "templates"
 
@@ -15,6 +21,7 @@ def list_templates() -> list[str]:
 
 
 def template_path(name: str) -> pathlib.Path:
+    """The shape file of template ``name``; FormatError when there is none."""
     if name not in list_templates():
         raise FormatError(
             "template", f"no template {name!r}; templates: {', '.join(list_templates())}"
@@ -22,7 +29,7 @@ def template_path(name: str) -> pathlib.Path:
     return TEMPLATE_DIR / f"{name}.json"
 
 
-def load_template(name: str) -> tuple[str, list[tuple[int, int, int]]]:
+def load_template(name: str) -> Shape:
     """(name, cells) of template ``name``."""
     return shape_from_json(load_json_file(template_path(name)))
 

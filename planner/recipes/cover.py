@@ -25,12 +25,16 @@ import time
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
 from planner.recipes.placements import Candidates, CellIndex
 
-FOUND, INFEASIBLE, TIMEOUT = "found", "infeasible", "timeout"
+CoverStatus = Literal["found", "infeasible", "timeout"]
+FOUND: CoverStatus = "found"
+INFEASIBLE: CoverStatus = "infeasible"
+TIMEOUT: CoverStatus = "timeout"
 
 NEIGHBOURS = np.array(
     [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.int64
@@ -39,7 +43,7 @@ NEIGHBOURS = np.array(
 
 @dataclass(frozen=True)
 class CoverResult:
-    status: str
+    status: CoverStatus
     """FOUND, INFEASIBLE (proved: no cover exists) or TIMEOUT (the limit stopped the search)."""
     chosen: tuple[int, ...]
     """Indices of the chosen candidates, ascending (when FOUND)."""

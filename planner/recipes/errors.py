@@ -10,10 +10,12 @@ from the floor).
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from typing import Any, Literal, get_args
 
 import numpy as np
 
-CODES = ("invalid", "count", "floating", "type", "timeout", "assembly")
+ErrorCode = Literal["invalid", "count", "floating", "type", "timeout", "assembly"]
+CODES: tuple[ErrorCode, ...] = get_args(ErrorCode)
 
 MAX_CELLS = 2048
 """Largest shape accepted (512 metamodules): bigger ones are refused before any work."""
@@ -29,7 +31,7 @@ class RecipeError(Exception):
 
     def __init__(
         self,
-        code: str,
+        code: ErrorCode,
         message: str,
         cells: Iterable[Sequence[int]] = (),
         other_types: Sequence[str] = (),
@@ -44,7 +46,7 @@ class RecipeError(Exception):
         self.other_types = list(other_types)
         """Types that can build the shape, where that was found out."""
 
-    def as_json(self) -> dict:
+    def as_json(self) -> dict[str, Any]:
         return {
             "code": self.code,
             "message": self.message,

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from planner.recipes.build_order import _MapCheck, _search_order, disassembly_order, reordered
+from planner.recipes.build_order import MapCheck, disassembly_order, reordered, search_order
 from planner.recipes.errors import RecipeError
 from planner.recipes.solver import CoverSearch, Recipe
 
@@ -60,9 +60,9 @@ def assembly_recipe(
         recipe, placements = found
         if progress is not None:
             progress(attempt, f"cover {attempt + 1}: checking {len(recipe.seeds)} approach maps")
-        check = _MapCheck(recipe)
+        check = MapCheck(recipe)
         if attempt == 0:
-            order, stuck = _search_order(recipe, check)
+            order, stuck = search_order(recipe, check)
         else:
             stuck = disassembly_order(recipe, check=check)
             order = stuck.order
@@ -94,7 +94,7 @@ def buildable_recipe(
     """``recipe`` in an order in which every seed's approach map opens (approach_order) and
     False; when it has no such order, assembly_recipe's recipe for the same cells (another
     cover, other seeds) and True. Raises RecipeError as assembly_recipe does."""
-    order, _ = _search_order(recipe, _MapCheck(recipe))
+    order = search_order(recipe, MapCheck(recipe)).order
     if order is not None:
         return reordered(recipe, order), False
     cells = [c for s in recipe.seeds for c in s.cells]

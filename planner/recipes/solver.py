@@ -1,4 +1,4 @@
-"""Automatic seeding recipes (DESIGN §6): a voxel shape -> ordered, buildable metamodule seeds.
+"""Automatic seeding recipes (docs/architecture.md): a voxel shape -> ordered, buildable metamodule seeds.
 
 solve_recipe checks the shape (recipes_errors), lists the placements of the type that fit
 (cover_placements), finds an exact cover whose support does not loop (cover), then orders the
@@ -10,8 +10,9 @@ until the time limit.
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -19,11 +20,12 @@ from planner.geometry.clouds import cloud_table
 from planner.geometry.lattice import PITCH_M
 from planner.geometry.metamodule import TYPE_NAMES
 from planner.geometry.shapes import SHAPES
-from planner.recipes.arrivals import seed_arrivals
+from planner.recipes.arrivals import Arrivals, seed_arrivals
 from planner.recipes.cover import (
     FOUND,
     INFEASIBLE,
     CoverModel,
+    CoverStatus,
     floor_distance,
     max_partial_cover,
     monotone_support,
@@ -39,6 +41,19 @@ from planner.recipes.order import order_seeds
 from planner.recipes.placements import CellIndex, candidates, placement_catalogue
 
 Cell = tuple[int, int, int]
+SeedCells = tuple[Cell, Cell, Cell, Cell]
+
+
+def as_cell(v: Iterable[int]) -> Cell:
+    """A cell (i, j, k) of Python ints from any three integers."""
+    i, j, k = (int(x) for x in v)
+    return (i, j, k)
+
+
+def as_seed_cells(cells: Iterable[Iterable[int]]) -> SeedCells:
+    """A seed's four cells as cells (foot first)."""
+    a, b, c, d = (as_cell(v) for v in cells)
+    return (a, b, c, d)
 
 
 @dataclass(frozen=True)
@@ -47,7 +62,7 @@ class Seed:
 
     order: int
     shape: str
-    cells: tuple[Cell, Cell, Cell, Cell]
+    cells: SeedCells
     """The four cells, foot (cube 0, M1.A) first, head (cube 3, M2.B) last."""
     foot_face: Cell
     """Outward normal of the foot end face: (0, 0, -1) on the floor, else towards support."""
@@ -118,7 +133,7 @@ def check_shape(cells) -> np.ndarray:
 @dataclass(frozen=True)
 class _Attempt:
     recipe: Recipe | None
-    status: str  # "found", "infeasible", "timeout"
+    status: CoverStatus
     stuck_cells: tuple[Cell, ...] = ()
     covers_rejected: int = 0
     """Covers found whose seeds could not be put in a buildable order."""
@@ -143,8 +158,8 @@ def _make_recipe(v, cand, chosen, order, arrival, type_name, name, t0) -> Recipe
             Seed(
                 order=k,
                 shape=SHAPES[int(cat.shape[e])],
-                cells=tuple(tuple(int(x) for x in v[c]) for c in cand.cell_idx[p]),
-                foot_face=tuple(int(x) for x in face),
+                cells=as_seed_cells(v[c] for c in cand.cell_idx[p]),
+                foot_face=as_cell(face),
                 config=int(cat.config[e]),
                 foot_rot=int(cat.foot_rot[e]),
                 support=-1 if sup < 0 else rank[owner[sup]],
@@ -165,10 +180,10 @@ class _Search:
         self.cand = candidates(v, type_name, self.index)
         self.nogoods: list[list[int]] = []
         """Covers that could not be ordered: never tried again, whichever model runs."""
-        self.arrivals: dict[int, object] = {}
+        self.arrivals: dict[int, Arrivals] = {}
         self.stuck: tuple[Cell, ...] = ()
 
-    def seed_arrivals(self, p: int):
+    def seed_arrivals(self, p: int) -> Arrivals:
         if p not in self.arrivals:
             cat = placement_catalogue(self.type_name)
             e = int(self.cand.entry[p])
@@ -210,9 +225,7 @@ class _Search:
                 )
                 placements = tuple(chosen[s] for s in order.order)
                 return _Attempt(recipe, FOUND, (), len(self.nogoods), placements)
-            self.stuck = tuple(
-                tuple(int(x) for x in v[c]) for s in order.stuck for c in cand.cell_idx[chosen[s]]
-            )
+            self.stuck = tuple(as_cell(v[c]) for s in order.stuck for c in cand.cell_idx[chosen[s]])
             if order.timed_out:
                 return _Attempt(None, "timeout", self.stuck, len(self.nogoods))
             self.nogoods.append(chosen)
@@ -241,6 +254,14 @@ def _check_arguments(type_name: str, time_limit_s) -> None:
     cloud_table(type_name)
 
 
+class Cover(NamedTuple):
+    """CoverSearch.next's answer."""
+
+    recipe: Recipe
+    placements: tuple[int, ...]
+    """The recipe's placements (candidate indices), one per seed in the recipe's order."""
+
+
 class CoverSearch:
     """Recipes of one shape, one cover after another, for a caller that checks more than
     recipes_order does and forbids what fails (planner.recipes.for_assembly checks the approach
@@ -254,14 +275,14 @@ class CoverSearch:
         self.search = _Search(v, type_name, self.t0 + float(time_limit_s))
         self.keep = monotone_support(self.search.cand, floor_distance(v, self.search.index))
 
-    def next(self, prefer: Sequence[int] = ()) -> tuple[Recipe, tuple[int, ...]] | None:
+    def next(self, prefer: Sequence[int] = ()) -> Cover | None:
         """The next recipe and its placements (candidate indices, one per seed), keeping most
         of ``prefer``; None when no cover is left or the time is up."""
         att = self.search.try_covers(self.keep, self.name, self.t0, prefer)
         if att.recipe is None and att.status == INFEASIBLE and self.keep is not None:
             self.keep = None  # as _solve: every placement, loops cut lazily
             att = self.search.try_covers(None, self.name, self.t0, prefer)
-        return None if att.recipe is None else (att.recipe, att.placements)
+        return None if att.recipe is None else Cover(recipe=att.recipe, placements=att.placements)
 
     def forbid(self, placements: Sequence[int]) -> None:
         """Never choose all of ``placements`` together again."""
@@ -274,10 +295,10 @@ def _uncovered_hint(v: np.ndarray, type_name: str, limit_s: float) -> list[Cell]
     hit = np.zeros(len(v), dtype=bool)
     hit[cand.cell_idx.ravel()] = True
     if not hit.all():
-        return [tuple(int(x) for x in c) for c in v[~hit]]
+        return [as_cell(c) for c in v[~hit]]
     mono = monotone_support(cand, floor_distance(v, index))
     left = max_partial_cover(len(v), cand, mono, limit_s)
-    return [] if left is None else [tuple(int(x) for x in c) for c in v[left]]
+    return [] if left is None else [as_cell(c) for c in v[left]]
 
 
 def solve_recipe(cells, type_name: str, time_limit_s: float = 5.0, name: str = "design") -> Recipe:

@@ -10,8 +10,9 @@ seed, its pose and fold-in cloud clear of earlier seeds, its pose reachable from
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,6 +26,10 @@ from planner.recipes.errors import MAX_SPAN
 from planner.recipes.placements import CellIndex
 from planner.recipes.wayin import OpenSpace, WayIn
 
+if TYPE_CHECKING:
+    from planner.recipes.arrivals import Arrivals
+    from planner.recipes.solver import Seed
+
 
 @dataclass(frozen=True)
 class Problem:
@@ -34,7 +39,7 @@ class Problem:
     message: str
 
 
-def placement_problem(type_name: str, seed) -> tuple[str, str] | None:
+def placement_problem(type_name: str, seed: Seed) -> tuple[str, str] | None:
     """(field, message) when a seed is not the placement its config and foot_rot give."""
     table = config_table(type_name)
     cells = np.asarray(seed.cells, dtype=np.int64)
@@ -54,11 +59,28 @@ def placement_problem(type_name: str, seed) -> tuple[str, str] | None:
     return None
 
 
-def verify_seeds(type_name: str, seeds: Sequence, shape_cells=None) -> list[Problem]:
+def verify_seeds(
+    type_name: str, seeds: Sequence[Seed], shape_cells: Iterable[Iterable[int]] | None = None
+) -> list[Problem]:
     """Every problem of a recipe's seeds, first ones first (empty: buildable as ordered).
 
     ``shape_cells``, when given, must be exactly the cells the seeds cover.
     """
+    problems = _placement_problems(type_name, seeds)
+    if problems:
+        return problems
+    owner, problems = _owners(seeds)
+    if problems:
+        return problems
+    all_cells = np.array(sorted(owner), dtype=np.int64)
+    problems = _extent_problems(all_cells, owner, shape_cells)
+    if problems:
+        return problems
+    return _build_problems(type_name, seeds, owner, all_cells)
+
+
+def _placement_problems(type_name: str, seeds: Sequence[Seed]) -> list[Problem]:
+    """Seeds out of order or not the placements their configurations give."""
     problems: list[Problem] = []
     for n, s in enumerate(seeds):
         if s.order != n:
@@ -66,8 +88,12 @@ def verify_seeds(type_name: str, seeds: Sequence, shape_cells=None) -> list[Prob
         bad = placement_problem(type_name, s)
         if bad:
             problems.append(Problem(f"seeds[{n}].{bad[0]}", n, bad[1]))
-    if problems:
-        return problems
+    return problems
+
+
+def _owners(seeds: Sequence[Seed]) -> tuple[dict[tuple[int, ...], int], list[Problem]]:
+    """The seed holding each cell (the first, where two do), and the cells used twice."""
+    problems: list[Problem] = []
     owner: dict[tuple[int, ...], int] = {}
     for n, s in enumerate(seeds):
         for c in s.cells:
@@ -76,9 +102,16 @@ def verify_seeds(type_name: str, seeds: Sequence, shape_cells=None) -> list[Prob
                     Problem(f"seeds[{n}].cells", n, f"cell {list(c)} is also in seed {owner[c]}")
                 )
             owner.setdefault(tuple(c), n)
-    if problems:
-        return problems
-    all_cells = np.array(sorted(owner), dtype=np.int64)
+    return owner, problems
+
+
+def _extent_problems(
+    all_cells: np.ndarray,
+    owner: dict[tuple[int, ...], int],
+    shape_cells: Iterable[Iterable[int]] | None,
+) -> list[Problem]:
+    """Seeds spanning more than MAX_SPAN, or not covering exactly ``shape_cells``."""
+    problems: list[Problem] = []
     span = all_cells.max(axis=0) - all_cells.min(axis=0) + 1
     if span.max() > MAX_SPAN:
         problems.append(
@@ -107,56 +140,65 @@ def verify_seeds(type_name: str, seeds: Sequence, shape_cells=None) -> list[Prob
                     "seeds", None, f"seed cells outside the shape: {[list(c) for c in extra[:10]]}"
                 )
             )
-        if problems:
-            return problems
+    return problems
+
+
+def _support_problem(n: int, s: Seed, owner: dict[tuple[int, ...], int]) -> Problem | None:
+    """Seed ``n``'s foot not on the floor or on the earlier seed named as its support."""
+    foot = np.array(s.foot, dtype=np.int64)
+    face = np.array(s.foot_face, dtype=np.int64)
+    rest_on = tuple(int(v) for v in foot + face)
+    if s.support == -1:
+        if not (foot[2] == 0 and tuple(face) == (0, 0, -1)):
+            return Problem(
+                f"seeds[{n}].support",
+                n,
+                "support -1 means the floor, but the foot is not on it",
+            )
+    elif not (0 <= s.support < n) or owner.get(rest_on) != s.support:
+        holder = owner.get(rest_on)
+        if holder is None or holder >= n:
+            msg = f"the foot rests on {list(rest_on)}, which is not a cell of an earlier seed"
+        else:
+            msg = f"the foot rests on seed {holder}, not on seed {s.support}"
+        return Problem(f"seeds[{n}].support", n, msg)
+    return None
+
+
+def _build_problems(
+    type_name: str, seeds: Sequence[Seed], owner: dict[tuple[int, ...], int], all_cells: np.ndarray
+) -> list[Problem]:
+    """The first seed, in order, that is not supported or whose arrival cannot be used with
+    the seeds before it in place."""
     index = CellIndex(all_cells)
     space = OpenSpace(all_cells)
     placed = np.zeros(len(all_cells), dtype=bool)
     placed_mask = 0
     for n, s in enumerate(seeds):
+        unsupported = _support_problem(n, s, owner)
+        if unsupported is not None:
+            return [unsupported]
         foot = np.array(s.foot, dtype=np.int64)
-        face = np.array(s.foot_face, dtype=np.int64)
-        rest_on = tuple(int(v) for v in foot + face)
-        if s.support == -1:
-            if not (foot[2] == 0 and tuple(face) == (0, 0, -1)):
-                problems.append(
-                    Problem(
-                        f"seeds[{n}].support",
-                        n,
-                        "support -1 means the floor, but the foot is not on it",
-                    )
-                )
-                return problems
-        elif not (0 <= s.support < n) or owner.get(rest_on) != s.support:
-            holder = owner.get(rest_on)
-            if holder is None or holder >= n:
-                msg = f"the foot rests on {list(rest_on)}, which is not a cell of an earlier seed"
-            else:
-                msg = f"the foot rests on seed {holder}, not on seed {s.support}"
-            problems.append(Problem(f"seeds[{n}].support", n, msg))
-            return problems
         own = index.lookup(np.array(s.cells))
         arr = seed_arrivals(type_name, foot, s.foot_rot, s.config, own, index)
         if s.arrival not in arr.config:
-            problems.append(
+            return [
                 Problem(
                     f"seeds[{n}].arrival",
                     n,
                     f"configuration {s.arrival} cannot arrive and fold into this "
                     "seed (head off any connector, or it hits itself)",
                 )
-            )
-            return problems
+            ]
         why = _arrival_problem(arr, arr.config.index(s.arrival), placed_mask, WayIn(space, placed))
         if why is not None:
-            problems.append(Problem(f"seeds[{n}].arrival", n, why))
-            return problems
+            return [Problem(f"seeds[{n}].arrival", n, why)]
         placed[own] = True
         placed_mask |= bits(own)
-    return problems
+    return []
 
 
-def _arrival_problem(arr, i: int, placed_mask: int, way_in: WayIn) -> str | None:
+def _arrival_problem(arr: Arrivals, i: int, placed_mask: int, way_in: WayIn) -> str | None:
     """Why arrival ``i`` of ``arr`` cannot be used with the ``placed_mask`` cells in place
     (None: it can)."""
     if arr.blocked[i] & placed_mask:
@@ -168,7 +210,7 @@ def _arrival_problem(arr, i: int, placed_mask: int, way_in: WayIn) -> str | None
     return None
 
 
-def with_arrivals(type_name: str, seeds: Sequence) -> tuple:
+def with_arrivals(type_name: str, seeds: Sequence[Seed]) -> tuple[Seed, ...]:
     """``seeds`` (a buildable order) with each arrival that does not pass verify_seeds in this
     order (its head on a cell placed later, its fold crossing an earlier seed, or sealed off)
     replaced by the first usable arrival that does; the others kept. After a reorder
