@@ -15,6 +15,7 @@ import pathlib
 import manifold3d as m3d
 import numpy as np
 import trimesh
+from trimesh.visual import ColorVisuals
 
 from planner.geometry.lattice import PITCH_M
 from sim.model_builder import MODULE_PARTS
@@ -49,6 +50,7 @@ def hemisphere(
     tm = trimesh.Trimesh(
         np.asarray(mesh.vert_properties)[:, :3] * PITCH_M, np.asarray(mesh.tri_verts)
     )
+    assert isinstance(tm.visual, ColorVisuals)  # a new mesh's visual
     tm.visual.vertex_colors = np.tile(COLOURS[part], (len(tm.vertices), 1))
     return tm
 
@@ -59,7 +61,9 @@ def export_meshes(out_dir: pathlib.Path = MESH_DIR) -> list[pathlib.Path]:
     paths = []
     for part in MODULE_PARTS:
         path = out_dir / f"{part}.glb"
-        path.write_bytes(trimesh.Scene(hemisphere(part)).export(file_type="glb"))
+        glb = trimesh.Scene(hemisphere(part)).export(file_type="glb")
+        assert isinstance(glb, bytes)  # glb is binary
+        path.write_bytes(glb)
         paths.append(path)
     return paths
 

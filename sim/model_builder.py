@@ -6,7 +6,7 @@ and rigid bolts between parts of different modules. Every module has four rigid 
 (docs/conventions.md, planner.geometry.metamodule); a joint is either actuated by a position servo or, for
 structures that use only some joints (Quad6), rigid (no MuJoCo joint at all).
 
-Physics choices (DESIGN §4, docs/locomotion.md): 0.35 kg per hemisphere; collision geometry one
+Physics choices (docs/locomotion.md): 0.35 kg per hemisphere; collision geometry one
 ball of radius ``collision_radius`` cells per cube, on the cube's outer half (a ball centred on
 the cube centre is invariant under the cube's own outer joint, whose axis passes through that
 centre, so which half carries it does not matter); position servos limited to the hardware torque;
@@ -52,7 +52,7 @@ class PhysicsParams:
     timestep: float = 0.02 / 3
     """Physics step (s): 3 per 0.02 s control period. Gait speeds at this step agree with
     0.004 s and 0.002 s as closely as those two agree with each other (docs/locomotion.md);
-    0.0025 or less is needed only for stiff docking welds (DESIGN §4)."""
+    0.0025 or less is needed only for stiff docking welds (docs/locomotion.md)."""
     part_mass: float = MODULE_MASS_KG / 4
     """Mass of one hemisphere (kg)."""
     collision_radius: float = 0.48
@@ -242,19 +242,23 @@ def add_structure(
     ``offset`` (3,) cells moves the whole structure; with ``free`` its root part gets a free joint.
     Modules are added breadth-first along the bolts from ``structure.root``.
     """
-    parent = spec.worldbody if parent is None else parent
+    below = spec.worldbody if parent is None else parent
     offset = np.zeros(3) if offset is None else np.asarray(offset, dtype=np.float64)
     shift = offset + np.array([0.0, 0.0, structure.lift])
     mods = [
         ModulePlacement(
-            m.name, np.asarray(m.rot), np.asarray(m.pos) + shift, m.actuated, tuple(m.angles)
+            m.name,
+            np.asarray(m.rot),
+            np.asarray(m.pos) + shift,
+            m.actuated,
+            (m.angles[0], m.angles[1], m.angles[2]),
         )
         for m in structure.modules
     ]
     world_pose = (np.eye(3), np.zeros(3))
     root_m, root_p = structure.root
     built: dict[int, dict] = {}
-    holder = parent.add_body(name=f"{structure.name}.root", pos=[0, 0, 0])
+    holder = below.add_body(name=f"{structure.name}.root", pos=[0, 0, 0])
     if free:
         holder.add_freejoint(name=f"{structure.name}.free")
     _set_inertial(holder, 1e-3, 0.01)

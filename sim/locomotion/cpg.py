@@ -13,6 +13,7 @@ to the targets (what the hardware servo does to a target it cannot follow).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import overload
 
 import numpy as np
 
@@ -159,6 +160,18 @@ def initial_state(p: int, n: int) -> CPGState:
     return CPGState(np.zeros((p, n)), np.zeros((p, n)))
 
 
+@overload
+def run_segment(
+    prog: CPGProgram, state: CPGState, dt: float, nstep: int, limit: None = None
+) -> tuple[np.ndarray, CPGState]: ...
+
+
+@overload
+def run_segment(
+    prog: CPGProgram, state: CPGState, dt: float, nstep: int, limit: tuple[np.ndarray, np.ndarray]
+) -> tuple[np.ndarray, CPGState, np.ndarray]: ...
+
+
 def run_segment(
     prog: CPGProgram,
     state: CPGState,
@@ -184,6 +197,7 @@ def run_segment(
     base = prog.offset * (1.0 - prog.rot)
     src, dst, psi_dir, gather = prog.src, prog.dst, prog.psi_dir, prog.gather
     osc, rot = prog.osc, prog.rot
+    cur = lim = np.empty(0)  # used only with a limit
     if limit is not None:
         cur = np.array(limit[0], dtype=np.float64)
         lim = np.asarray(limit[1], dtype=np.float64) * dt

@@ -77,7 +77,7 @@ def _broken(sens: np.ndarray, timestep: float, clock0: np.ndarray | None = None)
         clock = np.concatenate([clock0[:, None], clock], axis=1)
     finite = np.isfinite(sens).all(axis=(1, 2))
     backwards = (np.diff(clock, axis=1) < 0.5 * timestep).any(axis=1)
-    return backwards | ~finite | (np.abs(sens[:, :, 1:4]) > 100.0).any(axis=(1, 2))
+    return np.asarray(backwards | ~finite | (np.abs(sens[:, :, 1:4]) > 100.0).any(axis=(1, 2)))
 
 
 def fitness_from_sensors(sens: np.ndarray, timestep: float, episode: EpisodeSpec) -> EvalResult:

@@ -125,7 +125,8 @@ def run_campaign(
         if not ray.is_initialized():
             ray.init(address=address, log_to_driver=False)
         task = ray.remote(num_cpus=1)(execute)
-        pending = {task.remote(spec, 1): spec for spec in todo}
+        # ray types a remote function by its required parameters only (nthread has a default)
+        pending = {task.remote(spec, 1): spec for spec in todo}  # pyright: ignore[reportCallIssue]
         while pending:
             done, _ = ray.wait(list(pending), num_returns=1)
             spec = pending.pop(done[0])

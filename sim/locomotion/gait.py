@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from sim.locomotion.cpg import LOCKED, MODE_NAMES, OSCILLATION, ROTATION
 
@@ -57,7 +58,7 @@ class Layout:
         psi = (np.mod(u[:, 2 * j :], 1.0) - 0.5) * 2 * np.pi
         return amp, off, psi
 
-    def encode(self, amp: np.ndarray, off: np.ndarray, psi: np.ndarray) -> np.ndarray:
+    def encode(self, amp: ArrayLike, off: ArrayLike, psi: ArrayLike) -> np.ndarray:
         """Inverse of decode (P, D)."""
         amp, off, psi = (np.atleast_2d(np.asarray(a, dtype=np.float64)) for a in (amp, off, psi))
         return np.concatenate(

@@ -1,4 +1,4 @@
-"""The paper's two-layer particle swarm (section V.C, DESIGN §8).
+"""The paper's two-layer particle swarm (section V.C, docs/locomotion.md).
 
 Inner layer: a constriction PSO (eq. 6) on the continuous parameters, one swarm per combination
 of joint modes: a particle is pulled toward its own best since it joined its combination and
@@ -191,6 +191,126 @@ class OptResult:
     """Distinct mode combinations visited."""
 
 
+Combination = tuple[int, ...]
+"""One mode per joint."""
+
+
+def _combination(modes: np.ndarray) -> Combination:
+    return tuple(int(m) for m in modes)
+
+
+class _Swarm:
+    """two_layer_pso's particles and what they know: positions and velocities, modes, own bests
+    (per combination too, with ``memory``), the combinations' bests and the run's best."""
+
+    def __init__(
+        self,
+        n_joints: int,
+        dim: int,
+        allowed: tuple[int, ...],
+        particles: int,
+        rng: np.random.Generator,
+        pure_share: float,
+        osc_weight: float,
+    ) -> None:
+        self.particles = particles
+        self.x = rng.random((particles, dim))
+        self.v = rng.uniform(-0.1, 0.1, (particles, dim))
+        self.modes = initial_modes(allowed, particles, n_joints, pure_share, rng, osc_weight)
+        self.own_x = self.x.copy()
+        self.own_f = np.full(particles, -np.inf)
+        self.mem: list[dict[Combination, tuple[float, np.ndarray]]] = [{} for _ in range(particles)]
+        self.on_trial = np.zeros(particles, dtype=bool)
+        self.prev_modes = self.modes.copy()
+        self.prev_f = np.full(particles, -np.inf)
+        self.hist_modes = self.modes.copy()
+        self.hist_f = np.full(particles, -np.inf)
+        self.combo_best: dict[Combination, tuple[float, np.ndarray]] = {}
+        self.best = OptResult(self.modes[0].copy(), self.x[0].copy(), -np.inf)
+
+    def record(self, f: np.ndarray, memory: bool) -> None:
+        """Take in the fitness ``f`` (P,) of the particles where they stand."""
+        x, modes, best = self.x, self.modes, self.best
+        best.evaluations += self.particles
+        better = f > self.own_f
+        self.own_x[better], self.own_f[better] = x[better], f[better]
+        if memory:
+            for i in np.nonzero(better)[0]:
+                self.mem[i][_combination(modes[i])] = (float(f[i]), x[i].copy())
+        hbetter = f > self.hist_f
+        self.hist_modes[hbetter], self.hist_f[hbetter] = modes[hbetter], f[hbetter]
+        for i in range(self.particles):
+            key = _combination(modes[i])
+            if key not in self.combo_best or f[i] > self.combo_best[key][0]:
+                self.combo_best[key] = (float(f[i]), x[i].copy())
+            if f[i] > best.fitness:
+                best.fitness, best.modes, best.u = float(f[i]), modes[i].copy(), x[i].copy()
+        best.history.append(best.fitness)
+
+    def change_modes(
+        self,
+        f: np.ndarray,
+        allowed: tuple[int, ...],
+        probs: tuple[float, float, float],
+        rng: np.random.Generator,
+        per_particle: bool,
+        elitism: bool,
+        trial: bool,
+        memory: bool,
+    ) -> None:
+        """The outer layer: move particles between combinations."""
+        modes = self.modes
+        new_modes = mutate_modes(
+            modes, allowed, self.hist_modes, self.best.modes, probs, rng, per_particle
+        )
+        back = self.on_trial & (
+            f <= self.prev_f
+        )  # failed explorations go back where they came from
+        new_modes[back] = self.prev_modes[back]
+        if elitism:
+            new_modes[int(np.argmax(self.own_f))] = modes[int(np.argmax(self.own_f))]
+        moved = (new_modes != modes).any(axis=1)
+        explored = (
+            moved
+            & ~back
+            & (new_modes != self.hist_modes).any(axis=1)
+            & (new_modes != self.best.modes[None, :]).any(axis=1)
+        )
+        on_trial = explored & trial
+        self.on_trial = on_trial
+        self.prev_modes[on_trial], self.prev_f[on_trial] = modes[on_trial], self.own_f[on_trial]
+        self.modes = modes = new_modes
+        self.own_x[moved], self.own_f[moved] = self.x[moved], -np.inf
+        if memory:
+            for i in np.nonzero(moved)[0]:
+                known = self.mem[i].get(_combination(modes[i]))
+                if known is not None:
+                    self.own_f[i], self.own_x[i] = known[0], known[1]
+
+    def pso_step(
+        self, periodic: np.ndarray, prm: PSOParams, rng: np.random.Generator, lone_pull: bool
+    ) -> None:
+        """The inner layer: one constriction PSO per combination. A particle alone in its
+        combination would be pulled only toward itself (its own best is the combination's), so
+        its velocity would just decay: it and a combination with no best yet follow the swarm's
+        best."""
+        keys = [_combination(self.modes[i]) for i in range(self.particles)]
+        members: dict[Combination, int] = {}
+        for k in keys:
+            members[k] = members.get(k, 0) + 1
+        combo_best = self.combo_best
+        p_best = np.array(
+            [
+                combo_best[k][1]
+                if k in combo_best and (members[k] > 1 or not lone_pull)
+                else self.best.u
+                for k in keys
+            ]
+        )
+        r1, r2 = rng.random((2, self.particles, len(periodic)))
+        self.x, self.v = pso_step(self.x, self.v, self.own_x, p_best, r1, r2, periodic, prm)
+
+
 def two_layer_pso(
     evaluate: Evaluate,
     n_joints: int,
@@ -226,83 +346,18 @@ def two_layer_pso(
     toward its best combination, taken at once after a failed exploration)."""
     prm = prm or PSOParams()
     schedule = schedule or MutationSchedule()
-    dim = len(periodic)
     allowed = tuple(sorted(allowed))
-    x = rng.random((particles, dim))
-    v = rng.uniform(-0.1, 0.1, (particles, dim))
-    modes = initial_modes(allowed, particles, n_joints, pure_share, rng, osc_weight)
-    own_x = x.copy()
-    own_f = np.full(particles, -np.inf)
-    mem: list[dict[tuple[int, ...], tuple[float, np.ndarray]]] = [{} for _ in range(particles)]
-    on_trial = np.zeros(particles, dtype=bool)
-    prev_modes = modes.copy()
-    prev_f = np.full(particles, -np.inf)
-    hist_modes = modes.copy()
-    hist_f = np.full(particles, -np.inf)
-    combo_best: dict[tuple[int, ...], tuple[float, np.ndarray]] = {}
-    best = OptResult(modes[0].copy(), x[0].copy(), -np.inf)
+    swarm = _Swarm(n_joints, len(periodic), allowed, particles, rng, pure_share, osc_weight)
     for it in range(iterations):
-        f = np.asarray(evaluate(modes, x), dtype=np.float64)
-        best.evaluations += particles
-        better = f > own_f
-        own_x[better], own_f[better] = x[better], f[better]
-        if memory:
-            for i in np.nonzero(better)[0]:
-                mem[i][tuple(int(m) for m in modes[i])] = (float(f[i]), x[i].copy())
-        hbetter = f > hist_f
-        hist_modes[hbetter], hist_f[hbetter] = modes[hbetter], f[hbetter]
-        for i in range(particles):
-            key = tuple(int(m) for m in modes[i])
-            if key not in combo_best or f[i] > combo_best[key][0]:
-                combo_best[key] = (float(f[i]), x[i].copy())
-            if f[i] > best.fitness:
-                best.fitness, best.modes, best.u = float(f[i]), modes[i].copy(), x[i].copy()
-        best.history.append(best.fitness)
+        f = np.asarray(evaluate(swarm.modes, swarm.x), dtype=np.float64)
+        swarm.record(f, memory)
         if progress is not None:
-            progress(it, best.fitness)
+            progress(it, swarm.best.fitness)
         if it == iterations - 1:
             break
-        # outer layer: move particles between combinations
         s = it / max(iterations - 1, 1)
-        new_modes = mutate_modes(
-            modes, allowed, hist_modes, best.modes, schedule.probabilities(s), rng, per_particle
-        )
-        back = on_trial & (f <= prev_f)  # failed explorations go back where they came from
-        new_modes[back] = prev_modes[back]
-        if elitism:
-            new_modes[int(np.argmax(own_f))] = modes[int(np.argmax(own_f))]
-        moved = (new_modes != modes).any(axis=1)
-        explored = (
-            moved
-            & ~back
-            & (new_modes != hist_modes).any(axis=1)
-            & (new_modes != best.modes[None, :]).any(axis=1)
-        )
-        on_trial = explored & trial
-        prev_modes[on_trial], prev_f[on_trial] = modes[on_trial], own_f[on_trial]
-        modes = new_modes
-        own_x[moved], own_f[moved] = x[moved], -np.inf
-        if memory:
-            for i in np.nonzero(moved)[0]:
-                known = mem[i].get(tuple(int(m) for m in modes[i]))
-                if known is not None:
-                    own_f[i], own_x[i] = known[0], known[1]
-        # inner layer: one constriction PSO per combination. A particle alone in its combination
-        # would be pulled only toward itself (its own best is the combination's), so its
-        # velocity would just decay: it and a combination with no best yet follow the swarm's best
-        keys = [tuple(int(m) for m in modes[i]) for i in range(particles)]
-        members: dict[tuple[int, ...], int] = {}
-        for k in keys:
-            members[k] = members.get(k, 0) + 1
-        p_best = np.array(
-            [
-                combo_best[k][1]
-                if k in combo_best and (members[k] > 1 or not lone_pull)
-                else best.u
-                for k in keys
-            ]
-        )
-        r1, r2 = rng.random((2, particles, dim))
-        x, v = pso_step(x, v, own_x, p_best, r1, r2, periodic, prm)
-    best.combinations = len(combo_best)
-    return best
+        probs = schedule.probabilities(s)
+        swarm.change_modes(f, allowed, probs, rng, per_particle, elitism, trial, memory)
+        swarm.pso_step(periodic, prm, rng, lone_pull)
+    swarm.best.combinations = len(swarm.combo_best)
+    return swarm.best

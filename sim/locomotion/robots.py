@@ -192,7 +192,8 @@ def structure_from_json(data: dict) -> Structure:
             deg = np.asarray(m.get("angles_deg", (0.0, 0.0, 0.0)), dtype=np.float64)
             if deg.shape != (3,) or not np.all(np.isfinite(deg)):
                 raise ValueError(f"modules[{i}].angles_deg must be 3 numbers")
-            angles = tuple(float(a) for a in np.radians(deg))
+            rad = np.radians(deg)
+            angles = (float(rad[0]), float(rad[1]), float(rad[2]))
             mods.append(ModulePlacement(str(m.get("name", f"m{i}")), rot, pos, act, angles))
         bolts = []
         for i, b in enumerate(data.get("bolts", [])):
