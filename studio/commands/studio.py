@@ -44,8 +44,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from exc
     if studio.ui is not None:
         print(f"Studio UI:  http://{args.host}:{studio.ui.port}/", flush=True)  # type: ignore[attr-defined]
-    print(f"REST API:   http://{args.host}:{studio.web.api.port}/docs", flush=True)
-    print(f"Library:    {studio.core.library.path}", flush=True)
+    print(f"REST API:   http://{args.host}:{studio.api.port}/docs", flush=True)
+    print(f"Library:    {studio.library.path}", flush=True)
     print("Press Ctrl+C to stop.", flush=True)
     try:
         threading.Event().wait()
