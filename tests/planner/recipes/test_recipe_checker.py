@@ -31,7 +31,7 @@ def _add(a, b):
 
 
 def path_shape(cells) -> str:
-    """Shape name of a 4-cell path, from the definitions in DESIGN §4."""
+    """Shape name of a 4-cell path, from the definitions in docs/conventions.md."""
     d = [tuple(np.subtract(cells[i + 1], cells[i])) for i in range(3)]
     assert all(sum(abs(x) for x in s) == 1 for s in d), f"not a path: {cells}"
     axes = {next(i for i in range(3) if s[i]) for s in d}

@@ -90,7 +90,7 @@ def test_for_assembly_writes_a_recipe_whose_seeds_can_all_be_reached(tmp_path, c
 
     from planner.io.formats import load_recipe_file
     from planner.navigation.seeds import approach_map
-    from planner.recipes.build_order import _opens_to_floor
+    from planner.recipes.build_order import opens_to_floor
 
     out_file = tmp_path / "cube.json"
     code, _, err = run(
@@ -104,7 +104,7 @@ def test_for_assembly_writes_a_recipe_whose_seeds_can_all_be_reached(tmp_path, c
     for k, s in enumerate(recipe.seeds):
         earlier = tuple(c for x in recipe.seeds[:k] for c in x.cells)
         steps = approach_map(recipe.type_name, s.cells, s.foot_face, earlier)
-        assert _opens_to_floor(steps, lo, hi, s.cells)
+        assert opens_to_floor(steps, lo, hi, s.cells)
     code, _, err = run(
         capsys, "recipe", "--template", "cube16", "--type", "SRZ", "--for-assembly",
         "--time-limit", "-1",
