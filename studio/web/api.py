@@ -9,15 +9,15 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from fastapi import FastAPI, HTTPException, Path, Query, Request
+from fastapi import APIRouter, FastAPI, HTTPException, Path, Query, Request
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from planner.geometry.metamodule import TYPE_NAMES
 from studio.core import service
-from studio.core.job_kinds import mujoco_world_available
-from studio.core.jobs import FAILED, JobError, JobManager
+from studio.core.job_kinds import WorldName, mujoco_world_available
+from studio.core.jobs import FAILED, Job, JobError, JobManager
 from studio.core.library import Library, LibraryError, NotFound
 
 MAX_BODY_BYTES = 2_000_000
@@ -65,7 +65,7 @@ class DesignPatch(Strict):
 class AssemblyIn(Strict):
     recipe: dict[str, Any]
     strategy: Annotated[str, Field(min_length=1, max_length=40)] = "greedy"
-    world: Literal["lattice", "mujoco"] = "lattice"
+    world: WorldName = "lattice"
     seed: Annotated[int, Field(ge=0, le=2**31 - 1)] = 0
 
 
@@ -146,6 +146,7 @@ def _jsonable(item: Any) -> Any:
 
 
 def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BODY_BYTES) -> FastAPI:
+    """The API over ``library`` and ``jobs``: one router per resource."""
     app = FastAPI(
         title="Roombots Studio API",
         version="1",
@@ -158,16 +159,35 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
     async def _unavailable(_: Request, exc: service.Unavailable) -> JSONResponse:
         return JSONResponse({"detail": str(exc)}, status_code=503)
 
-    @app.get("/api/health")
+    app.include_router(_health_routes())
+    app.include_router(_shape_routes())
+    app.include_router(_recipe_routes())
+    app.include_router(_library_routes(library))
+    app.include_router(_job_start_routes(jobs))
+    app.include_router(_job_routes(jobs))
+    app.add_middleware(BodyLimit, limit=max_body_bytes)
+    return app
+
+
+def _health_routes() -> APIRouter:
+    router = APIRouter()
+
+    @router.get("/api/health")
     def health() -> dict[str, Any]:
         return {"ok": True, "features": service.feature_status()}
 
-    # --- templates and shapes ---------------------------------------------------------------
-    @app.get("/api/templates")
+    return router
+
+
+def _shape_routes() -> APIRouter:
+    """Templates and shapes."""
+    router = APIRouter()
+
+    @router.get("/api/templates")
     def templates() -> list[str]:
         return service.list_templates()
 
-    @app.get("/api/templates/{name}")
+    @router.get("/api/templates/{name}")
     def template(name: Annotated[str, Path(max_length=80)]) -> dict[str, Any]:
         try:
             tname, cells = service.load_template(name)
@@ -175,15 +195,15 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
             raise _bad(exc, 404) from exc
         return service.shape_to_json(tname, cells)
 
-    @app.post("/api/shapes/validate")
+    @router.post("/api/shapes/validate")
     def validate_shape(body: ShapeIn) -> dict[str, Any]:
         return service.shape_summary(_cells(body.cells))
 
-    @app.post("/api/shapes/export")
+    @router.post("/api/shapes/export")
     def export_shape(body: ShapeIn) -> dict[str, Any]:
         return service.shape_to_json(body.name, _cells(body.cells))
 
-    @app.post("/api/shapes/import")
+    @router.post("/api/shapes/import")
     def import_shape(doc: dict[str, Any]) -> dict[str, Any]:
         try:
             name, cells = service.shape_from_json(doc)
@@ -191,8 +211,13 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
             raise _bad(exc) from exc
         return {"name": name, "cells": [list(c) for c in cells], **service.shape_summary(cells)}
 
-    # --- recipes -----------------------------------------------------------------------------
-    @app.post("/api/recipes/generate")
+    return router
+
+
+def _recipe_routes() -> APIRouter:
+    router = APIRouter()
+
+    @router.post("/api/recipes/generate")
     def generate(body: GenerateIn) -> JSONResponse:
         outcome = service.generate_recipe(
             _cells(body.cells), body.type, time_limit_s=body.time_limit_s, name=body.name
@@ -201,7 +226,7 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
             raise HTTPException(503, outcome.error["message"])
         return JSONResponse(outcome.as_json(), status_code=200 if outcome.ok else 422)
 
-    @app.post("/api/recipes/validate")
+    @router.post("/api/recipes/validate")
     def validate_recipe(doc: dict[str, Any]) -> dict[str, Any]:
         try:
             recipe = service.recipe_from_json(doc)
@@ -214,7 +239,7 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
             "seeds": len(recipe.seeds),
         }
 
-    @app.post("/api/recipes/import")
+    @router.post("/api/recipes/import")
     def import_recipe(doc: dict[str, Any]) -> dict[str, Any]:
         try:
             recipe = service.recipe_from_json(doc)
@@ -223,7 +248,7 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
         cells = sorted({tuple(int(v) for v in c) for s in recipe.seeds for c in s.cells})
         return {"recipe": service.recipe_to_json(recipe), "cells": [list(c) for c in cells]}
 
-    @app.post("/api/recipes/export")
+    @router.post("/api/recipes/export")
     def export_recipe(doc: dict[str, Any]) -> dict[str, Any]:
         """Normalise a recipe document to the current file format (validating it)."""
         try:
@@ -231,12 +256,18 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
         except service.BadInput as exc:
             raise _bad(exc) from exc
 
-    # --- library -----------------------------------------------------------------------------
-    @app.get("/api/designs")
+    return router
+
+
+def _library_routes(library: Library) -> APIRouter:
+    """The design library."""
+    router = APIRouter()
+
+    @router.get("/api/designs")
     def list_designs() -> list[dict[str, Any]]:
         return [d.summary() for d in library.list()]
 
-    @app.post("/api/designs", status_code=201)
+    @router.post("/api/designs", status_code=201)
     def save_design(body: DesignIn) -> dict[str, Any]:
         try:
             d = library.save(
@@ -251,14 +282,14 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
             raise _bad(exc, 409 if "exists" in str(exc) else 422) from exc
         return d.as_json()
 
-    @app.get("/api/designs/{design_id}")
+    @router.get("/api/designs/{design_id}")
     def get_design(design_id: Annotated[int, Path(ge=1, le=2**62)]) -> dict[str, Any]:
         try:
             return library.get(design_id).as_json()
         except NotFound as exc:
             raise _bad(exc, 404) from exc
 
-    @app.patch("/api/designs/{design_id}")
+    @router.patch("/api/designs/{design_id}")
     def patch_design(
         design_id: Annotated[int, Path(ge=1, le=2**62)], body: DesignPatch
     ) -> dict[str, Any]:
@@ -275,21 +306,27 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
         except LibraryError as exc:
             raise _bad(exc, 409 if "exists" in str(exc) else 422) from exc
 
-    @app.delete("/api/designs/{design_id}", status_code=204)
+    @router.delete("/api/designs/{design_id}", status_code=204)
     def delete_design(design_id: Annotated[int, Path(ge=1, le=2**62)]) -> None:
         try:
             library.delete(design_id)
         except NotFound as exc:
             raise _bad(exc, 404) from exc
 
-    # --- jobs --------------------------------------------------------------------------------
+    return router
+
+
+def _job_start_routes(jobs: JobManager) -> APIRouter:
+    """Assembly and gait jobs, checked before they are queued."""
+    router = APIRouter()
+
     def _submit(kind: str, params: dict[str, Any]) -> dict[str, Any]:
         try:
             return jobs.submit(kind, params).status()
         except JobError as exc:
             raise _bad(exc, 429 if "too many" in str(exc) else 422) from exc
 
-    @app.post("/api/jobs/assembly", status_code=202)
+    @router.post("/api/jobs/assembly", status_code=202)
     def start_assembly(body: AssemblyIn) -> dict[str, Any]:
         strategies = service.assembly_strategies()
         if body.strategy not in strategies:
@@ -306,7 +343,7 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
             )
         return _submit("assembly", body.model_dump())
 
-    @app.post("/api/jobs/gait", status_code=202)
+    @router.post("/api/jobs/gait", status_code=202)
     def start_gait(body: GaitIn) -> dict[str, Any]:
         params = body.model_dump()
         recipe = params.pop("recipe")
@@ -321,21 +358,28 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
             raise HTTPException(422, "'recipe' is only for robot 'design'")
         return _submit("gait", params)
 
-    @app.get("/api/jobs")
+    return router
+
+
+def _job_routes(jobs: JobManager) -> APIRouter:
+    """The jobs queued: their status, results and streams, and cancelling them."""
+    router = APIRouter()
+
+    @router.get("/api/jobs")
     def list_jobs() -> list[dict[str, Any]]:
         return [j.status() for j in jobs.list()]
 
-    def _job(job_id: str):
+    def _job(job_id: str) -> Job:
         try:
             return jobs.get(job_id)
         except JobError as exc:
             raise _bad(exc, 404) from exc
 
-    @app.get("/api/jobs/{job_id}")
+    @router.get("/api/jobs/{job_id}")
     def job_status(job_id: Annotated[str, Path(max_length=64)]) -> dict[str, Any]:
         return _job(job_id).status()
 
-    @app.get("/api/jobs/{job_id}/result")
+    @router.get("/api/jobs/{job_id}/result")
     def job_result(job_id: Annotated[str, Path(max_length=64)]) -> dict[str, Any]:
         job = _job(job_id)
         if job.state == FAILED:
@@ -344,7 +388,7 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
             raise HTTPException(409, f"job is {job.state}: no result yet")
         return job.result
 
-    @app.get("/api/jobs/{job_id}/stream")
+    @router.get("/api/jobs/{job_id}/stream")
     def job_stream(
         job_id: Annotated[str, Path(max_length=64)],
         since: Annotated[int, Query(ge=0)] = 0,
@@ -361,10 +405,9 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
             "items": [_jsonable(it) for it in items],
         }
 
-    @app.post("/api/jobs/{job_id}/cancel")
+    @router.post("/api/jobs/{job_id}/cancel")
     def cancel_job(job_id: Annotated[str, Path(max_length=64)]) -> dict[str, Any]:
         _job(job_id)
         return jobs.cancel(job_id).status()
 
-    app.add_middleware(BodyLimit, limit=max_body_bytes)
-    return app
+    return router
