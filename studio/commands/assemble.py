@@ -22,8 +22,7 @@ from planner.worlds.assemble import load_starts, run_assembly
 from studio.cli import UsageError
 from studio.commands import assemble_mujoco
 from studio.commands.report import print_result
-
-WORLDS = ("lattice", "mujoco")
+from studio.core.job_kinds import WORLDS
 
 
 def register(sub: argparse._SubParsersAction) -> None:

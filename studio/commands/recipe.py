@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from typing import Any
 
 from planner.geometry.metamodule import TYPE_NAMES
 from planner.io.formats import (
@@ -65,7 +66,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _summary(recipe: Recipe, **extra) -> dict:
+def _summary(recipe: Recipe, **extra: Any) -> dict[str, Any]:
     return {
         "name": recipe.name,
         "type": recipe.type_name,
@@ -77,7 +78,7 @@ def _summary(recipe: Recipe, **extra) -> dict:
     }
 
 
-def _fail(args, kind: str, message: str, data: dict) -> int:
+def _fail(args, kind: str, message: str, data: dict[str, Any]) -> int:
     if args.json:
         print(json.dumps({"ok": False, "error": kind, **data}))
     else:

@@ -16,12 +16,14 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
-from typing import Any
+from typing import Any, Literal, get_args
 
 from studio.core import service
 from studio.core.jobs import Cancelled, JobContext, JobManager
 
-WORLDS = ("lattice", "mujoco")
+WorldName = Literal["lattice", "mujoco"]
+"""The assembly worlds: planner.worlds' lattice world, sim.assembly's MuJoCo one."""
+WORLDS: tuple[WorldName, ...] = get_args(WorldName)
 MUJOCO_MODULE = "sim.assembly.world"
 """Where sim's physical assembly world lives (run_mujoco_assembly, issue 6)."""
 
@@ -29,7 +31,7 @@ MUJOCO_MODULE = "sim.assembly.world"
 def mujoco_world_available() -> bool:
     try:
         return hasattr(
-            service._module(MUJOCO_MODULE, "the MuJoCo assembly world"),  # noqa: SLF001
+            service.optional_module(MUJOCO_MODULE, "the MuJoCo assembly world"),
             "run_mujoco_assembly",
         )
     except Exception:  # noqa: BLE001 - a module that fails to import is not usable
@@ -133,7 +135,7 @@ def assembly_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
 
 def _assembly(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
     recipe = service.recipe_from_json(params["recipe"])
-    asm = service._module("planner.worlds.assemble", "assembly")  # noqa: SLF001
+    asm = service.optional_module("planner.worlds.assemble", "assembly")
     from planner.worlds.lattice import state_json
 
     world = params.get("world", "lattice")
@@ -167,7 +169,7 @@ def _assembly(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
             reorder=False,
         )
     else:
-        mj = service._module(MUJOCO_MODULE, "the MuJoCo assembly world")  # noqa: SLF001
+        mj = service.optional_module(MUJOCO_MODULE, "the MuJoCo assembly world")
         from planner.geometry.metamodule import PART_NAMES
 
         filled = [0]
@@ -203,7 +205,7 @@ def _buildable(recipe: Any, ctx: JobContext) -> tuple[Any, bool]:
     """The recipe in an order in which every seed can be reached from the floor; another
     cover of the same cells when it has none (planner.recipes.for_assembly; minutes for a sofa with
     an empty map cache, reported as progress)."""
-    rec = service._module("planner.recipes.for_assembly", "assembly recipes")  # noqa: SLF001
+    rec = service.optional_module("planner.recipes.for_assembly", "assembly recipes")
     ctx.progress(0.0, "finding a build order (approach maps)")
 
     def note(cover: int, message: str) -> None:

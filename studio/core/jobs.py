@@ -1,6 +1,6 @@
 """Long jobs (assembly, gait optimisation): a bounded pool with a queue, progress and cancel.
 
-A job is a function ``fn(params, ctx) -> dict`` run in one of ``max_running`` worker threads;
+A job is a function ``fn(params, ctx) -> result`` (a JSON object) run in one of ``max_running`` worker threads;
 further jobs wait in FIFO order. ``ctx.progress(fraction, message)`` reports progress and raises
 ``Cancelled`` once the job was cancelled, so cancellation takes effect at the next report.
 ``ctx.stream(item)`` appends an item (a pose record or frame) to the job's stream, which listeners
@@ -17,10 +17,15 @@ import traceback
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
-QUEUED, RUNNING, DONE, FAILED, CANCELLED = "queued", "running", "done", "failed", "cancelled"
-FINISHED = (DONE, FAILED, CANCELLED)
+JobState = Literal["queued", "running", "done", "failed", "cancelled"]
+QUEUED: JobState = "queued"
+RUNNING: JobState = "running"
+DONE: JobState = "done"
+FAILED: JobState = "failed"
+CANCELLED: JobState = "cancelled"
+FINISHED: tuple[JobState, ...] = (DONE, FAILED, CANCELLED)
 MAX_STREAM = 200_000
 """Items kept in a job's stream (later ones still reach the listeners)."""
 
@@ -38,7 +43,7 @@ class Job:
     id: str
     kind: str
     params: dict[str, Any]
-    state: str = QUEUED
+    state: JobState = QUEUED
     progress: float = 0.0
     message: str = "queued"
     result: dict[str, Any] | None = None
@@ -191,7 +196,7 @@ class JobManager:
         for j in done[: max(0, len(self._jobs) - self.keep)]:
             del self._jobs[j.id]
 
-    def _finish(self, job: Job, state: str, message: str) -> None:
+    def _finish(self, job: Job, state: JobState, message: str) -> None:
         job.state = state
         job.message = message
         job.finished = time.time()

@@ -14,7 +14,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import ModuleType
-from typing import Any
+from typing import Any, NamedTuple
 
 from planner.geometry.lattice import PITCH_M
 from planner.geometry.metamodule import TYPE_NAMES
@@ -36,7 +36,8 @@ class BadInput(ValueError):
     """Input refused with a message naming the problem (nothing was changed)."""
 
 
-def _module(name: str, what: str) -> ModuleType:
+def optional_module(name: str, what: str) -> ModuleType:
+    """Module ``name``, or Unavailable saying that ``what`` is missing from this checkout."""
     try:
         return importlib.import_module(name)
     except ModuleNotFoundError as exc:
@@ -55,7 +56,7 @@ def feature_status() -> dict[str, bool]:
         ("assembly", "planner.worlds.assemble"),
     ):
         try:
-            _module(mod, key)
+            optional_module(mod, key)
             out[key] = True
         except Unavailable:
             out[key] = False
@@ -107,20 +108,28 @@ def check_type(type_name: Any) -> str:
 # --- templates -------------------------------------------------------------------------------
 def list_templates() -> list[str]:
     try:
-        return list(_module("planner.io.templates", "templates").list_templates())
+        return list(optional_module("planner.io.templates", "templates").list_templates())
     except Unavailable:
         return sorted(p.stem for p in TEMPLATE_DIR.glob("*.json"))
 
 
-def load_template(name: str) -> tuple[str, list[Cell]]:
+class NamedShape(NamedTuple):
+    """A shape with its name (a template or a shape file)."""
+
+    name: str
+    cells: list[Cell]
+
+
+def load_template(name: str) -> NamedShape:
+    """Template ``name``'s cells; BadInput when there is no such template."""
     if name not in list_templates():
         raise BadInput(f"unknown template {name!r}; valid: {', '.join(list_templates())}")
     try:
-        mod = _module("planner.io.templates", "templates")
+        mod = optional_module("planner.io.templates", "templates")
     except Unavailable:
         return shape_from_json((TEMPLATE_DIR / f"{name}.json").read_bytes())
     tname, cells = mod.load_template(name)
-    return str(tname), [tuple(int(v) for v in c) for c in cells]  # type: ignore[misc]
+    return NamedShape(name=str(tname), cells=[(int(c[0]), int(c[1]), int(c[2])) for c in cells])
 
 
 # --- recipes ---------------------------------------------------------------------------------
@@ -178,7 +187,7 @@ def generate_recipe(
         }
         return out
     try:
-        recipes = _module("planner.recipes.solver", "the recipe solver")
+        recipes = optional_module("planner.recipes.solver", "the recipe solver")
     except Unavailable as exc:
         out.error = {"code": "unavailable", "message": str(exc), "cells": [], "other_types": []}
         return out
@@ -197,14 +206,14 @@ def generate_recipe(
 
 
 def recipe_to_json(recipe: Any) -> dict[str, Any]:
-    fmt = _module("planner.io.formats", "recipe files")
+    fmt = optional_module("planner.io.formats", "recipe files")
     data = fmt.recipe_to_json(recipe)
     return json.loads(data) if isinstance(data, str) else data
 
 
 def recipe_from_json(data: Any) -> Any:
     """Parse and validate a recipe document (dict or JSON text); BadInput with the reason."""
-    fmt = _module("planner.io.formats", "recipe files")
+    fmt = optional_module("planner.io.formats", "recipe files")
     if isinstance(data, bytes | str):
         try:
             data = json.loads(data)
@@ -221,7 +230,7 @@ def recipe_from_json(data: Any) -> Any:
 def shape_to_json(name: str, cells: Iterable[Cell]) -> dict[str, Any]:
     cells = sorted(cells)
     try:
-        fmt = _module("planner.io.formats", "shape files")
+        fmt = optional_module("planner.io.formats", "shape files")
     except Unavailable:
         return {
             "format": "roombots-shape",
@@ -234,7 +243,7 @@ def shape_to_json(name: str, cells: Iterable[Cell]) -> dict[str, Any]:
     return json.loads(data) if isinstance(data, str) else data
 
 
-def shape_from_json(data: Any) -> tuple[str, list[Cell]]:
+def shape_from_json(data: Any) -> NamedShape:
     """Parse a shape document (dict or JSON text) into (name, cells); BadInput with the reason."""
     if isinstance(data, bytes | str):
         try:
@@ -242,7 +251,7 @@ def shape_from_json(data: Any) -> tuple[str, list[Cell]]:
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise BadInput(f"not a JSON file: {exc}") from exc
     try:
-        fmt = _module("planner.io.formats", "shape files")
+        fmt = optional_module("planner.io.formats", "shape files")
     except Unavailable:
         fmt = None
     if fmt is not None:
@@ -252,10 +261,10 @@ def shape_from_json(data: Any) -> tuple[str, list[Cell]]:
             raise BadInput(str(exc)) from exc
         except (TypeError, ValueError, KeyError) as exc:
             raise BadInput(f"invalid shape: {exc}") from exc
-        return str(name), parse_cells([list(c) for c in cells])
+        return NamedShape(name=str(name), cells=parse_cells([list(c) for c in cells]))
     if not isinstance(data, dict) or "cells" not in data:
         raise BadInput("a shape file is a JSON object with a 'cells' field")
-    return str(data.get("name", "design")), parse_cells(data["cells"])
+    return NamedShape(name=str(data.get("name", "design")), cells=parse_cells(data["cells"]))
 
 
 def seed_view(recipe: Any) -> list[dict[str, Any]]:
@@ -273,28 +282,49 @@ def seed_view(recipe: Any) -> list[dict[str, Any]]:
 
 
 # --- assembly and gaits (adapters filled in as planner.worlds.assemble and sim land) ----------------
-def assembly_progress_args(args: tuple, kwargs: dict) -> tuple[float, str, Any]:
+class Progress(NamedTuple):
+    """A job's progress report."""
+
+    fraction: float
+    """Done, in [0, 1]."""
+    message: str
+    data: Any
+    """What the job's listeners get with it (JSON-ready)."""
+
+
+def assembly_progress_args(args: tuple[Any, ...], kwargs: dict[str, Any]) -> Progress:
     """run_assembly's progress(filled, n_seeds, sim_time_s) as (fraction, message, data)."""
     if len(args) >= 2:
         filled, total = int(args[0]), max(int(args[1]), 1)
         t = float(args[2]) if len(args) > 2 else 0.0
-        return (
-            filled / total,
-            f"{filled}/{total} seeds filled at t = {t:.0f} s",
-            {"filled": filled, "seeds": total, "sim_time_s": t},
+        return Progress(
+            fraction=filled / total,
+            message=f"{filled}/{total} seeds filled at t = {t:.0f} s",
+            data={"filled": filled, "seeds": total, "sim_time_s": t},
         )
     fraction = float(args[0]) if args else float(kwargs.get("fraction", 0.0))
-    return fraction, str(kwargs.get("message", "")), kwargs.get("data")
+    return Progress(
+        fraction=fraction, message=str(kwargs.get("message", "")), data=kwargs.get("data")
+    )
 
 
 def assembly_strategies() -> tuple[str, ...]:
     try:
-        return tuple(_module("planner.control.force", "assembly").STRATEGIES)
+        return tuple(optional_module("planner.control.force", "assembly").STRATEGIES)
     except Unavailable:
         return ("greedy", "slope", "step")
 
 
-def design_robot(recipe: Any, name: str = "design") -> tuple[str, Any]:
+class DesignRobot(NamedTuple):
+    """design_robot's answer."""
+
+    path: str
+    """The structure file, which gait jobs and records name."""
+    structure: Any
+    """Its studio.core.design_robot.DesignStructure."""
+
+
+def design_robot(recipe: Any, name: str = "design") -> DesignRobot:
     """A built recipe (or recipe document) as a gait robot: (structure file path, its
     studio.core.design_robot.DesignStructure). The path is what gait jobs and records name."""
     from studio.core.design_robot import design_structure, write_structure
@@ -302,12 +332,13 @@ def design_robot(recipe: Any, name: str = "design") -> tuple[str, Any]:
     if isinstance(recipe, dict | str | bytes):
         recipe = recipe_from_json(recipe)
     ds = design_structure(recipe, name)
-    return str(write_structure(ds)), ds
+    return DesignRobot(path=str(write_structure(ds)), structure=ds)
 
 
-def run_gait_optimisation(params: dict[str, Any], progress: Any) -> dict:
-    """Optimise a gait with sim.locomotion.optimize.run_gait; ``progress(fraction, message, data)``."""
-    opt = _module("sim.locomotion.optimize", "gait optimisation")
+def run_gait_optimisation(params: dict[str, Any], progress: Any) -> dict[str, Any]:
+    """Optimise a gait with sim.locomotion.optimize.run_gait; ``progress(fraction, message, data)``.
+    Returns the gait record (the JSON object of a gait file)."""
+    opt = optional_module("sim.locomotion.optimize", "gait optimisation")
     from sim.locomotion.evaluate import EpisodeSpec
 
     iterations = int(params.get("iterations", 20))
