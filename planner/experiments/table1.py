@@ -7,12 +7,17 @@ import functools
 import hashlib
 import os
 import pathlib
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from planner.control.force import OUR_STRATEGY, PAPER_STRATEGIES
 from planner.geometry.metamodule import TYPE_NAMES
+
+if TYPE_CHECKING:
+    from planner.recipes.solver import Recipe
 
 CONDITIONS = (0, 1, 2)
 STRATEGY_COLUMNS = (*PAPER_STRATEGIES, OUR_STRATEGY)
@@ -34,8 +39,14 @@ PAPER = {
 }
 """Table I of the paper (blank result cells of the source read as successes)."""
 
+Table1Run = dict[str, Any]
+"""One run's JSON record (type, strategy, condition, success, moves, collisions, trace, ...), as
+tests/golden/table1_runs.json and docs/results/ keep them."""
+Job = tuple[str, str, int]
+"""(type, strategy, condition)."""
 
-def goal_recipe(type_name: str):
+
+def goal_recipe(type_name: str) -> Recipe:
     """Table I's goal (the cube16 template) as a recipe of ``type_name``, seeds in approach order.
 
     Cached on disk ($ROOMBOTS_CACHE/recipes/) under a hash of the template, the type's
@@ -59,7 +70,7 @@ def goal_recipe(type_name: str):
         / f"cube16-{type_name}-{hashlib.sha256(blob.encode()).hexdigest()[:20]}.pkl"
     )
 
-    def build():
+    def build() -> Recipe:
         from planner.recipes.solver import solve_recipe
         from planner.worlds.assemble import approach_order
 
@@ -85,7 +96,7 @@ the full dead-lock time), SRS's are the shortest; with the short runs last, the 
 finish within about one run of each other."""
 
 
-def _prepare(type_name: str):
+def _prepare(type_name: str) -> None:
     """A type's recipe, into the disk cache (building, when cold, its cloud table and its seeds'
     approach maps), and its open-floor step table (our strategy's; built here once rather than
     by both processes at once in the middle of the runs)."""
@@ -96,12 +107,12 @@ def _prepare(type_name: str):
 
 
 @functools.cache
-def _recipe(type_name: str):
+def _recipe(type_name: str) -> Recipe:
     """goal_recipe once per process (from the disk cache that _prepare filled)."""
     return goal_recipe(type_name)
 
 
-def _run_one(job: tuple) -> dict:
+def _run_one(job: Job) -> Table1Run:
     """One run of the experiment: (type, strategy, condition)."""
     from planner.worlds.assemble import run_assembly
 
@@ -128,7 +139,9 @@ def _run_one(job: tuple) -> dict:
     }
 
 
-def run_table1(workers: int | None = None, progress=None) -> list[dict]:
+def run_table1(
+    workers: int | None = None, progress: Callable[[int, int], None] | None = None
+) -> list[Table1Run]:
     """Every run of the experiment (48: 4 types x 4 strategies x 3 conditions), in table order.
 
     Each type's recipe (and with it its seeds' approach maps) and floor step table are built
@@ -138,9 +151,9 @@ def run_table1(workers: int | None = None, progress=None) -> list[dict]:
     workers = workers or min(2, os.cpu_count() or 1)
     jobs = [(t, s, c) for t in LONGEST_FIRST for s in STRATEGY_COLUMNS for c in CONDITIONS]
     total = len(jobs)
-    done: dict[tuple, dict] = {}
+    done: dict[Job, Table1Run] = {}
 
-    def collect(res: dict) -> None:
+    def collect(res: Table1Run) -> None:
         done[(res["type"], res["strategy"], res["condition"])] = res
         if progress:
             progress(len(done), total)
@@ -160,13 +173,13 @@ def run_table1(workers: int | None = None, progress=None) -> list[dict]:
     return [done[k] for k in order]
 
 
-def _cell(success: bool, collisions: int, deadlock) -> str:
+def _cell(success: bool, collisions: int, deadlock: bool) -> str:
     if not success:
         return "*"
     return str(collisions) if collisions else "ok"
 
 
-def table1_markdown(runs: list[dict]) -> str:
+def table1_markdown(runs: list[Table1Run]) -> str:
     """The table laid out like the paper's: per type, per strategy, per condition, moves per
     metamodule and the result (ok, * for a dead-lock, or the number of collisions)."""
     by = {(r["type"], r["strategy"], r["condition"]): r for r in runs}

@@ -14,12 +14,13 @@ import json
 import pathlib
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from sim.locomotion.evaluate import EpisodeSpec
 from sim.locomotion.gait import SETTINGS
-from sim.locomotion.optimize import run_gait
+from sim.locomotion.optimize import GaitRecord, run_gait
 
 ROBOTS: tuple[str, ...] = ("PAR", "PER", "SRS", "SRZ", "quad6")
 BASELINES: tuple[str, ...] = ("cmaes", "random")
@@ -72,7 +73,7 @@ def campaign(
     return out
 
 
-def execute(spec: RunSpec, nthread: int = 2) -> dict:
+def execute(spec: RunSpec, nthread: int = 2) -> GaitRecord:
     """Run one optimisation and return its gait record."""
     return run_gait(
         spec.robot,
@@ -86,7 +87,7 @@ def execute(spec: RunSpec, nthread: int = 2) -> dict:
     )
 
 
-def _save(path: pathlib.Path, record: dict) -> None:
+def _save(path: pathlib.Path, record: GaitRecord) -> None:
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(record, indent=1))
     tmp.replace(path)
@@ -98,12 +99,12 @@ def run_campaign(
     backend: str = "local",
     address: str | None = None,
     nthread: int = 2,
-    on_done: Callable[[RunSpec, dict, bool], None] | None = None,
-) -> dict[str, dict]:
+    on_done: Callable[[RunSpec, GaitRecord, bool], None] | None = None,
+) -> dict[str, GaitRecord]:
     """Run (or load) every run; returns key -> record. ``on_done(spec, record, cached)``."""
     runs_dir = out_dir / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
-    records: dict[str, dict] = {}
+    records: dict[str, GaitRecord] = {}
     todo = []
     for spec in specs:
         path = runs_dir / f"{spec.key}.json"
@@ -139,8 +140,9 @@ def run_campaign(
     return records
 
 
-def summarise(specs: list[RunSpec], records: dict[str, dict]) -> dict:
-    """Per robot and column: validated means of the runs, their mean and spread (cm/s)."""
+def summarise(specs: list[RunSpec], records: dict[str, GaitRecord]) -> dict[str, Any]:
+    """Per robot and column: validated means of the runs, their mean and spread (cm/s); the
+    JSON object of fig10.json."""
     cells: dict[str, dict[str, dict]] = {}
     for spec in specs:
         rec = records[spec.key]
@@ -181,7 +183,7 @@ def summarise(specs: list[RunSpec], records: dict[str, dict]) -> dict:
     }
 
 
-def write_outputs(out_dir: pathlib.Path, summary: dict) -> None:
+def write_outputs(out_dir: pathlib.Path, summary: dict[str, Any]) -> None:
     """fig10.json, fig10.md (table) and fig10.png (bars with spread) in ``out_dir``."""
     (out_dir / "fig10.json").write_text(json.dumps(summary, indent=1))
     robots = list(summary["cells"])

@@ -7,6 +7,7 @@ R maps linearly to [0, R_MAX] rad (clipped), X and psi to [-pi, pi) rad (periodi
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -23,7 +24,10 @@ issue 5's second round; amplitudes sat at that bound.)"""
 R_MAX_BEFORE = 2.5
 """The amplitude bound of gait files that do not record theirs (``r_max``)."""
 
-SETTINGS: dict[str, tuple[int, ...]] = {
+GaitSetting = Literal["rotation", "hybrid-rotation", "oscillation", "hybrid"]
+"""The paper's joint-mode settings."""
+
+SETTINGS: dict[GaitSetting, tuple[int, ...]] = {
     "rotation": (ROTATION,),
     "hybrid-rotation": (ROTATION, LOCKED),
     "oscillation": (OSCILLATION,),
@@ -73,7 +77,7 @@ class Layout:
 
 def gait_to_json(
     joint_names: list[str], edges: tuple[tuple[int, int], ...], modes: np.ndarray, u: np.ndarray
-) -> dict:
+) -> dict[str, Any]:
     """Every joint's mode and parameters and every coupling, as JSON-ready data."""
     layout = Layout(len(joint_names), len(edges))
     amp, off, psi = layout.decode(u[None])
@@ -91,7 +95,16 @@ def gait_to_json(
     }
 
 
-def gait_from_json(data: dict, n_joints: int, n_edges: int) -> tuple[np.ndarray, np.ndarray]:
+class Gait(NamedTuple):
+    """A gait: joint modes and their unit-cube parameters."""
+
+    modes: np.ndarray
+    """(J,) mode of each joint (cpg.MODE_NAMES)."""
+    u: np.ndarray
+    """(D,) parameters in the unit cube (Layout)."""
+
+
+def gait_from_json(data: dict[str, Any], n_joints: int, n_edges: int) -> Gait:
     """(modes (J,), u (D,)) of a gait file's 'joints'/'couplings' (u taken exactly if stored,
     its amplitude part rescaled if the file's ``r_max`` is not ours)."""
     joints = data["joints"]
@@ -103,11 +116,11 @@ def gait_from_json(data: dict, n_joints: int, n_edges: int) -> tuple[np.ndarray,
         r_max = float(data.get("r_max", R_MAX_BEFORE))
         if r_max != R_MAX:  # a file of another amplitude bound: the same amplitudes in ours
             u[:n_joints] = np.clip(u[:n_joints], 0.0, 1.0) * r_max / R_MAX
-        return modes, u
+        return Gait(modes=modes, u=u)
     layout = Layout(n_joints, n_edges)
     u = layout.encode(
         [[j["R"] for j in joints]],
         [[j["X"] for j in joints]],
         [[c["psi"] for c in data["couplings"]]],
     )[0]
-    return modes, u
+    return Gait(modes=modes, u=u)

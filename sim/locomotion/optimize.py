@@ -15,23 +15,34 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Literal
 
 import numpy as np
 
 from sim.locomotion.baselines import cmaes, random_search
 from sim.locomotion.evaluate import EpisodeSpec, Evaluator
 from sim.locomotion.gait import SETTINGS, gait_from_json, gait_to_json
-from sim.locomotion.pso import two_layer_pso
+from sim.locomotion.pso import OptResult, two_layer_pso
 from sim.locomotion.robots import get_robot
 from sim.model_builder import PhysicsParams
 
-OPTIMIZERS = {"pso": two_layer_pso, "cmaes": cmaes, "random": random_search}
+Optimizer = Callable[..., OptResult]
+"""optimizer(fitness, n_joints, periodic, allowed, particles, iterations, rng, progress=...)."""
+OptimizerName = Literal["pso", "cmaes", "random"]
+OPTIMIZERS: dict[OptimizerName, Optimizer] = {
+    "pso": two_layer_pso,
+    "cmaes": cmaes,
+    "random": random_search,
+}
 VALIDATION_STARTS = 10
 SELECT_CANDIDATES = 10
 """The search's best distinct gaits re-scored before one is chosen (every optimiser alike)."""
 SELECT_STARTS = 5
 """Perturbed starts each candidate is re-scored from."""
 FORMAT = "roombots-gait/1"
+GaitRecord = dict[str, Any]
+"""A gait file's JSON object (FORMAT), as run_gait makes it and replay reads it back."""
 
 
 def validation_rng(seed: int) -> np.random.Generator:
@@ -84,16 +95,40 @@ def select(
     return int(np.argmax(means)), cands, means
 
 
-def validate(ev: Evaluator, modes: np.ndarray, u: np.ndarray, seed: int) -> dict:
+@dataclass(frozen=True)
+class Validation:
+    """A gait's speed from VALIDATION_STARTS perturbed starts (the record's "validated")."""
+
+    mean_cm_s: float
+    spread_cm_s: float
+    """Standard deviation over the starts (cm/s)."""
+    starts_cm_s: tuple[float, ...]
+    collided: int
+    """Starts whose episode had a module-module contact."""
+    diverged: int
+    """Starts whose physics diverged."""
+
+    def as_json(self) -> dict[str, Any]:
+        return {
+            "mean_cm_s": self.mean_cm_s,
+            "spread_cm_s": self.spread_cm_s,
+            "starts_cm_s": list(self.starts_cm_s),
+            "collided": self.collided,
+            "diverged": self.diverged,
+        }
+
+
+def validate(ev: Evaluator, modes: np.ndarray, u: np.ndarray, seed: int) -> Validation:
+    """The gait's speed from the validation starts of run ``seed``."""
     res = ev.validate(modes, u, validation_rng(seed), VALIDATION_STARTS)
     cm = res.fitness * 100.0
-    return {
-        "mean_cm_s": float(cm.mean()),
-        "spread_cm_s": float(cm.std()),
-        "starts_cm_s": [float(c) for c in cm],
-        "collided": int(res.collided.sum()),
-        "diverged": int(res.diverged.sum()),
-    }
+    return Validation(
+        mean_cm_s=float(cm.mean()),
+        spread_cm_s=float(cm.std()),
+        starts_cm_s=tuple(float(c) for c in cm),
+        collided=int(res.collided.sum()),
+        diverged=int(res.diverged.sum()),
+    )
 
 
 def run_gait(
@@ -107,7 +142,7 @@ def run_gait(
     params: PhysicsParams | None = None,
     nthread: int = 2,
     progress: Callable[[int, float], None] | None = None,
-) -> dict:
+) -> GaitRecord:
     """Optimise a gait and validate the best one; returns the gait record."""
     if setting not in SETTINGS:
         raise ValueError(f"unknown mode {setting!r}; valid: {', '.join(SETTINGS)}")
@@ -164,16 +199,16 @@ def run_gait(
         "history_cm_s": [float(h * 100.0) for h in result.history],
         "diverged_episodes": int(diverged),
         "optimisation_s": float(opt_time),
-        "validated": val,
+        "validated": val.as_json(),
     }
     return record
 
 
-def replay(record: dict, nthread: int = 2) -> dict:
-    """Re-validate a gait record (same file, same numbers)."""
+def replay(record: GaitRecord, nthread: int = 2) -> dict[str, Any]:
+    """Re-validate a gait record (same file, same numbers): its "validated" object anew."""
     robot = get_robot(record["robot"])
     episode = EpisodeSpec(**record.get("episode", {}))
     params = PhysicsParams(**record.get("physics", {}))
     modes, u = gait_from_json(record, robot.n_joints, len(robot.edges))
     with Evaluator(robot, params, episode, nthread=nthread) as ev:
-        return validate(ev, modes, u, int(record.get("seed", 0)))
+        return validate(ev, modes, u, int(record.get("seed", 0))).as_json()
