@@ -21,10 +21,13 @@ def floor_grid():
     return grid
 
 
-@pytest.fixture(scope="session", autouse=True)
+@pytest.fixture(scope="session")
 def cloud_tables():
-    """Build the collision-cloud tables once, before any test times a solve or an assembly
-    (a fresh clone has no cache; building them takes ~20 s on two cores)."""
+    """The collision-cloud tables of every type, built once on two processes the first time a
+    test asks (a fresh clone has no cache; building them takes ~20 s on two cores). Requested
+    (``pytestmark = pytest.mark.usefixtures("cloud_tables")``) by the modules whose tests
+    build recipes, moves, clouds, approach maps or assemblies, so that none of them times a
+    table build; a module that does not ask builds a table it needs on first use, one process."""
     from planner.geometry.clouds import build_tables
 
     build_tables(workers=2)

@@ -7,6 +7,8 @@ import pytest
 
 from tests import golden_traces as gt
 
+pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("cloud_tables")]
+
 
 @pytest.mark.parametrize("case", gt.LATTICE_CASES, ids=lambda c: gt.case_name("lattice", *c))
 def test_lattice_world_trace_is_unchanged(case):

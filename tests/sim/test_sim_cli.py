@@ -38,6 +38,7 @@ def test_bad_arguments_exit_2(tmp_path):
     assert exc.value.code == 2
 
 
+@pytest.mark.slow
 def test_fig10_writes_outputs_and_resumes(tmp_path, capsys):
     args = ["fig10", "--runs", "1", "--particles", "3", "--iterations", "1", "--duration", "3"]
     args += ["--robots", "PER", "--settings", "oscillation", "hybrid", "--baselines", "random"]

@@ -11,6 +11,8 @@ from studio.playback.pose_stream import LatticeFrames, SampledFrames
 from studio.ui.design_panel import centred
 from studio.ui.metamodules import KIND_TURN, PART_KINDS, part_mesh
 
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
 
 @pytest.mark.parametrize("kind", PART_KINDS)
 def test_each_hemisphere_is_b_outer_turned(kind):

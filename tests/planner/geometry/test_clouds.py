@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -11,6 +12,8 @@ from planner.geometry.configurations import all_steps, config_table
 from planner.geometry.kinematics import FOOT, HEAD, part_poses
 from planner.geometry.metamodule import TYPE_NAMES, TYPES
 from planner.geometry.motion import duration_s, joint_path
+
+pytestmark = pytest.mark.usefixtures("cloud_tables")
 
 STEPS = all_steps()
 transitions = st.tuples(
@@ -46,6 +49,7 @@ def as_set(cells: np.ndarray) -> set[tuple[int, int, int]]:
     return {tuple(int(v) for v in c) for c in cells}
 
 
+@pytest.mark.slow
 @settings(max_examples=80, deadline=None)
 @given(transitions)
 def test_cloud_contains_dense_reference(t):
@@ -55,6 +59,7 @@ def test_cloud_contains_dense_reference(t):
     assert reference <= cloud, f"missed cells {reference - cloud}"
 
 
+@pytest.mark.slow
 @settings(max_examples=80, deadline=None)
 @given(transitions)
 def test_cloud_contains_start_and_end_cells(t):
@@ -75,6 +80,7 @@ def test_reverse_transition_has_same_cloud(t):
     assert duration_s(STEPS[a], STEPS[b]) == duration_s(STEPS[b], STEPS[a])
 
 
+@pytest.mark.slow
 @settings(max_examples=80, deadline=None)
 @given(transitions)
 def test_self_collision_agrees_with_dense_reference(t):
@@ -96,6 +102,7 @@ def test_rest_cloud_is_exactly_the_cells():
             assert as_set(tab.cloud_offsets(end, a, a)) == cells
 
 
+@pytest.mark.slow
 def test_same_inputs_give_same_table():
     end = HEAD
     tab = cloud_table("PER")

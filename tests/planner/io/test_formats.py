@@ -26,6 +26,8 @@ from planner.io.formats import (
 from planner.io.templates import list_templates, load_template
 from planner.recipes.solver import solve_recipe
 
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 GOLDEN = ROOT / "tests" / "golden"
 SCHEMAS = ROOT / "planner" / "io" / "schemas"

@@ -20,6 +20,8 @@ from planner.navigation.moves import (
 )
 from planner.navigation.occupancy import OccupancyGrid
 
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
 DOWN_ROTS = {end: [r for r in range(24) if (ROTATIONS[r] @ END_FACE[end] == (0, 0, -1)).all()]
              for end in (FOOT, HEAD)}  # fmt: skip
 
@@ -67,6 +69,7 @@ def cluttered_grid():
 _STANDING: dict[str, list] = {}
 
 
+@pytest.mark.slow
 @settings(max_examples=25, deadline=None)
 @given(type_name=st.sampled_from(TYPE_NAMES), pick=st.integers(0, 10**6))
 def test_generator_matches_reference(type_name, pick, cluttered_grid):
@@ -85,6 +88,7 @@ def test_generator_matches_reference(type_name, pick, cluttered_grid):
         assert cluttered_grid.is_connector(np.array([after.cell]), after.fixed_face()[None])[0]
 
 
+@pytest.mark.slow
 def test_no_part_below_floor_or_through_blocks(floor_grid):
     start = standing_states("SRZ", floor_grid)[0]
     moves = generate_moves(start, floor_grid)
@@ -118,6 +122,7 @@ def _floor_successors(type_name, state):
         yield 1 - end, int(ROT_COMPOSE[rot, table.free_rot[end, b]]), tuple(int(v) for v in free[b])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("type_name", TYPE_NAMES)
 def test_ten_cells_any_direction_in_six_steps(type_name):
     """docs/conventions.md: checking end poses only, 10 cells in any axis direction take 6 steps."""
@@ -175,6 +180,7 @@ def _random_state(rng: np.random.Generator, type_name: str, grid: OccupancyGrid)
     return s
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None)
 @given(type_name=st.sampled_from(TYPE_NAMES), seed=st.integers(0, 2**32 - 1))
 def test_fast_generator_equals_first_version(type_name, seed):
@@ -240,6 +246,7 @@ def test_durations_from_joint_tables_equal_motion_model():
         assert np.array_equal(got, duration_s(steps[config][None, :], steps))
 
 
+@pytest.mark.slow
 @settings(max_examples=30, deadline=None)
 @given(type_name=st.sampled_from(TYPE_NAMES), seed=st.integers(0, 2**32 - 1))
 def test_fast_map_layer_equals_first_version(type_name, seed):

@@ -11,11 +11,14 @@ import functools
 from collections import deque
 
 import numpy as np
+import pytest
 
 from planner.geometry.clouds import cloud_table
 from planner.geometry.configurations import config_table
 from planner.geometry.kinematics import FOOT
 from planner.geometry.lattice import ROTATIONS
+
+pytestmark = pytest.mark.usefixtures("cloud_tables")
 
 REACHABLE = {
     "PER": {"I", "L", "U", "3D-S"},

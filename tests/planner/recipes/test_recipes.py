@@ -15,6 +15,8 @@ from planner.recipes.solver import solve_recipe
 from planner.recipes.verify import verify_seeds
 from tests.planner.recipes.test_recipe_checker import check_recipe, supported_cover_exists
 
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
 # which types build which template (the README table says the same)
 BUILDS = {
     "bench": ("PAR", "PER", "SRS", "SRZ"),
@@ -38,6 +40,7 @@ def test_every_template_is_listed():
         assert n == name and len(cells) % 4 == 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(BUILDS))
 def test_template_recipes(name):
     _, cells = load_template(name)
@@ -193,6 +196,7 @@ def test_a_million_cells_rejected_quickly():
 # ------------------------------------------------------------------ checker vs verifier
 
 
+@pytest.mark.slow
 def test_checker_and_verifier_agree_on_arrivals():
     _, cells = load_template("chair")
     recipe = solve_recipe(cells, "SRZ")
@@ -234,6 +238,7 @@ def blobs(draw):
     return cells
 
 
+@pytest.mark.slow
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(blobs(), st.sampled_from(["PAR", "PER", "SRS", "SRZ"]))
 def test_random_blobs_get_a_checked_recipe_or_a_reason(cells, type_name):
@@ -272,6 +277,7 @@ def test_seeds_are_built_bottom_up(name, type_name):
     assert _overhung(recipe) == []
 
 
+@pytest.mark.slow
 def test_a_room_of_stools_is_built_bottom_up():
     # eight cube stools 4 cells apart: without rule 4 a seed lying flat under the arm of an L
     # placed before it (seeds 1 and 2 of the first stool), which nobody could fold into

@@ -14,6 +14,8 @@ from planner.io.templates import load_template
 from planner.recipes.solver import solve_recipe
 from planner.worlds.assemble import default_starts, load_starts, run_assembly, world_grid
 
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
 
 @pytest.fixture(scope="module")
 def cube_recipe():
@@ -41,6 +43,7 @@ def test_seeds_attract_and_neighbours_repel():
     np.testing.assert_allclose(greedy, [1.0, 0.0, 0.0])
 
 
+@pytest.mark.slow
 def test_same_seed_same_trace(cube_recipe):
     a = run_assembly(cube_recipe, "reserve", seed=3).as_json(with_trace=True)
     b = run_assembly(cube_recipe, "reserve", seed=3).as_json(with_trace=True)
@@ -49,6 +52,7 @@ def test_same_seed_same_trace(cube_recipe):
     assert json.dumps(a) == json.dumps(b)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("strategy", "seed"), [("reserve", 0), ("greedy", 1), ("slope", 2)])
 def test_invariants_hold(cube_recipe, strategy, seed):
     # check=True makes the world assert after every transition: no shared cell, every
@@ -64,6 +68,7 @@ def test_invariants_hold(cube_recipe, strategy, seed):
     assert len(r.moves_per_metamodule) == 4
 
 
+@pytest.mark.slow
 def test_our_strategy_assembles_the_cube(cube_recipe):
     # ours assembles the cube from every seed tried without a collision; the paper's
     # strategies collide several times per run here
@@ -383,6 +388,7 @@ def _cli(*args):
     )
 
 
+@pytest.mark.slow
 def test_cli_assemble_writes_result_and_trace(tmp_path, cube_recipe):
     from planner.io.formats import recipe_to_json
 
@@ -406,6 +412,7 @@ def test_cli_assemble_writes_result_and_trace(tmp_path, cube_recipe):
     assert len(json.loads(trace.read_text())["trace"]) >= out["moves_total"]
 
 
+@pytest.mark.slow
 def test_cli_assemble_builds_another_cover_when_the_recipe_has_no_order(
     tmp_path, cube_recipe, monkeypatch, capsys
 ):
@@ -430,6 +437,7 @@ def test_cli_assemble_builds_another_cover_when_the_recipe_has_no_order(
     assert frozenset(bad) not in folded and len(folded) == len(cube_recipe.seeds)
 
 
+@pytest.mark.slow
 def test_cli_assemble_rejects_bad_input(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text('{"format": "roombots-recipe", "version": 1}')
@@ -457,6 +465,7 @@ def _room(n_stools: int) -> list[tuple[int, int, int]]:
     ]
 
 
+@pytest.mark.slow
 def test_a_room_of_two_stools_assembles():
     # 8 metamodules: dead-locked at seed 3 before approach_order regrouped a stool's seeds
     recipe = solve_recipe(_room(2), "SRZ", time_limit_s=30.0)
@@ -464,6 +473,7 @@ def test_a_room_of_two_stools_assembles():
     assert r.success and r.collisions == 0, r.deadlock
 
 
+@pytest.mark.slow
 def test_the_stand_off_memo_changes_nothing(monkeypatch):
     # oracle: the stand-off decisions skipped because their inputs repeat give the same run as
     # recomputing every one of them

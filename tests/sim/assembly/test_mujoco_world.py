@@ -23,6 +23,8 @@ from sim.assembly.docking import state_body_poses, weld_data
 from sim.assembly.frames import load_frames
 from sim.assembly.world import MujocoWorld, run_mujoco_assembly
 
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
 
 @pytest.fixture(scope="module")
 def cube_recipe():
@@ -240,6 +242,7 @@ def test_frames_stream_and_file(cube_recipe, tmp_path):
     np.testing.assert_allclose(f.pos[0, 0], (np.array(start) + 0.5) * 0.110, atol=2e-3)
 
 
+@pytest.mark.slow
 def test_cli_assemble_mujoco(tmp_path, cube_recipe):
     from planner.io.formats import recipe_to_json
 

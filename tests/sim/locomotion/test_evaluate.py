@@ -17,6 +17,7 @@ def _gaits(rng, n, dim, joints):
     return rng.integers(0, 3, (n, joints)), rng.random((n, dim))
 
 
+@pytest.mark.slow
 def test_batched_evaluation_matches_a_plain_step_loop():
     robot = get_robot("SRS")
     rng = np.random.default_rng(11)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from sim.locomotion.baselines import cmaes, decode_modes, random_search
 from sim.locomotion.cpg import LOCKED, OSCILLATION, ROTATION
@@ -169,6 +170,7 @@ def test_baselines_respect_the_budget_and_improve_on_a_toy():
     assert set(decode_modes(np.linspace(0, 1, 9)[None], HYBRID).ravel()) == set(HYBRID)
 
 
+@pytest.mark.slow
 def test_a_real_run_is_reproducible_and_replays_to_the_same_number():
     from sim.locomotion.evaluate import EpisodeSpec
 

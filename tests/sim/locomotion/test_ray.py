@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import pytest
 import ray
 
 from sim.locomotion.fig10 import campaign, run_campaign, summarise
 
 
+@pytest.mark.slow
 def test_ray_backend_matches_local(tmp_path):
     specs = campaign(
         runs=1,

@@ -10,6 +10,8 @@ from planner.io.formats import save_json_file, shape_to_json
 from planner.io.templates import list_templates
 from studio.cli import main
 
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
 
 def run(capsys, *argv):
     code = main(list(argv))

@@ -91,6 +91,7 @@ def _proc_worker(path: str, n: int) -> None:
         lib.add_gait(shared.id, {"n": n, "k": k})
 
 
+@pytest.mark.slow
 def test_concurrent_processes(tmp_path):
     path = str(tmp_path / "lib.sqlite3")
     lib = Library(path)

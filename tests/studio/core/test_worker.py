@@ -10,6 +10,8 @@ import pytest
 from studio.core.recipe_worker import RecipeWorker
 from studio.core.service import RecipeOutcome, generate_recipe
 
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
 
 def _slow_solver(log: list):
     def solve(cells, type_name):
@@ -66,6 +68,7 @@ def test_generate_recipe_reports_count_problem():
     assert out.error["code"] == "count" and "empty" in out.error["message"]
 
 
+@pytest.mark.slow
 def test_lattice_assembly_job_runs_in_a_child_and_cancel_kills_it():
     import multiprocessing
 

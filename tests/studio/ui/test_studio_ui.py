@@ -14,6 +14,8 @@ from studio.core.editor import Symmetry
 from studio.core.library import Library
 from studio.ui.design_panel import centred
 
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
 
 @pytest.fixture(scope="module")
 def ui(tmp_path_factory):
@@ -60,6 +62,7 @@ def test_clicks_box_and_symmetry(ui):
     ui.editor.set_symmetry(None)
 
 
+@pytest.mark.slow
 def test_live_recipe_and_problems(ui):
     ui.load_cells("chair", centred(service.load_template("chair")[1], ui.bounds))
     _settle(ui)
@@ -130,6 +133,7 @@ def test_library_panel_save_open_rename_delete(ui):
     assert ui.library.list() == []
 
 
+@pytest.mark.slow
 def test_assembly_replay_matches_trace(ui):
     if not service.feature_status()["assembly"]:
         pytest.skip("planner.worlds.assemble is not in this checkout yet")
@@ -251,6 +255,7 @@ def test_mujoco_world_streams_frames(ui):
     ap._replay("Close")
 
 
+@pytest.mark.slow
 def test_gait_job_and_playback(ui):
     gp = ui.gait_panel
     gp.particles.value, gp.iterations.value = 4, 2

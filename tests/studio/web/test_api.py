@@ -17,6 +17,8 @@ from studio.core.jobs import JobManager
 from studio.core.library import Library
 from studio.web.api import create_app
 
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
 _TMP = Path(tempfile.mkdtemp(prefix="roombots-api-"))
 FUZZ_APP = create_app(Library(_TMP / "fuzz.sqlite3"), register_default_kinds(JobManager(1)))
 SCHEMA = schemathesis.openapi.from_asgi("/openapi.json", FUZZ_APP).exclude(
@@ -25,6 +27,7 @@ SCHEMA = schemathesis.openapi.from_asgi("/openapi.json", FUZZ_APP).exclude(
 )
 
 
+@pytest.mark.slow
 @SCHEMA.parametrize()
 @settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))
 def test_fuzz_schema_never_500(case):
@@ -102,6 +105,7 @@ def test_body_size_limit(client):
     assert client.get("/api/designs").json() == []
 
 
+@pytest.mark.slow
 def test_jobs_queue_progress_cancel_and_failure(client):
     jobs = client.jobs
     a = jobs.submit("sleep", {"steps": 50})
@@ -128,6 +132,7 @@ def test_jobs_queue_progress_cancel_and_failure(client):
     assert client.get("/api/jobs/nope").status_code == 404
 
 
+@pytest.mark.slow
 def test_gait_job_runs_with_progress(client):
     body = {"robot": "PER", "mode": "oscillation", "particles": 4, "iterations": 2, "duration": 3.0}
     r = client.post("/api/jobs/gait", json=body)

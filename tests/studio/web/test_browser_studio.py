@@ -16,7 +16,7 @@ from studio.core import service
 from studio.core.library import Library
 from studio.web.browser_flags import ARGS, CHROMIUM
 
-pytestmark = pytest.mark.browser
+pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
 CANVAS = 'canvas[data-engine^="three.js"]'
 # counts animation frames in which WebGL drew something (viser renders on demand)
