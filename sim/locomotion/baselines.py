@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-import cma
 import numpy as np
 
 from sim.locomotion.pso import Evaluate, OptResult
@@ -42,6 +41,8 @@ def cmaes(
     progress: Callable[[int, float], None] | None = None,
 ) -> OptResult:
     """CMA-ES with population ``particles`` for ``iterations`` generations, maximising."""
+    import cma  # here, not at the top: importing it loads matplotlib (1.3 s on two cores)
+
     dim = len(periodic)
     n = dim + (n_joints if len(allowed) > 1 else 0)
     opts = {
