@@ -353,12 +353,12 @@ def _load(type_name: str, path: pathlib.Path) -> CloudTable:
         return np.load(path / f"{name}.npy")
 
     return CloudTable(
-        type_name,
-        kinematics_key(type_name),
-        (arr("indptr0"), arr("indptr1")),
-        (arr("cells0"), arr("cells1")),
-        (arr("self0"), arr("self1")),
-        path,
+        type_name=type_name,
+        key=kinematics_key(type_name),
+        indptr=(arr("indptr0"), arr("indptr1")),
+        cells=(arr("cells0"), arr("cells1")),
+        self_hit=(arr("self0"), arr("self1")),
+        path=path,
     )
 
 

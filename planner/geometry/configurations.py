@@ -95,7 +95,15 @@ def config_table(type_name: str) -> ConfigTable:
     shape = classify_paths(cells[FOOT])
     for arr in (angles, cells, free_rot, free_face, shape):
         arr.setflags(write=False)
-    return ConfigTable(type_name, steps, angles, cells, free_rot, free_face, shape)
+    return ConfigTable(
+        type_name=type_name,
+        steps=steps,
+        angles=angles,
+        cells=cells,
+        free_rot=free_rot,
+        free_face=free_face,
+        shape=shape,
+    )
 
 
 def fixed_cube(end: int) -> int:

@@ -113,4 +113,4 @@ def part_poses(
     cent = np.stack([(m[0] @ home_centres[p])[...] + m[1] for p, m in enumerate(motions)], axis=-2)
     world_rot = anchor_rot @ rots
     world_pos = (anchor_rot @ (cent - origin)[..., None])[..., 0] + anchor_pos
-    return PartPoses(world_rot, world_pos)
+    return PartPoses(rot=world_rot, pos=world_pos)

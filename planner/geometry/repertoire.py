@@ -40,4 +40,10 @@ def repertoire(type_name: str) -> Repertoire:
     per_shape = {s: 0 for s in SHAPES}
     for idx in first:
         per_shape[SHAPES[table.shape[idx]]] += 1
-    return Repertoire(type_name, N_CONFIGS, table.shape_counts(), len(unique), per_shape)
+    return Repertoire(
+        type_name=type_name,
+        configurations=N_CONFIGS,
+        shapes=table.shape_counts(),
+        placements=len(unique),
+        placements_per_shape=per_shape,
+    )

@@ -276,7 +276,14 @@ def recipe_from_json(obj, shape_cells: Sequence | None = None) -> Recipe:
     if problems:
         p = problems[0]
         raise FormatError(p.field, p.message, p.seed)
-    return Recipe(name, type_name, float(pitch), seeds, float(solve_time), solver)
+    return Recipe(
+        name=name,
+        type_name=type_name,
+        pitch_m=float(pitch),
+        seeds=seeds,
+        solve_time_s=float(solve_time),
+        solver=solver,
+    )
 
 
 # ---------------------------------------------------------------- files

@@ -332,7 +332,15 @@ def generate_moves(
     kept = cand[ok]
     cells = rotated_cells(tname, end, start.rot)[kept] + start.cell
     local = local[np.repeat(ok, lens)]
-    return Moves(start, kept, cells, cells[:, FREE_CUBE[end]], dur[kept], indptr, local)
+    return Moves(
+        start=start,
+        target=kept,
+        cells=cells,
+        landing_cell=cells[:, FREE_CUBE[end]],
+        duration_s=dur[kept],
+        cloud_indptr=indptr,
+        cloud_local=local,
+    )
 
 
 def landing_cells(start: MetamoduleState, grid: OccupancyGrid) -> np.ndarray:

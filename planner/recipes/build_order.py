@@ -336,10 +336,15 @@ def disassembly_order(
             (good if check.opens(k, sorted(left - {k})) else closed).append(k)
         pick = min(good, key=lambda k: (check.floor_steps(k, sorted(left - {k})), -k), default=None)
         if pick is None:
-            return Disassembly(None, tuple(sorted(left)), tuple(closed), check.lookups - start)
+            return Disassembly(
+                order=None,
+                left=tuple(sorted(left)),
+                closed=tuple(closed),
+                lookups=check.lookups - start,
+            )
         left.remove(pick)
         taken.append(pick)
-    return Disassembly(tuple(taken[::-1]), (), (), check.lookups - start)
+    return Disassembly(order=tuple(taken[::-1]), left=(), closed=(), lookups=check.lookups - start)
 
 
 def reordered(recipe: Recipe, order: Sequence[int]) -> Recipe:
@@ -384,6 +389,6 @@ def search_order(recipe: Recipe, check: MapCheck, budget: int | None = None) -> 
     budget = 12 * len(recipe.seeds) + 16 if budget is None else budget
     order = forward_order(recipe, check, budget)
     if order is not None:
-        return OrderSearch(order=order, stuck=Disassembly(tuple(order)))
+        return OrderSearch(order=order, stuck=Disassembly(order=tuple(order)))
     stuck = disassembly_order(recipe, budget, check)
     return OrderSearch(order=stuck.order, stuck=stuck)

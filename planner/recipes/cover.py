@@ -136,7 +136,7 @@ class CoverModel:
 
         t0 = time.perf_counter()
         if self.uncoverable():
-            return CoverResult(INFEASIBLE, (), time.perf_counter() - t0)
+            return CoverResult(status=INFEASIBLE, chosen=(), wall_s=time.perf_counter() - t0)
         for params, work in PREFER_PHASES if self.preferred else PHASES:
             left = time_limit_s - (time.perf_counter() - t0)
             if left <= 0:
@@ -152,10 +152,10 @@ class CoverModel:
             status = solver.solve(self.model)
             if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
                 chosen = tuple(p for p in self.ids.tolist() if solver.boolean_value(self.x[p]))
-                return CoverResult(FOUND, chosen, time.perf_counter() - t0)
+                return CoverResult(status=FOUND, chosen=chosen, wall_s=time.perf_counter() - t0)
             if status == cp_model.INFEASIBLE:
-                return CoverResult(INFEASIBLE, (), time.perf_counter() - t0)
-        return CoverResult(TIMEOUT, (), time.perf_counter() - t0)
+                return CoverResult(status=INFEASIBLE, chosen=(), wall_s=time.perf_counter() - t0)
+        return CoverResult(status=TIMEOUT, chosen=(), wall_s=time.perf_counter() - t0)
 
 
 PHASES: tuple[tuple[dict, float | None], ...] = (

@@ -166,7 +166,13 @@ def _make_recipe(v, cand, chosen, order, arrival, type_name, name, t0) -> Recipe
                 arrival=int(arrival[k]),
             )
         )
-    return Recipe(name, type_name, PITCH_M, tuple(seeds), time.perf_counter() - t0)
+    return Recipe(
+        name=name,
+        type_name=type_name,
+        pitch_m=PITCH_M,
+        seeds=tuple(seeds),
+        solve_time_s=time.perf_counter() - t0,
+    )
 
 
 class _Search:
@@ -210,7 +216,12 @@ class _Search:
         while True:
             res = model.solve(self.deadline - time.perf_counter())
             if res.status != FOUND:
-                return _Attempt(None, res.status, self.stuck, len(self.nogoods))
+                return _Attempt(
+                    recipe=None,
+                    status=res.status,
+                    stuck_cells=self.stuck,
+                    covers_rejected=len(self.nogoods),
+                )
             cycles = support_cycles(cand, res.chosen, len(v))
             if cycles:
                 for cyc in cycles:
@@ -224,10 +235,21 @@ class _Search:
                     v, cand, chosen, order.order, order.arrival, self.type_name, name, t0
                 )
                 placements = tuple(chosen[s] for s in order.order)
-                return _Attempt(recipe, FOUND, (), len(self.nogoods), placements)
+                return _Attempt(
+                    recipe=recipe,
+                    status=FOUND,
+                    stuck_cells=(),
+                    covers_rejected=len(self.nogoods),
+                    placements=placements,
+                )
             self.stuck = tuple(as_cell(v[c]) for s in order.stuck for c in cand.cell_idx[chosen[s]])
             if order.timed_out:
-                return _Attempt(None, "timeout", self.stuck, len(self.nogoods))
+                return _Attempt(
+                    recipe=None,
+                    status="timeout",
+                    stuck_cells=self.stuck,
+                    covers_rejected=len(self.nogoods),
+                )
             self.nogoods.append(chosen)
             model.add_nogood(chosen)
 

@@ -84,10 +84,14 @@ def _placement_problems(type_name: str, seeds: Sequence[Seed]) -> list[Problem]:
     problems: list[Problem] = []
     for n, s in enumerate(seeds):
         if s.order != n:
-            problems.append(Problem(f"seeds[{n}].order", n, f"order is {s.order}, expected {n}"))
+            problems.append(
+                Problem(
+                    field=f"seeds[{n}].order", seed=n, message=f"order is {s.order}, expected {n}"
+                )
+            )
         bad = placement_problem(type_name, s)
         if bad:
-            problems.append(Problem(f"seeds[{n}].{bad[0]}", n, bad[1]))
+            problems.append(Problem(field=f"seeds[{n}].{bad[0]}", seed=n, message=bad[1]))
     return problems
 
 
@@ -99,7 +103,11 @@ def _owners(seeds: Sequence[Seed]) -> tuple[dict[tuple[int, ...], int], list[Pro
         for c in s.cells:
             if c in owner:
                 problems.append(
-                    Problem(f"seeds[{n}].cells", n, f"cell {list(c)} is also in seed {owner[c]}")
+                    Problem(
+                        field=f"seeds[{n}].cells",
+                        seed=n,
+                        message=f"cell {list(c)} is also in seed {owner[c]}",
+                    )
                 )
             owner.setdefault(tuple(c), n)
     return owner, problems
@@ -116,9 +124,9 @@ def _extent_problems(
     if span.max() > MAX_SPAN:
         problems.append(
             Problem(
-                "seeds",
-                None,
-                f"the seeds span {int(span.max())} cells; at most {MAX_SPAN} along each axis",
+                field="seeds",
+                seed=None,
+                message=f"the seeds span {int(span.max())} cells; at most {MAX_SPAN} along each axis",
             )
         )
         return problems
@@ -129,15 +137,17 @@ def _extent_problems(
         if missing:
             problems.append(
                 Problem(
-                    "seeds",
-                    None,
-                    f"cells of the shape no seed covers: {[list(c) for c in missing[:10]]}",
+                    field="seeds",
+                    seed=None,
+                    message=f"cells of the shape no seed covers: {[list(c) for c in missing[:10]]}",
                 )
             )
         if extra:
             problems.append(
                 Problem(
-                    "seeds", None, f"seed cells outside the shape: {[list(c) for c in extra[:10]]}"
+                    field="seeds",
+                    seed=None,
+                    message=f"seed cells outside the shape: {[list(c) for c in extra[:10]]}",
                 )
             )
     return problems
@@ -151,9 +161,9 @@ def _support_problem(n: int, s: Seed, owner: dict[tuple[int, ...], int]) -> Prob
     if s.support == -1:
         if not (foot[2] == 0 and tuple(face) == (0, 0, -1)):
             return Problem(
-                f"seeds[{n}].support",
-                n,
-                "support -1 means the floor, but the foot is not on it",
+                field=f"seeds[{n}].support",
+                seed=n,
+                message="support -1 means the floor, but the foot is not on it",
             )
     elif not (0 <= s.support < n) or owner.get(rest_on) != s.support:
         holder = owner.get(rest_on)
@@ -161,7 +171,7 @@ def _support_problem(n: int, s: Seed, owner: dict[tuple[int, ...], int]) -> Prob
             msg = f"the foot rests on {list(rest_on)}, which is not a cell of an earlier seed"
         else:
             msg = f"the foot rests on seed {holder}, not on seed {s.support}"
-        return Problem(f"seeds[{n}].support", n, msg)
+        return Problem(field=f"seeds[{n}].support", seed=n, message=msg)
     return None
 
 
@@ -184,15 +194,15 @@ def _build_problems(
         if s.arrival not in arr.config:
             return [
                 Problem(
-                    f"seeds[{n}].arrival",
-                    n,
-                    f"configuration {s.arrival} cannot arrive and fold into this "
+                    field=f"seeds[{n}].arrival",
+                    seed=n,
+                    message=f"configuration {s.arrival} cannot arrive and fold into this "
                     "seed (head off any connector, or it hits itself)",
                 )
             ]
         why = _arrival_problem(arr, arr.config.index(s.arrival), placed_mask, WayIn(space, placed))
         if why is not None:
-            return [Problem(f"seeds[{n}].arrival", n, why)]
+            return [Problem(field=f"seeds[{n}].arrival", seed=n, message=why)]
         placed[own] = True
         placed_mask |= bits(own)
     return []

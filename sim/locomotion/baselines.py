@@ -57,7 +57,7 @@ def cmaes(
         "tolflatfitness": 10**9,
     }
     es = cma.CMAEvolutionStrategy(rng.random(n), sigma0, opts)
-    best = OptResult(np.zeros(n_joints, int), np.zeros(dim), -np.inf)
+    best = OptResult(modes=np.zeros(n_joints, int), u=np.zeros(dim), fitness=-np.inf)
     for it in range(iterations):
         z = np.clip(np.array(es.ask()), 0.0, 1.0)
         modes, u = _split(z, n_joints, dim, allowed)
@@ -85,7 +85,7 @@ def random_search(
 ) -> OptResult:
     """Uniform random gaits, ``particles`` per iteration."""
     dim = len(periodic)
-    best = OptResult(np.zeros(n_joints, int), np.zeros(dim), -np.inf)
+    best = OptResult(modes=np.zeros(n_joints, int), u=np.zeros(dim), fitness=-np.inf)
     for it in range(iterations):
         u = rng.random((particles, dim))
         modes = np.array(allowed)[rng.integers(0, len(allowed), (particles, n_joints))]

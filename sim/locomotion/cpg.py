@@ -83,7 +83,7 @@ def cpg_step(
     diff = phi[:, None, :] - phi[:, :, None] - psi
     dphi = 2.0 * np.pi * freq + np.einsum("ij,pj,pij->pi", weights, r, np.sin(diff))
     dr = net.a * (big_r - r)
-    return CPGState(phi + dt * dphi, r + dt * dr)
+    return CPGState(phi=phi + dt * dphi, r=r + dt * dr)
 
 
 def outputs(modes: np.ndarray, state: CPGState, offset: np.ndarray) -> np.ndarray:
@@ -157,7 +157,7 @@ def cpg_program(
 
 def initial_state(p: int, n: int) -> CPGState:
     """Phase 0, amplitude 0 (amplitudes ramp up at rate a)."""
-    return CPGState(np.zeros((p, n)), np.zeros((p, n)))
+    return CPGState(phi=np.zeros((p, n)), r=np.zeros((p, n)))
 
 
 @overload
@@ -215,8 +215,8 @@ def run_segment(
             phi = phi + dt * omega
         r = r * decay + push
     if limit is not None:
-        return out, CPGState(phi, r), cur
-    return out, CPGState(phi, r)
+        return out, CPGState(phi=phi, r=r), cur
+    return out, CPGState(phi=phi, r=r)
 
 
 def run_cpg(
@@ -238,8 +238,8 @@ def run_cpg(
     prog = cpg_program(net, modes, amplitude, offset, psi_edges)
     p = prog.modes.shape[0]
     state = CPGState(
-        np.zeros((p, net.n)) if phi0 is None else np.array(phi0, dtype=np.float64),
-        np.zeros((p, net.n)) if r0 is None else np.array(r0, dtype=np.float64),
+        phi=np.zeros((p, net.n)) if phi0 is None else np.array(phi0, dtype=np.float64),
+        r=np.zeros((p, net.n)) if r0 is None else np.array(r0, dtype=np.float64),
     )
     return run_segment(prog, state, dt, nstep)[0]
 

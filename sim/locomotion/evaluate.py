@@ -91,7 +91,7 @@ def fitness_from_sensors(sens: np.ndarray, timestep: float, episode: EpisodeSpec
     collided = (sens[:, :, 4] > 0).any(axis=1) & ~diverged
     fit = np.where(collided | diverged, 0.0, speed)
     steps = np.full(sens.shape[0], sens.shape[1])
-    return EvalResult(fit, speed, collided, diverged, steps)
+    return EvalResult(fitness=fit, speed=speed, collided=collided, diverged=diverged, steps=steps)
 
 
 class Evaluator:
@@ -232,7 +232,9 @@ class Evaluator:
         collided[done], diverged[done] = res.collided, res.diverged
         collided &= ~diverged
         fit[collided | diverged] = 0.0
-        out = EvalResult(fit, speed, collided, diverged, steps)
+        out = EvalResult(
+            fitness=fit, speed=speed, collided=collided, diverged=diverged, steps=steps
+        )
         self.diverged_total += int(out.diverged.sum())
         self.evaluations += n
         return out

@@ -65,10 +65,28 @@ def campaign(
     for r in range(runs):  # run-major: a stopped campaign has every cell at the same depth
         for robot in robots:
             for s in settings:
-                out.append(RunSpec(robot, s, "pso", seed0 + r, particles, iterations, duration))
+                out.append(
+                    RunSpec(
+                        robot=robot,
+                        setting=s,
+                        optimizer="pso",
+                        seed=seed0 + r,
+                        particles=particles,
+                        iterations=iterations,
+                        duration=duration,
+                    )
+                )
             for b in baselines:
                 out.append(
-                    RunSpec(robot, BASELINE_SETTING, b, seed0 + r, particles, iterations, duration)
+                    RunSpec(
+                        robot=robot,
+                        setting=BASELINE_SETTING,
+                        optimizer=b,
+                        seed=seed0 + r,
+                        particles=particles,
+                        iterations=iterations,
+                        duration=duration,
+                    )
                 )
     return out
 

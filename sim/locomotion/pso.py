@@ -226,7 +226,7 @@ class _Swarm:
         self.hist_modes = self.modes.copy()
         self.hist_f = np.full(particles, -np.inf)
         self.combo_best: dict[Combination, tuple[float, np.ndarray]] = {}
-        self.best = OptResult(self.modes[0].copy(), self.x[0].copy(), -np.inf)
+        self.best = OptResult(modes=self.modes[0].copy(), u=self.x[0].copy(), fitness=-np.inf)
 
     def record(self, f: np.ndarray, memory: bool) -> None:
         """Take in the fitness ``f`` (P,) of the particles where they stand."""

@@ -97,7 +97,12 @@ def robot_from_structure(structure: Structure) -> Robot:
         if ka is not None and kb is not None:
             i, j = index[(b.a, ka)], index[(b.b, kb)]
             edges.add((min(i, j), max(i, j)))
-    return Robot(structure.name, structure, tuple(sorted(edges)), np.array(speeds))
+    return Robot(
+        name=structure.name,
+        structure=structure,
+        edges=tuple(sorted(edges)),
+        joint_speed=np.array(speeds),
+    )
 
 
 def module_robot() -> Robot:
