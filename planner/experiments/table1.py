@@ -96,7 +96,7 @@ the full dead-lock time), SRS's are the shortest; with the short runs last, the 
 finish within about one run of each other."""
 
 
-def _prepare(type_name: str) -> None:
+def prepare_type(type_name: str) -> None:
     """A type's recipe, into the disk cache (building, when cold, its cloud table and its seeds'
     approach maps), and its open-floor step table (our strategy's; built here once rather than
     by both processes at once in the middle of the runs)."""
@@ -108,11 +108,11 @@ def _prepare(type_name: str) -> None:
 
 @functools.cache
 def _recipe(type_name: str) -> Recipe:
-    """goal_recipe once per process (from the disk cache that _prepare filled)."""
+    """goal_recipe once per process (from the disk cache that prepare_type filled)."""
     return goal_recipe(type_name)
 
 
-def _run_one(job: Job) -> Table1Run:
+def run_one(job: Job) -> Table1Run:
     """One run of the experiment: (type, strategy, condition)."""
     from planner.worlds.assemble import run_assembly
 
@@ -162,13 +162,13 @@ def run_table1(
         with ProcessPoolExecutor(workers) as pool:
             # the recipes stay in the processes (the parent would have to load the solver to
             # unpickle them): each run's process reads its type's recipe from the disk cache
-            list(pool.map(_prepare, LONGEST_FIRST))
-            futures = [pool.submit(_run_one, j) for j in jobs]
+            list(pool.map(prepare_type, LONGEST_FIRST))
+            futures = [pool.submit(run_one, j) for j in jobs]
             for f in as_completed(futures):
                 collect(f.result())
     else:
         for j in jobs:
-            collect(_run_one(j))
+            collect(run_one(j))
     order = [(t, s, c) for t in TYPE_NAMES for s in STRATEGY_COLUMNS for c in CONDITIONS]
     return [done[k] for k in order]
 

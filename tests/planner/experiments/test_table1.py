@@ -15,8 +15,8 @@ def _fake_run(job):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_runs_come_back_once_each_in_table_order(monkeypatch, workers):
-    monkeypatch.setattr(table1, "_run_one", _fake_run)
-    monkeypatch.setattr(table1, "_prepare", str)  # picklable, for the pool
+    monkeypatch.setattr(table1, "run_one", _fake_run)
+    monkeypatch.setattr(table1, "prepare_type", str)  # picklable, for the pool
     seen = []
     runs = table1.run_table1(workers, lambda done, total: seen.append((done, total)))
     want = [
@@ -29,8 +29,8 @@ def test_runs_come_back_once_each_in_table_order(monkeypatch, workers):
 
 def test_long_runs_are_handed_out_first(monkeypatch):
     order = []
-    monkeypatch.setattr(table1, "_run_one", lambda job: order.append(job) or _fake_run(job))
-    monkeypatch.setattr(table1, "_prepare", lambda t: None)
+    monkeypatch.setattr(table1, "run_one", lambda job: order.append(job) or _fake_run(job))
+    monkeypatch.setattr(table1, "prepare_type", lambda t: None)
     table1.run_table1(1)
     assert [j[0] for j in order[:12]] == ["PAR"] * 12
     assert [j[0] for j in order[-12:]] == [table1.LONGEST_FIRST[-1]] * 12
