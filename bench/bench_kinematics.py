@@ -26,7 +26,7 @@ def main() -> None:
     clouds.build_tables(TYPE_NAMES, workers=2)
     build = time.perf_counter() - t0
     t0 = time.perf_counter()
-    tables = [clouds._load(t, clouds._table_path(t)) for t in TYPE_NAMES]
+    tables = [clouds.cloud_table(t) for t in TYPE_NAMES]  # built above: this only loads
     load = time.perf_counter() - t0
     rows = sum(len(t.self_hit[0]) + len(t.self_hit[1]) for t in tables)
     size_mb = sum(f.stat().st_size for f in pathlib.Path(tmp).rglob("*.npy")) / 1e6

@@ -242,19 +242,23 @@ def add_structure(
     ``offset`` (3,) cells moves the whole structure; with ``free`` its root part gets a free joint.
     Modules are added breadth-first along the bolts from ``structure.root``.
     """
-    parent = spec.worldbody if parent is None else parent
+    below = spec.worldbody if parent is None else parent
     offset = np.zeros(3) if offset is None else np.asarray(offset, dtype=np.float64)
     shift = offset + np.array([0.0, 0.0, structure.lift])
     mods = [
         ModulePlacement(
-            m.name, np.asarray(m.rot), np.asarray(m.pos) + shift, m.actuated, tuple(m.angles)
+            m.name,
+            np.asarray(m.rot),
+            np.asarray(m.pos) + shift,
+            m.actuated,
+            (m.angles[0], m.angles[1], m.angles[2]),
         )
         for m in structure.modules
     ]
     world_pose = (np.eye(3), np.zeros(3))
     root_m, root_p = structure.root
     built: dict[int, dict] = {}
-    holder = parent.add_body(name=f"{structure.name}.root", pos=[0, 0, 0])
+    holder = below.add_body(name=f"{structure.name}.root", pos=[0, 0, 0])
     if free:
         holder.add_freejoint(name=f"{structure.name}.free")
     _set_inertial(holder, 1e-3, 0.01)

@@ -59,7 +59,9 @@ class _Search:
             plan = fold_plan(q, self.k.view, self.poses[(q.fixed_end, q.rot)], self.cache)
             if plan is None:
                 return None
-            return [] if plan[0] is None else [plan[0].cloud(plan[1])]
+            if plan.moves is None or plan.index is None:
+                return []
+            return [plan.moves.cloud(plan.index)]
         if self.budget <= 0:
             return None
         self.budget -= 1

@@ -81,13 +81,17 @@ class MetamoduleType:
     """For each of the 8 parts, the outward normals of the cube faces it owns (home frame)."""
 
 
+def _int3(v: np.ndarray) -> tuple[int, int, int]:
+    return (int(v[0]), int(v[1]), int(v[2]))
+
+
 def _module_faces(rot: np.ndarray) -> list[tuple[tuple[int, int, int], ...]]:
     a_outer = [(-1, 0, 0), (0, 1, 0), (0, 0, 1)]
     a_inner = [(1, 0, 0), (0, -1, 0), (0, 0, -1)]
     b_inner = [(-1, 0, 0), (0, -1, 0), (0, 0, -1)]
     b_outer = [(1, 0, 0), (0, 1, 0), (0, 0, 1)]
     return [
-        tuple(tuple(int(v) for v in rot @ np.array(f)) for f in faces)
+        tuple(_int3(rot @ np.array(f)) for f in faces)
         for faces in (a_outer, a_inner, b_inner, b_outer)
     ]
 

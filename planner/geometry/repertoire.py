@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -21,7 +22,7 @@ class Repertoire:
     placements: int
     placements_per_shape: dict[str, int]
 
-    def as_json(self) -> dict:
+    def as_json(self) -> dict[str, Any]:
         return {
             "type": self.type_name,
             "configurations": self.configurations,
@@ -39,4 +40,10 @@ def repertoire(type_name: str) -> Repertoire:
     per_shape = {s: 0 for s in SHAPES}
     for idx in first:
         per_shape[SHAPES[table.shape[idx]]] += 1
-    return Repertoire(type_name, N_CONFIGS, table.shape_counts(), len(unique), per_shape)
+    return Repertoire(
+        type_name=type_name,
+        configurations=N_CONFIGS,
+        shapes=table.shape_counts(),
+        placements=len(unique),
+        placements_per_shape=per_shape,
+    )

@@ -25,12 +25,16 @@ import time
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
 from planner.recipes.placements import Candidates, CellIndex
 
-FOUND, INFEASIBLE, TIMEOUT = "found", "infeasible", "timeout"
+CoverStatus = Literal["found", "infeasible", "timeout"]
+FOUND: CoverStatus = "found"
+INFEASIBLE: CoverStatus = "infeasible"
+TIMEOUT: CoverStatus = "timeout"
 
 NEIGHBOURS = np.array(
     [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.int64
@@ -39,7 +43,7 @@ NEIGHBOURS = np.array(
 
 @dataclass(frozen=True)
 class CoverResult:
-    status: str
+    status: CoverStatus
     """FOUND, INFEASIBLE (proved: no cover exists) or TIMEOUT (the limit stopped the search)."""
     chosen: tuple[int, ...]
     """Indices of the chosen candidates, ascending (when FOUND)."""
@@ -132,7 +136,7 @@ class CoverModel:
 
         t0 = time.perf_counter()
         if self.uncoverable():
-            return CoverResult(INFEASIBLE, (), time.perf_counter() - t0)
+            return CoverResult(status=INFEASIBLE, chosen=(), wall_s=time.perf_counter() - t0)
         for params, work in PREFER_PHASES if self.preferred else PHASES:
             left = time_limit_s - (time.perf_counter() - t0)
             if left <= 0:
@@ -148,10 +152,10 @@ class CoverModel:
             status = solver.solve(self.model)
             if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
                 chosen = tuple(p for p in self.ids.tolist() if solver.boolean_value(self.x[p]))
-                return CoverResult(FOUND, chosen, time.perf_counter() - t0)
+                return CoverResult(status=FOUND, chosen=chosen, wall_s=time.perf_counter() - t0)
             if status == cp_model.INFEASIBLE:
-                return CoverResult(INFEASIBLE, (), time.perf_counter() - t0)
-        return CoverResult(TIMEOUT, (), time.perf_counter() - t0)
+                return CoverResult(status=INFEASIBLE, chosen=(), wall_s=time.perf_counter() - t0)
+        return CoverResult(status=TIMEOUT, chosen=(), wall_s=time.perf_counter() - t0)
 
 
 PHASES: tuple[tuple[dict, float | None], ...] = (

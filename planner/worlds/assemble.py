@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from planner.control.force import STRATEGIES
+from planner.control.force import STRATEGIES, StrategyName
 from planner.control.params import DEFAULT_PARAMS, ControllerParams
 from planner.navigation.moves import MetamoduleState
 from planner.recipes.build_order import approach_order
@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 
 def run_assembly(
     recipe: Recipe,
-    strategy: str = "reserve",
+    strategy: StrategyName = "reserve",
     seed: int = 0,
     starts: list[MetamoduleState] | None = None,
     condition: int = 0,

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any, Generic, Literal, NamedTuple, Protocol, T
 import numpy as np
 
 from planner.control.controller import Controller
+from planner.control.force import StrategyName
 from planner.control.messages import Message, Move, Wait
 from planner.control.params import DEFAULT_PARAMS, ControllerParams
 from planner.navigation.moves import MetamoduleState
@@ -86,7 +87,7 @@ class EventWorld(ABC, Generic[Timing]):
         self,
         recipe: Recipe,
         starts: list[MetamoduleState],
-        strategy: str,
+        strategy: StrategyName,
         grid: OccupancyGrid,
         rng: np.random.Generator,
         timing: Timing,

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from planner.control.force import StrategyName
 from planner.control.messages import Move
 from planner.control.params import DEFAULT_PARAMS, ControllerParams
 from planner.navigation.moves import MetamoduleState
@@ -58,7 +59,7 @@ class LatticeWorld(EventWorld[WorldConfig]):
         self,
         recipe: Recipe,
         starts: list[MetamoduleState],
-        strategy: str,
+        strategy: StrategyName,
         grid: OccupancyGrid,
         rng: np.random.Generator,
         config: WorldConfig | None = None,

@@ -12,6 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, TypedDict
 
+from planner.control.force import StrategyName
 from planner.navigation.moves import MetamoduleState
 from planner.worlds.assemble import run_assembly
 from sim.assembly.params import AssemblyPhysics
@@ -65,7 +66,7 @@ class ComparisonJson(TypedDict):
 
 def compare_worlds(
     recipe: Recipe,
-    strategy: str = "reserve",
+    strategy: StrategyName = "reserve",
     seeds: range | list[int] = range(20),
     starts: list[MetamoduleState] | None = None,
     condition: int = 0,

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
-from planner.control.force import STRATEGIES
+from planner.control.force import STRATEGIES, StrategyName
 from planner.control.messages import Message, Move, SeedFilled, SeedTaken
 from planner.control.params import DEFAULT_PARAMS, ControllerParams
 from planner.geometry.configurations import all_steps
@@ -64,7 +64,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         self,
         recipe: Recipe,
         starts: list[MetamoduleState],
-        strategy: str,
+        strategy: StrategyName,
         rng: np.random.Generator,
         physics: AssemblyPhysics | None = None,
         obstacles: CellsLike | None = None,
@@ -380,7 +380,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
 
 def run_mujoco_assembly(
     recipe: Recipe,
-    strategy: str = "reserve",
+    strategy: StrategyName = "reserve",
     seed: int = 0,
     starts: list[MetamoduleState] | None = None,
     condition: int = 0,

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-import cma
 import numpy as np
 
 from sim.locomotion.pso import Evaluate, OptResult
@@ -42,6 +41,8 @@ def cmaes(
     progress: Callable[[int, float], None] | None = None,
 ) -> OptResult:
     """CMA-ES with population ``particles`` for ``iterations`` generations, maximising."""
+    import cma  # here, not at the top: importing it loads matplotlib (1.3 s on two cores)
+
     dim = len(periodic)
     n = dim + (n_joints if len(allowed) > 1 else 0)
     opts = {
@@ -56,7 +57,7 @@ def cmaes(
         "tolflatfitness": 10**9,
     }
     es = cma.CMAEvolutionStrategy(rng.random(n), sigma0, opts)
-    best = OptResult(np.zeros(n_joints, int), np.zeros(dim), -np.inf)
+    best = OptResult(modes=np.zeros(n_joints, int), u=np.zeros(dim), fitness=-np.inf)
     for it in range(iterations):
         z = np.clip(np.array(es.ask()), 0.0, 1.0)
         modes, u = _split(z, n_joints, dim, allowed)
@@ -84,7 +85,7 @@ def random_search(
 ) -> OptResult:
     """Uniform random gaits, ``particles`` per iteration."""
     dim = len(periodic)
-    best = OptResult(np.zeros(n_joints, int), np.zeros(dim), -np.inf)
+    best = OptResult(modes=np.zeros(n_joints, int), u=np.zeros(dim), fitness=-np.inf)
     for it in range(iterations):
         u = rng.random((particles, dim))
         modes = np.array(allowed)[rng.integers(0, len(allowed), (particles, n_joints))]

@@ -13,6 +13,7 @@ to the targets (what the hardware servo does to a target it cannot follow).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import overload
 
 import numpy as np
 
@@ -82,7 +83,7 @@ def cpg_step(
     diff = phi[:, None, :] - phi[:, :, None] - psi
     dphi = 2.0 * np.pi * freq + np.einsum("ij,pj,pij->pi", weights, r, np.sin(diff))
     dr = net.a * (big_r - r)
-    return CPGState(phi + dt * dphi, r + dt * dr)
+    return CPGState(phi=phi + dt * dphi, r=r + dt * dr)
 
 
 def outputs(modes: np.ndarray, state: CPGState, offset: np.ndarray) -> np.ndarray:
@@ -156,7 +157,19 @@ def cpg_program(
 
 def initial_state(p: int, n: int) -> CPGState:
     """Phase 0, amplitude 0 (amplitudes ramp up at rate a)."""
-    return CPGState(np.zeros((p, n)), np.zeros((p, n)))
+    return CPGState(phi=np.zeros((p, n)), r=np.zeros((p, n)))
+
+
+@overload
+def run_segment(
+    prog: CPGProgram, state: CPGState, dt: float, nstep: int, limit: None = None
+) -> tuple[np.ndarray, CPGState]: ...
+
+
+@overload
+def run_segment(
+    prog: CPGProgram, state: CPGState, dt: float, nstep: int, limit: tuple[np.ndarray, np.ndarray]
+) -> tuple[np.ndarray, CPGState, np.ndarray]: ...
 
 
 def run_segment(
@@ -184,6 +197,7 @@ def run_segment(
     base = prog.offset * (1.0 - prog.rot)
     src, dst, psi_dir, gather = prog.src, prog.dst, prog.psi_dir, prog.gather
     osc, rot = prog.osc, prog.rot
+    cur = lim = np.empty(0)  # used only with a limit
     if limit is not None:
         cur = np.array(limit[0], dtype=np.float64)
         lim = np.asarray(limit[1], dtype=np.float64) * dt
@@ -201,8 +215,8 @@ def run_segment(
             phi = phi + dt * omega
         r = r * decay + push
     if limit is not None:
-        return out, CPGState(phi, r), cur
-    return out, CPGState(phi, r)
+        return out, CPGState(phi=phi, r=r), cur
+    return out, CPGState(phi=phi, r=r)
 
 
 def run_cpg(
@@ -224,8 +238,8 @@ def run_cpg(
     prog = cpg_program(net, modes, amplitude, offset, psi_edges)
     p = prog.modes.shape[0]
     state = CPGState(
-        np.zeros((p, net.n)) if phi0 is None else np.array(phi0, dtype=np.float64),
-        np.zeros((p, net.n)) if r0 is None else np.array(r0, dtype=np.float64),
+        phi=np.zeros((p, net.n)) if phi0 is None else np.array(phi0, dtype=np.float64),
+        r=np.zeros((p, net.n)) if r0 is None else np.array(r0, dtype=np.float64),
     )
     return run_segment(prog, state, dt, nstep)[0]
 

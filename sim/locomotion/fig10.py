@@ -14,12 +14,13 @@ import json
 import pathlib
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from sim.locomotion.evaluate import EpisodeSpec
 from sim.locomotion.gait import SETTINGS
-from sim.locomotion.optimize import run_gait
+from sim.locomotion.optimize import GaitRecord, run_gait
 
 ROBOTS: tuple[str, ...] = ("PAR", "PER", "SRS", "SRZ", "quad6")
 BASELINES: tuple[str, ...] = ("cmaes", "random")
@@ -64,15 +65,33 @@ def campaign(
     for r in range(runs):  # run-major: a stopped campaign has every cell at the same depth
         for robot in robots:
             for s in settings:
-                out.append(RunSpec(robot, s, "pso", seed0 + r, particles, iterations, duration))
+                out.append(
+                    RunSpec(
+                        robot=robot,
+                        setting=s,
+                        optimizer="pso",
+                        seed=seed0 + r,
+                        particles=particles,
+                        iterations=iterations,
+                        duration=duration,
+                    )
+                )
             for b in baselines:
                 out.append(
-                    RunSpec(robot, BASELINE_SETTING, b, seed0 + r, particles, iterations, duration)
+                    RunSpec(
+                        robot=robot,
+                        setting=BASELINE_SETTING,
+                        optimizer=b,
+                        seed=seed0 + r,
+                        particles=particles,
+                        iterations=iterations,
+                        duration=duration,
+                    )
                 )
     return out
 
 
-def execute(spec: RunSpec, nthread: int = 2) -> dict:
+def execute(spec: RunSpec, nthread: int = 2) -> GaitRecord:
     """Run one optimisation and return its gait record."""
     return run_gait(
         spec.robot,
@@ -86,7 +105,7 @@ def execute(spec: RunSpec, nthread: int = 2) -> dict:
     )
 
 
-def _save(path: pathlib.Path, record: dict) -> None:
+def _save(path: pathlib.Path, record: GaitRecord) -> None:
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(record, indent=1))
     tmp.replace(path)
@@ -98,12 +117,12 @@ def run_campaign(
     backend: str = "local",
     address: str | None = None,
     nthread: int = 2,
-    on_done: Callable[[RunSpec, dict, bool], None] | None = None,
-) -> dict[str, dict]:
+    on_done: Callable[[RunSpec, GaitRecord, bool], None] | None = None,
+) -> dict[str, GaitRecord]:
     """Run (or load) every run; returns key -> record. ``on_done(spec, record, cached)``."""
     runs_dir = out_dir / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
-    records: dict[str, dict] = {}
+    records: dict[str, GaitRecord] = {}
     todo = []
     for spec in specs:
         path = runs_dir / f"{spec.key}.json"
@@ -125,7 +144,8 @@ def run_campaign(
         if not ray.is_initialized():
             ray.init(address=address, log_to_driver=False)
         task = ray.remote(num_cpus=1)(execute)
-        pending = {task.remote(spec, 1): spec for spec in todo}
+        # ray types a remote function by its required parameters only (nthread has a default)
+        pending = {task.remote(spec, 1): spec for spec in todo}  # pyright: ignore[reportCallIssue]
         while pending:
             done, _ = ray.wait(list(pending), num_returns=1)
             spec = pending.pop(done[0])
@@ -138,8 +158,9 @@ def run_campaign(
     return records
 
 
-def summarise(specs: list[RunSpec], records: dict[str, dict]) -> dict:
-    """Per robot and column: validated means of the runs, their mean and spread (cm/s)."""
+def summarise(specs: list[RunSpec], records: dict[str, GaitRecord]) -> dict[str, Any]:
+    """Per robot and column: validated means of the runs, their mean and spread (cm/s); the
+    JSON object of fig10.json."""
     cells: dict[str, dict[str, dict]] = {}
     for spec in specs:
         rec = records[spec.key]
@@ -180,7 +201,7 @@ def summarise(specs: list[RunSpec], records: dict[str, dict]) -> dict:
     }
 
 
-def write_outputs(out_dir: pathlib.Path, summary: dict) -> None:
+def write_outputs(out_dir: pathlib.Path, summary: dict[str, Any]) -> None:
     """fig10.json, fig10.md (table) and fig10.png (bars with spread) in ``out_dir``."""
     (out_dir / "fig10.json").write_text(json.dumps(summary, indent=1))
     robots = list(summary["cells"])

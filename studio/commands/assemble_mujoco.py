@@ -9,6 +9,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Mapping
+from typing import Any
 
 from studio.cli import UsageError
 from studio.commands.report import print_result
@@ -73,7 +75,7 @@ def run(args: argparse.Namespace, recipe, starts) -> int:
     return print_result(args, result)
 
 
-def _print_summary(summary: dict, as_json: bool) -> None:
+def _print_summary(summary: Mapping[str, Any], as_json: bool) -> None:
     if as_json:
         print(json.dumps(summary))
         return

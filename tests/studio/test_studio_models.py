@@ -12,6 +12,8 @@ from studio.playback.poses import PART_KINDS
 from studio.ui.metamodules import KIND_TURN, part_mesh
 from studio.ui.view_geometry import centred
 
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
 
 @pytest.mark.parametrize("kind", PART_KINDS)
 def test_each_hemisphere_is_b_outer_turned(kind):

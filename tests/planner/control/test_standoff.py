@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import pytest
 
 from planner.control import (
     ControllerParams,
@@ -66,6 +67,7 @@ def _room(n_stools: int) -> list[tuple[int, int, int]]:
     ]
 
 
+@pytest.mark.slow
 def test_the_stand_off_memo_changes_nothing():
     # oracle: the stand-off decisions skipped because their inputs repeat give the same run as
     # recomputing every one of them (and the params do reach the controllers: another listen_s

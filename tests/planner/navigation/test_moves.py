@@ -21,6 +21,8 @@ from planner.navigation.moves import (
 )
 from planner.navigation.occupancy import OccupancyGrid
 
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
 DOWN_ROTS = {end: [r for r in range(24) if (ROTATIONS[r] @ END_FACE[end] == (0, 0, -1)).all()]
              for end in (FOOT, HEAD)}  # fmt: skip
 
@@ -68,6 +70,7 @@ def cluttered_grid():
 _STANDING: dict[str, list] = {}
 
 
+@pytest.mark.slow
 @settings(max_examples=25, deadline=None)
 @given(type_name=st.sampled_from(TYPE_NAMES), pick=st.integers(0, 10**6))
 def test_generator_matches_reference(type_name, pick, cluttered_grid):
@@ -86,6 +89,7 @@ def test_generator_matches_reference(type_name, pick, cluttered_grid):
         assert cluttered_grid.is_connector(np.array([after.cell]), after.fixed_face()[None])[0]
 
 
+@pytest.mark.slow
 def test_no_part_below_floor_or_through_blocks(floor_grid):
     start = standing_states("SRZ", floor_grid)[0]
     moves = generate_moves(start, floor_grid)
@@ -119,6 +123,7 @@ def _floor_successors(type_name, state):
         yield 1 - end, int(ROT_COMPOSE[rot, table.free_rot[end, b]]), tuple(int(v) for v in free[b])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("type_name", TYPE_NAMES)
 def test_ten_cells_any_direction_in_six_steps(type_name):
     """End poses only: 10 cells in any axis direction take 6 steps (docs/conventions.md)."""
@@ -176,6 +181,7 @@ def _random_state(rng: np.random.Generator, type_name: str, grid: OccupancyGrid)
     return s
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None)
 @given(type_name=st.sampled_from(TYPE_NAMES), seed=st.integers(0, 2**32 - 1))
 def test_fast_generator_equals_first_version(type_name, seed):
@@ -215,39 +221,40 @@ def test_fast_generator_equals_first_version(type_name, seed):
 def test_near_equals_cell_lookups(seed):
     """OccupancyGrid.near (kept flat offsets, no clipping inside the box) gives what blocked,
     dock and floor_connector give cell by cell, in the box, on its border and far outside."""
-    from planner.navigation.moves import _rotated_local
+    from planner.navigation.moves import rotated_local
 
     rng = np.random.default_rng(seed)
     grid = _random_grid(rng)
     for _ in range(8):
         rot = int(rng.integers(24))
         cell = rng.integers(grid.lo - 7, grid.lo + grid.shape + 7)
-        cells = _rotated_local(rot) + cell
-        blocked, dock, floor = grid.near(cell, _rotated_local(rot), ("test", rot))
+        cells = rotated_local(rot) + cell
+        blocked, dock, floor = grid.near(cell, rotated_local(rot), ("test", rot))
         assert np.array_equal(blocked, grid.blocked(cells))
         assert np.array_equal(dock, grid.dock(cells))
         assert np.array_equal(floor, grid.floor_connector(cells))
 
 
 def test_durations_from_joint_tables_equal_motion_model():
-    """_rows_from's durations (joint time tables) are motion.duration_s's, float for float."""
+    """rows_from's durations (joint time tables) are motion.duration_s's, float for float."""
     from planner.geometry.configurations import all_steps
     from planner.geometry.motion import duration_s
-    from planner.navigation.moves import _rows_from
+    from planner.navigation.moves import rows_from
 
     steps = all_steps()
     for config in range(0, 1296, 5):
-        got = _rows_from("SRS", HEAD, config)[1]
+        got = rows_from("SRS", HEAD, config)[1]
         assert np.array_equal(got, duration_s(steps[config][None, :], steps))
 
 
+@pytest.mark.slow
 @settings(max_examples=30, deadline=None)
 @given(type_name=st.sampled_from(TYPE_NAMES), seed=st.integers(0, 2**32 - 1))
 def test_fast_map_layer_equals_first_version(type_name, seed):
-    """approach._expand (the approach maps' and floor tables' breadth-first layer, reading the
+    """approach.expand (the approach maps' and floor tables' breadth-first layer, reading the
     cells around each pose once) finds exactly the states its first version found, and marks
     the same poses seen, on random fronts (in, on and off the box) in random worlds."""
-    from planner.navigation.approach import _expand, _reference_expand
+    from planner.navigation.approach import expand, reference_expand
 
     rng = np.random.default_rng(seed)
     grid = _random_grid(rng)
@@ -258,13 +265,13 @@ def test_fast_map_layer_equals_first_version(type_name, seed):
     configs = rng.integers(0, 1296, n)
     seen = rng.random((2, 24, *(int(v) for v in grid.shape))) < 0.3
     mine, first = seen.copy(), seen.copy()
-    got = _expand(type_name, FOOT, rots, cells, configs, grid, mine)
-    want = _reference_expand(type_name, FOOT, rots, cells, configs, grid, first)
+    got = expand(type_name, FOOT, rots, cells, configs, grid, mine)
+    want = reference_expand(type_name, FOOT, rots, cells, configs, grid, first)
     for a, b in zip(got, want, strict=True):
         assert np.array_equal(a, b) and a.dtype == b.dtype
     assert np.array_equal(mine, first)
-    got = _expand(type_name, HEAD, rots, cells, configs, grid, mine)
-    want = _reference_expand(type_name, HEAD, rots, cells, configs, grid, first)
+    got = expand(type_name, HEAD, rots, cells, configs, grid, mine)
+    want = reference_expand(type_name, HEAD, rots, cells, configs, grid, first)
     for a, b in zip(got, want, strict=True):
         assert np.array_equal(a, b) and a.dtype == b.dtype
     assert np.array_equal(mine, first)

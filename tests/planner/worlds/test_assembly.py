@@ -13,6 +13,8 @@ from planner.io.templates import load_template
 from planner.recipes.solver import solve_recipe
 from planner.worlds import default_starts, load_starts, run_assembly
 
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
 
 @pytest.fixture(scope="module")
 def cube_recipe():
@@ -20,6 +22,7 @@ def cube_recipe():
     return solve_recipe(cells, "SRZ", time_limit_s=30.0)
 
 
+@pytest.mark.slow
 def test_same_seed_same_trace(cube_recipe):
     a = run_assembly(cube_recipe, "reserve", seed=3).as_json(with_trace=True)
     b = run_assembly(cube_recipe, "reserve", seed=3).as_json(with_trace=True)
@@ -28,6 +31,7 @@ def test_same_seed_same_trace(cube_recipe):
     assert json.dumps(a) == json.dumps(b)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("strategy", "seed"), [("reserve", 0), ("greedy", 1), ("slope", 2)])
 def test_invariants_hold(cube_recipe, strategy, seed):
     # check=True makes the world assert after every transition: no shared cell, every
@@ -43,6 +47,7 @@ def test_invariants_hold(cube_recipe, strategy, seed):
     assert len(r.moves_per_metamodule) == 4
 
 
+@pytest.mark.slow
 def test_our_strategy_assembles_the_cube(cube_recipe):
     # ours assembles the cube from every seed tried without a collision; the paper's
     # strategies collide several times per run here
@@ -84,7 +89,7 @@ def test_approach_map_chain_is_free_step_by_step(cube_recipe):
 
 def test_approach_order_keeps_a_working_order_and_every_map_reaches_the_floor(cube_recipe):
     from planner.navigation.seeds import approach_map
-    from planner.recipes.build_order import _opens_to_floor, approach_order
+    from planner.recipes.build_order import approach_order, opens_to_floor
 
     ordered = approach_order(cube_recipe)
     cells = np.array(cube_recipe.cells)
@@ -93,7 +98,7 @@ def test_approach_order_keeps_a_working_order_and_every_map_reaches_the_floor(cu
     for k, s in enumerate(ordered.seeds):
         assert s.order == k and s.support < k
         earlier = tuple(c for x in ordered.seeds[:k] for c in x.cells)
-        assert _opens_to_floor(
+        assert opens_to_floor(
             approach_map(ordered.type_name, s.cells, s.foot_face, earlier), lo, hi, s.cells
         )
 
@@ -233,6 +238,7 @@ def _cli(*args):
     )
 
 
+@pytest.mark.slow
 def test_cli_assemble_writes_result_and_trace(tmp_path, cube_recipe):
     from planner.io.formats import recipe_to_json
 
@@ -256,6 +262,7 @@ def test_cli_assemble_writes_result_and_trace(tmp_path, cube_recipe):
     assert len(json.loads(trace.read_text())["trace"]) >= out["moves_total"]
 
 
+@pytest.mark.slow
 def test_cli_assemble_builds_another_cover_when_the_recipe_has_no_order(
     tmp_path, cube_recipe, monkeypatch, capsys
 ):
@@ -280,6 +287,7 @@ def test_cli_assemble_builds_another_cover_when_the_recipe_has_no_order(
     assert frozenset(bad) not in folded and len(folded) == len(cube_recipe.seeds)
 
 
+@pytest.mark.slow
 def test_cli_assemble_rejects_bad_input(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text('{"format": "roombots-recipe", "version": 1}')
@@ -307,6 +315,7 @@ def _room(n_stools: int) -> list[tuple[int, int, int]]:
     ]
 
 
+@pytest.mark.slow
 def test_a_room_of_two_stools_assembles():
     # 8 metamodules: dead-locked at seed 3 before approach_order regrouped a stool's seeds
     recipe = solve_recipe(_room(2), "SRZ", time_limit_s=30.0)

@@ -14,6 +14,8 @@ from studio.core.editor import Symmetry
 from studio.core.library import Library
 from studio.ui.view_geometry import centred
 
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
 
 @pytest.fixture(scope="module")
 def ui(tmp_path_factory):
@@ -72,6 +74,7 @@ def test_clicks_box_and_symmetry(ui):
     ui.session.editor.set_symmetry(None)
 
 
+@pytest.mark.slow
 def test_live_recipe_and_problems(ui):
     ui.session.load_cells("chair", centred(service.load_template("chair")[1], ui.session.bounds))
     _settle(ui)
@@ -142,6 +145,7 @@ def test_library_panel_save_open_rename_delete(ui):
     assert ui.library.list() == []
 
 
+@pytest.mark.slow
 def test_assembly_replay_matches_trace(ui):
     if not service.feature_status()["assembly"]:
         pytest.skip("planner.worlds.assemble is not in this checkout yet")
@@ -214,6 +218,7 @@ def test_mujoco_world_streams_frames(ui):
     ap.replay("Close")
 
 
+@pytest.mark.slow
 def test_gait_job_and_playback(ui):
     gp = ui.gait_panel
     gp.particles.value, gp.iterations.value = 4, 2
