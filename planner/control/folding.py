@@ -12,7 +12,7 @@ from planner.control.knowledge import Knowledge
 from planner.control.messages import Cell, Move, Wait
 from planner.control.transitions import foot_move, turned
 from planner.navigation.moves import MetamoduleState, transition_cloud
-from planner.navigation.seeds import fold_plan
+from planner.navigation.seeds import FoldCache, fold_plan
 
 if TYPE_CHECKING:
     from planner.recipes.solver import Seed
@@ -32,7 +32,7 @@ class Folding:
 
     def __init__(self, knowledge: Knowledge) -> None:
         self.k = knowledge
-        self._caches: dict = {}
+        self._caches: dict[tuple, FoldCache] = {}
 
     def fold(self, order: int, confirm: bool) -> Move | Wait:
         """Fold into the taken seed ``order``, turning first (foot kept) if the direct fold is
@@ -77,7 +77,7 @@ class Folding:
                 cells |= set(cell_tuples(rest.moves.cloud(rest.index)))
         return cells | seed_cells
 
-    def cache(self, foot: Cell) -> dict:
+    def cache(self, foot: Cell) -> FoldCache:
         """fold_plan's cache of turn-in configurations, kept across decisions while the cells
         this metamodule sees blocked around the seed ``foot`` do not change."""
         k = self.k
