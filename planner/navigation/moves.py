@@ -310,7 +310,7 @@ def generate_moves(
     ``grid`` holds what blocks this metamodule (its own cells must not be in it). ``targets``
     restricts the configurations tried; ``require_landing=False`` also accepts moves whose free
     end stays in the air (the final fold into a seed). The same moves, in the same order, as
-    reference_generate_moves (tests/test_moves.py checks it), from one look-up of the cells
+    reference_generate_moves (tests/planner/navigation/test_moves.py checks it), from one look-up of the cells
     around the fixed cell.
     """
     end = start.fixed_end

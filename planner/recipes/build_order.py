@@ -288,7 +288,7 @@ def disassembly_order(
 ) -> Disassembly:
     """A build order found by taking the finished structure apart (assembly by disassembly):
     the seed placed last is one that nothing rests on (support), that has no other seed's cell
-    above one of its cells (recipes_order's rule 4, bottom up) and whose map opens with all the
+    above one of its cells (planner.recipes.order's rule 4, bottom up) and whose map opens with all the
     others in place; take it away and repeat. Taking a seed away frees space for the others
     (and takes only its connectors), so a greedy choice seldom blocks a later one, where
     placing seeds forward can close in a seed still to come (the sofa: seeds whose last free
@@ -343,7 +343,7 @@ def disassembly_order(
 
 def reordered(recipe: Recipe, order: Sequence[int]) -> Recipe:
     """The recipe with its seeds in ``order`` (old indices), renumbered, each arrival one that
-    is valid in the new order (recipes_verify.with_arrivals: a recipe file written from it
+    is valid in the new order (planner.recipes.verify.with_arrivals: a recipe file written from it
     passes the import check)."""
     seeds = recipe.seeds
     if list(order) == list(range(len(seeds))):

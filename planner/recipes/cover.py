@@ -1,6 +1,6 @@
 """Exact cover of a voxel set by supported placements, with OR-Tools CP-SAT.
 
-One boolean per candidate placement (cover_placements.candidates); every cell is covered by
+One boolean per candidate placement (planner.recipes.placements.candidates); every cell is covered by
 exactly one chosen placement. Candidates are already filtered so that each foot faces the floor
 or another cell of the shape, which exact cover then fills. What is left is that support must not
 loop (seed A resting on B resting on A is held up by nothing). Two ways to get that:

@@ -4,7 +4,7 @@ Rules for seed s to be placed next (the placed set P grows one seed at a time):
 
 1. support: s's foot rests on the floor or on a cell of a seed in P (so every stage is connected
    to the floor through feet);
-2. fold-in: s has an arrival (recipes_arrivals) whose head rests on the floor or on P and whose
+2. fold-in: s has an arrival (planner.recipes.arrivals) whose head rests on the floor or on P and whose
    pose and a -> b collision cloud miss P;
 3. way in: that arrival pose lies in free space connected to the open space around the structure
    (a flood fill over the free cells of the structure's bounding box grown by a margin, from the

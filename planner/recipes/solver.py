@@ -1,9 +1,9 @@
 """Automatic seeding recipes: a voxel shape -> ordered, buildable seeds (docs/recipes.md).
 
-solve_recipe checks the shape (recipes_errors), lists the placements of the type that fit
-(cover_placements), finds an exact cover whose support does not loop (cover), then orders the
+solve_recipe checks the shape (planner.recipes.errors), lists the placements of the type that fit
+(planner.recipes.placements), finds an exact cover whose support does not loop (cover), then orders the
 seeds so that every stage stands on the floor and every seed can still be reached and folded into
-(recipes_order). When a cover cannot be ordered it is forbidden and the next cover is tried,
+(planner.recipes.order). When a cover cannot be ordered it is forbidden and the next cover is tried,
 until the time limit.
 """
 
@@ -286,7 +286,7 @@ class Cover(NamedTuple):
 
 class CoverSearch:
     """Recipes of one shape, one cover after another, for a caller that checks more than
-    recipes_order does and forbids what fails (planner.recipes.for_assembly checks the approach
+    planner.recipes.order does and forbids what fails (planner.recipes.for_assembly checks the approach
     maps). The first is solve_recipe's recipe."""
 
     def __init__(self, cells, type_name: str, time_limit_s: float, name: str = "design") -> None:

@@ -3,7 +3,7 @@
 Each seed must be a real placement of the type (its cells, shape and foot face follow from its
 configuration and foot rotation), no cell may be used twice, the foot must rest on the floor or
 on the seed named as support (which comes earlier), and the named arrival must be usable when
-the seed's turn comes (recipes_arrivals, recipes_order): its head on the floor or on an earlier
+the seed's turn comes (planner.recipes.arrivals, planner.recipes.order): its head on the floor or on an earlier
 seed, its pose and fold-in cloud clear of earlier seeds, its pose reachable from open space.
 """
 

@@ -1,6 +1,6 @@
 """How the studio's browser tests and bench launch Debian's headless chromium: one list, here.
 
-Imported by ``tests/test_browser_studio.py`` and ``bench/bench_studio.py`` (never by the studio
+Imported by ``tests/studio/web/test_browser_studio.py`` and ``bench/bench_studio.py`` (never by the studio
 itself, which serves whatever browser a user opens). What was tried beside these flags and not
 kept, with its numbers: docs/studio.md, "Where a software-rendered frame goes".
 """
