@@ -38,10 +38,11 @@ from planner.control.messages import (
 )
 from planner.control.ours.reserve import ReserveStrategy
 from planner.control.paper import PaperStrategy
-from planner.control.params import DEFAULT_PARAMS, ControllerParams
+from planner.control.params import DEFAULT_PARAMS, ControllerParams, with_overrides
 from planner.control.strategy import NoPlan, Strategy
 
 __all__ = [
+    "with_overrides",
     "DEFAULT_PARAMS",
     "OUR_STRATEGY",
     "PAPER_STRATEGIES",

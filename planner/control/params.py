@@ -6,6 +6,9 @@ The defaults are the values every Table I run and golden trace was made with. Fi
 
 from __future__ import annotations
 
+import dataclasses
+import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 
@@ -78,3 +81,38 @@ class ControllerParams:
 
 DEFAULT_PARAMS = ControllerParams()
 """Today's values: what a Controller gets unless it is given others."""
+
+
+def with_overrides(params: ControllerParams, overrides: Iterable[str]) -> ControllerParams:
+    """``params`` with each ``NAME=VALUE`` of ``overrides`` set (the command line's ``--param``).
+
+    Raises ValueError naming the field when a name is unknown or a value is not a finite number
+    of the field's kind (an integer for counts, ``true``/``false`` for switches, not negative)."""
+    fields = {f.name: f for f in dataclasses.fields(ControllerParams)}
+    changes: dict[str, float | int | bool] = {}
+    for item in overrides:
+        name, sep, text = item.partition("=")
+        name, text = name.strip(), text.strip()
+        if not sep or not name:
+            raise ValueError(f"controller parameter {item!r}: write NAME=VALUE")
+        if name not in fields:
+            raise ValueError(
+                f"unknown controller parameter {name!r}; valid: {', '.join(sorted(fields))}"
+            )
+        changes[name] = _parse(name, text, type(getattr(DEFAULT_PARAMS, name)))
+    return dataclasses.replace(params, **changes)
+
+
+def _parse(name: str, text: str, kind: type) -> float | int | bool:
+    if kind is bool:
+        if text.lower() not in ("true", "false"):
+            raise ValueError(f"controller parameter {name}: true or false, got {text!r}")
+        return text.lower() == "true"
+    try:
+        value = int(text) if kind is int else float(text)
+    except ValueError:
+        what = "an integer" if kind is int else "a number"
+        raise ValueError(f"controller parameter {name}: {what}, got {text!r}") from None
+    if not math.isfinite(value) or value < 0:
+        raise ValueError(f"controller parameter {name}: a finite value >= 0, got {text!r}")
+    return value

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, TypedDict
 
 from planner.control.force import StrategyName
+from planner.control.params import DEFAULT_PARAMS, ControllerParams
 from planner.navigation.moves import MetamoduleState
 from planner.worlds.assemble import run_assembly
 from sim.assembly.params import AssemblyPhysics
@@ -72,12 +73,16 @@ def compare_worlds(
     condition: int = 0,
     physics: AssemblyPhysics | None = None,
     progress: Callable[[WorldsRow], None] | None = None,
+    params: ControllerParams = DEFAULT_PARAMS,
 ) -> ComparisonJson:
-    """Run both worlds for each seed; ``progress(row)`` after each."""
+    """Run both worlds for each seed, with the same controller ``params``; ``progress(row)``
+    after each."""
     rows = []
     for seed in seeds:
-        lat = run_assembly(recipe, strategy, seed, starts, condition).as_json()
-        muj = run_mujoco_assembly(recipe, strategy, seed, starts, condition, physics=physics)
+        lat = run_assembly(recipe, strategy, seed, starts, condition, params=params).as_json()
+        muj = run_mujoco_assembly(
+            recipe, strategy, seed, starts, condition, physics=physics, params=params
+        )
         rows.append(WorldsRow(int(seed), lat, muj.as_json()))
         if progress is not None:
             progress(rows[-1])

@@ -17,6 +17,7 @@ import sys
 import numpy as np
 
 from planner.control.force import STRATEGIES
+from planner.control.params import DEFAULT_PARAMS, with_overrides
 from planner.io.formats import FormatError, load_json_file, recipe_from_json
 from planner.worlds.assemble import run_assembly
 from planner.worlds.starts import load_starts
@@ -37,6 +38,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--condition", type=int, default=0, help="shift of the default start rows")
     p.add_argument("--trace", help="write the trace (every transition) to this JSON file")
     p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="set a controller parameter (a ControllerParams field, e.g. handover_s=60); repeatable",
+    )
     assemble_mujoco.add_arguments(p)
     p.set_defaults(func=run)
 
@@ -51,6 +59,10 @@ def load_recipe(path: str):
 
 
 def run(args: argparse.Namespace) -> int:
+    try:
+        args.params = with_overrides(DEFAULT_PARAMS, args.param)
+    except ValueError as exc:
+        raise UsageError(f"--param: {exc}") from exc
     recipe = load_recipe(args.recipe)
     starts = None
     if args.start:
@@ -78,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
                 args.condition,
                 progress=_bar(),
                 reorder=False,
+                params=args.params,
             )
         else:
             return _many(args, recipe, starts)
@@ -128,7 +141,15 @@ def _many(args, recipe, starts) -> int:
     results = []
     for seed in tqdm(range(args.seeds), desc="assemblies", file=sys.stderr, leave=False):
         results.append(
-            run_assembly(recipe, args.strategy, seed, starts, args.condition, reorder=False)
+            run_assembly(
+                recipe,
+                args.strategy,
+                seed,
+                starts,
+                args.condition,
+                reorder=False,
+                params=args.params,
+            )
         )
     ok = np.array([r.success for r in results])
     moves = np.array([r.moves_total for r in results], dtype=float)

@@ -52,6 +52,7 @@ def run(args: argparse.Namespace, recipe, starts) -> int:
                 starts,
                 args.condition,
                 physics,
+                params=args.params,
                 progress=lambda row: print(
                     f"seed {row.seed}: lattice {row.lattice['success']}, mujoco "
                     f"{row.mujoco['success']}",
@@ -69,6 +70,7 @@ def run(args: argparse.Namespace, recipe, starts) -> int:
             physics=physics,
             frame_rate_hz=args.frame_rate,
             frames_path=args.frames,
+            params=args.params,
         )
     except ValueError as exc:
         raise UsageError(str(exc)) from exc

@@ -70,3 +70,33 @@ def test_params_are_frozen_and_reach_the_controller(cube_recipe):
     assert ctl.params is quick
     first, _ = ctl.decide(0.0)
     assert first.seconds == 0.25  # the listening round
+
+
+def test_overrides_set_the_named_fields_and_nothing_else():
+    from planner.control import with_overrides
+
+    got = with_overrides(DEFAULT_PARAMS, ["handover_s=60", "max_turns=3", "standoff_memo=false"])
+    assert got == dataclasses.replace(
+        DEFAULT_PARAMS, handover_s=60.0, max_turns=3, standoff_memo=False
+    )
+    assert isinstance(got.max_turns, int) and isinstance(got.handover_s, float)
+    assert with_overrides(DEFAULT_PARAMS, []) == DEFAULT_PARAMS
+
+
+@pytest.mark.parametrize(
+    ("item", "message"),
+    [
+        ("handover=60", "unknown controller parameter 'handover'; valid: chain_bonus"),
+        ("handover_s", "NAME=VALUE"),
+        ("handover_s=soon", "handover_s: a number, got 'soon'"),
+        ("handover_s=nan", "handover_s: a finite value"),
+        ("handover_s=-1", "handover_s: a finite value >= 0"),
+        ("max_turns=2.5", "max_turns: an integer, got '2.5'"),
+        ("standoff_memo=1", "standoff_memo: true or false"),
+    ],
+)
+def test_a_bad_override_names_the_field(item, message):
+    from planner.control import with_overrides
+
+    with pytest.raises(ValueError, match=message.replace("(", r"\(")):
+        with_overrides(DEFAULT_PARAMS, [item])
