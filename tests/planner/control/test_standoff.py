@@ -17,6 +17,7 @@ from planner.control import (
 from planner.navigation.moves import MetamoduleState
 from planner.recipes.solver import solve_recipe
 from planner.worlds.assemble import run_assembly
+from tests.rooms import stool_row
 
 
 def _leader() -> Status:
@@ -56,23 +57,12 @@ def test_a_metamodule_without_priority_inside_the_stand_off_steps_farther_out(
     assert np.linalg.norm(np.subtract(decision.after.cell, seed.foot)) > here
 
 
-def _room(n_stools: int) -> list[tuple[int, int, int]]:
-    """Cube stools (Table I's goal) in a row along x, 4 cells apart."""
-    return [
-        (cx * 8 + i, j, k)
-        for cx in range(n_stools)
-        for i in range(4)
-        for j in range(2)
-        for k in range(2)
-    ]
-
-
 @pytest.mark.slow
 def test_the_stand_off_memo_changes_nothing():
     # oracle: the stand-off decisions skipped because their inputs repeat give the same run as
     # recomputing every one of them (and the params do reach the controllers: another listen_s
     # gives another run)
-    recipe = solve_recipe(_room(2), "SRZ", time_limit_s=30.0)
+    recipe = solve_recipe(stool_row(2), "SRZ", time_limit_s=30.0)
     fast = run_assembly(recipe, "reserve", seed=1)
     slow = dataclasses.replace(ControllerParams(), standoff_memo=False)
     slower = run_assembly(recipe, "reserve", seed=1, params=slow)

@@ -10,6 +10,7 @@ import pytest
 from planner.io.templates import load_template
 from planner.recipes.solver import solve_recipe
 from planner.worlds import default_starts, load_starts, run_assembly
+from tests.rooms import stool_row
 
 pytestmark = pytest.mark.usefixtures("cloud_tables")
 
@@ -112,20 +113,9 @@ def test_on_transition_streams_the_trace_in_order(cube_recipe):
     assert len(seen) >= r.moves_total
 
 
-def _room(n_stools: int) -> list[tuple[int, int, int]]:
-    """Cube stools (Table I's goal) in a row along x, 4 cells apart."""
-    return [
-        (cx * 8 + i, j, k)
-        for cx in range(n_stools)
-        for i in range(4)
-        for j in range(2)
-        for k in range(2)
-    ]
-
-
 @pytest.mark.slow
 def test_a_room_of_two_stools_assembles():
     # 8 metamodules: dead-locked at seed 3 before approach_order regrouped a stool's seeds
-    recipe = solve_recipe(_room(2), "SRZ", time_limit_s=30.0)
+    recipe = solve_recipe(stool_row(2), "SRZ", time_limit_s=30.0)
     r = run_assembly(recipe, "reserve", seed=0)
     assert r.success and r.collisions == 0, r.deadlock
