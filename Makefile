@@ -33,7 +33,7 @@ bench: venv
 lint: venv
 	$(PY) -m ruff check .
 	$(PY) -m ruff format --check .
-	$(VENV)/bin/pyright
+	$(VENV)/bin/pyright --threads
 
 format: venv
 	$(PY) -m ruff format .

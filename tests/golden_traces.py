@@ -1,9 +1,14 @@
 """Golden traces: the transitions of a fixed set of assemblies, kept as files so that a change
 meant to leave behaviour alone can prove it did.
 
-``python -m tests.golden_traces`` rewrites the files (only after a change that is meant to alter
-behaviour; say so in the commit). A case is a stored recipe (so the recipe solver's own changes
-do not show here), a world, a strategy and a seed.
+A case is a stored recipe (so the recipe solver's own changes do not show here), a world, a
+strategy and a seed. ``make test`` checks LATTICE_CASES and MUJOCO_CASES (tests/test_golden_traces.py);
+EXTENDED_CASES are two more templates whose approach maps cost about 90 s to build in a fresh
+cache, so they are checked by hand before a refactor of the assembly path lands:
+
+    python -m tests.golden_traces            # check every case, extended ones included
+    python -m tests.golden_traces --write    # rewrite every file (only after a change meant to
+                                             # alter behaviour; say so in the commit)
 """
 
 from __future__ import annotations
@@ -19,8 +24,10 @@ LATTICE_CASES = [
     ("cube16", "SRZ", "greedy", 1),
     ("cube16", "PAR", "slope", 2),
     ("cube16", "SRS", "step", 0),
-    ("stool", "SRS", "reserve", 0),
     ("chair", "SRZ", "reserve", 3),
+]
+EXTENDED_CASES = [
+    ("stool", "SRS", "reserve", 0),
     ("bench", "PER", "reserve", 1),
 ]
 MUJOCO_CASES = [
@@ -88,14 +95,32 @@ def normalised(obj: dict) -> dict:
     return json.loads(json.dumps(obj))
 
 
-def main(argv: list[str]) -> None:
-    worlds = argv or ["lattice", "mujoco"]
-    for world in worlds:
-        for case in LATTICE_CASES if world == "lattice" else MUJOCO_CASES:
-            path = GOLDEN / f"{case_name(world, *case)}.json"
+def cases() -> list[tuple[str, tuple]]:
+    """Every (world, case), extended ones included."""
+    lattice = [("lattice", c) for c in LATTICE_CASES + EXTENDED_CASES]
+    return lattice + [("mujoco", c) for c in MUJOCO_CASES]
+
+
+def differs(world: str, case: tuple) -> list[str]:
+    """What of a case's result, trace or events is not as stored (empty when identical)."""
+    got, want = normalised(compute(world, case)), load(world, case)
+    return [key for key in ("result", "trace", "events") if got.get(key) != want.get(key)]
+
+
+def main(argv: list[str]) -> int:
+    write = "--write" in argv
+    bad = 0
+    for world, case in cases():
+        path = GOLDEN / f"{case_name(world, *case)}.json"
+        if write:
             path.write_text(json.dumps(compute(world, case), separators=(",", ":")) + "\n")
             print(path.name, path.stat().st_size, "bytes")
+            continue
+        diff = differs(world, case)
+        bad += bool(diff)
+        print(f"{path.name}: {'differs in ' + ', '.join(diff) if diff else 'identical'}")
+    return 1 if bad else 0
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    sys.exit(main(sys.argv[1:]))

@@ -100,3 +100,16 @@ def test_a_bad_override_names_the_field(item, message):
 
     with pytest.raises(ValueError, match=message.replace("(", r"\(")):
         with_overrides(DEFAULT_PARAMS, [item])
+
+
+@pytest.mark.slow
+@pytest.mark.usefixtures("cloud_tables")
+def test_run_assembly_hands_the_params_to_every_controller(cube_recipe):
+    from planner.worlds import run_assembly
+
+    base = run_assembly(cube_recipe, "reserve", seed=0)
+    other = run_assembly(
+        cube_recipe, "reserve", seed=0, params=dataclasses.replace(DEFAULT_PARAMS, listen_s=3.0)
+    )
+    assert [t.as_json() for t in base.trace] != [t.as_json() for t in other.trace]
+    assert run_assembly(cube_recipe, "reserve", seed=0, params=DEFAULT_PARAMS).trace == base.trace

@@ -60,12 +60,9 @@ def test_a_metamodule_without_priority_inside_the_stand_off_steps_farther_out(
 @pytest.mark.slow
 def test_the_stand_off_memo_changes_nothing():
     # oracle: the stand-off decisions skipped because their inputs repeat give the same run as
-    # recomputing every one of them (and the params do reach the controllers: another listen_s
-    # gives another run)
+    # recomputing every one of them
     recipe = solve_recipe(stool_row(2), "SRZ", time_limit_s=30.0)
     fast = run_assembly(recipe, "reserve", seed=1)
     slow = dataclasses.replace(ControllerParams(), standoff_memo=False)
     slower = run_assembly(recipe, "reserve", seed=1, params=slow)
     assert [t.as_json() for t in fast.trace] == [t.as_json() for t in slower.trace]
-    other = run_assembly(recipe, "reserve", seed=1, params=dataclasses.replace(slow, listen_s=3.0))
-    assert [t.as_json() for t in fast.trace] != [t.as_json() for t in other.trace]
