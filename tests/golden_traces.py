@@ -52,16 +52,20 @@ def _recipe(template: str, type_name: str):
     return recipe_from_json(load_json_file(path))
 
 
+def _transitions(trace: list) -> list[list]:
+    """What the golden files keep of each TransitionRecord: who, what, from where, when."""
+    return [
+        [t.metamodule, t.kind, t.target, t.start, t.t_start, t.t_end, t.collided] for t in trace
+    ]
+
+
 def lattice_trace(template: str, type_name: str, strategy: str, seed: int) -> dict:
     from planner.worlds.assemble import run_assembly
 
     r = run_assembly(_recipe(template, type_name), strategy, seed=seed)
     return {
         "result": {k: v for k, v in r.as_json().items() if k != "wall_time_s"},
-        "trace": [
-            [t.metamodule, t.kind, t.target, t.start, t.t_start, t.t_end, t.collided]
-            for t in r.trace
-        ],
+        "trace": _transitions(r.trace),
     }
 
 
@@ -74,10 +78,7 @@ def mujoco_trace(template: str, type_name: str, strategy: str, seed: int) -> dic
         out.pop(k, None)
     return {
         "result": out,
-        "trace": [
-            [t.metamodule, t.kind, t.target, t.start, t.t_start, t.t_end, t.collided]
-            for t in r.trace
-        ],
+        "trace": _transitions(r.trace),
         "events": r.events,
     }
 
