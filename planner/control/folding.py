@@ -43,7 +43,7 @@ class Folding:
         if plan is None:
             return Wait(k.params.retry_s, f"cannot fold into seed {order}: cloud blocked")
         moves, i, final = plan
-        if moves is None or i is None:  # arrived folded: done on the spot
+        if moves is None:  # arrived folded: done on the spot
             return Move(k.state.config, "fold", k.state.cells(), 0.0, k.state, np.zeros(3), False)
         return foot_move(k.state, moves, i, fold=final, confirm=confirm)
 
@@ -68,12 +68,12 @@ class Folding:
         if plan is None:
             return seed_cells
         moves, i, final = plan
-        if moves is None or i is None:
+        if moves is None:
             return seed_cells
         cells = set(cell_tuples(moves.cloud(i)))
         if not final:
             rest = fold_plan(turned(k.state, int(moves.target[i])), k.view, targets)
-            if rest is not None and rest.moves is not None and rest.index is not None:
+            if rest is not None and rest.moves is not None:
                 cells |= set(cell_tuples(rest.moves.cloud(rest.index)))
         return cells | seed_cells
 

@@ -59,7 +59,7 @@ class _Search:
             plan = fold_plan(q, self.k.view, self.poses[(q.fixed_end, q.rot)], self.cache)
             if plan is None:
                 return None
-            if plan.moves is None or plan.index is None:
+            if plan.moves is None:
                 return []
             return [plan.moves.cloud(plan.index)]
         if self.budget <= 0:

@@ -52,8 +52,8 @@ class FoldPlan(NamedTuple):
 
     moves: Moves | None
     """The moves from where the metamodule stands; None when it already stands folded."""
-    index: int | None
-    """Which of them to take."""
+    index: int
+    """Which of them to take (0, unused, when ``moves`` is None)."""
     final: bool
     """Whether that move is the fold itself (else a turn into a configuration that folds)."""
 
@@ -72,7 +72,7 @@ def fold_plan(
     """How to fold a metamodule standing on a seed's connector into one of ``targets``.
 
     Returns (moves, index, final): move ``index`` of ``moves`` either is the fold (final) or a
-    turn, foot kept, into a configuration from which the fold's cloud is free; (None, None,
+    turn, foot kept, into a configuration from which the fold's cloud is free; (None, 0,
     True) when the metamodule already stands in one of ``targets``. Clouds are
     symmetric, so the configurations that fold into b are those reachable from b (``cache``
     keeps those per folded state while ``grid`` does not change). None when no fold of at most
@@ -81,7 +81,7 @@ def fold_plan(
     targets = np.asarray(targets, dtype=np.int64)
     if state.config in targets:
         # it arrived in the seed's configuration: nothing to fold
-        return FoldPlan(moves=None, index=None, final=True)
+        return FoldPlan(moves=None, index=0, final=True)
     direct = generate_moves(state, grid, targets=targets, require_landing=False)
     if len(direct):
         return FoldPlan(moves=direct, index=0, final=True)
