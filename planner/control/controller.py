@@ -25,6 +25,7 @@ from planner.control.folding import Folding
 from planner.control.force import OUR_STRATEGY, STRATEGIES, StrategyName
 from planner.control.hearing import Hearing
 from planner.control.knowledge import Knowledge, SeedMaps
+from planner.control.leaving import Leave
 from planner.control.local_plan import LocalPlanner
 from planner.control.messages import (
     Cell,
@@ -32,6 +33,7 @@ from planner.control.messages import (
     Decided,
     Message,
     Move,
+    Parked,
     SeedFilled,
     SeedTaken,
     Status,
@@ -41,6 +43,8 @@ from planner.control.ours.reserve import ReserveStrategy
 from planner.control.ours.standoff import StandOff
 from planner.control.paper import PaperStrategy
 from planner.control.params import DEFAULT_PARAMS, ControllerParams
+from planner.control.parking import park_step
+from planner.control.roles import Plan
 from planner.control.strategy import Strategy
 from planner.control.transitions import step_move
 from planner.navigation.moves import MetamoduleState
@@ -71,11 +75,12 @@ class Controller:
         static: OccupancyGrid,
         rng: np.random.Generator,
         params: ControllerParams = DEFAULT_PARAMS,
+        plan: Plan | None = None,
     ) -> None:
         if strategy not in STRATEGIES:
             raise ValueError(f"unknown strategy {strategy!r}; valid: {', '.join(STRATEGIES)}")
         self.params = params
-        self.knowledge = Knowledge(mm_id, state, recipe, static, rng, params)
+        self.knowledge = Knowledge(mm_id, state, recipe, static, rng, params, plan)
         self.folding = Folding(self.knowledge)
         self.local = LocalPlanner(self.knowledge)
         self.strategy = make_strategy(strategy, self.knowledge, self.folding, self.local)
@@ -86,6 +91,19 @@ class Controller:
         """What it did last, moving or waiting (for a dead-lock report)."""
         self.last_decide = -np.inf
         """When it last decided (s)."""
+        role = self.hearing.role
+        if role.built is not None:  # a reshape keeps it where it is: furniture from the start
+            self.seed, self.done, self.last_reason = role.built, True, "built"
+        self.leave = Leave(self.knowledge, role.leave, role.turn) if role.leave else None
+        """A reshape's way off the structure for it (None: it is not leaving)."""
+        self.park = role.park
+        """Its storage slot when no seed is left for it (None: it stays where it is)."""
+        self.parked = False
+
+    @property
+    def idle(self) -> bool:
+        """Nothing left to do: folded into the furniture, or parked in storage."""
+        return self.done or self.parked
 
     @property
     def id(self) -> int:
@@ -145,7 +163,7 @@ class Controller:
     # ---------------------------------------------------------------- deciding
     def decide(self, now: float) -> Decided:
         """What to do now, and what to broadcast before doing it."""
-        if self.done:
+        if self.idle:
             return Decided(Wait(np.inf, "done"), [])
         k = self.knowledge
         neighbours = self.neighbours(now)
@@ -180,12 +198,14 @@ class Controller:
         k, p, rules = self.knowledge, self.params, self.strategy
         if self.seed is not None:
             return self.folding.fold(self.seed, rules.confirms)
+        if self.leave is not None and self.leave.active:
+            return self.leave.decide(now, out, rules.confirms)
         first = rules.first_look()
         if first is not None:
             return first
         target = self.hearing.active_seed()
         if target is None:
-            return Wait(p.retry_s, "no seed left")
+            return self._no_seed(now, out)
         clear = self.hearing.clear_cells() | rules.asked_to_clear(target, now)
         if k.own_cells() & clear:
             return evacuate(k, clear, target, rules.looks_ahead_evacuating, rules.confirms)
@@ -224,6 +244,17 @@ class Controller:
             if wait is not None:
                 return wait
         return self._pick(c, now)
+
+    def _no_seed(self, now: float, out: list[Message]) -> Move | Wait:
+        """No seed left for it: to its storage slot, if it has one."""
+        if self.park is None:
+            return Wait(self.params.retry_s, "no seed left")
+        step = park_step(self.knowledge, self.park, self.strategy.confirms)
+        if step is not None:
+            return step
+        self.parked = True
+        out.append(Parked(self.id, now, cell_tuples(self.state.cells())))
+        return Wait(np.inf, "parked in storage")
 
     def _on_connector(
         self, target: int, poses: dict, now: float, out: list[Message]
@@ -338,6 +369,8 @@ class Controller:
             k.visits[key] = k.visits.get(key, 0) + 1
         k.state = move.after
         k.last_step = now
+        if self.leave is not None:
+            out.extend(self.leave.moved(move, now))
         if move.fold and self.seed is not None:
             self.done = True
             out.append(SeedFilled(k.id, now, self.seed, cell_tuples(k.state.cells())))

@@ -3,6 +3,7 @@ the seeds taken and filled (docs/assembly.md, "What the controller does")."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -11,14 +12,18 @@ from planner.control.cells import cell_distance
 from planner.control.force import RANGE_CELLS
 from planner.control.messages import (
     Cell,
+    Leaving,
+    Left,
     MakeWay,
     Message,
+    Parked,
     Release,
     Reserve,
     SeedFilled,
     SeedTaken,
     Status,
 )
+from planner.control.roles import Plan, Role
 from planner.navigation.occupancy import OccupancyGrid
 
 if TYPE_CHECKING:
@@ -28,7 +33,14 @@ if TYPE_CHECKING:
 class Hearing:
     """The messages one metamodule has taken in, kept as what they say."""
 
-    def __init__(self, mm_id: int, recipe: Recipe, view: OccupancyGrid) -> None:
+    def __init__(
+        self,
+        mm_id: int,
+        recipe: Recipe,
+        view: OccupancyGrid,
+        plan: Plan | None = None,
+        locate: Callable[[], Cell] | None = None,
+    ) -> None:
         self.id = mm_id
         self.view = view
         """The metamodule's view of the environment: a filled seed's cells are added to it."""
@@ -45,6 +57,29 @@ class Hearing:
         """Ours: the last MakeWay heard from each sender."""
         self._seeds = recipe.seeds
         self._orders = sorted(s.order for s in recipe.seeds)
+        self._groups = recipe.groups
+        self.role = Role() if plan is None else plan.roles[mm_id]
+        self.claims: dict[int, int] = {} if plan is None else plan.claims
+        """Seed order -> the metamodule the plan gives it to (dropped when that one is dead)."""
+        self.gate = 0 if plan is None else plan.leavers
+        """The new seeds activate once this many metamodules were heard leaving."""
+        self.left: set[int] = set()
+        """The metamodules heard leaving the structure."""
+        self.locate = locate
+        """Where this metamodule's fixed end is (for the nearest of several pieces' seeds)."""
+        self.target: int | None = None
+        """The seed chosen among several pieces' (kept until it is taken)."""
+        self._plain = not self._groups and not self.claims
+        self._prebuilt: set[int] = set()
+        if plan is not None:
+            self._prebuilt = set(plan.built)
+            for order, who in plan.built.items():
+                self.taken[order] = who
+                self.filled.add(order)
+                view.add(np.array(recipe.seeds[order].cells), dockable=True)
+            for role in plan.roles:
+                if role.leave:  # part of the structure until it starts to leave
+                    view.add(role.leave[0].cells(), dockable=True)
 
     def take_in(self, msg: Message, now: float) -> float | None:
         """Keep what ``msg`` says. For another metamodule's status: when that one was heard
@@ -70,6 +105,13 @@ class Hearing:
             self.reserved.pop(msg.sender, None)
         elif isinstance(msg, MakeWay) and msg.sender != self.id:
             self.make_way[msg.sender] = msg
+        elif isinstance(msg, Leaving):
+            self.view.remove(np.array(msg.cells, dtype=np.int64), dockable=True)
+        elif isinstance(msg, Left):
+            self.left.add(msg.sender)
+        elif isinstance(msg, Parked) and msg.sender != self.id:
+            self.view.add(np.array(msg.cells, dtype=np.int64), dockable=False)
+            self.heard.pop(msg.sender, None)
         return None
 
     def neighbours(self, now: float, oldest: float, foot: Cell) -> list[Status]:
@@ -84,17 +126,60 @@ class Hearing:
         return set().union(*self.clear.values()) if self.clear else set()
 
     def active_seed(self) -> int | None:
-        """The lowest-order seed nobody has taken."""
+        """The lowest-order seed nobody has taken; in a room or a reshape, the seed chosen
+        among the pieces' next seeds (``_choose``)."""
+        if self._plain:
+            for s in self._seeds:
+                if s.order not in self.taken:
+                    return s.order
+            return None
+        if self.target is None or self.target in self.taken or self._claimed(self.target):
+            self.target = self._choose()
+        return self.target
+
+    def _claimed(self, order: int) -> bool:
+        """The plan gives seed ``order`` to another metamodule."""
+        who = self.claims.get(order)
+        return who is not None and who != self.id
+
+    def heads(self) -> list[int]:
+        """Each piece's lowest-order seed that nobody has taken nor is given to another."""
+        out: dict[int, int] = {}
         for s in self._seeds:
-            if s.order not in self.taken:
-                return s.order
-        return None
+            g = self._groups[s.order] if self._groups else 0
+            if g not in out and s.order not in self.taken and not self._claimed(s.order):
+                out[g] = s.order
+        return sorted(out.values())
+
+    def _choose(self) -> int | None:
+        """Its own claim; else its home piece's next seed; else the nearest next seed of a
+        piece, one that is ready first."""
+        claim = self.role.claim
+        if claim is not None and claim not in self.taken:
+            return claim
+        heads = self.heads()
+        if not heads:
+            return None
+        home = self.role.home
+        if home is not None and self._groups:
+            mine = [h for h in heads if self._groups[h] == home]
+            if mine:
+                return mine[0]
+        ready = [h for h in heads if self.seed_ready(h)] or heads
+        if self.locate is None or len(ready) == 1:
+            return ready[0]
+        here = self.locate()
+        return min(ready, key=lambda h: (cell_distance(self._seeds[h].foot, here), h))
 
     def seed_ready(self, order: int) -> bool:
-        """Seeds activate in recipe order: every earlier seed must be filled."""
+        """Seeds activate in recipe order: every earlier seed must be filled (of the same
+        piece, in a room); after a reshape's leavers have all left."""
+        if self.gate and len(self.left) < self.gate and order not in self._prebuilt:
+            return False
+        group = self._groups[order] if self._groups else None
         for o in self._orders:
             if o >= order:
                 return True
-            if o not in self.filled:
+            if o not in self.filled and (group is None or self._groups[o] == group):
                 return False
         return True

@@ -10,10 +10,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from planner.control.cells import DeadEnd, Pose, cell_distance, cell_tuples
+from planner.control.cells import DeadEnd, Pose, as_cell, cell_distance, cell_tuples
 from planner.control.hearing import Hearing
 from planner.control.messages import Cell
 from planner.control.params import ControllerParams
+from planner.control.roles import Plan
 from planner.navigation.moves import MetamoduleState
 from planner.navigation.occupancy import OccupancyGrid
 from planner.navigation.seeds import approach_map, approach_states, foldable_poses
@@ -36,7 +37,14 @@ class SeedMaps:
     def earlier_cells(self, order: int) -> tuple[Cell, ...]:
         """Cells of the seeds before seed ``order`` in the recipe (the key of its maps)."""
         if order not in self._earlier:
-            self._earlier[order] = tuple(c for s in self.recipe.seeds[:order] for c in s.cells)
+            seeds, groups = self.recipe.seeds, self.recipe.groups
+            # a room's pieces are built each on its own: a map knows its own piece's seeds
+            self._earlier[order] = tuple(
+                c
+                for s in seeds[:order]
+                if not groups or groups[s.order] == groups[order]
+                for c in s.cells
+            )
         return self._earlier[order]
 
     def approach_map(self, order: int) -> dict[Pose, int]:
@@ -73,6 +81,7 @@ class Knowledge:
         static: OccupancyGrid,
         rng: np.random.Generator,
         params: ControllerParams,
+        plan: Plan | None = None,
     ) -> None:
         self.id = mm_id
         self.state = state
@@ -84,7 +93,7 @@ class Knowledge:
         self.view.count[:] = static.count
         self.view.dockable[:] = static.dockable
         self.view.floor[:] = static.floor
-        self.hearing = Hearing(mm_id, recipe, self.view)
+        self.hearing = Hearing(mm_id, recipe, self.view, plan, lambda: as_cell(self.state.cell))
         self.seeds = SeedMaps(recipe)
         self.blocking = np.zeros((0, 3), dtype=np.int64)
         """Cells of the neighbours (and ours: their reservations) the decision under way added

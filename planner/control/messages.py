@@ -83,7 +83,36 @@ class MakeWay:
     key: float
 
 
-Message = Status | SeedTaken | SeedFilled | Reserve | Release | MakeWay
+@dataclass(frozen=True)
+class Leaving:
+    """Adaptive furniture: the sender, folded into the structure, starts to leave it: its
+    ``cells`` are no longer the structure's (heard by everyone, as seed news is)."""
+
+    sender: int
+    time: float
+    cells: tuple[Cell, ...]
+
+
+@dataclass(frozen=True)
+class Left:
+    """Adaptive furniture: the sender has left the structure and stands on the floor clear of
+    it (heard by everyone)."""
+
+    sender: int
+    time: float
+
+
+@dataclass(frozen=True)
+class Parked:
+    """Adaptive furniture: the sender, with no seed left for it, stands in its storage slot
+    in ``cells`` for good (heard by everyone: an obstacle from now on)."""
+
+    sender: int
+    time: float
+    cells: tuple[Cell, ...]
+
+
+Message = Status | SeedTaken | SeedFilled | Reserve | Release | MakeWay | Leaving | Left | Parked
 
 
 @dataclass(frozen=True)

@@ -88,6 +88,9 @@ class Recipe:
     seeds: tuple[Seed, ...]
     solve_time_s: float = 0.0
     solver: str = "cp-sat"
+    groups: tuple[int, ...] = ()
+    """A room's recipe (planner.adaptive): the piece each seed belongs to, by seed order. The
+    pieces are built at the same time, each in its own order; empty: one piece."""
 
     @property
     def cells(self) -> list[Cell]:

@@ -9,6 +9,7 @@ import numpy as np
 
 from planner.control.force import STRATEGIES, StrategyName
 from planner.control.params import DEFAULT_PARAMS, ControllerParams
+from planner.control.roles import Plan
 from planner.navigation.moves import MetamoduleState
 from planner.recipes.build_order import approach_order
 from planner.worlds.grid import CellsLike, world_grid
@@ -33,12 +34,16 @@ def run_assembly(
     on_transition: Callable[[TransitionRecord], None] | None = None,
     reorder: bool = True,
     params: ControllerParams = DEFAULT_PARAMS,
+    plan: Plan | None = None,
+    floor: tuple[int, int, int, int] | None = None,
 ) -> AssemblyResult:
     """Assemble ``recipe`` in the lattice world; same inputs and seed give the same result.
 
     ``on_transition(record)`` is called with every TransitionRecord as it is computed.
     ``reorder``: build in approach_order(recipe) (seeds filled in that order). ``params``: the
-    controllers' parameters (docs/architecture.md, "How to change a controller parameter")."""
+    controllers' parameters (docs/architecture.md, "How to change a controller parameter").
+    ``plan``: a room's or a reshape's roles, one per start (planner.adaptive); ``floor`` (i0,
+    j0, i1, j1): the connector floor, else the whole world box."""
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; valid: {', '.join(STRATEGIES)}")
     if reorder:
@@ -48,10 +53,10 @@ def run_assembly(
         raise ValueError(
             f"{len(recipe.seeds)} seeds need at least as many metamodules, got {len(starts)}"
         )
-    grid = world_grid(recipe, starts, obstacles)
+    grid = world_grid(recipe, starts, obstacles, floor)
     config = WorldConfig() if config is None else config
     rng = np.random.default_rng(seed)
-    world = LatticeWorld(recipe, starts, strategy, grid, rng, config, check, params)
+    world = LatticeWorld(recipe, starts, strategy, grid, rng, config, check, params, plan)
     return world.run(progress, on_transition)
 
 

@@ -25,8 +25,9 @@ import numpy as np
 
 from planner.control.controller import Controller
 from planner.control.force import StrategyName
-from planner.control.messages import Message, Move, Wait
+from planner.control.messages import Leaving, Left, Message, Move, Parked, Wait
 from planner.control.params import DEFAULT_PARAMS, ControllerParams
+from planner.control.roles import Plan
 from planner.navigation.moves import MetamoduleState
 from planner.navigation.occupancy import OccupancyGrid
 from planner.worlds.reach import hearers, reach_cells, squared_distances
@@ -92,8 +93,11 @@ class EventWorld(ABC, Generic[Timing]):
         rng: np.random.Generator,
         timing: Timing,
         params: ControllerParams = DEFAULT_PARAMS,
+        plan: Plan | None = None,
     ) -> None:
         self.recipe = recipe
+        self.plan = plan
+        """A room's or a reshape's roles (planner.control.roles); None for a plain assembly."""
         self.grid = grid
         """The ground truth: obstacles, the connector floor and the placed metamodules."""
         self.rng = rng
@@ -104,7 +108,7 @@ class EventWorld(ABC, Generic[Timing]):
         """After a stopped or withdrawn move, a metamodule decides again this much later (s)."""
         child = rng.spawn(len(starts))
         self.ctl = [
-            Controller(i, s, recipe, strategy, grid, child[i], params=params)
+            Controller(i, s, recipe, strategy, grid, child[i], params=params, plan=plan)
             for i, s in enumerate(starts)
         ]
         self.queue: list[Event] = []
@@ -122,6 +126,10 @@ class EventWorld(ABC, Generic[Timing]):
         self.last_progress = 0.0
         """When a seed was last filled (or, in the MuJoCo world, taken: MujocoWorld._sent)."""
         self.starts = [state_json(s) for s in starts]
+        self._in_place: set[int] = set()
+        """Metamodules that start as part of the structure (a reshape's kept and leaving)."""
+        if plan is not None:
+            self._place_structure(plan)
         self._check_start()
 
     # ------------------------------------------------------------------ the world's part
@@ -138,6 +146,18 @@ class EventWorld(ABC, Generic[Timing]):
         """``sender`` broadcasts ``msg`` (before it is delivered): a world may note it."""
 
     # ------------------------------------------------------------------ set-up
+    def _place_structure(self, plan: Plan) -> None:
+        """A reshape's furniture stands at the start: the kept metamodules fill their seeds,
+        the leaving ones are part of it until they start to leave."""
+        for order, i in sorted(plan.built.items()):
+            self.grid.add(self.ctl[i].state.cells(), dockable=True)
+            self.filled.append(order)
+            self._in_place.add(i)
+        for i, role in enumerate(plan.roles):
+            if role.leave:
+                self.grid.add(self.ctl[i].state.cells(), dockable=True)
+                self._in_place.add(i)
+
     def _check_start(self) -> None:
         seen: dict[tuple[int, ...], int] = {}
         for i, c in enumerate(self.ctl):
@@ -146,11 +166,13 @@ class EventWorld(ABC, Generic[Timing]):
                     raise ValueError(
                         f"metamodules {seen[cell]} and {i} both start in cell {list(cell)}"
                     )
-                if self.grid.blocked(np.array([cell]))[0]:
+                if i not in self._in_place and self.grid.blocked(np.array([cell]))[0]:
                     raise ValueError(f"metamodule {i} starts in blocked cell {list(cell)}")
                 seen[cell] = i
         for i, c in enumerate(self.ctl):
             s = c.state
+            if i in self._in_place:
+                continue
             if not self.grid.is_connector(np.array([s.cell]), s.fixed_face()[None])[0]:
                 raise ValueError(f"metamodule {i} does not start on a connector at {list(s.cell)}")
 
@@ -190,8 +212,16 @@ class EventWorld(ABC, Generic[Timing]):
         t = self.now + self.cfg.latency_s
         for msg in msgs:
             self._sent(sender, msg)
+            self._structure_news(msg)
             for j in hearers(d2, reach_cells(msg)):
                 self._push(t, "deliver", j, msg)
+
+    def _structure_news(self, msg: Message) -> None:
+        """A leaver's cells leave the structure; leaving and parking are progress."""
+        if isinstance(msg, Leaving):
+            self.grid.remove(np.array(msg.cells, dtype=np.int64), dockable=True)
+        elif isinstance(msg, (Left, Parked)):
+            self.last_progress = self.now
 
     def _wake(self, j: int, msg: Message) -> None:
         """A seed was taken or filled: a sleeping metamodule decides again soon."""
@@ -205,7 +235,7 @@ class EventWorld(ABC, Generic[Timing]):
 
     def _decide(self, i: int) -> None:
         c = self.ctl[i]
-        if c.done:
+        if c.idle:
             return
         decision, msgs = c.decide(self.now)
         self._broadcast(i, msgs)
@@ -285,7 +315,7 @@ class EventWorld(ABC, Generic[Timing]):
         """Who waits for what, by the controllers' last reasons."""
         waiting: dict[str, list[int]] = {}
         for i, c in enumerate(self.ctl):
-            if not c.done:
+            if not c.idle:
                 waiting.setdefault(c.last_reason, []).append(i)
         parts = [f"{', '.join(map(str, ids))}: {why}" for why, ids in waiting.items()]
         return (
@@ -303,6 +333,17 @@ class EventWorld(ABC, Generic[Timing]):
     @property
     def all_filled(self) -> bool:
         return len(self.filled) == len(self.recipe.seeds)
+
+    @property
+    def finished(self) -> bool:
+        """Every seed filled and, in a reshape, every leaver off and every extra parked."""
+        if not self.all_filled:
+            return False
+        if self.plan is None:
+            return True
+        return all(
+            c.idle or (c.park is None and (c.leave is None or not c.leave.active)) for c in self.ctl
+        )
 
 
 __all__ = ["Event", "EventKind", "EventWorld", "WorldTiming"]

@@ -21,6 +21,7 @@ import numpy as np
 from planner.control.force import StrategyName
 from planner.control.messages import Move
 from planner.control.params import DEFAULT_PARAMS, ControllerParams
+from planner.control.roles import Plan
 from planner.navigation.moves import MetamoduleState
 from planner.navigation.occupancy import OccupancyGrid
 from planner.worlds.base import EventWorld
@@ -65,9 +66,10 @@ class LatticeWorld(EventWorld[WorldConfig]):
         config: WorldConfig | None = None,
         check: bool = False,
         params: ControllerParams = DEFAULT_PARAMS,
+        plan: Plan | None = None,
     ) -> None:
         timing = WorldConfig() if config is None else config
-        super().__init__(recipe, starts, strategy, grid, rng, timing, params)
+        super().__init__(recipe, starts, strategy, grid, rng, timing, params, plan)
         self.check = check
         """Check the invariants (no shared cell, everyone attached, seeds in order) after
         every transition."""
@@ -111,7 +113,7 @@ class LatticeWorld(EventWorld[WorldConfig]):
         self._broadcast(i, msgs)
         if self.check:
             self._check_invariants()
-        if not self.ctl[i].done:
+        if not self.ctl[i].idle:
             self._push(self.now + self._pause(), "decide", i)
 
     def _check_invariants(self) -> None:
@@ -122,13 +124,17 @@ class LatticeWorld(EventWorld[WorldConfig]):
                     raise AssertionError(f"metamodules {owner[cell]} and {i} share cell {cell}")
                 owner[cell] = i
         for i, c in enumerate(self.ctl):
-            if c.done:
+            if c.idle or (c.leave is not None and not c.leave.started):
                 continue
             s = c.state
             if not self.grid.is_connector(np.array([s.cell]), s.fixed_face()[None])[0]:
                 raise AssertionError(f"metamodule {i} is not attached at {s.cell}")
-        if self.filled != sorted(self.filled) or self.filled != list(range(len(self.filled))):
-            raise AssertionError(f"seeds filled out of order: {self.filled}")
+        groups = self.recipe.groups or (0,) * len(self.recipe.seeds)
+        for g in set(groups):
+            mine = [o for o in self.filled if groups[o] == g]
+            every = [s.order for s in self.recipe.seeds if groups[s.order] == g]
+            if mine != every[: len(mine)]:
+                raise AssertionError(f"seeds filled out of order: {self.filled}")
 
     # ------------------------------------------------------------------ running
     def run(
@@ -157,7 +163,7 @@ class LatticeWorld(EventWorld[WorldConfig]):
                     progress(len(self.filled), len(self.recipe.seeds), self.now)
             else:
                 self._handle(ev)
-            if self.all_filled:
+            if self.finished:
                 break
         success = self.all_filled
         return AssemblyResult(

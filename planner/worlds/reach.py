@@ -12,8 +12,11 @@ import numpy as np
 
 from planner.control.force import RANGE_CELLS
 from planner.control.messages import (
+    Leaving,
+    Left,
     MakeWay,
     Message,
+    Parked,
     Release,
     Reserve,
     SeedFilled,
@@ -32,6 +35,9 @@ reach everyone who heard the Reserve."""
 REACH_CELLS: dict[type, float] = {
     SeedTaken: EVERYONE,
     SeedFilled: EVERYONE,
+    Leaving: EVERYONE,
+    Left: EVERYONE,
+    Parked: EVERYONE,
     Reserve: RESERVE_RANGE_CELLS,
     MakeWay: RESERVE_RANGE_CELLS,
     Release: RELEASE_RANGE_CELLS,
