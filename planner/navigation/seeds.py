@@ -156,7 +156,28 @@ def approach_states(
     type_name: str, cells: tuple, foot_face: tuple, earlier: tuple
 ) -> ApproachStates:
     """_approach_states, cached on disk beside the cloud tables (a map takes seconds to build
-    and a recipe's maps are the same every run)."""
+    and a recipe's maps are the same every run). The floor looks the same everywhere, so a
+    map is computed with the seed and the earlier seeds moved (i, j) to the origin and moved
+    back: a piece of furniture placed elsewhere in a room, or moved, has the maps it had."""
+    every = list(cells) + list(earlier)
+    di = min(int(c[0]) for c in every)
+    dj = min(int(c[1]) for c in every)
+    if di == 0 and dj == 0:
+        return _stored_states(type_name, cells, foot_face, earlier)
+
+    def back(c) -> Cell:
+        return (int(c[0]) - di, int(c[1]) - dj, int(c[2]))
+
+    local = _stored_states(type_name, tuple(map(back, cells)), foot_face, tuple(map(back, earlier)))
+    steps = {(e, r, (c[0] + di, c[1] + dj, c[2])): d for (e, r, c), d in local.steps.items()}
+    configs = {(e, r, (c[0] + di, c[1] + dj, c[2])): v for (e, r, c), v in local.configs.items()}
+    return ApproachStates(steps=steps, configs=configs)
+
+
+@functools.cache
+def _stored_states(
+    type_name: str, cells: tuple, foot_face: tuple, earlier: tuple
+) -> ApproachStates:
     from planner.geometry.clouds import cache_dir, cached_pickle, kinematics_key
     from planner.navigation.approach import PER_POSE
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import time
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -112,6 +112,7 @@ class CoverModel:
                 covering[c].append(p)
         self.covering = covering
         self.preferred = False
+        self.kept_vars: dict[int, object] = {}
         for c in range(n_cells):
             m.add_exactly_one([self.x[p] for p in covering[c]])
 
@@ -130,6 +131,26 @@ class CoverModel:
         self.preferred = bool(keep)
         if keep:
             self.model.maximize(sum(keep))
+
+    def keep_most(self, supported_by: Mapping[int, int]) -> None:
+        """Look for the cover that keeps most of a standing structure's metamodules where they
+        are (a reshape: planner.adaptive.reshape): ``supported_by`` maps each placement a
+        standing metamodule holds to the placement its foot rests on (-1: the floor). A
+        metamodule is kept only with its placement chosen and its support kept (it must not
+        be left hanging when the one under it goes); the kept ones are ``kept_vars``."""
+        m = self.model
+        self.kept_vars = {p: m.new_bool_var(f"k{p}") for p in supported_by if p in self.x}
+        for p, k in self.kept_vars.items():
+            m.add_implication(k, self.x[p])
+            q = supported_by[p]
+            if q >= 0:
+                if q in self.kept_vars:
+                    m.add_implication(k, self.kept_vars[q])
+                else:
+                    m.add(k == 0)
+        self.preferred = bool(self.kept_vars)
+        if self.kept_vars:
+            m.maximize(sum(self.kept_vars.values()))
 
     def solve(self, time_limit_s: float) -> CoverResult:
         from ortools.sat.python import cp_model

@@ -10,7 +10,7 @@ until the time limit.
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -206,12 +206,23 @@ class _Search:
             )
         return self.arrivals[p]
 
-    def try_covers(self, keep, name: str, t0: float, prefer: Sequence[int] = ()) -> _Attempt:
+    def try_covers(
+        self,
+        keep,
+        name: str,
+        t0: float,
+        prefer: Sequence[int] = (),
+        keep_most: Mapping[int, int] | None = None,
+    ) -> _Attempt:
         """Covers from one candidate set, each ordered, until one orders or none is left;
-        ``prefer``: placements to keep most of (CoverModel.prefer)."""
+        ``prefer``: placements to keep most of (CoverModel.prefer); ``keep_most``: a standing
+        structure's placements to keep most of (CoverModel.keep_most)."""
         cand, v = self.cand, self.v
         model = CoverModel(len(v), cand, keep)
-        model.prefer(prefer)
+        if keep_most is not None:
+            model.keep_most(keep_most)
+        else:
+            model.prefer(prefer)
         allowed = set(np.flatnonzero(keep).tolist()) if keep is not None else None
         for bad in self.nogoods:
             if allowed is None or allowed.issuperset(bad):
@@ -300,13 +311,16 @@ class CoverSearch:
         self.search = _Search(v, type_name, self.t0 + float(time_limit_s))
         self.keep = monotone_support(self.search.cand, floor_distance(v, self.search.index))
 
-    def next(self, prefer: Sequence[int] = ()) -> Cover | None:
+    def next(
+        self, prefer: Sequence[int] = (), keep_most: Mapping[int, int] | None = None
+    ) -> Cover | None:
         """The next recipe and its placements (candidate indices, one per seed), keeping most
-        of ``prefer``; None when no cover is left or the time is up."""
-        att = self.search.try_covers(self.keep, self.name, self.t0, prefer)
+        of ``prefer`` (or of a standing structure, ``keep_most``: CoverModel.keep_most); None
+        when no cover is left or the time is up."""
+        att = self.search.try_covers(self.keep, self.name, self.t0, prefer, keep_most)
         if att.recipe is None and att.status == INFEASIBLE and self.keep is not None:
             self.keep = None  # as _solve: every placement, loops cut lazily
-            att = self.search.try_covers(None, self.name, self.t0, prefer)
+            att = self.search.try_covers(None, self.name, self.t0, prefer, keep_most)
         return None if att.recipe is None else Cover(recipe=att.recipe, placements=att.placements)
 
     def forbid(self, placements: Sequence[int]) -> None:
