@@ -99,6 +99,8 @@ class Controller:
         self.park = role.park
         """Its storage slot when no seed is left for it (None: it stays where it is)."""
         self.parked = False
+        self.fold_clear: frozenset = frozenset()
+        """The cells its fold into its taken seed sweeps (as its SeedTaken said)."""
 
     @property
     def idle(self) -> bool:
@@ -166,6 +168,9 @@ class Controller:
         if self.idle:
             return Decided(Wait(np.inf, "done"), [])
         k = self.knowledge
+        if self.params.fault_watch:
+            p = self.params
+            self.hearing.watch(now, as_cell(k.state.cell), p.silence_s, p.seed_timeout_s)
         neighbours = self.neighbours(now)
         self.last_decide = now
         out: list[Message] = [self.status(now)]
@@ -197,6 +202,8 @@ class Controller:
         """The decision procedure, in the order its rules apply."""
         k, p, rules = self.knowledge, self.params, self.strategy
         if self.seed is not None:
+            if p.fault_watch:  # still at it: the others must not take the seed from it
+                out.append(SeedTaken(k.id, now, self.seed, self.fold_clear))
             return self.folding.fold(self.seed, rules.confirms)
         if self.leave is not None and self.leave.active:
             return self.leave.decide(now, out, rules.confirms)
@@ -270,7 +277,8 @@ class Controller:
         if self.hearing.seed_ready(target) and target == self.hearing.active_seed():
             self.seed = target
             self.hearing.taken[target] = k.id
-            out.append(SeedTaken(k.id, now, target, frozenset(self.folding.fold_cells(target))))
+            self.fold_clear = frozenset(self.folding.fold_cells(target))
+            out.append(SeedTaken(k.id, now, target, self.fold_clear))
             return self.folding.fold(target, self.strategy.confirms)
         return Wait(
             self.params.retry_s, f"on seed {target}'s connector, waiting for it to activate"

@@ -63,8 +63,16 @@ class Hearing:
         """Seed order -> the metamodule the plan gives it to (dropped when that one is dead)."""
         self.gate = 0 if plan is None else plan.leavers
         """The new seeds activate once this many metamodules were heard leaving."""
+        self.taken_at: dict[int, float] = {}
+        """Seed order -> when its taker last said it had taken it (s)."""
+        self.last_heard: dict[int, tuple[float, Status]] = {}
+        """Every sender's last status and when it was heard (s), kept (the fault watch)."""
+        self.dead: dict[int, np.ndarray] = {}
+        """Metamodules presumed dead by their silence, and their cells (obstacles in view)."""
         self.left: set[int] = set()
         """The metamodules heard leaving the structure."""
+        self.released = 0
+        """Seeds this metamodule has freed again after their taker fell silent."""
         self.locate = locate
         """Where this metamodule's fixed end is (for the nearest of several pieces' seeds)."""
         self.target: int | None = None
@@ -88,12 +96,17 @@ class Hearing:
             if msg.sender != self.id:
                 known = self.heard.get(msg.sender)
                 self.heard[msg.sender] = (now, msg)
+                self.last_heard[msg.sender] = (now, msg)
+                if msg.sender in self.dead:  # not dead after all: it was out of range
+                    self.view.remove(self.dead.pop(msg.sender), dockable=False)
                 return -np.inf if known is None else known[0]
         elif isinstance(msg, SeedTaken):
             self.taken[msg.seed] = msg.sender
+            self.taken_at[msg.seed] = now
             self.clear[msg.seed] = set(msg.clear)
         elif isinstance(msg, SeedFilled):
             self.clear.pop(msg.seed, None)
+            self.taken_at.pop(msg.seed, None)
             if msg.seed not in self.filled:
                 self.filled.add(msg.seed)
                 self.view.add(np.array(msg.cells), dockable=True)
@@ -113,6 +126,29 @@ class Hearing:
             self.view.add(np.array(msg.cells, dtype=np.int64), dockable=False)
             self.heard.pop(msg.sender, None)
         return None
+
+    def watch(self, now: float, foot: Cell, silence_s: float, seed_timeout_s: float) -> None:
+        """The fault watch: a neighbour whose last status put it within range of ``foot`` and
+        that has been silent for ``silence_s`` is presumed dead (its cells an obstacle until
+        it is heard again); a seed taken and not refreshed for ``seed_timeout_s`` is free
+        again (its taker presumed dead), and so is any seed the plan gave a dead one."""
+        for sender, (t, msg) in self.last_heard.items():
+            if sender in self.dead or msg.done or now - t < silence_s:
+                continue
+            if cell_distance(msg.foot, foot) <= RANGE_CELLS:
+                cells = np.array(msg.cells, dtype=np.int64).reshape(-1, 3)
+                cells = cells[self.view.inside(cells)]
+                self.view.add(cells, dockable=False)
+                self.dead[sender] = cells
+        for order, t in list(self.taken_at.items()):
+            if order not in self.filled and now - t >= seed_timeout_s:
+                self.taken.pop(order, None)
+                self.taken_at.pop(order)
+                self.clear.pop(order, None)
+                self.released += 1
+        for order, who in list(self.claims.items()):
+            if who in self.dead:
+                del self.claims[order]
 
     def neighbours(self, now: float, oldest: float, foot: Cell) -> list[Status]:
         """The status messages heard since ``oldest`` (s; older ones are forgotten) from

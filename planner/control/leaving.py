@@ -59,5 +59,6 @@ class Leave:
         if self.active and move.after == self.path[self.at + 1]:
             self.at += 1
             if not self.active:
+                self.k.hearing.left.add(self.k.id)
                 return [Left(self.k.id, now)]
         return []

@@ -77,6 +77,14 @@ class ControllerParams:
     before releasing) (ratio)."""
     hold_slack_s: float = 2.0
     """Ours: see hold_factor (s)."""
+    fault_watch: bool = False
+    """Listen for silence: a neighbour not heard for silence_s is presumed dead (an obstacle
+    for good), a seed taken and not refreshed for seed_timeout_s is free again. On in runs with
+    faults (--fail); off otherwise, so that the plain runs are the paper's (docs/adaptive.md)."""
+    silence_s: float = 20.0
+    """A neighbour within range not heard for this long is presumed dead (s)."""
+    seed_timeout_s: float = 45.0
+    """A taken seed whose taker has not said so again for this long is free again (s)."""
 
 
 DEFAULT_PARAMS = ControllerParams()

@@ -284,7 +284,10 @@ class Disassembly:
 
 
 def disassembly_order(
-    recipe: Recipe, budget: int | None = None, check: MapCheck | None = None
+    recipe: Recipe,
+    budget: int | None = None,
+    check: MapCheck | None = None,
+    fixed: frozenset[int] = frozenset(),
 ) -> Disassembly:
     """A build order found by taking the finished structure apart (assembly by disassembly):
     the seed placed last is one that nothing rests on (support), that has no other seed's cell
@@ -298,7 +301,10 @@ def disassembly_order(
     map from the floor to its arrival; then the latest in the recipe's order): a seed that is
     hard to reach among all its neighbours is left in, so it is placed earlier, with fewer of
     them around (measured on the sofa: docs/assembly.md, "Recipes that can be assembled: the
-    sofa"). Greedy, at most ``budget`` map look-ups (default 12 per seed + 16)."""
+    sofa"). Greedy, at most ``budget`` map look-ups (default 12 per seed + 16).
+
+    ``fixed``: seeds that stay (a reshape's kept metamodules): never taken away, they come
+    first in the order, in the recipe's."""
     seeds = recipe.seeds
     n = len(seeds)
     check = MapCheck(recipe) if check is None else check
@@ -315,12 +321,12 @@ def disassembly_order(
     support = np.array([s.support for s in seeds])
     left = set(range(n))
     taken: list[int] = []
-    while left:
+    while left - fixed:
         rest = np.zeros(n, dtype=bool)
         rest[list(left)] = True
         free = [
             k
-            for k in sorted(left, reverse=True)
+            for k in sorted(left - fixed, reverse=True)
             if not (rest & (support == k)).any() and not (over[k] & rest).any()
         ]
         good, closed = [], []
@@ -338,7 +344,8 @@ def disassembly_order(
             )
         left.remove(pick)
         taken.append(pick)
-    return Disassembly(order=tuple(taken[::-1]), left=(), closed=(), lookups=check.lookups - start)
+    order = tuple(sorted(fixed)) + tuple(taken[::-1])
+    return Disassembly(order=order, left=(), closed=(), lookups=check.lookups - start)
 
 
 def reordered(recipe: Recipe, order: Sequence[int]) -> Recipe:

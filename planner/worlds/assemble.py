@@ -36,6 +36,7 @@ def run_assembly(
     params: ControllerParams = DEFAULT_PARAMS,
     plan: Plan | None = None,
     floor: tuple[int, int, int, int] | None = None,
+    around: CellsLike | None = None,
 ) -> AssemblyResult:
     """Assemble ``recipe`` in the lattice world; same inputs and seed give the same result.
 
@@ -43,17 +44,19 @@ def run_assembly(
     ``reorder``: build in approach_order(recipe) (seeds filled in that order). ``params``: the
     controllers' parameters (docs/architecture.md, "How to change a controller parameter").
     ``plan``: a room's or a reshape's roles, one per start (planner.adaptive); ``floor`` (i0,
-    j0, i1, j1): the connector floor, else the whole world box."""
+    j0, i1, j1): the connector floor, else the whole world box; ``around``: more cells the
+    world box must hold."""
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r}; valid: {', '.join(STRATEGIES)}")
     if reorder:
         recipe = approach_order(recipe)
     starts = default_starts(recipe, condition=condition) if starts is None else starts
-    if len(starts) < len(recipe.seeds):
+    built = 0 if plan is None else len(plan.built)
+    if len(starts) < len(recipe.seeds) - built:
         raise ValueError(
             f"{len(recipe.seeds)} seeds need at least as many metamodules, got {len(starts)}"
         )
-    grid = world_grid(recipe, starts, obstacles, floor)
+    grid = world_grid(recipe, starts, obstacles, floor, around)
     config = WorldConfig() if config is None else config
     rng = np.random.default_rng(seed)
     world = LatticeWorld(recipe, starts, strategy, grid, rng, config, check, params, plan)

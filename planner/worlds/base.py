@@ -126,6 +126,10 @@ class EventWorld(ABC, Generic[Timing]):
         self.last_progress = 0.0
         """When a seed was last filled (or, in the MuJoCo world, taken: MujocoWorld._sent)."""
         self.starts = [state_json(s) for s in starts]
+        self.faults: dict[int, float] = {}
+        """Metamodule -> when it stops for good (s): no more messages or moves (set_faults)."""
+        self.dead: dict[int, float] = {}
+        """The metamodules that have stopped, and when (s)."""
         self._in_place: set[int] = set()
         """Metamodules that start as part of the structure (a reshape's kept and leaving)."""
         if plan is not None:
@@ -176,6 +180,22 @@ class EventWorld(ABC, Generic[Timing]):
             if not self.grid.is_connector(np.array([s.cell]), s.fixed_face()[None])[0]:
                 raise ValueError(f"metamodule {i} does not start on a connector at {list(s.cell)}")
 
+    def set_faults(self, faults: dict[int, float]) -> None:
+        """Metamodule -> the time (s) it stops for good (issue: faults, ``--fail N``)."""
+        self.faults = dict(faults)
+
+    def _stopped(self, i: int) -> bool:
+        """Whether ``i`` has stopped (a fault): from its fault time on it neither hears, nor
+        decides, nor says anything more; a move under way ends, and what the move's end
+        says (a seed filled) still goes out (the world's part)."""
+        if i in self.dead:
+            return True
+        t = self.faults.get(i)
+        if t is None or self.now < t:
+            return False
+        self.dead[i] = self.now
+        return True
+
     def _first_decisions(self) -> None:
         """Everyone decides first within the first second."""
         for i in range(len(self.ctl)):
@@ -189,6 +209,8 @@ class EventWorld(ABC, Generic[Timing]):
         """Deliver a message, or run a decision or a confirmation (the world's own kinds are
         the world's to handle)."""
         i, payload = ev.metamodule, ev.payload
+        if self.faults and self._stopped(i):
+            return
         if ev.kind == "deliver":
             self._broadcast(i, self.ctl[i].receive(payload, self.now))
             self._wake(i, payload)
@@ -315,7 +337,9 @@ class EventWorld(ABC, Generic[Timing]):
         """Who waits for what, by the controllers' last reasons."""
         waiting: dict[str, list[int]] = {}
         for i, c in enumerate(self.ctl):
-            if not c.idle:
+            if i in self.dead:
+                waiting.setdefault("stopped (a fault)", []).append(i)
+            elif not c.idle:
                 waiting.setdefault(c.last_reason, []).append(i)
         parts = [f"{', '.join(map(str, ids))}: {why}" for why, ids in waiting.items()]
         return (

@@ -27,10 +27,14 @@ def world_grid(
     starts: list[MetamoduleState],
     obstacles: CellsLike | None = None,
     floor: tuple[int, int, int, int] | None = None,
+    around: CellsLike | None = None,
 ) -> OccupancyGrid:
     """The world box around goal and starts, its connector floor and obstacle cells ``obstacles``
-    (M, 3); ``floor`` (i0, j0, i1, j1) the connector floor, else the whole box."""
-    pts = [np.array(recipe.cells)] + [s.cells() for s in starts]
+    (M, 3); ``floor`` (i0, j0, i1, j1) the connector floor, else the whole box; ``around``:
+    more cells the box must hold (a reshape's old piece and storage slots)."""
+    pts = [np.array(recipe.cells, dtype=np.int64).reshape(-1, 3)] + [s.cells() for s in starts]
+    if around is not None and len(around):
+        pts.append(np.asarray(around, dtype=np.int64).reshape(-1, 3))
     if obstacles is not None and len(obstacles):
         pts.append(np.asarray(obstacles))
     grid = OccupancyGrid.around(np.concatenate(pts), margin=FLOOR_MARGIN, height=HEIGHT)

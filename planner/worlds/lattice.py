@@ -113,7 +113,7 @@ class LatticeWorld(EventWorld[WorldConfig]):
         self._broadcast(i, msgs)
         if self.check:
             self._check_invariants()
-        if not self.ctl[i].idle:
+        if not self.ctl[i].idle and not (self.faults and self._stopped(i)):
             self._push(self.now + self._pause(), "decide", i)
 
     def _check_invariants(self) -> None:

@@ -1,0 +1,266 @@
+"""Reshaping a built piece of furniture into another in place (docs/adaptive.md).
+
+The plan, made before the run and known to every controller, as a recipe is:
+
+1. a cover of the new shape that keeps most of the old piece's metamodules where they are,
+   same cells and configuration: an objective of the exact-cover model (CoverModel.keep_most),
+   a metamodule kept only if the one its foot rests on is kept;
+2. the order in which the others leave: the old piece taken apart with the kept ones fixed
+   (disassembly_order), so that nothing rests on a leaver or stands over it when it goes and
+   its approach map opens to the floor; each leaver's way off is planned on the structure as it
+   then stands (planner.navigation.way_off), clear of where the earlier leavers wait;
+3. the new seeds in a build order after the kept ones (disassembly_order again, kept fixed);
+4. which leaver takes which new seed (nearest first, in build order); the extra leavers park in
+   storage, the missing metamodules come from it.
+
+Metamodules are numbered: the old piece's seeds in its order, then the storage ones.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.control.roles import Plan, Role
+from planner.geometry.kinematics import FOOT
+from planner.navigation.moves import MetamoduleState
+from planner.navigation.occupancy import OccupancyGrid
+from planner.navigation.way_off import Box, way_off
+from planner.recipes.build_order import MapCheck, disassembly_order, reordered
+from planner.recipes.errors import RecipeError
+from planner.recipes.placements import placement_catalogue
+from planner.recipes.solver import Cell, CoverSearch, Recipe, Seed
+
+MAX_COVERS = 12
+"""Covers of the new shape tried before the reshape is given up."""
+GRID_MARGIN = 8
+"""Cells of floor around everything in a way-off search's grid."""
+
+
+class ReshapeError(ValueError):
+    """No reshape plan: ``cells`` are the ones to highlight."""
+
+    def __init__(self, message: str, cells: Sequence[Cell] = ()) -> None:
+        super().__init__(message)
+        self.message = message
+        self.cells = list(cells)
+
+
+@dataclass(frozen=True)
+class ReshapePlan:
+    """What a reshape run needs, and what the plan decided."""
+
+    recipe: Recipe
+    """The new piece: its kept seeds first (filled from the start), then the new ones."""
+    starts: tuple[MetamoduleState, ...]
+    """Every metamodule's start: the old piece's (folded), then storage's."""
+    plan: Plan
+    kept: tuple[int, ...]
+    """Old seeds (orders) whose metamodules stay where they are."""
+    leaving: tuple[int, ...]
+    """Old seeds whose metamodules leave, in the order they go."""
+    from_storage: int
+    """Metamodules that come from storage (the missing ones and the spares)."""
+    to_storage: int
+    """Leavers that park in storage (the extra ones)."""
+
+
+def folded_state(type_name: str, seed: Seed) -> MetamoduleState:
+    """The metamodule folded into ``seed``, its foot on the seed's connector."""
+    return MetamoduleState(type_name, seed.config, FOOT, seed.foot_rot, seed.foot)
+
+
+def _matches(old: Recipe, search: CoverSearch) -> dict[int, int]:
+    """Old seed order -> the candidate placement of the new shape that holds the same cells in
+    the same configuration and orientation."""
+    cand = search.search.cand
+    cat = placement_catalogue(old.type_name)
+    v = search.search.v
+    want = {(s.cells, s.config, s.foot_rot): s.order for s in old.seeds}
+    out: dict[int, int] = {}
+    for p in range(len(cand.entry)):
+        e = int(cand.entry[p])
+        cells = tuple(tuple(int(x) for x in v[c]) for c in cand.cell_idx[p].tolist())
+        key = (cells, int(cat.config[e]), int(cat.foot_rot[e]))
+        if key in want:
+            out[want[key]] = p
+    return out
+
+
+def _kept(old: Recipe, matches: dict[int, int], chosen: set[int]) -> set[int]:
+    """The old seeds a cover keeps: chosen, and resting on the floor or on a kept seed."""
+    kept: set[int] = set()
+    for s in old.seeds:  # build order: a seed's support comes before it
+        if matches.get(s.order) in chosen and (s.support < 0 or s.support in kept):
+            kept.add(s.order)
+    return kept
+
+
+def _new_recipe(
+    old: Recipe, cells, time_limit_s: float, keep: bool
+) -> tuple[Recipe, dict[int, int]]:
+    """The new piece's recipe, kept seeds first, and old seed -> its order in it."""
+    search = CoverSearch(cells, old.type_name, time_limit_s, name="reshape")
+    matches = _matches(old, search) if keep else {}
+    if search.keep is not None and matches:  # the monotone cut must not drop a kept placement
+        search.keep = search.keep.copy()
+        search.keep[list(matches.values())] = True
+    supported_by = {
+        matches[s.order]: (-1 if s.support < 0 else matches.get(s.support, -2))
+        for s in old.seeds
+        if s.order in matches
+    }
+    supported_by = {p: q for p, q in supported_by.items() if q != -2}
+    for _ in range(MAX_COVERS):
+        found = search.next(keep_most=supported_by if keep else None)
+        if found is None:
+            break
+        recipe, placements = found
+        kept = _kept(old, matches, set(placements))
+        where = {p: k for k, p in enumerate(placements)}
+        fixed = frozenset(where[matches[o]] for o in kept)
+        order = disassembly_order(recipe, check=MapCheck(recipe), fixed=fixed).order
+        if order is not None:
+            at = {index: i for i, index in enumerate(order)}
+            return reordered(recipe, list(order)), {o: at[where[matches[o]]] for o in kept}
+        search.forbid(placements)
+    raise ReshapeError(
+        f"no cover of the new shape could be built around the kept metamodules "
+        f"({MAX_COVERS} covers tried)"
+    )
+
+
+def _box(cells) -> Box:
+    c = np.asarray(cells)
+    return (int(c[:, 0].min()), int(c[:, 1].min())), (int(c[:, 0].max()), int(c[:, 1].max()))
+
+
+def _grid(every: np.ndarray, floor: tuple[int, int, int, int] | None) -> OccupancyGrid:
+    grid = OccupancyGrid.around(every, margin=GRID_MARGIN, height=14)
+    if floor is None:
+        lo, hi = grid.lo, grid.lo + grid.shape
+        grid.set_floor(int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1]))
+    else:
+        grid.set_floor(*floor)
+    return grid
+
+
+def leaving_ways(
+    old: Recipe,
+    leaving: Sequence[int],
+    stay: Sequence[int],
+    clear_of: Sequence[Box],
+    obstacles: np.ndarray,
+    floor: tuple[int, int, int, int] | None = None,
+) -> list[tuple[MetamoduleState, ...]]:
+    """Each leaver's way off, in the leaving order: planned with the seeds still in place
+    (``stay`` and the leavers after it) as structure, the obstacles, and the metamodules that
+    left before standing where their ways ended."""
+    seeds = old.seeds
+    every = np.concatenate(
+        [np.array(old.cells), obstacles.reshape(-1, 3)]
+        + [np.array([[b[0][0], b[0][1], 0], [b[1][0], b[1][1], 0]]) for b in clear_of]
+    )
+    ways: list[tuple[MetamoduleState, ...]] = []
+    waiting: list[np.ndarray] = []
+    for n, k in enumerate(leaving):
+        grid = _grid(every, floor)
+        if len(obstacles):
+            grid.add(obstacles, dockable=False)
+        standing = list(stay) + list(leaving[n + 1 :])
+        if standing:
+            grid.add(np.array([c for o in standing for c in seeds[o].cells]), dockable=True)
+        for w in waiting:
+            grid.add(w, dockable=False)
+        way = way_off(folded_state(old.type_name, seeds[k]), grid, clear_of)
+        if way is None:
+            raise ReshapeError(
+                f"old seed {k} has no way off the structure once the seeds before it have left",
+                seeds[k].cells,
+            )
+        ways.append(way)
+        waiting.append(way[-1].cells())
+    return ways
+
+
+def _assign(
+    new: Recipe, first_new: int, ways: Sequence[tuple[MetamoduleState, ...]]
+) -> dict[int, int]:
+    """Leaver index (in leaving order) -> the new seed it takes: seed after seed in build
+    order, the nearest leaver not yet given one."""
+    ends = np.array([w[-1].cell for w in ways], dtype=float).reshape(-1, 3)
+    free = list(range(len(ways)))
+    out: dict[int, int] = {}
+    for s in new.seeds[first_new:]:
+        if not free:
+            break
+        d = np.linalg.norm(ends[free] - np.asarray(s.foot, dtype=float), axis=1)
+        out[free.pop(int(np.argmin(d)))] = s.order
+    return out
+
+
+def plan_reshape(
+    old: Recipe,
+    new_cells,
+    storage: Sequence[MetamoduleState],
+    slots: Sequence[Cell],
+    spares: int = 0,
+    keep: bool = True,
+    obstacles: np.ndarray | None = None,
+    floor: tuple[int, int, int, int] | None = None,
+    time_limit_s: float = 120.0,
+) -> ReshapePlan:
+    """The plan that turns the built piece ``old`` into ``new_cells``: ``storage`` the standing
+    metamodules storage can give (the first ones are used), ``slots`` the free storage slots
+    (fixed-end cells) the extra ones park in; ``spares`` more from storage (faults).
+    ``keep=False`` keeps nothing (the old piece taken apart entirely: the baseline)."""
+    obstacles = np.zeros((0, 3), np.int64) if obstacles is None else np.asarray(obstacles)
+    try:
+        new, by_seed = _new_recipe(old, new_cells, time_limit_s, keep)
+    except RecipeError as exc:
+        raise ReshapeError(f"the new shape: {exc.message}", exc.cells) from exc
+    kept = sorted(by_seed)
+    order = disassembly_order(old, fixed=frozenset(kept)).order
+    if order is None:
+        raise ReshapeError("the old piece cannot be taken apart around the kept metamodules")
+    leaving = [o for o in order if o not in by_seed][::-1]
+    clear_of = [_box(old.cells), _box(new.cells)]
+    ways = leaving_ways(old, leaving, kept, clear_of, obstacles, floor)
+    claims = _assign(new, len(kept), ways)
+    n_new = len(new.seeds) - len(kept)
+    from_storage = max(0, n_new - len(leaving)) + spares
+    extra = [n for n in range(len(leaving)) if n not in claims]
+    if from_storage > len(storage):
+        raise ReshapeError(f"storage holds {len(storage)} metamodules, {from_storage} are needed")
+    if len(extra) > len(slots):
+        raise ReshapeError(f"storage has {len(slots)} free slots, {len(extra)} are needed")
+    roles: list[Role] = []
+    starts: list[MetamoduleState] = []
+    turn = {k: n for n, k in enumerate(leaving)}
+    park = dict(zip(extra, slots, strict=False))
+    for s in old.seeds:
+        if s.order in by_seed:
+            roles.append(Role(built=by_seed[s.order]))
+            starts.append(folded_state(old.type_name, s))
+        else:
+            n = turn[s.order]
+            way = ways[n]
+            roles.append(Role(claim=claims.get(n), leave=way, turn=n, park=park.get(n)))
+            starts.append(way[0])
+    for st in storage[:from_storage]:
+        roles.append(Role(park=None))
+        starts.append(st)
+    return ReshapePlan(
+        recipe=new,
+        starts=tuple(starts),
+        plan=Plan(roles=tuple(roles), leavers=len(leaving)),
+        kept=tuple(kept),
+        leaving=tuple(leaving),
+        from_storage=from_storage,
+        to_storage=len(extra),
+    )
+
+
+__all__ = ["ReshapeError", "ReshapePlan", "folded_state", "leaving_ways", "plan_reshape"]
