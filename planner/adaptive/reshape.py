@@ -132,7 +132,8 @@ def _new_recipe(
     )
 
 
-def _box(cells) -> Box:
+def floor_box(cells) -> Box:
+    """The (i, j) box of ``cells``, inclusive."""
     c = np.asarray(cells)
     return (int(c[:, 0].min()), int(c[:, 1].min())), (int(c[:, 0].max()), int(c[:, 1].max()))
 
@@ -226,7 +227,7 @@ def plan_reshape(
     if order is None:
         raise ReshapeError("the old piece cannot be taken apart around the kept metamodules")
     leaving = [o for o in order if o not in by_seed][::-1]
-    clear_of = [_box(old.cells), _box(new.cells)]
+    clear_of = [floor_box(old.cells), floor_box(new.cells)]
     ways = leaving_ways(old, leaving, kept, clear_of, obstacles, floor)
     claims = _assign(new, len(kept), ways)
     n_new = len(new.seeds) - len(kept)
@@ -263,4 +264,11 @@ def plan_reshape(
     )
 
 
-__all__ = ["ReshapeError", "ReshapePlan", "folded_state", "leaving_ways", "plan_reshape"]
+__all__ = [
+    "ReshapeError",
+    "ReshapePlan",
+    "floor_box",
+    "folded_state",
+    "leaving_ways",
+    "plan_reshape",
+]

@@ -46,10 +46,43 @@ def run_assembly(
     ``plan``: a room's or a reshape's roles, one per start (planner.adaptive); ``floor`` (i0,
     j0, i1, j1): the connector floor, else the whole world box; ``around``: more cells the
     world box must hold."""
-    if strategy not in STRATEGIES:
-        raise ValueError(f"unknown strategy {strategy!r}; valid: {', '.join(STRATEGIES)}")
     if reorder:
         recipe = approach_order(recipe)
+    world = assembly_world(
+        recipe,
+        strategy,
+        seed,
+        starts,
+        condition,
+        config,
+        obstacles,
+        check,
+        params,
+        plan,
+        floor,
+        around,
+    )
+    return world.run(progress, on_transition)
+
+
+def assembly_world(
+    recipe: Recipe,
+    strategy: StrategyName = "reserve",
+    seed: int = 0,
+    starts: list[MetamoduleState] | None = None,
+    condition: int = 0,
+    config: WorldConfig | None = None,
+    obstacles: CellsLike | None = None,
+    check: bool = False,
+    params: ControllerParams = DEFAULT_PARAMS,
+    plan: Plan | None = None,
+    floor: tuple[int, int, int, int] | None = None,
+    around: CellsLike | None = None,
+) -> LatticeWorld:
+    """run_assembly's world, ready to run, with ``recipe`` in the order given (for a caller
+    that sets faults or reads the metamodules' states after the run)."""
+    if strategy not in STRATEGIES:
+        raise ValueError(f"unknown strategy {strategy!r}; valid: {', '.join(STRATEGIES)}")
     starts = default_starts(recipe, condition=condition) if starts is None else starts
     built = 0 if plan is None else len(plan.built)
     if len(starts) < len(recipe.seeds) - built:
@@ -59,9 +92,8 @@ def run_assembly(
     grid = world_grid(recipe, starts, obstacles, floor, around)
     config = WorldConfig() if config is None else config
     rng = np.random.default_rng(seed)
-    world = LatticeWorld(recipe, starts, strategy, grid, rng, config, check, params, plan)
-    return world.run(progress, on_transition)
+    return LatticeWorld(recipe, starts, strategy, grid, rng, config, check, params, plan)
 
 
 # default_starts too: the studio's job runner finds both through this module by name
-__all__ = ["default_starts", "run_assembly"]
+__all__ = ["assembly_world", "default_starts", "run_assembly"]

@@ -25,7 +25,7 @@ import numpy as np
 
 from planner.control.controller import Controller
 from planner.control.force import StrategyName
-from planner.control.messages import Leaving, Left, Message, Move, Parked, Wait
+from planner.control.messages import Leaving, Left, Message, Move, Parked, SeedTaken, Wait
 from planner.control.params import DEFAULT_PARAMS, ControllerParams
 from planner.control.roles import Plan
 from planner.navigation.moves import MetamoduleState
@@ -128,6 +128,8 @@ class EventWorld(ABC, Generic[Timing]):
         self.starts = [state_json(s) for s in starts]
         self.faults: dict[int, float] = {}
         """Metamodule -> when it stops for good (s): no more messages or moves (set_faults)."""
+        self.takers: dict[int, set[int]] = {}
+        """Seed order -> every metamodule that said it had taken it."""
         self.dead: dict[int, float] = {}
         """The metamodules that have stopped, and when (s)."""
         self._in_place: set[int] = set()
@@ -234,13 +236,16 @@ class EventWorld(ABC, Generic[Timing]):
         t = self.now + self.cfg.latency_s
         for msg in msgs:
             self._sent(sender, msg)
-            self._structure_news(msg)
+            self._structure_news(sender, msg)
             for j in hearers(d2, reach_cells(msg)):
                 self._push(t, "deliver", j, msg)
 
-    def _structure_news(self, msg: Message) -> None:
-        """A leaver's cells leave the structure; leaving and parking are progress."""
-        if isinstance(msg, Leaving):
+    def _structure_news(self, sender: int, msg: Message) -> None:
+        """A leaver's cells leave the structure; leaving and parking are progress; who took
+        which seed is kept (a seed taken again after its taker stopped)."""
+        if isinstance(msg, SeedTaken):
+            self.takers.setdefault(msg.seed, set()).add(sender)
+        elif isinstance(msg, Leaving):
             self.grid.remove(np.array(msg.cells, dtype=np.int64), dockable=True)
         elif isinstance(msg, (Left, Parked)):
             self.last_progress = self.now

@@ -49,9 +49,16 @@ def default_starts(
     ``condition`` shifts the rows by 2 cells per step (the paper's "shifted by a few steps").
     """
     n = len(recipe.seeds) if n is None else n
-    cells = np.array(recipe.cells)
+    return rows_beside(np.array(recipe.cells), recipe.type_name, n, condition)
+
+
+def rows_beside(
+    cells: np.ndarray, type_name: str, n: int, condition: int = 0
+) -> list[MetamoduleState]:
+    """``n`` metamodules standing in default_starts' rows beside the cells ``cells`` (M, 3):
+    START_DISTANCE cells in -x from their near edge (also a reshape's storage strip)."""
     lo, hi = cells.min(axis=0), cells.max(axis=0)
-    cfg, rot = standing_pose(recipe.type_name)
+    cfg, rot = standing_pose(type_name)
     mid_y = (lo[1] + hi[1]) // 2
     out = []
     for k in range(n):
@@ -59,7 +66,7 @@ def default_starts(
         width = min(n - row * PER_ROW, PER_ROW)
         x = int(lo[0]) - START_DISTANCE - 2 * condition - START_SPACING * row
         y = int(mid_y) + START_SPACING * col - START_SPACING * (width - 1) // 2 + condition
-        out.append(MetamoduleState(recipe.type_name, cfg, FOOT, rot, (x, y, 0)))
+        out.append(MetamoduleState(type_name, cfg, FOOT, rot, (x, y, 0)))
     return out
 
 
@@ -105,5 +112,6 @@ __all__ = [
     "START_SPACING",
     "default_starts",
     "load_starts",
+    "rows_beside",
     "standing_pose",
 ]
