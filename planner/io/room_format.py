@@ -26,6 +26,7 @@ from planner.adaptive.room import (
 )
 from planner.geometry.metamodule import TYPE_NAMES
 from planner.io.formats import (
+    MAX_NAME,
     RECIPE_FORMAT,
     SHAPE_FORMAT,
     VERSION,
@@ -189,7 +190,9 @@ def _file_design(obj) -> list | Recipe:
 
 def _piece(v, n: int, type_name: str, resolve: Resolve | None) -> PlacedPiece:
     field = f"pieces[{n}]"
-    name = None
+    # the name, where there is a good one, is named by every error about the piece
+    name = v.get("name") if isinstance(v, dict) else None
+    name = name if isinstance(name, str) and 0 < len(name) <= MAX_NAME else None
     try:
         _obj(v, field, PIECE_KEYS, {"name", "design", "at"})
         name = _str(v["name"], f"{field}.name")
