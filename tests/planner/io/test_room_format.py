@@ -6,6 +6,7 @@ import copy
 import json
 import pathlib
 import time
+from typing import Any
 
 import jsonschema
 import numpy as np
@@ -150,10 +151,10 @@ def test_the_example_rooms_pieces_have_recipes(name):
 def _set(obj, path: str, value):
     """obj with the value at ``path`` ("pieces.1.yaw") set; "DELETE" removes it."""
     *head, last = path.split(".")
-    node = obj
+    node: Any = obj
     for key in head:
         node = node[int(key)] if isinstance(node, list) else node[key]
-    key = int(last) if isinstance(node, list) else last
+    key: Any = int(last) if isinstance(node, list) else last
     if value == "DELETE":
         del node[key]
     else:
