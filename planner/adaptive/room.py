@@ -94,8 +94,9 @@ class PlacedPiece:
     source: str
     """Where the design came from: "template:chair", "library:My chair", "inline shape",
     "inline recipe"."""
-    design: dict
-    """The piece's design object as the room file gives it (for the round trip)."""
+    design: dict = dataclasses.field(hash=False)
+    """The piece's design object as the room file gives it (for the round trip); left out of
+    the hash, so that pieces and rooms can be cache keys."""
     at: tuple[int, int]
     """(i, j) of the min corner of the placed footprint."""
     yaw: int

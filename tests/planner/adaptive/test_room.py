@@ -351,3 +351,10 @@ def test_piece_recipes_name_an_unbuildable_piece_and_its_cells():
     assert (e.field, e.piece) == ("pieces[1].design", "odd")
     assert e.message.startswith("SRZ cannot build it:") and "multiple of 4" in e.message
     assert e.cells and set(e.cells) <= set(r.pieces[1].cells)  # world cells to remove
+
+
+def test_rooms_can_be_cache_keys():
+    a = room(piece("a", "cube16", (2, 8)))
+    b = room(piece("a", "cube16", (2, 8)))
+    assert a == b and hash(a) == hash(b) and len({a, b}) == 1
+    assert a != room(piece("a", "cube16", (2, 9)))
