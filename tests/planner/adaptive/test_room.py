@@ -27,7 +27,7 @@ from planner.adaptive import (
 )
 from planner.geometry.metamodule import TYPE_NAMES
 from planner.io.templates import list_templates, load_template
-from planner.recipes import solve_recipe, verify_seeds
+from planner.recipes import RecipeError, solve_recipe, verify_seeds
 from planner.worlds.starts import START_SPACING, standing_pose
 
 pytestmark = pytest.mark.usefixtures("cloud_tables")
@@ -358,3 +358,17 @@ def test_rooms_can_be_cache_keys():
     b = room(piece("a", "cube16", (2, 8)))
     assert a == b and hash(a) == hash(b) and len({a, b}) == 1
     assert a != room(piece("a", "cube16", (2, 9)))
+
+
+@pytest.mark.slow
+def test_piece_recipes_name_a_piece_the_rooms_type_cannot_build():
+    # PER has no cover of the stool (SRZ and SRS have; proving it takes ~5 s); the cube is fine
+    r = room(piece("cube", "cube16", (2, 8)), piece("stool", "stool", (12, 8), 90), type_name="PER")
+    check_room(r)  # geometry alone cannot tell
+    with pytest.raises(RoomError) as info:
+        piece_recipes(r)
+    e = info.value
+    assert (e.field, e.piece) == ("pieces[1].design", "stool")
+    assert e.message.startswith("PER cannot build it:")
+    assert isinstance(e.__cause__, RecipeError) and e.__cause__.code == "type"
+    assert set(e.cells) <= set(r.pieces[1].cells)
