@@ -16,6 +16,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "studio.commands.studio",
     "studio.commands.clouds",
     "studio.commands.assemble",
+    "studio.commands.room",
+    "studio.commands.reshape",
     "studio.commands.table1",
     "studio.commands.recipe",
     "studio.commands.gait",

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from studio.commands import (
+        adaptive,
         assemble,
         assemble_mujoco,
         clouds,
@@ -22,6 +23,8 @@ if TYPE_CHECKING:
         recipe,
         replay,
         report,
+        reshape,
+        room,
         shapes,
         studio,
         table1,
@@ -29,6 +32,7 @@ if TYPE_CHECKING:
     )
 
 __all__ = [
+    "adaptive",
     "assemble",
     "assemble_mujoco",
     "clouds",
@@ -36,7 +40,9 @@ __all__ = [
     "gait",
     "recipe",
     "replay",
+    "reshape",
     "report",
+    "room",
     "shapes",
     "studio",
     "table1",

@@ -45,6 +45,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="NAME=VALUE",
         help="set a controller parameter (a ControllerParams field, e.g. handover_s=60); repeatable",
     )
+    p.add_argument(
+        "--fail", type=int, default=0, help="N metamodules stop for good (faults; N spares)"
+    )
     assemble_mujoco.add_arguments(p)
     p.set_defaults(func=run)
 
@@ -78,6 +81,8 @@ def run(args: argparse.Namespace) -> int:
     if args.seeds is not None and not 1 <= args.seeds <= 10000:
         raise UsageError(f"--seeds must be 1..10000, got {args.seeds}")
     recipe = _buildable(recipe, args.recipe)
+    if args.fail:
+        return _with_faults(args, recipe, starts)
     if args.world == "mujoco":
         return assemble_mujoco.run(args, recipe, starts)
     try:
@@ -97,6 +102,36 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise UsageError(str(exc)) from exc
     return print_result(args, result)
+
+
+def _with_faults(args: argparse.Namespace, recipe, starts) -> int:
+    """--fail N: the run with N faults and N spares in the start rows (planner.adaptive)."""
+    from planner.adaptive import run_pieces
+    from planner.worlds.starts import default_starts
+    from studio.commands import adaptive
+
+    if not 0 <= args.fail <= 64:
+        raise UsageError(f"--fail must be 0..64, got {args.fail}")
+    need = len(recipe.seeds) + args.fail
+    if starts is not None and len(starts) < need:
+        raise UsageError(f"--fail {args.fail}: the start file needs {need} metamodules")
+    pool = starts if starts is not None else default_starts(recipe, need, args.condition)
+    engine = adaptive.engine(args.world)
+
+    def one(seed: int, progress):
+        return run_pieces(
+            [recipe],
+            [recipe.name],
+            pool,
+            args.strategy,
+            seed,
+            args.fail,
+            args.params,
+            engine,
+            progress=progress,
+        )
+
+    return adaptive.run_seeds(args, one)
 
 
 def _buildable(recipe, path: str):
