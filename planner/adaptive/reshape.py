@@ -30,11 +30,12 @@ from planner.navigation.occupancy import OccupancyGrid
 from planner.navigation.way_off import Box, way_off
 from planner.recipes.build_order import MapCheck, disassembly_order, reordered
 from planner.recipes.errors import RecipeError
+from planner.recipes.for_assembly import assembly_recipe
 from planner.recipes.placements import placement_catalogue
 from planner.recipes.solver import Cell, CoverSearch, Recipe, Seed
 
-MAX_COVERS = 12
-"""Covers of the new shape tried before the reshape is given up."""
+MAX_COVERS = 6
+"""Covers of the new shape that keep most tried before assembly_recipe's cover is used."""
 GRID_MARGIN = 8
 """Cells of floor around everything in a way-off search's grid."""
 
@@ -101,7 +102,9 @@ def _kept(old: Recipe, matches: dict[int, int], chosen: set[int]) -> set[int]:
 def _new_recipe(
     old: Recipe, cells, time_limit_s: float, keep: bool
 ) -> tuple[Recipe, dict[int, int]]:
-    """The new piece's recipe, kept seeds first, and old seed -> its order in it."""
+    """The new piece's recipe, kept seeds first, and old seed -> its order in it: covers that
+    keep most (a seed closed in by its neighbours forbidden with them, as assembly_recipe
+    does), then assembly_recipe's cover keeping what it can (fewer and fewer), then nothing."""
     search = CoverSearch(cells, old.type_name, time_limit_s, name="reshape")
     matches = _matches(old, search) if keep else {}
     if search.keep is not None and matches:  # the monotone cut must not drop a kept placement
@@ -113,23 +116,58 @@ def _new_recipe(
         if s.order in matches
     }
     supported_by = {p: q for p, q in supported_by.items() if q != -2}
-    for _ in range(MAX_COVERS):
-        found = search.next(keep_most=supported_by if keep else None)
+    for _ in range(MAX_COVERS if matches else 0):
+        found = search.next(keep_most=supported_by)
         if found is None:
             break
         recipe, placements = found
         kept = _kept(old, matches, set(placements))
         where = {p: k for k, p in enumerate(placements)}
-        fixed = frozenset(where[matches[o]] for o in kept)
-        order = disassembly_order(recipe, check=MapCheck(recipe), fixed=fixed).order
+        check = MapCheck(recipe)
+        stuck = disassembly_order(
+            recipe, check=check, fixed=frozenset(where[matches[o]] for o in kept)
+        )
+        if stuck.order is not None:
+            at = {index: i for i, index in enumerate(stuck.order)}
+            return reordered(recipe, list(stuck.order)), {o: at[where[matches[o]]] for o in kept}
+        left = set(stuck.left)
+        for k in stuck.closed:
+            near = [j for j in sorted(left - {k}) if check.touching(k, j)]
+            search.forbid([placements[k]] + [placements[j] for j in near])
+        search.forbid(placements)
+    return _fallback(old, cells, time_limit_s)
+
+
+def _fallback(old: Recipe, cells, time_limit_s: float) -> tuple[Recipe, dict[int, int]]:
+    """assembly_recipe's recipe (buildable from scratch) with the old seeds it holds kept,
+    dropping the latest kept one while the rest cannot be built around them."""
+    base = assembly_recipe(cells, old.type_name, time_limit_s, name="reshape")
+    index = {(s.cells, s.config, s.foot_rot): s.order for s in base.seeds}
+    owner = {s.order: index.get((s.cells, s.config, s.foot_rot)) for s in old.seeds}
+    kept = [
+        o
+        for o in sorted(
+            _kept(
+                old,
+                {o: p for o, p in owner.items() if p is not None},
+                {p for p in owner.values() if p is not None},
+            )
+        )
+    ]
+    check = MapCheck(base)
+    while True:
+        fixed = frozenset(owner[o] for o in kept)
+        order = disassembly_order(base, check=check, fixed=fixed).order if fixed else None
         if order is not None:
             at = {index: i for i, index in enumerate(order)}
-            return reordered(recipe, list(order)), {o: at[where[matches[o]]] for o in kept}
-        search.forbid(placements)
-    raise ReshapeError(
-        f"no cover of the new shape could be built around the kept metamodules "
-        f"({MAX_COVERS} covers tried)"
-    )
+            return reordered(base, list(order)), {o: at[owner[o]] for o in kept}
+        if not kept:
+            return base, {}
+        kept = (
+            [o for o in kept if old.seeds[o].support not in (kept[-1],)][:-1]
+            if len(kept) > 1
+            else []
+        )
 
 
 def floor_box(cells) -> Box:
@@ -256,7 +294,7 @@ def plan_reshape(
     return ReshapePlan(
         recipe=new,
         starts=tuple(starts),
-        plan=Plan(roles=tuple(roles), leavers=len(leaving)),
+        plan=Plan(roles=tuple(roles), leavers=len(leaving), clear_of=tuple(clear_of)),
         kept=tuple(kept),
         leaving=tuple(leaving),
         from_storage=from_storage,

@@ -70,16 +70,22 @@ def draw_faults(fail: int, metamodules: int, seed: int, seeds_to_fill: int) -> d
     return {int(i): round(float(t), 3) for i, t in zip(who, when, strict=True)}
 
 
-def failure_report(run: WorldRun, faults: dict[int, float]) -> dict[str, Any]:
+def failure_report(
+    run: WorldRun, faults: dict[int, float], claims: dict[int, int] | None = None
+) -> dict[str, Any]:
     """Per run: the faults injected, those that happened (and where the dead ended up), the
-    seeds taken again, and whether the run finished and why not."""
+    seeds taken again (taken by two, or given by the plan to one that stopped and filled by
+    another), and whether the run finished and why not."""
+    filler = {s: i for i, s in run.seed_of.items()}
+    given = {s for s, i in (claims or {}).items() if i in run.dead and filler.get(s, i) != i}
+    taken = {s for s, who in run.takers.items() if len(who) > 1}
     return {
         "injected": len(faults),
         "metamodules": sorted(faults),
         "times_s": [faults[i] for i in sorted(faults)],
         "stopped": sorted(run.dead),
         "in_furniture": sorted(i for i in run.dead if i in run.done),
-        "seeds_retaken": sum(1 for who in run.takers.values() if len(who) > 1),
+        "seeds_retaken": len(taken | given),
         "finished": run.result.success,
         "why": None if run.result.success else run.result.deadlock,
     }
@@ -207,7 +213,7 @@ def run_reshape(
         ),
     }
     if fail:
-        fields["failures"] = failure_report(run, faults)
+        fields["failures"] = failure_report(run, faults, rp.plan.claims)
     if baseline:
         fields.update(
             from_scratch(old, rp.recipe, pool, strategy, seed, params, engine, obstacles, floor)

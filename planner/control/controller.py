@@ -31,6 +31,7 @@ from planner.control.messages import (
     Cell,
     Confirmed,
     Decided,
+    Freed,
     Message,
     Move,
     Parked,
@@ -94,7 +95,8 @@ class Controller:
         role = self.hearing.role
         if role.built is not None:  # a reshape keeps it where it is: furniture from the start
             self.seed, self.done, self.last_reason = role.built, True, "built"
-        self.leave = Leave(self.knowledge, role.leave, role.turn) if role.leave else None
+        clear_of = () if plan is None else plan.clear_of
+        self.leave = Leave(self.knowledge, role.leave, role.turn, clear_of) if role.leave else None
         """A reshape's way off the structure for it (None: it is not leaving)."""
         self.park = role.park
         """Its storage slot when no seed is left for it (None: it stays where it is)."""
@@ -168,12 +170,13 @@ class Controller:
         if self.idle:
             return Decided(Wait(np.inf, "done"), [])
         k = self.knowledge
+        freed: list[int] = []
         if self.params.fault_watch:
             p = self.params
-            self.hearing.watch(now, as_cell(k.state.cell), p.silence_s, p.seed_timeout_s)
+            freed = self.hearing.watch(now, as_cell(k.state.cell), p.silence_s, p.seed_timeout_s)
         neighbours = self.neighbours(now)
         self.last_decide = now
-        out: list[Message] = [self.status(now)]
+        out: list[Message] = [self.status(now), *(Freed(k.id, now, s) for s in freed)]
         k.blocking = self._blocking(neighbours, now)
         k.view.add(k.blocking, dockable=False)
         try:

@@ -12,6 +12,7 @@ from planner.control.cells import cell_distance
 from planner.control.force import RANGE_CELLS
 from planner.control.messages import (
     Cell,
+    Freed,
     Leaving,
     Left,
     MakeWay,
@@ -28,6 +29,10 @@ from planner.navigation.occupancy import OccupancyGrid
 
 if TYPE_CHECKING:
     from planner.recipes.solver import Recipe
+
+
+STEP_CELLS = 4
+"""The fault watch's margin: the farthest a step carries a metamodule's fixed end (cells)."""
 
 
 class Hearing:
@@ -122,33 +127,50 @@ class Hearing:
             self.view.remove(np.array(msg.cells, dtype=np.int64), dockable=True)
         elif isinstance(msg, Left):
             self.left.add(msg.sender)
+        elif isinstance(msg, Freed):
+            if msg.seed not in self.filled:
+                self._free(msg.seed)
         elif isinstance(msg, Parked) and msg.sender != self.id:
             self.view.add(np.array(msg.cells, dtype=np.int64), dockable=False)
             self.heard.pop(msg.sender, None)
         return None
 
-    def watch(self, now: float, foot: Cell, silence_s: float, seed_timeout_s: float) -> None:
+    def watch(self, now: float, foot: Cell, silence_s: float, seed_timeout_s: float) -> list[int]:
         """The fault watch: a neighbour whose last status put it within range of ``foot`` and
         that has been silent for ``silence_s`` is presumed dead (its cells an obstacle until
         it is heard again); a seed taken and not refreshed for ``seed_timeout_s`` is free
-        again (its taker presumed dead), and so is any seed the plan gave a dead one."""
+        again (its taker presumed dead), and so is any seed the plan gave a dead one. Returns
+        the seeds it freed because of a neighbour it found dead (to be said: Freed)."""
+        freed: list[int] = []
         for sender, (t, msg) in self.last_heard.items():
             if sender in self.dead or msg.done or now - t < silence_s:
                 continue
-            if cell_distance(msg.foot, foot) <= RANGE_CELLS:
+            # a step carries a fixed end at most STEP_CELLS: one well within range that
+            # stepped would have been heard from where it landed (not just out of range)
+            if cell_distance(msg.foot, foot) <= RANGE_CELLS - STEP_CELLS:
                 cells = np.array(msg.cells, dtype=np.int64).reshape(-1, 3)
                 cells = cells[self.view.inside(cells)]
                 self.view.add(cells, dockable=False)
                 self.dead[sender] = cells
         for order, t in list(self.taken_at.items()):
             if order not in self.filled and now - t >= seed_timeout_s:
-                self.taken.pop(order, None)
-                self.taken_at.pop(order)
-                self.clear.pop(order, None)
-                self.released += 1
+                self._free(order)
         for order, who in list(self.claims.items()):
-            if who in self.dead:
+            if who in self.dead and order not in self.filled:
                 del self.claims[order]
+                freed.append(order)
+        for order, who in list(self.taken.items()):
+            if who in self.dead and order not in self.filled:
+                self._free(order)
+                freed.append(order)
+        return freed
+
+    def _free(self, order: int) -> None:
+        self.taken.pop(order, None)
+        self.taken_at.pop(order, None)
+        self.clear.pop(order, None)
+        self.claims.pop(order, None)
+        self.released += 1
 
     def neighbours(self, now: float, oldest: float, foot: Cell) -> list[Status]:
         """The status messages heard since ``oldest`` (s; older ones are forgotten) from
@@ -169,7 +191,10 @@ class Hearing:
                 if s.order not in self.taken:
                     return s.order
             return None
-        if self.target is None or self.target in self.taken or self._claimed(self.target):
+        claim = self.role.claim
+        mine = claim is not None and self.target == claim and claim not in self.taken
+        if not mine and (self.target is None or self.target not in self.heads()):
+            # taken, given to another, or an earlier seed of its piece is free again
             self.target = self._choose()
         return self.target
 
@@ -183,7 +208,8 @@ class Hearing:
         out: dict[int, int] = {}
         for s in self._seeds:
             g = self._groups[s.order] if self._groups else 0
-            if g not in out and s.order not in self.taken and not self._claimed(s.order):
+            free = s.order not in self.taken and s.order not in self.filled
+            if g not in out and free and not self._claimed(s.order):
                 out[g] = s.order
         return sorted(out.values())
 

@@ -112,7 +112,19 @@ class Parked:
     cells: tuple[Cell, ...]
 
 
-Message = Status | SeedTaken | SeedFilled | Reserve | Release | MakeWay | Leaving | Left | Parked
+@dataclass(frozen=True)
+class Freed:
+    """The fault watch: ``seed``'s taker, or the one the plan gave it to, has fallen silent
+    near the sender and is presumed dead: the seed is anyone's (heard by everyone)."""
+
+    sender: int
+    time: float
+    seed: int
+
+
+Message = (
+    Status | SeedTaken | SeedFilled | Reserve | Release | MakeWay | Leaving | Left | Parked | Freed
+)
 
 
 @dataclass(frozen=True)

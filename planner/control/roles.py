@@ -43,6 +43,8 @@ class Plan:
     """By metamodule."""
     leavers: int = 0
     """Metamodules that leave the structure first: the new seeds activate once all have left."""
+    clear_of: tuple[tuple[tuple[int, int], tuple[int, int]], ...] = ()
+    """Floor boxes ((i0, j0), (i1, j1)) a way off must end outside (the old and new piece)."""
 
     @property
     def built(self) -> dict[int, int]:

@@ -12,6 +12,7 @@ import numpy as np
 
 from planner.control.force import RANGE_CELLS
 from planner.control.messages import (
+    Freed,
     Leaving,
     Left,
     MakeWay,
@@ -38,6 +39,7 @@ REACH_CELLS: dict[type, float] = {
     Leaving: EVERYONE,
     Left: EVERYONE,
     Parked: EVERYONE,
+    Freed: EVERYONE,
     Reserve: RESERVE_RANGE_CELLS,
     MakeWay: RESERVE_RANGE_CELLS,
     Release: RELEASE_RANGE_CELLS,

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import itertools
 
-from planner.control.messages import Left, MakeWay, Message, SeedFilled, SeedTaken
+from planner.control.messages import Freed, Left, MakeWay, Message, SeedFilled, SeedTaken
 
 
 class Sleepers:
@@ -28,7 +28,7 @@ class Sleepers:
     def wake(self, j: int, msg: Message) -> int | None:
         """A message reached ``j``: the token of an earlier decide event to schedule when it
         is a seed's news for a sleeping metamodule, else None."""
-        if j in self.token and isinstance(msg, (SeedTaken, SeedFilled, MakeWay, Left)):
+        if j in self.token and isinstance(msg, (SeedTaken, SeedFilled, MakeWay, Left, Freed)):
             return self.sleep(j)
         return None
 
