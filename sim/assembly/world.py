@@ -12,7 +12,11 @@ dead-locks) but physics owns time and motion:
 - a contact between two metamodules (or with an obstacle) during a motion is a collision: it is
   counted and the mover is driven back along its path, then told ``bumped``; a failed latch or a
   servo that does not reach its target also reverses the transition and is counted; a
-  metamodule whose parts leave their lattice pose (toppled, weld torn) ends the run.
+  metamodule whose parts leave their lattice pose (toppled, weld torn) ends the run;
+- a plan (planner.control.roles: a room, a reshape) is the lattice world's: a metamodule that
+  starts as part of the furniture (``built``, or a leaver before its turn) stands welded in its
+  pose from t=0 like a filled seed; a leaver lets go as every mover does, at its first step's
+  latch; leaving, left and parked are events, and the run ends when ``finished``.
 
 ``MujocoWorld.stream()`` yields Frames (sim.assembly.frames) at ``frame_rate_hz``;
 ``run_mujoco_assembly`` is the one call (same inputs as planner.worlds.assemble.run_assembly
@@ -31,8 +35,9 @@ import mujoco
 import numpy as np
 
 from planner.control.force import STRATEGIES, StrategyName
-from planner.control.messages import Message, Move, SeedFilled, SeedTaken
+from planner.control.messages import Leaving, Left, Message, Move, Parked, SeedFilled, SeedTaken
 from planner.control.params import DEFAULT_PARAMS, ControllerParams
+from planner.control.roles import Plan
 from planner.geometry.configurations import all_steps
 from planner.geometry.lattice import PITCH_M
 from planner.geometry.motion import joint_deltas
@@ -70,14 +75,18 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         obstacles: CellsLike | None = None,
         frame_rate_hz: float = 30.0,
         params: ControllerParams = DEFAULT_PARAMS,
+        plan: Plan | None = None,
+        floor: tuple[int, int, int, int] | None = None,
     ) -> None:
         if strategy not in STRATEGIES:
             raise ValueError(f"unknown strategy {strategy!r}; valid: {', '.join(STRATEGIES)}")
         if not frame_rate_hz > 0:
             raise ValueError(f"frame_rate_hz must be positive, got {frame_rate_hz}")
         physics = AssemblyPhysics() if physics is None else physics
-        grid = world_grid(recipe, starts, obstacles)
-        super().__init__(recipe, starts, strategy, grid, rng, physics, params)
+        if plan is not None and len(plan.roles) != len(starts):
+            raise ValueError(f"plan has {len(plan.roles)} roles for {len(starts)} starts")
+        grid = world_grid(recipe, starts, obstacles, floor)
+        super().__init__(recipe, starts, strategy, grid, rng, physics, params, plan)
         self.frame_dt = 1.0 / frame_rate_hz
         obst = None if obstacles is None else np.asarray(obstacles).reshape(-1, 3)
         scene = build_scene(
@@ -128,13 +137,21 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         self._pending.append(ev)
 
     def _sent(self, sender: int, msg: Message) -> None:
-        """Seed news is an event; a seed taken is progress here (the lattice world counts
-        filled seeds only)."""
+        """Seed and structure news is an event; a seed taken is progress here (the lattice
+        world counts filled seeds, leavers gone and metamodules parked only: base.py)."""
         if isinstance(msg, SeedTaken):
             self._event("seed_taken", sender, seed=int(msg.seed))
             self.last_progress = self.now
-        if isinstance(msg, SeedFilled):
+        elif isinstance(msg, SeedFilled):
             self._event("seed_filled", sender, seed=int(msg.seed))
+        elif isinstance(msg, Leaving):
+            # its cells leave the structure (base._structure_news); physically it lets go of
+            # it as every mover does: the weld it stands on switches off at its first step
+            self._event("leaving", sender, cells=[list(c) for c in msg.cells])
+        elif isinstance(msg, Left):
+            self._event("left", sender, cell=list(self.ctl[sender].state.cell))
+        elif isinstance(msg, Parked):
+            self._event("parked", sender, cell=list(self.ctl[sender].state.cell))
 
     # ------------------------------------------------------------------ motion
     def start_move(self, i: int, move: Move) -> None:
@@ -211,7 +228,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         self.hw.rest(i, mo.target)  # the last drive was a step short
         self._broadcast(i, self._moved(i, move))
         self._check_pose(i)
-        if not c.done:
+        if not c.idle:
             self._push(now, "decide", i)
 
     def _back_done(self, i: int, mo: Motion, now: float) -> None:
@@ -299,7 +316,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         while True:
             now = self.now
             self._handle_due(now)
-            if self.all_filled or self.failure is not None:
+            if self.finished or self.failure is not None:
                 break
             stop = self._stop_reason(now)
             if stop is None and not self.queue and not self.motions:
@@ -390,18 +407,25 @@ def run_mujoco_assembly(
     on_frame: Callable[[Frame], None] | None = None,
     frames_path: str | pathlib.Path | None = None,
     params: ControllerParams = DEFAULT_PARAMS,
+    plan: Plan | None = None,
+    floor: tuple[int, int, int, int] | None = None,
 ) -> MujocoAssemblyResult:
     """Assemble ``recipe`` in MuJoCo physics; same inputs and seed give the same result.
 
     ``on_frame(frame)`` gets every Frame as it is computed; ``frames_path`` writes them all to a
-    frames file (sim.assembly.frames); ``params``: the controllers' parameters."""
+    frames file (sim.assembly.frames); ``params``: the controllers' parameters. ``plan``: a
+    room's or a reshape's roles, one per start (planner.adaptive); ``floor`` (i0, j0, i1, j1):
+    the connector floor, else the whole world box. The recipe is built in its own order (a
+    room's and a reshape's recipes come ordered; the lattice world's ``reorder`` is not here)."""
     starts = default_starts(recipe, condition=condition) if starts is None else starts
     if len(starts) < len(recipe.seeds):
         raise ValueError(
             f"{len(recipe.seeds)} seeds need at least as many metamodules, got {len(starts)}"
         )
     rng = np.random.default_rng(seed)
-    world = MujocoWorld(recipe, starts, strategy, rng, physics, obstacles, frame_rate_hz, params)
+    world = MujocoWorld(
+        recipe, starts, strategy, rng, physics, obstacles, frame_rate_hz, params, plan, floor
+    )
     rec = None
     if frames_path is not None:
         meta = {
