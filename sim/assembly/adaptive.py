@@ -1,56 +1,74 @@
-"""Adaptive furniture in MuJoCo physics: a room of several pieces built at once.
+"""Adaptive furniture in MuJoCo physics: the engine planner.adaptive's runs use for MuJoCo.
 
 The plans are the lattice world's (planner.adaptive, planner.control.roles), run unchanged by
-``MujocoWorld`` (sim.assembly.world): this module only puts a room's recipe, starts and plan
-together the way the lattice world's callers do. docs/mujoco_assembly.md, "Rooms and reshape".
+``MujocoWorld`` (sim.assembly.world). ``mujoco_engine`` has planner.adaptive.engine.Engine's
+signature (WorldJob -> WorldRun), so ``run_room``, ``run_pieces``, ``run_reshape`` and
+``reshape_in_room`` take it as ``engine=``; ``mujoco_engine_with`` makes one with other
+physics or a frame stream. docs/mujoco_assembly.md, "Rooms and reshape".
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Callable
 
-from planner.adaptive.pieces import joined, room_plan
-from planner.control.force import StrategyName
-from planner.navigation.moves import MetamoduleState
-from planner.worlds.starts import default_starts
+import numpy as np
+
+from planner.adaptive.engine import Engine, OnTransition, Progress, WorldJob, WorldRun
 from sim.assembly.frames import Frame
 from sim.assembly.params import AssemblyPhysics
-from sim.assembly.results import MujocoAssemblyResult
-from sim.assembly.world import run_mujoco_assembly
-
-if TYPE_CHECKING:
-    from planner.recipes.solver import Recipe
+from sim.assembly.world import MujocoWorld
 
 
-def run_mujoco_room(
-    pieces: Sequence[Recipe],
-    strategy: StrategyName = "reserve",
-    seed: int = 0,
-    starts: list[MetamoduleState] | None = None,
+def mujoco_engine_with(
     physics: AssemblyPhysics | None = None,
     frame_rate_hz: float = 30.0,
     on_frame: Callable[[Frame], None] | None = None,
-    floor: tuple[int, int, int, int] | None = None,
-) -> MujocoAssemblyResult:
-    """Build every piece of ``pieces`` (each recipe placed where it stands in the room, e.g. by
-    planner.adaptive.pieces.translated) at once in MuJoCo physics: one recipe of them all
-    (``joined``, each piece in its own order), a home piece for each metamodule (``room_plan``)
-    and, without ``starts``, one metamodule per seed in the default rows."""
-    room = joined(pieces)
-    starts = default_starts(room, n=len(room.seeds)) if starts is None else starts
-    plan = room_plan(pieces, starts)
-    return run_mujoco_assembly(
-        room,
-        strategy,
-        seed,
-        starts=starts,
-        physics=physics,
-        frame_rate_hz=frame_rate_hz,
-        on_frame=on_frame,
-        plan=plan,
-        floor=floor,
-    )
+) -> Engine:
+    """An Engine that runs each job in a MujocoWorld with ``physics``, giving every Frame to
+    ``on_frame`` (every 1 / ``frame_rate_hz`` s of physics time)."""
+
+    def engine(
+        job: WorldJob, progress: Progress | None = None, on_transition: OnTransition | None = None
+    ) -> WorldRun:
+        world = MujocoWorld(
+            job.recipe,
+            list(job.starts),
+            job.strategy,
+            np.random.default_rng(job.seed),
+            physics,
+            job.obstacles,
+            frame_rate_hz,
+            job.params,
+            job.plan,
+            job.floor,
+            job.around,
+        )
+        world.set_faults(job.faults)
+        world.on_transition = on_transition
+        seen = 0
+        for frame in world.stream():
+            if on_frame is not None:
+                on_frame(frame)
+            if progress is not None and len(world.trace) > seen:
+                seen = len(world.trace)
+                progress(len(world.filled), len(job.recipe.seeds), world.now)
+        assert world.result is not None
+        ctl = world.ctl
+        return WorldRun(
+            result=world.result,
+            states=tuple(c.state for c in ctl),
+            dead=dict(world.dead),
+            takers={k: set(v) for k, v in world.takers.items()},
+            done=tuple(i for i, c in enumerate(ctl) if c.done),
+            seed_of={i: c.seed for i, c in enumerate(ctl) if c.done and c.seed is not None},
+            parked=frozenset(i for i, c in enumerate(ctl) if c.parked),
+        )
+
+    return engine
 
 
-__all__ = ["run_mujoco_room"]
+mujoco_engine: Engine = mujoco_engine_with()
+"""planner.adaptive's runs in MuJoCo with the default physics (no frames)."""
+
+
+__all__ = ["mujoco_engine", "mujoco_engine_with"]

@@ -6,16 +6,11 @@ the connectors they latch on are welds (sim.assembly.hardware), not geoms.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import mujoco
 import numpy as np
 
 from planner.geometry.lattice import PITCH_M
 from planner.navigation.occupancy import OccupancyGrid
-
-if TYPE_CHECKING:
-    from planner.recipes.solver import Recipe
 
 PLATE_MARGIN = 2
 """Connector cells this far around the furniture's footprint get a plate box."""
@@ -30,9 +25,15 @@ def floor_box(grid: OccupancyGrid) -> tuple[int, int, int, int] | None:
     return int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1])
 
 
-def plate_cells(grid: OccupancyGrid, recipe: Recipe, margin: int = PLATE_MARGIN) -> np.ndarray:
-    """(K, 2) connector cells within ``margin`` of the furniture's footprint."""
-    foot = np.array(recipe.cells)[:, :2]
+def plate_cells(
+    grid: OccupancyGrid, furniture: np.ndarray, margin: int = PLATE_MARGIN
+) -> np.ndarray:
+    """(K, 2) connector cells within ``margin`` of the footprint of the cells ``furniture``
+    (M, 3): the recipe's, and in a reshape the old piece's; none when it is empty."""
+    furniture = np.asarray(furniture, dtype=np.int64).reshape(-1, 3)
+    if not len(furniture):
+        return np.zeros((0, 2), dtype=np.int64)
+    foot = furniture[:, :2]
     lo, hi = foot.min(axis=0) - margin, foot.max(axis=0) + margin
     cells = np.argwhere(grid.floor) + grid.lo[:2]
     keep = ((cells >= lo) & (cells <= hi)).all(axis=1)

@@ -102,6 +102,10 @@ class Hardware:
         q = self.data.qpos[self.scene.joint_qadr[i]]
         return bool(np.abs(q - target).max() <= self.cfg.servo_tol_rad)
 
+    def joints(self, i: int) -> np.ndarray:
+        """(6,) joint angles of ``i`` now (rad)."""
+        return self.data.qpos[self.scene.joint_qadr[i]].copy()
+
     def end_error(
         self, i: int, part: int, want_pos: np.ndarray, want_rot: np.ndarray
     ) -> tuple[float, float]:

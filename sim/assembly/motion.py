@@ -45,11 +45,28 @@ class Motion:
     landing: tuple[np.ndarray, np.ndarray] | None = None
     """Lattice poses of the bodies after a step (computed when settling starts)."""
 
+    offset: np.ndarray | None = None
+    """(6,) how far the joints stood from the targets at the start (rad): what a joint's lag
+    is measured from (a servo holding a load stands a little off its target)."""
+    held: float = 0.0
+    """How long the path has waited for lagging joints (s)."""
+
     @classmethod
-    def begin(cls, move: Move, a0: np.ndarray, delta: np.ndarray, now: float) -> Motion:
+    def begin(
+        cls,
+        move: Move,
+        a0: np.ndarray,
+        delta: np.ndarray,
+        now: float,
+        joints: np.ndarray | None = None,
+    ) -> Motion:
+        """The motion of ``move`` from targets ``a0`` by ``delta`` (6,) (rad), the joints at
+        ``joints`` (6,) (rad; for ``lag``)."""
         mo = cls(move, now, float(move.duration_s), a0, delta)
         mo.t_end = now + mo.duration
         mo.t_start = now
+        if joints is not None:
+            mo.offset = np.asarray(joints, dtype=np.float64) - a0
         return mo
 
     @property
@@ -68,6 +85,18 @@ class Motion:
         else:
             s = max(0.0, self.s_from - (now - self.t0) / self.duration)
         return self.a0 + s * self.delta
+
+    def lag(self, joints: np.ndarray, now: float) -> float:
+        """How far (rad) the joint furthest behind its target at ``now`` lags, beyond where it
+        stood from its target at the start."""
+        off = 0.0 if self.offset is None else self.offset
+        return float(np.abs(np.asarray(joints) - self.servo_targets(now) - off).max())
+
+    def hold(self, dt: float) -> None:
+        """The path's targets stay where they are for ``dt`` more seconds (a joint lags)."""
+        self.t0 += dt
+        self.t_end += dt
+        self.held += dt
 
     def reverse(self, now: float, why: Reversal) -> None:
         """Drive back from where the path has got to, at the same speed."""

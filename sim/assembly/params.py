@@ -40,6 +40,10 @@ class AssemblyPhysics:
     """A standing metamodule whose part is this far from its lattice pose has toppled (m)."""
     contact_depth_m: float = 0.0005
     """Penetration (m) from which a contact between two metamodules is a collision."""
+    path_lag_rad: float | None = None
+    """When set: a transition's path waits while a joint lags further than this behind its
+    target, so that lagging joints (torque-limited under load) stay on the planned path;
+    None: the targets run at the hardware speeds whatever the joints do (rad)."""
     check_every: int = 5
     """Physics steps between checks of motions, contacts and welds."""
     latch_s: tuple[float, float] = (0.3, 1.2)

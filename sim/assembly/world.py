@@ -77,6 +77,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         params: ControllerParams = DEFAULT_PARAMS,
         plan: Plan | None = None,
         floor: tuple[int, int, int, int] | None = None,
+        around: CellsLike | None = None,
     ) -> None:
         if strategy not in STRATEGIES:
             raise ValueError(f"unknown strategy {strategy!r}; valid: {', '.join(STRATEGIES)}")
@@ -85,7 +86,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         physics = AssemblyPhysics() if physics is None else physics
         if plan is not None and len(plan.roles) != len(starts):
             raise ValueError(f"plan has {len(plan.roles)} roles for {len(starts)} starts")
-        grid = world_grid(recipe, starts, obstacles, floor)
+        grid = world_grid(recipe, starts, obstacles, floor, around)
         super().__init__(recipe, starts, strategy, grid, rng, physics, params, plan)
         self.frame_dt = 1.0 / frame_rate_hz
         obst = None if obstacles is None else np.asarray(obstacles).reshape(-1, 3)
@@ -93,7 +94,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
             recipe.type_name,
             len(starts),
             physics,
-            plate_cells(grid, recipe),
+            plate_cells(grid, self._furniture_cells()),
             obst,
             floor_box(grid),
         )
@@ -112,6 +113,13 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
     @property
     def now(self) -> float:
         return self.hw.time
+
+    def _furniture_cells(self) -> np.ndarray:
+        """(M, 3) the recipe's cells and those of the metamodules standing in place at the
+        start (a reshape's old piece)."""
+        cells = [np.array(self.recipe.cells, dtype=np.int64).reshape(-1, 3)]
+        cells += [self.ctl[i].state.cells() for i in sorted(self._in_place)]
+        return np.concatenate(cells)
 
     @property
     def scene(self) -> Scene:
@@ -158,16 +166,26 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         now = self.now
         steps = all_steps()
         delta = joint_deltas(steps[self.ctl[i].state.config], steps[move.target])
-        mo = Motion.begin(move, self.hw.theta[i].copy(), delta, now)
+        mo = Motion.begin(move, self.hw.theta[i].copy(), delta, now, self.hw.joints(i))
         self.motions[i] = mo
         if mo.duration <= 0.0:  # arrived folded: nothing moves
             self._finish(i, mo, now)
 
     def _drive(self, now: float) -> None:
-        """Servo targets of the moving metamodules at ``now``."""
+        """Servo targets of the moving metamodules at ``now``; with ``path_lag_rad`` set, a
+        path whose joints lag further behind its targets waits for them (one step)."""
+        lag_tol = self.cfg.path_lag_rad
         for i, mo in self.motions.items():
-            if mo.phase != "latch":
-                self.hw.drive(i, mo.servo_targets(now))
+            if mo.phase == "latch":
+                continue
+            lagging = (
+                lag_tol is not None
+                and mo.held < self.cfg.servo_timeout_s
+                and mo.lag(self.hw.joints(i), now) > lag_tol
+            )
+            if lagging:  # for servo_timeout_s at most: a joint that never arrives still fails
+                mo.hold(self.model.opt.timestep)
+            self.hw.drive(i, mo.servo_targets(now))
 
     def _settle(self, i: int, mo: Motion, now: float) -> None:
         """The path's targets have arrived: finish once the servos (and, for a step, the free
@@ -228,7 +246,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         self.hw.rest(i, mo.target)  # the last drive was a step short
         self._broadcast(i, self._moved(i, move))
         self._check_pose(i)
-        if not c.idle:
+        if not c.idle and not (self.faults and self._stopped(i)):
             self._push(now, "decide", i)
 
     def _back_done(self, i: int, mo: Motion, now: float) -> None:
@@ -418,7 +436,8 @@ def run_mujoco_assembly(
     the connector floor, else the whole world box. The recipe is built in its own order (a
     room's and a reshape's recipes come ordered; the lattice world's ``reorder`` is not here)."""
     starts = default_starts(recipe, condition=condition) if starts is None else starts
-    if len(starts) < len(recipe.seeds):
+    built = 0 if plan is None else len(plan.built)
+    if len(starts) < len(recipe.seeds) - built:
         raise ValueError(
             f"{len(recipe.seeds)} seeds need at least as many metamodules, got {len(starts)}"
         )

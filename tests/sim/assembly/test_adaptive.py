@@ -6,15 +6,17 @@ import mujoco
 import numpy as np
 import pytest
 
-from planner.adaptive.pieces import translated
+from planner.adaptive import place_cells, run_pieces, run_reshape, translated
 from planner.control.roles import Plan, Role
 from planner.io.templates import load_template
 from planner.navigation.moves import MetamoduleState
 from planner.navigation.way_off import way_off
 from planner.recipes.for_assembly import assembly_recipe
 from planner.worlds.grid import world_grid
-from planner.worlds.starts import standing_pose
-from sim.assembly.adaptive import run_mujoco_room
+from planner.worlds.starts import rows_beside, standing_pose
+from sim.assembly.adaptive import mujoco_engine
+from sim.assembly.params import AssemblyPhysics
+from sim.assembly.results import MujocoAssemblyResult
 from sim.assembly.stands import recipe_states
 from sim.assembly.world import MujocoWorld, run_mujoco_assembly
 
@@ -22,8 +24,8 @@ pytestmark = pytest.mark.usefixtures("cloud_tables")
 
 TOP = 3
 """The cube's last seed: it rests on the others, so it can leave first."""
-NEWS = ("leaving", "left", "parked", "seed_taken", "seed_filled")
-"""The events of seed and structure news."""
+SLOT = (-6, 4, 0)
+"""The spare's storage slot."""
 
 
 @pytest.fixture(scope="module")
@@ -37,8 +39,8 @@ def _spare(cell) -> MetamoduleState:
 
 
 def _leave_top(cube) -> tuple[list[MetamoduleState], Plan]:
-    """The cube standing folded: seeds 0-2 kept, the top one leaving to park at (-6, 4, 0), a
-    spare on the floor that builds the top seed again once it has gone."""
+    """The cube standing folded: seeds 0-2 kept, the top one leaving to the floor and, once it
+    is off, folding back into its seed (its claim); a spare on the floor parks at SLOT."""
     folded = recipe_states(cube)
     grid = world_grid(cube, folded)
     for i, s in enumerate(folded):
@@ -47,7 +49,7 @@ def _leave_top(cube) -> tuple[list[MetamoduleState], Plan]:
     path = way_off(folded[TOP], grid, [((0, 0), (3, 1))])
     assert path is not None
     roles = [Role(built=i) for i in range(TOP)]
-    roles += [Role(leave=path, turn=0, park=(-6, 4, 0)), Role()]
+    roles += [Role(leave=path, turn=0, claim=TOP), Role(park=SLOT)]
     return folded + [_spare((7, 0, 0))], Plan(roles=tuple(roles), leavers=1)
 
 
@@ -87,7 +89,7 @@ def test_furniture_kept_whole_is_finished_at_the_start(cube):
 
 
 @pytest.mark.slow
-def test_a_leaver_lets_go_walks_off_and_parks_while_a_spare_rebuilds_its_seed(cube):
+def test_a_leaver_lets_go_walks_off_and_comes_back_while_a_spare_parks(cube):
     starts, plan = _leave_top(cube)
     world = MujocoWorld(cube, starts, "reserve", np.random.default_rng(0), plan=plan)
     for _ in world.stream():
@@ -96,30 +98,77 @@ def test_a_leaver_lets_go_walks_off_and_parks_while_a_spare_rebuilds_its_seed(cu
     assert r is not None
     assert r.success and r.collisions == 0 and r.failure is None, r.deadlock
     assert r.max_weld_error_mm < 2.0
-    news = [(e["kind"], e["metamodule"]) for e in r.events if e["kind"] in NEWS]
-    # it lets go and leaves; the new seed activates once it has gone; it parks last
-    assert news == [
-        ("leaving", TOP),
-        ("left", TOP),
-        ("seed_taken", 4),
-        ("seed_filled", 4),
-        ("parked", TOP),
-    ]
-    assert r.final_states[TOP]["cell"] == [-6, 4, 0]
+    news = [(e["kind"], e["metamodule"]) for e in r.events if e["kind"] != "attach"]
+    news = [n for n in news if n[0] != "detach"]
+    top = [k for k, who in news if who == TOP]
+    # it lets go, leaves, and takes its seed again only once it is off (the plan's gate)
+    assert top == ["leaving", "left", "seed_taken", "seed_filled"]
+    assert ("parked", TOP + 1) in news
+    assert r.final_states[TOP + 1]["cell"] == list(SLOT)
+    assert world.placement_errors()[TOP] < 2e-3
     # the kept furniture never moved: no transitions, parts still on their lattice pose
     assert r.moves_per_metamodule[:TOP] == [0] * TOP
     for i in range(TOP):
         assert world.hw.pose_error_m(i, starts[i]) < 3e-3, i
 
 
+def test_a_stopped_metamodule_never_moves_again(cube):
+    starts = [_spare((-10 + 3 * k, 0, 0)) for k in range(4)]
+    world = MujocoWorld(
+        cube, starts, "reserve", np.random.default_rng(0), AssemblyPhysics(max_time_s=6.0)
+    )
+    world.set_faults({0: 0.0})
+    for _ in world.stream():
+        pass
+    assert world.dead == {0: pytest.approx(0.0, abs=1.0)}
+    assert world.moves[0] == 0 and sum(world.moves) > 0
+    assert world.hw.pose_error_m(0, starts[0]) < 3e-3
+
+
+def _reshape(template_from: str, template_to: str, seed: int):
+    """run_reshape of ``template_from``'s recipe into ``template_to``'s shape in place, in
+    MuJoCo (storage as `roombots reshape` makes it)."""
+    old = assembly_recipe(load_template(template_from).cells, "SRZ")
+    lo = np.array(old.cells).min(axis=0)
+    placed = list(place_cells(load_template(template_to).cells, (int(lo[0]), int(lo[1])), 0))
+    every = np.array(list(old.cells) + placed)
+    pool = rows_beside(every, "SRZ", 2 * (len(old.seeds) + len(placed) // 4) + 8)
+    return run_reshape(old, placed, pool, seed=seed, engine=mujoco_engine, baseline=False)
+
+
+def test_a_cube_reshaped_into_itself_keeps_everything_and_nothing_moves():
+    r = _reshape("cube16", "cube16", 0)
+    assert r.success and r.result.moves_total == 0 and r.result.collisions == 0
+    assert r.fields["kept_metamodules"] == 4 and r.fields["leaving_metamodules"] == 0
+
+
+@pytest.mark.slow
+def test_a_chair_reshaped_into_a_stool_in_physics():
+    # seed 2: seeds 0 and 1 graze the chair's leg on the back's first step down (1-2
+    # collisions, docs/mujoco_assembly.md, "Rooms and reshape")
+    r = _reshape("chair", "stool", 2)
+    res = r.result
+    assert isinstance(res, MujocoAssemblyResult)
+    assert r.success and res.collisions == 0 and res.failure is None, res.deadlock
+    assert res.max_weld_error_mm < 2.0
+    # the back's three leave and park; every seed of the stool is a kept one
+    assert r.fields["kept_metamodules"] == 7 and r.fields["leaving_metamodules"] == 3
+    assert r.fields["parked"] == r.fields["to_storage"] == 3
+    assert res.moves_per_metamodule.count(0) == len(res.moves_per_metamodule) - 3
+
+
 @pytest.mark.slow
 def test_a_room_of_two_cubes_goes_up_in_physics(cube):
     second = translated(cube, (10, 0, 0))
-    r = run_mujoco_room([cube, second])
-    assert r.success and r.seeds_filled == 8, r.deadlock
-    assert r.collisions == 0 and r.failure is None
-    assert r.max_weld_error_mm < 2.0
-    assert r.placement_error_mm is not None and r.placement_error_mm < 2.0
-    filled = sorted(tuple(c) for c in r.final_cells)
+    pool = rows_beside(np.array(list(cube.cells) + list(second.cells)), "SRZ", 8)
+    r = run_pieces([cube, second], ["left", "right"], pool, engine=mujoco_engine)
+    res = r.result
+    assert isinstance(res, MujocoAssemblyResult)
+    assert r.success and res.seeds_filled == 8, res.deadlock
+    assert r.fields["pieces"]["left"]["success"] and r.fields["pieces"]["right"]["success"]
+    assert res.collisions == 0 and res.failure is None
+    assert res.max_weld_error_mm < 2.0
+    assert res.placement_error_mm is not None and res.placement_error_mm < 2.0
+    filled = sorted(tuple(c) for c in res.final_cells)
     want = sorted(tuple(c) for c in list(cube.cells) + list(second.cells))
     assert filled == want

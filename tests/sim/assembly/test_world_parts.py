@@ -117,3 +117,15 @@ def test_the_mujoco_result_is_the_lattice_result_and_the_physics_figures():
         "events",
     ]
     assert out["sim_time_s"] == 1.235 and out["real_time_factor"] == 2.47
+
+
+def test_a_held_motion_waits_for_a_lagging_joint():
+    move = Move(0, "turn", np.zeros((0, 3)), 2.0, _standing((0, 0, 0)), np.zeros(3))
+    a0, delta = np.zeros(6), np.full(6, 1.0)
+    offset = np.array([0.01, 0, 0, 0, 0, 0])  # joint 1 stands 0.01 rad off its target
+    mo = Motion.begin(move, a0, delta, 0.0, a0 + offset)
+    assert mo.lag(a0 + offset, 0.0) == pytest.approx(0.0)  # its standing offset is no lag
+    assert mo.lag(a0 + offset, 1.0) == pytest.approx(0.5)  # halfway: every joint 0.5 behind
+    mo.hold(0.25)
+    assert mo.held == 0.25 and mo.t_end == pytest.approx(2.25)
+    np.testing.assert_allclose(mo.servo_targets(1.25), np.full(6, 0.5))  # as at 1.0 unheld
