@@ -213,7 +213,14 @@ def leaving_ways(
             grid.add(np.array([c for o in standing for c in seeds[o].cells]), dockable=True)
         for w in waiting:
             grid.add(w, dockable=False)
-        way = way_off(folded_state(old.type_name, seeds[k]), grid, clear_of)
+        start = folded_state(old.type_name, seeds[k])
+        way = way_off(start, grid, clear_of)
+        if way is None and waiting:
+            # no way round where the earlier ones wait: they will have moved on (or it
+            # plans anew when its way stays blocked: planner.control.leaving)
+            for w in waiting:
+                grid.remove(w, dockable=False)
+            way = way_off(start, grid, clear_of)
         if way is None:
             raise ReshapeError(
                 f"old seed {k} has no way off the structure once the seeds before it have left",

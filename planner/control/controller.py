@@ -14,6 +14,7 @@ strategies (planner/control/paper.py) and ours (planner/control/ours/) differ it
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -143,6 +144,10 @@ class Controller:
         """Take in a broadcast; returns what to broadcast in reply (ours: a status to a
         neighbour not heard within memory_s, so that it knows us before its next move)."""
         last = self.hearing.take_in(msg, now)
+        if isinstance(msg, Freed) and msg.seed == self.seed and not self.done:
+            # presumed dead but folding into it: say so again, the seed is not free
+            self.hearing.taken[msg.seed] = self.id
+            return [SeedTaken(self.id, now, msg.seed, self.fold_clear)]
         if last is not None and self.strategy.greets(now - last) and not self.done:
             return [self.status(now)]
         return []
@@ -390,6 +395,10 @@ class Controller:
         out.append(self.status(now))
         return out
 
-    def bumped(self, now: float) -> list[Message]:
-        """The world stopped the transition (a collision): the metamodule stays where it was."""
+    def bumped(self, now: float, cells: Sequence[Sequence[int]] = ()) -> list[Message]:
+        """The world stopped the transition (a collision with ``cells``): the metamodule stays
+        where it was. With the fault watch it remembers what it touched for a while: one that
+        stopped for good and was never heard is found so."""
+        if self.params.fault_watch and len(cells):
+            self.hearing.touched(now, cells)
         return [self.status(now), *self.strategy.bumped(now)]

@@ -76,6 +76,11 @@ class Hearing:
         """Metamodules presumed dead by their silence, and their cells (obstacles in view)."""
         self.left: set[int] = set()
         """The metamodules heard leaving the structure."""
+        self.finished: set[int] = set()
+        """Senders heard filling a seed or parking: silent for good, and not dead for that."""
+        self.felt: dict[Cell, float] = {}
+        """The fault watch: cells a bump found occupied, and when (obstacles in view until
+        silence_s has passed)."""
         self.released = 0
         """Seeds this metamodule has freed again after their taker fell silent."""
         self.locate = locate
@@ -97,19 +102,20 @@ class Hearing:
     def take_in(self, msg: Message, now: float) -> float | None:
         """Keep what ``msg`` says. For another metamodule's status: when that one was heard
         before (-inf if never); None for every other message."""
+        if self.dead and msg.sender in self.dead:  # not dead after all: it was out of range
+            self.view.remove(self.dead.pop(msg.sender), dockable=False)
         if isinstance(msg, Status):
             if msg.sender != self.id:
                 known = self.heard.get(msg.sender)
                 self.heard[msg.sender] = (now, msg)
                 self.last_heard[msg.sender] = (now, msg)
-                if msg.sender in self.dead:  # not dead after all: it was out of range
-                    self.view.remove(self.dead.pop(msg.sender), dockable=False)
                 return -np.inf if known is None else known[0]
         elif isinstance(msg, SeedTaken):
             self.taken[msg.seed] = msg.sender
             self.taken_at[msg.seed] = now
             self.clear[msg.seed] = set(msg.clear)
         elif isinstance(msg, SeedFilled):
+            self.finished.add(msg.sender)
             self.clear.pop(msg.seed, None)
             self.taken_at.pop(msg.seed, None)
             if msg.seed not in self.filled:
@@ -131,6 +137,7 @@ class Hearing:
             if msg.seed not in self.filled:
                 self._free(msg.seed)
         elif isinstance(msg, Parked) and msg.sender != self.id:
+            self.finished.add(msg.sender)
             self.view.add(np.array(msg.cells, dtype=np.int64), dockable=False)
             self.heard.pop(msg.sender, None)
         return None
@@ -142,8 +149,12 @@ class Hearing:
         again (its taker presumed dead), and so is any seed the plan gave a dead one. Returns
         the seeds it freed because of a neighbour it found dead (to be said: Freed)."""
         freed: list[int] = []
+        for cell, t in list(self.felt.items()):
+            if now - t >= silence_s:
+                del self.felt[cell]
+                self.view.remove(np.array([cell], dtype=np.int64), dockable=False)
         for sender, (t, msg) in self.last_heard.items():
-            if sender in self.dead or msg.done or now - t < silence_s:
+            if sender in self.dead or sender in self.finished or msg.done or now - t < silence_s:
                 continue
             # a step carries a fixed end at most STEP_CELLS: one well within range that
             # stepped would have been heard from where it landed (not just out of range)
@@ -164,6 +175,15 @@ class Hearing:
                 self._free(order)
                 freed.append(order)
         return freed
+
+    def touched(self, now: float, cells) -> None:
+        """A bump met ``cells``: obstacles in view for a while (``watch`` lets them go)."""
+        for c in cells:
+            cell = (int(c[0]), int(c[1]), int(c[2]))
+            if cell not in self.felt and self.view.inside(np.array([cell]))[0]:
+                self.view.add(np.array([cell], dtype=np.int64), dockable=False)
+            if cell in self.felt or self.view.inside(np.array([cell]))[0]:
+                self.felt[cell] = now
 
     def _free(self, order: int) -> None:
         self.taken.pop(order, None)

@@ -18,7 +18,7 @@ from __future__ import annotations
 import heapq
 import itertools
 from abc import ABC, abstractmethod
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any, Generic, Literal, NamedTuple, Protocol, TypeVar
 
 import numpy as np
@@ -320,10 +320,10 @@ class EventWorld(ABC, Generic[Timing]):
             self.last_progress = self.now
         return msgs
 
-    def _bumped(self, i: int) -> None:
-        """The world stopped ``i``'s move: it stays where it was and decides again after
-        retry_s and a pause."""
-        self._broadcast(i, self.ctl[i].bumped(self.now))
+    def _bumped(self, i: int, cells: Sequence[Sequence[int]] = ()) -> None:
+        """The world stopped ``i``'s move (it met ``cells``): it stays where it was and
+        decides again after retry_s and a pause."""
+        self._broadcast(i, self.ctl[i].bumped(self.now, cells))
         self._push(self.now + self.retry_s + self._pause(), "decide", i)
 
     # ------------------------------------------------------------------ ending

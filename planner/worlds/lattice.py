@@ -99,7 +99,7 @@ class LatticeWorld(EventWorld[WorldConfig]):
                     {"time": self.now, "metamodules": [i, j], "cells": sorted(cloud & busy)}
                 )
                 self._emit(self._record(i, move, self.now, self.now, collided=True))
-                self._bumped(i)
+                self._bumped(i, sorted(cloud & busy))
                 return
         dur = move.duration_s * float(self.rng.uniform(*self.cfg.duration_jitter))
         self.motion[i] = (self.now, cloud, move)
@@ -165,7 +165,7 @@ class LatticeWorld(EventWorld[WorldConfig]):
                 self._handle(ev)
             if self.finished:
                 break
-        success = self.all_filled
+        success = self.finished
         return AssemblyResult(
             success=success,
             moves_total=sum(self.moves),

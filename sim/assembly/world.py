@@ -349,7 +349,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         self.result = self._result(time.perf_counter() - t_wall, stop)
 
     def _result(self, wall: float, stop: str | None) -> MujocoAssemblyResult:
-        success = self.all_filled and self.failure is None
+        success = self.finished and self.failure is None
         t = self.now
         return MujocoAssemblyResult(
             success=success,

@@ -38,7 +38,7 @@ SMALL = ["cube16", "stool", "chair", "bench", "table"]
 
 @functools.cache
 def template_recipe(name: str, type_name: str = "SRZ"):
-    return solve_recipe(load_template(name).cells, type_name, name=name)
+    return solve_recipe(load_template(name).cells, type_name, time_limit_s=60.0, name=name)
 
 
 def piece(name: str, template: str, at=(0, 0), yaw: int = 0, cells=None) -> PlacedPiece:
