@@ -5,6 +5,7 @@ world here, MuJoCo's from sim.assembly), and reports the usual result fields plu
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -21,7 +22,7 @@ from planner.adaptive.engine import (
     stacked,
 )
 from planner.adaptive.pieces import joined, room_plan
-from planner.adaptive.reshape import floor_box, leaving_ways, plan_reshape
+from planner.adaptive.reshape import ReshapePlan, floor_box, leaving_ways, plan_reshape
 from planner.control.force import StrategyName
 from planner.control.params import DEFAULT_PARAMS, ControllerParams
 from planner.control.roles import Plan, Role
@@ -176,15 +177,7 @@ def run_reshape(
     in. ``baseline``: also measure ``moves_from_scratch`` (take it all apart to storage, build
     the new piece from there) by running it."""
     slots = [s.cell for s in pool]
-    rp = plan_reshape(
-        old,
-        new_cells,
-        pool,
-        slots[len(slots) // 2 :],
-        spares=fail,
-        obstacles=obstacles,
-        floor=floor,
-    )
+    rp = _plan(old, _cells(new_cells), tuple(pool), fail, _cells(obstacles), floor)
     n = len(rp.starts)
     faults = draw_faults(fail, n, seed, len(rp.recipe.seeds) - len(rp.kept))
     around = stacked([np.array(old.cells), np.array(slots)])
@@ -221,6 +214,35 @@ def run_reshape(
     return AdaptiveResult(run.result, fields)
 
 
+def _cells(cells) -> tuple[Cell, ...]:
+    if cells is None:
+        return ()
+    return tuple((int(c[0]), int(c[1]), int(c[2])) for c in np.asarray(cells).reshape(-1, 3))
+
+
+@functools.lru_cache(maxsize=16)
+def _plan(old: Recipe, new_cells, pool, spares: int, obstacles, floor) -> ReshapePlan:
+    """plan_reshape, once per reshape (a plan does not depend on the run's seed: a series of
+    seeds plans once); the storage strip's second half holds the parking slots."""
+    slots = [s.cell for s in pool]
+    blocked = np.array(obstacles, dtype=np.int64).reshape(-1, 3) if obstacles else None
+    return plan_reshape(
+        old,
+        list(new_cells),
+        pool,
+        slots[len(slots) // 2 :],
+        spares=spares,
+        obstacles=blocked,
+        floor=floor,
+    )
+
+
+@functools.lru_cache(maxsize=16)
+def _ways(old: Recipe, leaving, clear_of, obstacles, floor):
+    blocked = np.array(obstacles, dtype=np.int64).reshape(-1, 3)
+    return leaving_ways(old, list(leaving), [], list(clear_of), blocked, floor)
+
+
 def from_scratch(
     old: Recipe,
     new: Recipe,
@@ -246,7 +268,7 @@ def from_scratch(
     slots = [s.cell for s in pool]
     park = slots[len(slots) // 2 :]
     clear_of = [floor_box(old.cells), floor_box(new.cells)]
-    ways = leaving_ways(old, leaving, [], clear_of, obstacles_, floor)
+    ways = _ways(old, tuple(leaving), tuple(clear_of), _cells(obstacles_), floor)
     turn = {k: n for n, k in enumerate(leaving)}
     roles = tuple(
         Role(leave=ways[turn[s.order]], turn=turn[s.order], park=park[turn[s.order]])
