@@ -9,8 +9,12 @@ import numpy as np
 import pytest
 
 from planner.control.messages import (
+    Freed,
+    Leaving,
+    Left,
     MakeWay,
     Message,
+    Parked,
     Release,
     Reserve,
     SeedFilled,
@@ -35,17 +39,21 @@ MESSAGES: list[Message] = [
     Reserve(0, 0.0, frozenset(), 1.0),
     Release(0, 0.0),
     MakeWay(0, 0.0, 3, frozenset(), 1.0, 2.0),
+    Leaving(0, 0.0, ((0, 0, 0),)),
+    Left(0, 0.0),
+    Parked(0, 0.0, ((0, 0, 0),)),
+    Freed(0, 0.0, 3),
 ]
 
 
 def slow_hearers(feet: np.ndarray, sender: int, msg: Message) -> list[int]:
-    """The obvious loop: everyone else for seed news, else those within the message's range
+    """The obvious loop: everyone else for seed news (and adaptive furniture's), else those within the message's range
     by the Euclidean norm."""
     out = []
     for j in range(len(feet)):
         if j == sender:
             continue
-        if isinstance(msg, (SeedTaken, SeedFilled)):
+        if isinstance(msg, (SeedTaken, SeedFilled, Leaving, Left, Parked, Freed)):
             out.append(j)
             continue
         if isinstance(msg, (Reserve, MakeWay)):
