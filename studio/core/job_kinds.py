@@ -1,4 +1,5 @@
-"""The job kinds the studio runs: assembly and gait optimisation, as adapters over planner/sim.
+"""The job kinds the studio runs: assembly, gait optimisation, and a room's assembly and reshape
+(studio.core.room_jobs), as adapters over planner/sim.
 
 Each takes JSON parameters and a JobContext, reports progress through it, and returns a JSON
 result. A missing engine makes the job fail with a message naming the missing module.
@@ -9,6 +10,8 @@ An assembly job streams its poses while it runs (``ctx.stream``), first a header
   TransitionRecord as JSON>}`` as each transition is computed;
 - MuJoCo world: ``{"stream": "frames", "type", "parts", "starts"}``, then ``{"frame": (time s,
   pos (P, 3) m, quat (P, 4) w x y z)}`` for each frame of sim's pose stream (numpy arrays).
+
+The room and reshape jobs stream as a lattice assembly does, in either world.
 """
 
 from __future__ import annotations
@@ -16,9 +19,10 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+from collections.abc import Callable
 from typing import Any, Literal, get_args
 
-from studio.core import service
+from studio.core import room_jobs, service
 from studio.core.jobs import Cancelled, JobContext, JobManager
 
 WorldName = Literal["lattice", "mujoco"]
@@ -71,11 +75,15 @@ CHILD_NICE = int(os.environ.get("ROOMBOTS_STUDIO_CHILD_NICE", "10"))
 not take the core that the player thread and viser's sender need (docs/studio.md, "Figures")."""
 
 
-def _child(params: dict[str, Any], conn: Any) -> None:
+Run = Callable[[dict[str, Any], JobContext], dict[str, Any]]
+"""What a forked child runs: a job function (params, context) -> result."""
+
+
+def _child(run: Run, params: dict[str, Any], conn: Any) -> None:
     with contextlib.suppress(OSError):  # not allowed here: run at the studio's priority
         os.nice(CHILD_NICE)
     try:
-        out = _assembly(params, _PipeContext(conn))  # type: ignore[arg-type]
+        out = run(params, _PipeContext(conn))  # type: ignore[arg-type]
     except Cancelled:
         conn.send(("cancelled",))
     except BaseException as exc:  # noqa: BLE001 - reported to the parent, which raises it
@@ -85,13 +93,13 @@ def _child(params: dict[str, Any], conn: Any) -> None:
     conn.close()
 
 
-def _in_child(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
-    """Run the assembly in a forked child (it inherits the studio's warm planner caches), so the
-    planner does not share this process's interpreter lock with viser's websocket sender while
-    poses stream; its reports reach ``ctx`` here, cancellation kills it."""
+def _in_child(params: dict[str, Any], ctx: JobContext, run: Run | None = None) -> dict[str, Any]:
+    """Run the assembly (or ``run``) in a forked child (it inherits the studio's warm planner
+    caches), so the planner does not share this process's interpreter lock with viser's
+    websocket sender while poses stream; its reports reach ``ctx`` here, cancellation kills it."""
     mp = multiprocessing.get_context("fork")
     here, there = mp.Pipe()
-    child = mp.Process(target=_child, args=(params, there), daemon=True)
+    child = mp.Process(target=_child, args=(run or _assembly, params, there), daemon=True)
     child.start()
     there.close()
     try:
@@ -128,9 +136,7 @@ def assembly_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
 
     The lattice world runs in a forked child process (``_in_child``) unless
     ``ROOMBOTS_STUDIO_JOBS_IN_PROCESS=1``; the MuJoCo world runs here."""
-    if params.get("world", "lattice") == "lattice" and not IN_PROCESS:
-        return _in_child(params, ctx)
-    return _assembly(params, ctx)
+    return _lattice_forked(_assembly, params, ctx)
 
 
 def _assembly(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
@@ -222,7 +228,26 @@ def gait_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
     return service.run_gait_optimisation(params, ctx.progress)
 
 
+def _lattice_forked(run: Run, params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
+    """``run`` in a forked child for the lattice world (unless IN_PROCESS), here for MuJoCo."""
+    if params.get("world", "lattice") == "lattice" and not IN_PROCESS:
+        return _in_child(params, ctx, run)
+    return run(params, ctx)
+
+
+def room_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
+    """params: room (designs inline), strategy, seed, fail, world (studio.core.room_jobs)."""
+    return _lattice_forked(room_jobs.room_run, params, ctx)
+
+
+def reshape_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
+    """params: room, piece, to, at, strategy, seed, fail, world (studio.core.room_jobs)."""
+    return _lattice_forked(room_jobs.reshape_run, params, ctx)
+
+
 def register_default_kinds(jobs: JobManager) -> JobManager:
     jobs.register("assembly", assembly_job)
     jobs.register("gait", gait_job)
+    jobs.register("room", room_job)
+    jobs.register("reshape", reshape_job)
     return jobs

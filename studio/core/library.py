@@ -1,5 +1,8 @@
 """The design library: designs with their recipe, best gaits and preferred floor places, in SQLite.
 
+The same file holds the rooms (studio.core.rooms): its ``rooms`` table is created here, with
+the designs', so one ``Library`` opens both.
+
 One file (default in the user data directory, ``platformdirs``), WAL journal, every write in
 its own ``BEGIN IMMEDIATE`` transaction on a fresh connection, so threads and processes can
 write at once without corrupting it. Payloads (shape, recipe, gaits, places) are stored as JSON
@@ -19,7 +22,8 @@ from typing import Any
 
 import platformdirs
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+"""2: the ``rooms`` table (a version-1 file gains it, empty, when it is opened)."""
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS designs (
@@ -29,6 +33,13 @@ CREATE TABLE IF NOT EXISTS designs (
     recipe TEXT,
     gaits TEXT NOT NULL DEFAULT '[]',
     places TEXT NOT NULL DEFAULT '[]',
+    created REAL NOT NULL,
+    updated REAL NOT NULL
+);
+CREATE TABLE IF NOT EXISTS rooms (
+    id INTEGER PRIMARY KEY AUTOINCREMENT,
+    name TEXT NOT NULL UNIQUE,
+    room TEXT NOT NULL,
     created REAL NOT NULL,
     updated REAL NOT NULL
 );
@@ -85,12 +96,14 @@ class Design:
         }
 
 
-def _check_name(name: Any) -> str:
+def check_name(name: Any, what: str = "design") -> str:
+    """``name`` stripped, else LibraryError: ``what`` (design, room) names need 1..MAX_NAME
+    characters."""
     if not isinstance(name, str) or not name.strip():
-        raise LibraryError("design name must be a non-empty string")
+        raise LibraryError(f"{what} name must be a non-empty string")
     name = name.strip()
     if len(name) > MAX_NAME:
-        raise LibraryError(f"design name is longer than {MAX_NAME} characters")
+        raise LibraryError(f"{what} name is longer than {MAX_NAME} characters")
     return name
 
 
@@ -109,7 +122,8 @@ def _check_cells(cells: Any) -> list[list[int]]:
     return out
 
 
-def _dump(value: Any, what: str) -> str:
+def dump_json(value: Any, what: str) -> str:
+    """``value`` as JSON text, else LibraryError naming ``what`` (no NaN, no infinity)."""
     try:
         return json.dumps(value, allow_nan=False)
     except (TypeError, ValueError) as exc:
@@ -133,6 +147,19 @@ class Library:
             con.execute("PRAGMA journal_mode=WAL")
             con.executescript(_SCHEMA)
             con.execute(f"PRAGMA user_version={SCHEMA_VERSION}")
+
+    @contextlib.contextmanager
+    def reading(self) -> Iterator[sqlite3.Connection]:
+        """A fresh connection to the file (the room store reads through it)."""
+        with self._connect() as con:
+            yield con
+
+    @contextlib.contextmanager
+    def writing(self) -> Iterator[sqlite3.Connection]:
+        """A fresh connection inside ``BEGIN IMMEDIATE``, committed at the end, rolled back on an
+        exception (the room store writes through it)."""
+        with self._write() as con:
+            yield con
 
     @contextlib.contextmanager
     def _connect(self) -> Iterator[sqlite3.Connection]:
@@ -180,11 +207,11 @@ class Library:
         overwrite: bool = False,
     ) -> Design:
         """Store a new design (or replace the one of that name with ``overwrite``)."""
-        name = _check_name(name)
-        cells_s = _dump(_check_cells(cells), "cells")
-        recipe_s = None if recipe is None else _dump(recipe, "recipe")
-        gaits_s = _dump(_check_list(gaits or [], "gaits"), "gaits")
-        places_s = _dump(_check_list(places or [], "places"), "places")
+        name = check_name(name)
+        cells_s = dump_json(_check_cells(cells), "cells")
+        recipe_s = None if recipe is None else dump_json(recipe, "recipe")
+        gaits_s = dump_json(_check_list(gaits or [], "gaits"), "gaits")
+        places_s = dump_json(_check_list(places or [], "places"), "places")
         now = time.time()
         with self._write() as con:
             old = con.execute("SELECT id FROM designs WHERE name = ?", (name,)).fetchone()
@@ -237,15 +264,15 @@ class Library:
             raise LibraryError(f"unknown design field(s): {', '.join(sorted(unknown))}")
         values: dict[str, Any] = {}
         if "name" in fields:
-            values["name"] = _check_name(fields["name"])
+            values["name"] = check_name(fields["name"])
         if "cells" in fields:
-            values["cells"] = _dump(_check_cells(fields["cells"]), "cells")
+            values["cells"] = dump_json(_check_cells(fields["cells"]), "cells")
         if "recipe" in fields:
             r = fields["recipe"]
-            values["recipe"] = None if r is None else _dump(r, "recipe")
+            values["recipe"] = None if r is None else dump_json(r, "recipe")
         for key in ("gaits", "places"):
             if key in fields:
-                values[key] = _dump(_check_list(fields[key], key), key)
+                values[key] = dump_json(_check_list(fields[key], key), key)
         with self._write() as con:
             exists = con.execute("SELECT 1 FROM designs WHERE id=?", (int(design_id),))
             if exists.fetchone() is None:
@@ -272,7 +299,7 @@ class Library:
 
     def add_gait(self, design_id: int, gait: Any) -> Design:
         """Append a gait to a design's best gaits atomically (no lost update under concurrency)."""
-        gait_s = _dump(gait, "gait")
+        gait_s = dump_json(gait, "gait")
         with self._write() as con:
             row = con.execute("SELECT gaits FROM designs WHERE id=?", (int(design_id),)).fetchone()
             if row is None:

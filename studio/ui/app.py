@@ -21,12 +21,13 @@ from studio.ui.gait_panel import GaitPanel
 from studio.ui.library_panel import LibraryPanel
 from studio.ui.metamodules import STREAM_SEGMENTS, part_mesh
 from studio.ui.recipe_panel import RecipePanel, StatusLine
-from studio.ui.scene import DesignScene
+from studio.ui.room_panel import RoomPanel
+from studio.ui.room_view import GatedScene
 
 
 class StudioUI:
-    """The viser server with the design editor, live recipe, assembly, gait, files and library
-    panels around one ``DesignSession``."""
+    """The viser server with the design editor, live recipe, assembly, room, gait, files and
+    library panels around one ``DesignSession``."""
 
     def __init__(
         self,
@@ -44,7 +45,8 @@ class StudioUI:
         self.library = library
         self.jobs = jobs
         self.session = DesignSession(bounds, recipe_time_limit_s=recipe_time_limit_s)
-        self.scene = DesignScene(self.server, self.session.bounds, shadows=environment)
+        # the design scene whose clicks the Room tab turns off while the room shows
+        self.scene = GatedScene(self.server, self.session.bounds, shadows=environment)
         self.scene.point_cameras(self.scene.design_view)
         _preload()
         self._build_panels()
@@ -66,6 +68,8 @@ class StudioUI:
             self.recipe_panel = RecipePanel(gui, session)
         with tabs.add_tab("Assemble"):
             self.assembly_panel = AssemblyPanel(server, session, scene, jobs)
+        with tabs.add_tab("Room"):
+            self.room_panel = RoomPanel(server, session, scene, jobs, self.library)
         with tabs.add_tab("Gait"):
             self.gait_panel = GaitPanel(server, session, scene, jobs)
         with tabs.add_tab("Files"):
@@ -114,6 +118,7 @@ def _preload() -> None:
         "sim.meshes",
         "sim.assembly.world",
         "planner.worlds.assemble",
+        "planner.adaptive",
     ):
         with contextlib.suppress(ImportError):
             importlib.import_module(name)

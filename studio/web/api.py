@@ -1,7 +1,7 @@
 """The studio's REST API (FastAPI, OpenAPI at /openapi.json, docs at /docs).
 
 Same operations as the UI: shapes and recipes (generate, validate, import, export), templates,
-the design library, assembly and gait jobs. Bad input answers 422 with a ``detail`` that names
+the design library, assembly and gait jobs; rooms and their jobs (studio.web.room_api). Bad input answers 422 with a ``detail`` that names
 the problem; request bodies over ``max_body_bytes`` answer 413 before they are read whole.
 """
 
@@ -19,6 +19,7 @@ from studio.core import service
 from studio.core.job_kinds import WorldName, mujoco_world_available
 from studio.core.jobs import FAILED, Job, JobError, JobManager
 from studio.core.library import Library, LibraryError, NotFound
+from studio.web.room_api import room_routes
 
 MAX_BODY_BYTES = 2_000_000
 MAX_CELLS = 4000
@@ -164,6 +165,7 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
     app.include_router(_recipe_routes())
     app.include_router(_library_routes(library))
     app.include_router(_job_start_routes(jobs))
+    app.include_router(room_routes(library, jobs))
     app.include_router(_job_routes(jobs))
     app.add_middleware(BodyLimit, limit=max_body_bytes)
     return app
