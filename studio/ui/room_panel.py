@@ -51,6 +51,16 @@ def _on_click(button: viser.GuiButtonHandle, action: Callable[[], object]) -> No
     button.on_click(clicked)
 
 
+def _refill(dropdown: viser.GuiDropdownHandle, options: tuple[str, ...], preferred: str) -> None:
+    """New ``options``, keeping the choice when it is still there, else ``preferred`` (when
+    listed) or the first."""
+    keep = dropdown.value
+    if keep not in options:
+        keep = preferred if preferred in options else options[0]
+    dropdown.options = options
+    dropdown.value = keep
+
+
 def _initial_room() -> dict[str, Any]:
     names = rooms.example_rooms()
     return rooms.load_example(names[0]) if names else dict(layout.DEFAULT_ROOM)
@@ -114,18 +124,12 @@ class RoomPanel:
         """Refill the design and room dropdowns from the templates and the library."""
         designs = [d.name for d in self.library.list()] if self.library is not None else []
         choices = tuple(layout.design_choices(service.list_templates(), designs))
-        self.design.options = choices
-        if self.design.value not in choices:
-            self.design.value = next((c for c in choices if c.endswith("stool")), choices[0])
         into = tuple(c for c in choices if c != layout.CURRENT) or (NONE,)
-        self.build.into.options = into
-        if self.build.into.value not in into:
-            self.build.into.value = next((c for c in into if c.endswith("table")), into[0])
         saved = [f"{r.id}: {r.name}" for r in self.store.list()] if self.store else []
-        options = tuple([EXAMPLE + n for n in rooms.example_rooms()] + saved) or (NONE,)
-        self.rooms.options = options
-        if self.rooms.value not in options:
-            self.rooms.value = options[0]
+        listed = tuple([EXAMPLE + n for n in rooms.example_rooms()] + saved) or (NONE,)
+        _refill(self.design, choices, "template: stool")
+        _refill(self.build.into, into, "template: table")
+        _refill(self.rooms, listed, "")
 
     def _pieces_changed(self) -> None:
         names = tuple(layout.piece_names(self.doc)) or (NO_PIECE,)
@@ -160,6 +164,7 @@ class RoomPanel:
 
     def look(self, which: ViewAction) -> None:
         """What the View buttons do: the room in 3D, from above, or Close (back to the design)."""
+        self.reload()
         if which == "Close":
             self.build.run.close()
             self.view.close()

@@ -173,7 +173,7 @@ class RoomView:
         nodes.append(
             scene.add_line_segments(
                 "/room/floor_lines",
-                points=lattice_lines(lo, hi, 0.004),
+                points=lattice_lines(lo, hi, 0.015),  # over the storage patch
                 colors=(150, 156, 166),
                 thickness=1.0,
                 thickness_units="screen",
