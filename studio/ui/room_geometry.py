@@ -90,3 +90,14 @@ def box_size(lo: Sequence[int], hi: Sequence[int]) -> tuple[np.ndarray, np.ndarr
     a = np.asarray(lo, dtype=np.float64)
     b = np.asarray(hi, dtype=np.float64) + 1.0
     return b - a, (a + b) / 2
+
+
+def box_edges(cells: Sequence[Sequence[int]], pad: float = 0.04) -> np.ndarray:
+    """(12, 2, 3) float32 segments: the edges of the box around ``cells`` (unit cubes from their
+    integer corners), ``pad`` cells outside it (the outline of a selected piece)."""
+    c = np.asarray(cells, dtype=np.float64).reshape(-1, 3)
+    lo, hi = c.min(axis=0) - pad, c.max(axis=0) + 1.0 + pad
+    corners = np.array([[(lo, hi)[a][0], (lo, hi)[b][1], (lo, hi)[d][2]] for a in (0, 1)
+                        for b in (0, 1) for d in (0, 1)])  # fmt: skip
+    edges = [(p, q) for p in range(8) for q in range(p + 1, 8) if bin(p ^ q).count("1") == 1]
+    return np.array([[corners[p], corners[q]] for p, q in edges], dtype=np.float32)

@@ -14,14 +14,14 @@ from typing import Any
 import numpy as np
 import viser
 
-from studio.ui.room_geometry import Rect, box_size, floor_corners, room_view, top_view
+from studio.ui.room_geometry import Rect, box_edges, box_size, floor_corners, room_view, top_view
 from studio.ui.scene import BOX_FACES, BOX_VERTICES, PROBLEM_COLOUR, DesignScene, seed_colour
 from studio.ui.view_geometry import lattice_lines
 
 WALL_COLOUR = (160, 164, 172)
 OBSTACLE_COLOUR = (150, 120, 95)
 STORAGE_COLOUR = (250, 214, 150)
-SELECTED_COLOUR = (255, 200, 0)
+SELECTED_COLOUR = (255, 190, 0)
 FLOOR_COLOUR = (226, 229, 233)
 Cell = tuple[int, int, int]
 
@@ -260,22 +260,27 @@ class RoomView:
         self._marks = []
         picture = self.picture
         chosen = picture.piece_cells(selected) if picture is not None and selected else ()
+        if chosen:
+            self._marks.append(
+                self.server.scene.add_line_segments(
+                    "/room/selected",
+                    points=box_edges(chosen),
+                    colors=SELECTED_COLOUR,
+                    thickness=3.0,
+                    thickness_units="screen",
+                )
+            )
         bad = [tuple(int(v) for v in c) for c in problems]
-        for name, cells, colour, scale in (
-            ("selected", chosen, SELECTED_COLOUR, 1.05),
-            ("problems", bad, PROBLEM_COLOUR, 1.08),
-        ):
-            if not cells:
-                continue
+        if bad:
             self._marks.append(
                 _voxels(
                     self.server.scene,
-                    f"/room/{name}",
-                    cells,
-                    colour,
-                    scale,
+                    "/room/problems",
+                    bad,
+                    PROBLEM_COLOUR,
+                    1.08,
                     self.material,
-                    opacity=0.5,
+                    opacity=0.55,
                     cast_shadow=False,
                     receive_shadow=False,
                 )

@@ -6,11 +6,12 @@ from __future__ import annotations
 import copy
 import random
 
+import numpy as np
 import pytest
 
 from studio.core import room_layout as layout
 from studio.core.library import Library
-from studio.ui.room_geometry import floor_cell, ray_hits, top_view
+from studio.ui.room_geometry import box_edges, floor_cell, ray_hits, top_view
 
 pytestmark = pytest.mark.usefixtures("cloud_tables")
 
@@ -65,6 +66,14 @@ def test_geometry_of_clicks_and_cameras():
     side = ray_hits((0.5, 4.5, 0.5), (1.0, 0.0, 0.0), cells)  # from the side
     assert side is not None and side == (0, 2.5)
     assert ray_hits(above(5, 5), DOWN, cells) is None
+    edges = box_edges([(2, 3, 0), (5, 4, 1)], pad=0.0)
+    assert edges.shape == (12, 2, 3)
+    assert edges.min(axis=(0, 1)).tolist() == [2, 3, 0] and edges.max(axis=(0, 1)).tolist() == [
+        6,
+        5,
+        2,
+    ]
+    assert all(np.count_nonzero(e[0] != e[1]) == 1 for e in edges)  # each along one axis
     pose = top_view((0, 0, 16, 18))
     assert pose.look_at == (8.0, 9.0, 0.0) and pose.position[2] > 10
     assert abs(pose.position[0] - 8.0) < 1e-9 and abs(pose.position[1] - 9.0) < 0.1
