@@ -18,9 +18,20 @@ from studio.core.jobs import JobContext
 
 ADAPTIVE = "planner.adaptive"
 """Where run_room and run_reshape live."""
+MUJOCO_ENGINE = "sim.assembly.adaptive"
+"""Where sim's MuJoCo engine for adaptive runs lives (mujoco_engine)."""
 MAX_FAIL = 4
 """The most metamodules a run may fail on purpose (``fail``: the engine's --fail N)."""
 World = Literal["lattice", "mujoco"]
+
+
+def mujoco_rooms_available() -> bool:
+    """True when this build can run a room in the MuJoCo world (sim.assembly.adaptive)."""
+    try:
+        module = service.optional_module(MUJOCO_ENGINE, "the MuJoCo engine for rooms")
+    except Exception:  # noqa: BLE001 - a module that fails to import is not usable
+        return False
+    return hasattr(module, "mujoco_engine")
 
 
 def _common(params: dict[str, Any]) -> dict[str, Any]:

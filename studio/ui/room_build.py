@@ -13,9 +13,9 @@ import numpy as np
 import viser
 
 from studio.core import service
-from studio.core.job_kinds import WORLDS, mujoco_world_available
+from studio.core.job_kinds import WORLDS
 from studio.core.jobs import DONE, FINISHED, Job, JobManager
-from studio.core.room_jobs import MAX_FAIL
+from studio.core.room_jobs import MAX_FAIL, MUJOCO_ENGINE, mujoco_rooms_available
 from studio.ui.room_run import RoomRun
 from studio.ui.scene import DesignScene
 
@@ -104,8 +104,11 @@ class RoomBuild:
 
     def options(self) -> dict[str, Any] | None:
         """strategy, world, seed, fail for a job; None (and a note) when the world is missing."""
-        if self.world.value == "mujoco" and not mujoco_world_available():
-            self.say("The MuJoCo assembly world is not in this build; choose lattice.")
+        if self.world.value == "mujoco" and not mujoco_rooms_available():
+            self.say(
+                f"Rooms in the MuJoCo world are not in this build ({MUJOCO_ENGINE} is missing); "
+                "choose lattice."
+            )
             return None
         return {
             "strategy": self.strategy.value,

@@ -14,7 +14,7 @@ from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict, Field
 
 from studio.core import room_jobs, rooms, service
-from studio.core.job_kinds import WorldName, mujoco_world_available
+from studio.core.job_kinds import WorldName
 from studio.core.jobs import JobError, JobManager
 from studio.core.library import Library, LibraryError, NotFound
 
@@ -147,9 +147,9 @@ def _job_room(body: RoomJobIn, library: Library, store: rooms.RoomStore) -> dict
         raise service.BadInput(
             f"strategy: unknown {body.strategy!r}; valid: {', '.join(strategies)}"
         )
-    if body.world == "mujoco" and not mujoco_world_available():
+    if body.world == "mujoco" and not room_jobs.mujoco_rooms_available():
         raise service.BadInput(
-            "world: 'mujoco' is not available in this build (sim.assembly.world is missing)"
+            f"world: 'mujoco' is not available in this build ({room_jobs.MUJOCO_ENGINE} is missing)"
         )
     return doc
 

@@ -142,6 +142,11 @@ def test_room_job_inputs_are_checked_before_anything_starts(client):
         r = client.post("/api/jobs/reshape", json=body)
         assert r.status_code == 422, (body, r.text)
         assert field in str(r.json()["detail"]), r.json()
+    from studio.core.room_jobs import mujoco_rooms_available
+
+    if not mujoco_rooms_available():  # listed, refused in words
+        r = client.post("/api/jobs/room", json={"room": ROOM, "world": "mujoco"})
+        assert r.status_code == 422 and "world: 'mujoco' is not available" in r.json()["detail"]
     assert client.get("/api/jobs").json() == []
 
 
