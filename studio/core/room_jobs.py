@@ -1,23 +1,26 @@
-"""The room and reshape jobs: planner.adaptive's run_room and run_reshape as studio jobs.
+"""The room and reshape jobs: planner.adaptive's run_room and reshape_in_room as studio jobs.
 
 Parameters are JSON (a room document whose designs are all inline, studio.core.rooms
 .inline_designs); the result is the AdaptiveResult's JSON with the run's start states and
 trace, so the Room tab replays it as the Assemble tab replays an assembly. While the run is
 computed the job streams what an assembly job streams in the lattice world (studio.core
 .job_kinds): a header ``{"stream": "lattice", "type", "starts"}``, then ``{"record": ...}`` per
-TransitionRecord, whichever world runs it (the MuJoCo world reports the same records).
+TransitionRecord, whichever world runs it (every engine reports the same records). The header
+comes when the engine is handed the run's world job (planner.adaptive.engine.WorldJob), whose
+starts are every metamodule's, those already built into the furniture among them.
 studio.core.job_kinds runs these functions (in a forked child for the lattice world).
 """
 
 from __future__ import annotations
 
+import copy
 from typing import Any, Literal, get_args
 
 from studio.core import rooms, service
 from studio.core.jobs import JobContext
 
 ADAPTIVE = "planner.adaptive"
-"""Where run_room and run_reshape live."""
+"""Where run_room and reshape_in_room live."""
 MUJOCO_ENGINE = "sim.assembly.adaptive"
 """Where sim's MuJoCo engine for adaptive runs lives (mujoco_engine)."""
 MAX_FAIL = 4
@@ -49,39 +52,55 @@ def _common(params: dict[str, Any]) -> dict[str, Any]:
     return {"strategy": strategy, "seed": int(params.get("seed", 0)), "fail": fail, "world": world}
 
 
-def design_target(design: Any, type_name: str) -> Any:
-    """What run_reshape takes as ``to`` for a design form: the Recipe of a recipe design, the
-    cells of a template or shape design (library designs are inline by now)."""
+def design_cells(design: Any, type_name: str, field: str = "to") -> list[tuple[int, int, int]]:
+    """The cells of a design form, as run_reshape's new shape takes them: a recipe's (of the
+    room's type), a template's, a shape's (library designs are inline by now); BadInput
+    naming ``field``."""
     if not isinstance(design, dict) or len(design) != 1:
         raise service.BadInput(
-            "to: a design is one of {template: name}, {shape: ...}, {recipe: ...}"
+            f"{field}: a design is one of {{template: name}}, {{shape: ...}}, {{recipe: ...}}"
         )
     ((kind, value),) = design.items()
-    if kind == "recipe":
-        recipe = service.recipe_from_json(value)
-        if recipe.type_name != type_name:
-            raise service.BadInput(
-                f"to: the recipe is for {recipe.type_name} metamodules, the room's are {type_name}"
-            )
-        return recipe
-    if kind == "template":
-        return service.load_template(str(value)).cells
-    if kind == "shape":
-        return service.shape_from_json(value).cells
-    raise service.BadInput(f"to: {kind!r} designs are not known here (template, shape, recipe)")
+    try:
+        if kind == "recipe":
+            recipe = service.recipe_from_json(value)
+            if recipe.type_name != type_name:
+                raise service.BadInput(
+                    f"the recipe is for {recipe.type_name} metamodules, the room's are {type_name}"
+                )
+            return [tuple(int(v) for v in c) for c in recipe.cells]  # type: ignore[misc]
+        if kind == "template":
+            return service.load_template(str(value)).cells
+        if kind == "shape":
+            return service.shape_from_json(value).cells
+    except service.BadInput as exc:
+        raise service.BadInput(f"{field}.{kind}: {exc}") from exc
+    raise service.BadInput(
+        f"{field}: {kind!r} designs are not known here (template, shape, recipe)"
+    )
 
 
 class _Streamer:
-    """The job's progress and stream callbacks for the engine."""
+    """The job's callbacks for the engine: the stream header once the run's starts are known
+    (the engine is handed the world job, starts and all, before the world runs), progress,
+    records."""
 
-    def __init__(self, ctx: JobContext, type_name: str) -> None:
+    def __init__(self, ctx: JobContext, type_name: str, world: str) -> None:
         self.ctx = ctx
         self.type_name = type_name
-        self.header_sent = False
+        self.base = _engine(world)
+        self.streaming = False
 
-    def header(self, starts: list[dict[str, Any]]) -> None:
-        self.ctx.stream({"stream": "lattice", "type": self.type_name, "starts": starts})
-        self.header_sent = True
+    def engine(self, job: Any, progress: Any = None, on_transition: Any = None) -> Any:
+        """The world's engine, the header streamed first for the run that reports its
+        transitions (a reshape's from-scratch baseline runs the engine again, silently)."""
+        if on_transition is not None and not self.streaming:
+            from planner.worlds.results import state_json
+
+            self.streaming = True
+            starts = [state_json(s) for s in job.starts]
+            self.ctx.stream({"stream": "lattice", "type": self.type_name, "starts": starts})
+        return self.base(job, progress, on_transition)
 
     def progress(self, *args: Any, **kwargs: Any) -> None:
         fraction, message, data = service.assembly_progress_args(args, kwargs)
@@ -91,68 +110,110 @@ class _Streamer:
         self.ctx.stream({"record": rec.as_json()})
 
 
+def _engine(world: str) -> Any:
+    adaptive = service.optional_module(ADAPTIVE, "adaptive furniture")
+    if world == "lattice":
+        return adaptive.lattice_engine
+    module = service.optional_module(MUJOCO_ENGINE, "the MuJoCo engine for rooms")
+    return module.mujoco_engine
+
+
 def _result(res: Any, type_name: str, options: dict[str, Any]) -> dict[str, Any]:
-    """The AdaptiveResult as the job's result: its JSON, the total run's starts and trace, the
+    """The AdaptiveResult as the job's result: its JSON with the run's starts and trace, the
     room's type and the options it ran with."""
-    out = dict(res.to_json())
-    total = res.result
-    if "trace" not in out or "starts" not in out:
-        out.update(total.trace_fields())
-    for key, value in total.result_fields().items():
-        out.setdefault(key, value)
+    out = dict(res.to_json(with_trace=True))
     out["type"] = type_name
     out.update(options)
     return out
 
 
+def _run(fn: Any, *args: Any, **kwargs: Any) -> Any:
+    """An adaptive run; the planner's refusals (a room, a reshape plan) as BadInput."""
+    adaptive = service.optional_module(ADAPTIVE, "adaptive furniture")
+    try:
+        return fn(*args, **kwargs)
+    except (adaptive.RoomError, adaptive.ReshapeError) as exc:
+        raise rooms.refused(exc) from exc
+
+
 def room_run(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
     """params: room (a room document, designs inline), strategy, seed, fail, world.
-    Builds every piece of the room from the storage area (planner.adaptive.run_room)."""
+    Builds every piece of the room at once from its storage area (planner.adaptive.run_room)."""
     options = _common(params)
     room = rooms.parse_room(params.get("room"))
     if not room.pieces:
         raise service.BadInput("room.pieces: the room has no piece to build")
     adaptive = service.optional_module(ADAPTIVE, "adaptive furniture")
-    out = _Streamer(ctx, room.type_name)
-    out.header(_room_starts(room))
-    res = adaptive.run_room(room, progress=out.progress, on_transition=out.record, **options)
+    out = _Streamer(ctx, room.type_name, options["world"])
+    res = _run(
+        adaptive.run_room,
+        room,
+        strategy=options["strategy"],
+        seed=options["seed"],
+        fail=options["fail"],
+        engine=out.engine,
+        progress=out.progress,
+        on_transition=out.record,
+    )
     result = _result(res, room.type_name, options)
     result["room"] = params["room"]
     return result
 
 
+def reshaped_room(doc: dict[str, Any], piece: Any, to: Any, at: Any) -> tuple[dict[str, Any], Any]:
+    """(the room document after piece ``piece`` was rebuilt as design ``to`` (None: its own) at
+    ``at`` ([i, j, yaw]; None: where it stands, with its yaw), the planner Room of it);
+    BadInput (RoomRefused) naming the field when the piece, ``to`` or ``at`` is bad or the
+    piece would not fit there."""
+    names = [p.get("name") for p in doc.get("pieces") or [] if isinstance(p, dict)]
+    if piece not in names:
+        raise service.BadInput(f"piece: the room has no piece named {piece!r}; it has {names}")
+    if to is None and at is None:
+        raise service.BadInput("to, at: give the design to turn the piece into, or where it goes")
+    yawed = check_at(at)
+    after = copy.deepcopy(doc)
+    entry = after["pieces"][names.index(piece)]
+    if to is not None:
+        design_cells(to, str(doc.get("type")))
+        entry["design"] = copy.deepcopy(to)
+    if yawed is not None:
+        entry["at"], entry["yaw"] = [yawed[0], yawed[1]], yawed[2]
+    return after, rooms.parse_room(after)
+
+
 def reshape_run(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
     """params: room (designs inline) and piece (its name), to (a design form, or None to move
-    the piece as it is), at ([i, j, yaw], or None for in place), strategy, seed, fail, world.
-    Rebuilds the built piece as ``to`` at ``at`` while the others stay
-    (planner.adaptive.run_reshape)."""
+    the piece as it is), at ([i, j, yaw], or None where it stands), baseline (also measure
+    moves_from_scratch, by running it), strategy, seed, fail, world. Rebuilds the built piece
+    while the others stay (planner.adaptive.reshape_in_room)."""
     options = _common(params)
     room = rooms.parse_room(params.get("room"))
-    name = params.get("piece")
-    names = [p.name for p in room.pieces]
-    if name not in names:
-        raise service.BadInput(f"piece: the room has no piece named {name!r}; it has {names}")
-    index = names.index(name)
-    piece = room.pieces[index]
-    at = check_at(params.get("at"))
-    design = params.get("to") or piece.design
-    target = design_target(design, room.type_name)
+    name, to, at = params.get("piece"), params.get("to"), params.get("at")
+    after, _ = reshaped_room(params["room"], name, to, at)
+    piece = next(p for p in room.pieces if p.name == name)
+    new_cells = None if to is None else design_cells(to, room.type_name)
+    i, j, yaw = check_at(at) or (piece.at[0], piece.at[1], piece.yaw)
+    if new_cells is None:  # its own cells, already turned by its yaw: turn them the difference
+        yaw = (yaw - piece.yaw) % 360
     adaptive = service.optional_module(ADAPTIVE, "adaptive furniture")
-    from_recipe = service.optional_module(rooms.ROOM_MODULE, "rooms").piece_recipes(room)[index]
-    out = _Streamer(ctx, room.type_name)
-    out.header(_room_starts(room))
-    res = adaptive.run_reshape(
-        from_recipe,
-        target,
-        at=at,
-        room=room,
-        piece=name,
+    out = _Streamer(ctx, room.type_name, options["world"])
+    res = _run(
+        adaptive.reshape_in_room,
+        room,
+        name,
+        new_cells,
+        (i, j),
+        yaw,
+        strategy=options["strategy"],
+        seed=options["seed"],
+        fail=options["fail"],
+        engine=out.engine,
+        baseline=bool(params.get("baseline", False)),
         progress=out.progress,
         on_transition=out.record,
-        **options,
     )
     result = _result(res, room.type_name, options)
-    result.update(room=params["room"], piece=name, to=params.get("to"), at=params.get("at"))
+    result.update(room=params["room"], piece=name, to=to, at=at, room_after=after)
     return result
 
 
@@ -169,7 +230,3 @@ def check_at(value: Any) -> tuple[int, int, int] | None:
     if value[2] not in (0, 90, 180, 270):
         raise service.BadInput(f"at: yaw must be 0, 90, 180 or 270 degrees, got {value[2]}")
     return (int(value[0]), int(value[1]), int(value[2]))
-
-
-def _room_starts(room: Any) -> list[dict[str, Any]]:
-    raise NotImplementedError("waiting for planner.adaptive")

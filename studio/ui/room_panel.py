@@ -17,8 +17,8 @@ from typing import Any, Literal
 import numpy as np
 import viser
 
+from studio.core import room_jobs, rooms, service
 from studio.core import room_layout as layout
-from studio.core import rooms, service
 from studio.core.jobs import JobManager
 from studio.core.library import Library, LibraryError
 from studio.core.session import DesignSession
@@ -363,11 +363,10 @@ class RoomPanel:
             return False
         try:
             to = layout.chosen_design(label)
-            inline = rooms.inline_design(to, self.library, "to", self.selected)
         except service.BadInput as exc:
             self.say(f"**Refused:** {exc}")
             return False
-        return self._reshape_job(inline, None, (self.selected, to, None))
+        return self._reshape_job(self.selected, to, None)
 
     def arm_move(self) -> None:
         if self.selected is None:
@@ -378,31 +377,34 @@ class RoomPanel:
             self.say(f"Click the floor where **{self.selected}** goes.")
 
     def move_here(self, cell: tuple[int, int]) -> bool:
-        """Move the built selected piece to ``cell`` (its yaw kept): a reshape job into itself,
-        refused before it starts when the piece would not fit there."""
+        """Move the built selected piece's corner to ``cell``, its yaw kept (a reshape job into
+        itself)."""
         name = self.selected
         if name is None:
             return False
         yaw = int(layout.pieces(self.doc)[layout.find_piece(self.doc, name)].get("yaw", 0))
-        try:
-            rooms.parse_room(layout.move_piece(self.doc, name, cell), self.library)
-        except rooms.RoomRefused as exc:
-            self.say(f"**Refused:** {exc}")
-            self._redraw(exc.cells)
-            return False
-        at = [cell[0], cell[1], yaw]
-        return self._reshape_job(None, at, (name, None, at))
+        return self._reshape_job(name, None, [cell[0], cell[1], yaw])
 
-    def _reshape_job(self, to: Any, at: list[int] | None, after: tuple) -> bool:
+    def _reshape_job(self, name: str, to: dict[str, Any] | None, at: list[int] | None) -> bool:
+        """A reshape job of piece ``name`` into ``to`` at ``at``, refused before it starts (its
+        message, the cells in red) when the piece would not fit there."""
         options, doc = self.build.options(), self._job_room()
         if options is None or doc is None:
             return False
-        params = {"room": doc, "piece": self.selected, "to": to, "at": at, **options}
+        try:
+            inline = None if to is None else rooms.inline_design(to, self.library, "to", name)
+            room_jobs.reshaped_room(doc, name, inline, at)
+        except service.BadInput as exc:
+            self.say(f"**Refused:** {exc}")
+            self._redraw(getattr(exc, "cells", None))
+            return False
+        params = {"room": doc, "piece": name, "to": inline, "at": at, **options}
         self.view.show_pieces(False)
-        return self.build.start("reshape", params, self._goal(), self._after(after))
+        return self.build.start("reshape", params, self._goal(), self._after((name, to, at)))
 
     def _after(self, change: tuple | None):
-        """What a finished job leaves in the room: a reshape's new design or place."""
+        """What a finished job leaves in the room: a reshape's new design or place (the
+        library references of the room kept)."""
 
         def done(result: dict[str, Any] | None) -> None:
             if result is None or not result.get("success") or change is None:
@@ -416,5 +418,7 @@ class RoomPanel:
                     return
                 self.doc = doc
                 self._pieces_changed()
+                what = f"at {at[:2]}" if design is None else f"a {layout.design_label(design)}"
+                self.say(f"**{name}** is now {what}.")
 
         return done

@@ -58,6 +58,9 @@ class ReshapeIn(RoomJobIn):
     """The design to turn it into ({template}, {library}, {shape}, {recipe}); None: itself."""
     at: Yawed | None = None
     """Where it goes, [i, j, yaw]; None: where it stands."""
+    baseline: bool = False
+    """Also measure moves_from_scratch (take the piece apart, build the new one from storage)
+    by running it: the job takes about three times as long."""
 
 
 def refusal(exc: service.BadInput | LibraryError) -> JSONResponse:
@@ -185,21 +188,14 @@ def _room_job_routes(library: Library, jobs: JobManager, store: rooms.RoomStore)
     @router.post("/api/jobs/reshape", status_code=202, response_model=None)
     def start_reshape(body: ReshapeIn) -> dict[str, Any] | JSONResponse:
         """Rebuild a built piece of a room as another design (``to``) and/or at another place
-        (``at``) while the others stay (planner.adaptive.run_reshape)."""
+        (``at``) while the others stay (planner.adaptive.reshape_in_room)."""
         try:
             doc = _job_room(body, library, store)
-            room = rooms.parse_room(doc)
-            if body.piece not in [p.name for p in room.pieces]:
-                raise service.BadInput(f"piece: the room has no piece named {body.piece!r}")
-            to = None
-            if body.to is not None:
-                to = rooms.inline_design(body.to, library, "to")
-                room_jobs.design_target(to, room.type_name)
-            room_jobs.check_at(body.at)
+            to = None if body.to is None else rooms.inline_design(body.to, library, "to")
+            room_jobs.reshaped_room(doc, body.piece, to, body.at)  # it fits there
         except service.BadInput as exc:
             return refusal(exc)
-        return submit(
-            "reshape", {"room": doc, "piece": body.piece, "to": to, "at": body.at, **options(body)}
-        )
+        params = {"room": doc, "piece": body.piece, "to": to, "at": body.at}
+        return submit("reshape", {**params, "baseline": body.baseline, **options(body)})
 
     return router

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import random
+import time
 
 import numpy as np
 import pytest
@@ -22,7 +23,7 @@ ROOM = {
     "type": "SRZ",
     "floor": {"min": [0, 0], "max": [16, 18]},
     "walls": [{"min": [-1, 18, 0], "max": [16, 18, 5]}],
-    "obstacles": [{"min": [7, 16, 0], "max": [8, 17, 3]}],
+    "obstacles": [{"min": [15, 16, 0], "max": [15, 17, 3]}],
     "storage": {"min": [0, 0], "max": [16, 9]},
     "pieces": [],
 }
@@ -148,3 +149,41 @@ def test_save_and_load_rooms_in_the_library(ui, panel):
     panel.reload()
     assert "library: bench bar" in panel.design.options
     assert "library: bench bar" in panel.build.into.options
+
+
+def _wait(predicate, timeout: float) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.1)
+    return False
+
+
+@pytest.mark.slow
+def test_assemble_reshape_and_move_through_the_panel(ui, panel):
+    build = panel.build
+    assert panel.place("template: cube16", (2, 12)) and panel.place("template: cube16", (9, 12))
+    assert panel.assemble()
+    assert build.assemble.disabled and not build.cancel.disabled
+    assert _wait(lambda: build.result is not None, 600), build.message.content
+    res = build.result
+    assert res["success"] and build.run.streamed == len(res["trace"])
+    assert build.run.frames_while_computing > 0
+    assert "**Built.**" in build.results.content
+    assert "| cube16 |" in build.results.content and "| cube16 2 |" in build.results.content
+    assert _wait(lambda: not build.assemble.disabled, 10)
+    assert not build.run.time.disabled  # the replay slider
+    panel.selected = "cube16 2"
+    assert panel.reshape("template: stool")
+    stool = {"template": "stool"}
+    assert _wait(lambda: panel.doc["pieces"][1]["design"] == stool, 600), build.message.content
+    assert build.result["from_storage"] == 3 and len(panel.room.pieces[1].cells) == 28
+    panel.selected = "cube16"
+    panel.arm_move()
+    panel.click(above(2, 15), DOWN)  # too close to the wall: refused before any job
+    assert "Refused" in panel.message.content and build.job_id is None
+    panel.arm_move()
+    panel.click(above(1, 12), DOWN)
+    assert _wait(lambda: panel.doc["pieces"][0]["at"] == [1, 12], 600), build.message.content
+    assert build.result["success"] and build.result["room_after"] == panel.doc

@@ -127,6 +127,5 @@ def test_lay_out_two_pieces_by_clicks_and_assemble_the_room(ui, page):
     assert job.state == "done", job.error
     assert rp.build.run.streamed == len(job.result["trace"])
     assert rp.build.run.frames_while_computing > 0, "nothing was drawn while the run streamed"
-    table = page.get_by_text("piece").last.inner_text()
-    assert "cube16" in table
+    page.get_by_role("cell", name="cube16 2", exact=True).wait_for(timeout=10_000)  # per piece
     assert _wait(lambda: not page.get_by_role("button", name="Assemble room").is_disabled())

@@ -175,3 +175,28 @@ def test_room_job_streams_and_builds_a_stored_room(client):
     assert header["starts"] == res["starts"]
     assert [it["record"] for it in records] == res["trace"][: len(records)]
     assert len(records) == min(len(res["trace"]), 1999)
+
+
+@pytest.mark.slow
+def test_reshape_and_move_jobs(client):
+    r = client.post(
+        "/api/jobs/reshape", json={"room": ROOM, "piece": "right", "to": {"template": "stool"}}
+    )
+    assert r.status_code == 202, r.text
+    status = _finish(client, r.json()["id"], 600)
+    assert status["state"] == "done", status["error"]
+    res = client.get(f"/api/jobs/{status['id']}/result").json()
+    assert res["success"], res["deadlock"]
+    assert res["from_storage"] == 3  # a stool is 7 metamodules, the cube 4
+    assert res["room_after"]["pieces"][1]["design"] == {"template": "stool"}
+    header = client.get(f"/api/jobs/{status['id']}/stream", params={"limit": 1}).json()
+    assert header["items"][0]["starts"] == res["starts"]
+    # a move: the piece's own design at another corner, the other piece standing
+    r = client.post("/api/jobs/reshape", json={"room": ROOM, "piece": "left", "at": [1, 12, 0]})
+    status = _finish(client, r.json()["id"], 600)
+    res = client.get(f"/api/jobs/{status['id']}/result").json()
+    assert res["success"] and res["kept_metamodules"] >= 1
+    assert res["room_after"]["pieces"][0]["at"] == [1, 12]
+    # a move into the wall's gap is refused before it starts
+    r = client.post("/api/jobs/reshape", json={"room": ROOM, "piece": "left", "at": [2, 15, 0]})
+    assert r.status_code == 422 and r.json()["field"] == "pieces[0].at"
