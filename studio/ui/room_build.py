@@ -125,6 +125,7 @@ class RoomBuild:
         if self.busy:
             self.say("A room job is running: wait for it or cancel it.")
             return False
+        self.run.close()  # the last run leaves: the room's pieces stand until this one streams
         self.goal = goal
         self.result = None
         self.results.content = ""

@@ -11,7 +11,7 @@ changes nothing. The Design tab's design is only read (as the "current design" s
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from typing import Any, Literal
 
 import numpy as np
@@ -36,8 +36,8 @@ ViewAction = Literal["3D", "From above", "Close"]
 CLICKS = ("Place", "Select", "Move")
 PIECE_ACTIONS = ("Rotate 90°", "Delete")
 PieceAction = Literal["Rotate 90°", "Delete"]
-NO_PIECE: str = "(no pieces)"
-"""The one option while the room has no piece (typed str: the options are names)."""
+NO_PIECE: str = "(no piece)"
+"""The Piece list's first option: none selected (typed str: the options are names)."""
 NONE: str = "(none)"
 EXAMPLE = "example: "
 
@@ -87,13 +87,15 @@ class RoomPanel:
         self.room: Any = None
         """The planner Room of ``doc`` (None until it was checked)."""
         self.selected: str | None = None
+        self.hidden: frozenset[str] = frozenset()
+        """The pieces whose voxels are left out: the latest run's metamodules show them."""
         self._syncing = False
         self.armed_move = False
         """The next click on the floor says where "Move piece here" moves the piece."""
         gui.add_markdown(HELP)
         self.views = gui.add_button_group("View", VIEWS)
         with gui.add_folder("Layout"):
-            self.design = gui.add_dropdown("Design", (layout.CURRENT,))
+            self.design = gui.add_dropdown("Design", (NONE,))
             self.click_mode = gui.add_dropdown("Click", CLICKS, initial_value="Place")
             self.piece = gui.add_dropdown("Piece", (NO_PIECE,), initial_value=NO_PIECE)
             self.piece_row = gui.add_button_group("Selected piece", PIECE_ACTIONS)
@@ -132,13 +134,13 @@ class RoomPanel:
         _refill(self.rooms, listed, "")
 
     def _pieces_changed(self) -> None:
-        names = tuple(layout.piece_names(self.doc)) or (NO_PIECE,)
+        names = (NO_PIECE, *layout.piece_names(self.doc))
         if self.selected not in names:
             self.selected = None
         self._syncing = True  # the list follows the room: that is not the user picking a piece
         try:
             self.piece.options = names
-            self.piece.value = self.selected or names[0]
+            self.piece.value = self.selected or NO_PIECE
         finally:
             self._syncing = False
 
@@ -147,9 +149,10 @@ class RoomPanel:
         with self.lock:
             if self._syncing:
                 return
-            if value != NO_PIECE and value != self.selected:
-                self.selected = value
-                self.view.mark(value)
+            chosen = None if value == NO_PIECE else value
+            if chosen != self.selected:
+                self.selected = chosen
+                self.view.mark(chosen)
 
     # --- the view ---------------------------------------------------------------------------------
     def show(self) -> bool:
@@ -173,16 +176,21 @@ class RoomPanel:
         if self.show():
             self.view.look(from_above=which == "From above")
 
-    def _redraw(self, problems: list[list[int]] | None = None) -> None:
-        if self.build.run.showing and not self.build.busy:
-            self.build.run.close()  # an edit after a run: the room's pieces show again
+    def _redraw(self, problems: list[list[int]] | None = None, keep_run: bool = False) -> None:
+        """The room again; an edit after a run (not ``keep_run``) takes the run out of the scene
+        and shows every piece."""
+        if self.build.run.showing and not self.build.busy and not keep_run:
+            self.build.run.close()
+            self.hidden = frozenset()
         if self.room is not None:
             self.view.draw(
-                RoomPicture.of_room(self.room),
-                self.selected,
-                problems or (),
-                pieces_visible=not self.build.run.showing,
+                RoomPicture.of_room(self.room), self.selected, problems or (), self.hidden
             )
+
+    def _hide(self, names: Collection[str]) -> None:
+        """The pieces a run rebuilds: their voxels give way to its metamodules."""
+        self.hidden = frozenset(names)
+        self.view.show_pieces(self.hidden)
 
     # --- edits ------------------------------------------------------------------------------------
     def apply(self, doc: dict[str, Any], what: str = "") -> bool:
@@ -353,7 +361,7 @@ class RoomPanel:
         options, doc = self.build.options(), self._job_room()
         if options is None or doc is None:
             return False
-        self.view.show_pieces(False)
+        self._hide(layout.piece_names(self.doc))
         return self.build.start("room", {"room": doc, **options}, self._goal(), self._after(None))
 
     def reshape(self, label: str) -> bool:
@@ -399,7 +407,7 @@ class RoomPanel:
             self._redraw(getattr(exc, "cells", None))
             return False
         params = {"room": doc, "piece": name, "to": inline, "at": at, **options}
-        self.view.show_pieces(False)
+        self._hide([name])  # the others stand as they are (obstacles to the run)
         return self.build.start("reshape", params, self._goal(), self._after((name, to, at)))
 
     def _after(self, change: tuple | None):
@@ -407,6 +415,8 @@ class RoomPanel:
         library references of the room kept)."""
 
         def done(result: dict[str, Any] | None) -> None:
+            if not self.build.run.showing:  # it ended before its run showed: the pieces again
+                self._hide(())
             if result is None or not result.get("success") or change is None:
                 return
             name, design, at = change
@@ -418,6 +428,7 @@ class RoomPanel:
                     return
                 self.doc = doc
                 self._pieces_changed()
+                self._redraw(keep_run=True)  # the piece's new place, its metamodules showing
                 what = f"at {at[:2]}" if design is None else f"a {layout.design_label(design)}"
                 self.say(f"**{name}** is now {what}.")
 

@@ -7,7 +7,7 @@ The scene is in cell units (one unit = one 110 mm cell), +z up, as the design sc
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Collection, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -103,6 +103,8 @@ class RoomView:
         """Floor, storage, walls, obstacles: drawn again only when they change."""
         self._static_of: tuple | None = None
         self._pieces: list[Any] = []
+        self._owner: list[str] = []
+        """The piece each node of ``_pieces`` draws (its voxels, its label)."""
         self._marks: list[Any] = []
         """The selection and the problem cells."""
 
@@ -123,6 +125,7 @@ class RoomView:
         for node in self._static + self._pieces + self._marks:
             node.remove()
         self._static, self._pieces, self._marks, self._static_of = [], [], [], None
+        self._owner = []
         self.scene.editing = True
         self.scene.set_visible(True)
         self.scene.set_floor_visible(True)
@@ -141,9 +144,10 @@ class RoomView:
         picture: RoomPicture,
         selected: str | None = None,
         problems: Iterable[Sequence[int]] = (),
-        pieces_visible: bool = True,
+        hidden: Collection[str] = (),
     ) -> None:
-        """The room; ``selected`` piece outlined, ``problems`` cells in red."""
+        """The room; ``selected`` piece outlined, ``problems`` cells in red, the ``hidden``
+        pieces' voxels left out (their metamodules show instead)."""
         if not self.is_open:
             self.open()
         self.picture = picture
@@ -153,7 +157,7 @@ class RoomView:
                 node.remove()
             self._static = self._floor(picture) + self._boxes(picture)
             self._static_of = key
-        self._draw_pieces(picture, pieces_visible)
+        self._draw_pieces(picture, hidden)
         self.mark(selected, problems)
 
     def _floor(self, picture: RoomPicture) -> list[Any]:
@@ -215,27 +219,26 @@ class RoomView:
                 )
         return nodes
 
-    def _draw_pieces(self, picture: RoomPicture, visible: bool) -> None:
+    def _draw_pieces(self, picture: RoomPicture, hidden: Collection[str]) -> None:
         for node in self._pieces:
             node.remove()
-        self._pieces = []
+        self._pieces, self._owner = [], []
         scene = self.server.scene
         for n, (name, cells) in enumerate(picture.pieces):
             if not cells:
                 continue
-            self._pieces.append(
-                _voxels(
-                    scene,
-                    f"/room/pieces/{n}",
-                    cells,
-                    seed_colour(n),
-                    0.97,
-                    self.material,
-                    flat_shading=self.scene.shadows,
-                    cast_shadow=self.scene.shadows,
-                    receive_shadow=self.scene.shadows,
-                    visible=visible,
-                )
+            visible = name not in hidden
+            voxels = _voxels(
+                scene,
+                f"/room/pieces/{n}",
+                cells,
+                seed_colour(n),
+                0.97,
+                self.material,
+                flat_shading=self.scene.shadows,
+                cast_shadow=self.scene.shadows,
+                receive_shadow=self.scene.shadows,
+                visible=visible,
             )
             top = np.asarray(cells, dtype=np.float64)
             centre = top.mean(axis=0) + 0.5
@@ -246,12 +249,13 @@ class RoomView:
                 anchor="center-center",
             )
             label.visible = visible
-            self._pieces.append(label)
+            self._pieces += [voxels, label]
+            self._owner += [name, name]
 
-    def show_pieces(self, visible: bool) -> None:
-        """Show or hide the pieces (hidden while a run's metamodules show)."""
-        for node in self._pieces:
-            node.visible = visible
+    def show_pieces(self, hidden: Collection[str] = ()) -> None:
+        """Show the pieces but the ``hidden`` ones (whose metamodules a run shows)."""
+        for node, name in zip(self._pieces, self._owner, strict=True):
+            node.visible = name not in hidden
 
     def mark(self, selected: str | None, problems: Iterable[Sequence[int]] = ()) -> None:
         """Outline the ``selected`` piece; the ``problems`` cells in red."""

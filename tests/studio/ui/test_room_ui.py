@@ -165,6 +165,7 @@ def test_assemble_reshape_and_move_through_the_panel(ui, panel):
     build = panel.build
     assert panel.place("template: cube16", (2, 12)) and panel.place("template: cube16", (9, 12))
     assert panel.assemble()
+    assert panel.hidden == {"cube16", "cube16 2"}  # the metamodules show the pieces
     assert build.assemble.disabled and not build.cancel.disabled
     assert _wait(lambda: build.result is not None, 600), build.message.content
     res = build.result
@@ -176,6 +177,7 @@ def test_assemble_reshape_and_move_through_the_panel(ui, panel):
     assert not build.run.time.disabled  # the replay slider
     panel.selected = "cube16 2"
     assert panel.reshape("template: stool")
+    assert panel.hidden == {"cube16 2"}  # the other piece stands as it is
     stool = {"template": "stool"}
     assert _wait(lambda: panel.doc["pieces"][1]["design"] == stool, 600), build.message.content
     assert build.result["from_storage"] == 3 and len(panel.room.pieces[1].cells) == 28
