@@ -22,8 +22,9 @@ pytestmark = pytest.mark.usefixtures("cloud_tables")
 _TMP = Path(tempfile.mkdtemp(prefix="roombots-api-"))
 FUZZ_APP = create_app(Library(_TMP / "fuzz.sqlite3"), register_default_kinds(JobManager(1)))
 SCHEMA = schemathesis.openapi.from_asgi("/openapi.json", FUZZ_APP).exclude(
-    # solving (up to 60 s per request) and job starts are exercised by the tests below
-    path_regex=r"^/api/(recipes/generate|jobs/(assembly|gait))$"
+    # solving (up to 60 s per request) and job starts are exercised by the tests below (the
+    # room and reshape jobs by tests/studio/web/test_room_api.py)
+    path_regex=r"^/api/(recipes/generate|jobs/(assembly|gait|room|reshape))$"
 )
 
 
