@@ -189,3 +189,17 @@ def test_assemble_reshape_and_move_through_the_panel(ui, panel):
     panel.click(above(1, 12), DOWN)
     assert _wait(lambda: panel.doc["pieces"][0]["at"] == [1, 12], 600), build.message.content
     assert build.result["success"] and build.result["room_after"] == panel.doc
+
+
+def test_cancel_a_room_job(ui, panel):
+    build = panel.build
+    assert panel.load_room("example: living_room")
+    assert layout.piece_names(panel.doc) == ["shelf", "table", "bench", "chair"]
+    assert panel.assemble()
+    assert build.cancel.disabled is False
+    build.cancel_job()
+    assert _wait(lambda: build.job_id is None, 60)
+    assert "cancelled" in build.message.content and build.result is None
+    assert _wait(lambda: not build.assemble.disabled and build.cancel.disabled, 10)
+    if not build.run.showing:  # cancelled before it streamed: the pieces stand again
+        assert panel.hidden == frozenset()
