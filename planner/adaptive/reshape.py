@@ -170,6 +170,58 @@ def _fallback(old: Recipe, cells, time_limit_s: float) -> tuple[Recipe, dict[int
         )
 
 
+def _fallback_none(
+    old: Recipe, cells, time_limit_s: float
+) -> tuple[Recipe, dict[int, int], list[int]]:
+    """The new piece built from scratch in place: assembly_recipe's recipe, nothing kept."""
+    return assembly_recipe(cells, old.type_name, time_limit_s, name="reshape"), {}, []
+
+
+WAIT_GAP = 5
+"""Leavers wait for their new seed this many cells clear of the old and new piece's box ..."""
+WAIT_SPACING = 3
+"""... this many cells apart: a ring of them at the structure's foot would close every way in
+(table -> shelf: 16 leavers round the shelf's first seed)."""
+
+
+def _waiting(
+    ways: Sequence[tuple[MetamoduleState, ...]],
+    who: Sequence[int],
+    clear_of: Sequence[Box],
+    obstacles: np.ndarray,
+    floor: tuple[int, int, int, int] | None,
+) -> dict[int, Cell]:
+    """Leaver index -> the floor cell it waits on after leaving, the free one nearest to where
+    its way ends, on a ring WAIT_GAP cells round the pieces' box."""
+    lo = np.min([b[0] for b in clear_of], axis=0) - WAIT_GAP
+    hi = np.max([b[1] for b in clear_of], axis=0) + WAIT_GAP
+    ring = [(int(i), int(lo[1])) for i in range(int(lo[0]), int(hi[0]) + 1, WAIT_SPACING)]
+    ring += [(int(i), int(hi[1])) for i in range(int(lo[0]), int(hi[0]) + 1, WAIT_SPACING)]
+    ring += [
+        (int(lo[0]), int(j)) for j in range(int(lo[1]) + WAIT_SPACING, int(hi[1]), WAIT_SPACING)
+    ]
+    ring += [
+        (int(hi[0]), int(j)) for j in range(int(lo[1]) + WAIT_SPACING, int(hi[1]), WAIT_SPACING)
+    ]
+    blocked = {(int(c[0]), int(c[1])) for c in np.asarray(obstacles).reshape(-1, 3)}
+
+    def free(c: tuple[int, int]) -> bool:
+        if floor is not None and not (floor[0] <= c[0] < floor[2] and floor[1] <= c[1] < floor[3]):
+            return False
+        return not any((c[0] + a, c[1] + b) in blocked for a in range(-2, 3) for b in range(-2, 3))
+
+    spots = [c for c in dict.fromkeys(ring) if free(c)]
+    out: dict[int, Cell] = {}
+    for n in who:
+        if not spots:
+            break
+        end = np.asarray(ways[n][-1].cell[:2], dtype=float)
+        k = int(np.argmin([np.abs(end - np.asarray(c)).sum() for c in spots]))
+        c = spots.pop(k)
+        out[n] = (c[0], c[1], 0)
+    return out
+
+
 def floor_box(cells) -> Box:
     """The (i, j) box of ``cells``, inclusive."""
     c = np.asarray(cells)
@@ -269,8 +321,12 @@ def plan_reshape(
         raise ReshapeError(f"the new shape: {exc.message}", exc.cells) from exc
     kept = sorted(by_seed)
     order = disassembly_order(old, fixed=frozenset(kept)).order
+    if order is None and kept:
+        # the old piece cannot be taken apart around them: keep none
+        new, by_seed, kept = _fallback_none(old, new_cells, time_limit_s)
+        order = disassembly_order(old).order
     if order is None:
-        raise ReshapeError("the old piece cannot be taken apart around the kept metamodules")
+        raise ReshapeError("the old piece cannot be taken apart (no seed's map opens)")
     leaving = [o for o in order if o not in by_seed][::-1]
     clear_of = [floor_box(old.cells), floor_box(new.cells)]
     ways = leaving_ways(old, leaving, kept, clear_of, obstacles, floor)
@@ -286,6 +342,9 @@ def plan_reshape(
     starts: list[MetamoduleState] = []
     turn = {k: n for n, k in enumerate(leaving)}
     park = dict(zip(extra, slots, strict=False))
+    wait = _waiting(
+        ways, [n for n in range(len(leaving)) if n in claims], clear_of, obstacles, floor
+    )
     for s in old.seeds:
         if s.order in by_seed:
             roles.append(Role(built=by_seed[s.order]))
@@ -293,7 +352,9 @@ def plan_reshape(
         else:
             n = turn[s.order]
             way = ways[n]
-            roles.append(Role(claim=claims.get(n), leave=way, turn=n, park=park.get(n)))
+            roles.append(
+                Role(claim=claims.get(n), leave=way, turn=n, park=park.get(n), wait=wait.get(n))
+            )
             starts.append(way[0])
     for st in storage[:from_storage]:
         roles.append(Role(park=None))

@@ -102,6 +102,8 @@ class Controller:
         self.park = role.park
         """Its storage slot when no seed is left for it (None: it stays where it is)."""
         self.parked = False
+        self.wait = role.wait
+        """Where it waits, off the structure, until a seed is ready for it (None: there)."""
         self.fold_clear: frozenset = frozenset()
         """The cells its fold into its taken seed sweeps (as its SeedTaken said)."""
 
@@ -215,6 +217,10 @@ class Controller:
             return self.folding.fold(self.seed, rules.confirms)
         if self.leave is not None and self.leave.active:
             return self.leave.decide(now, out, rules.confirms)
+        if self.wait is not None:
+            waiting = self._to_waiting_place()
+            if waiting is not None:
+                return waiting
         first = rules.first_look()
         if first is not None:
             return first
@@ -259,6 +265,19 @@ class Controller:
             if wait is not None:
                 return wait
         return self._pick(c, now)
+
+    def _to_waiting_place(self) -> Move | Wait | None:
+        """A leaver off the structure walks to where it waits while no seed is ready for it;
+        None once there, or once its seed is ready (it goes to build)."""
+        target = self.hearing.active_seed()
+        if target is not None and self.hearing.seed_ready(target):
+            self.wait = None
+            return None
+        assert self.wait is not None
+        step = park_step(self.knowledge, self.wait, self.strategy.confirms)
+        if step is None:
+            self.wait = None
+        return step
 
     def _no_seed(self, now: float, out: list[Message]) -> Move | Wait:
         """No seed left for it: to its storage slot, if it has one."""

@@ -33,6 +33,9 @@ class Role:
     """Its place in the leaving order: it starts leaving once it has heard that many leave."""
     park: Cell | None = None
     """A storage slot (its fixed-end cell) to walk to when no seed is left for it."""
+    wait: Cell | None = None
+    """A reshape: where it waits (its fixed-end cell), once off the structure, until a seed
+    is ready for it."""
 
 
 @dataclass(frozen=True)

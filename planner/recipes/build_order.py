@@ -321,13 +321,16 @@ def disassembly_order(
     support = np.array([s.support for s in seeds])
     left = set(range(n))
     taken: list[int] = []
+    # a seed that stays may overhang one that goes: that one leaves sideways
+    stays = np.zeros(n, dtype=bool)
+    stays[list(fixed)] = True
     while left - fixed:
         rest = np.zeros(n, dtype=bool)
         rest[list(left)] = True
         free = [
             k
             for k in sorted(left - fixed, reverse=True)
-            if not (rest & (support == k)).any() and not (over[k] & rest).any()
+            if not (rest & (support == k)).any() and not (over[k] & rest & ~stays).any()
         ]
         good, closed = [], []
         for k in free:
