@@ -167,9 +167,19 @@ class Controller:
             now,
             as_cell(int(v) for v in k.state.cell),
             cell_tuples(k.state.cells()),
-            float("inf") if self.done else self.strategy.status_key(),
+            float("inf") if self.done or self._waiting_elsewhere() else self.strategy.status_key(),
             self.done,
         )
+
+    def _waiting_elsewhere(self) -> bool:
+        """A room's or a reshape's metamodule whose seed is not ready yet: it claims no
+        priority (priority keys compare metamodules going for the same seed; one waiting for
+        another piece's or a later claimed seed stood in the way of the one going in)."""
+        h = self.hearing
+        if h.plain:
+            return False
+        target = h.active_seed()
+        return target is None or not h.seed_ready(target)
 
     # ---------------------------------------------------------------- deciding
     def decide(self, now: float) -> Decided:

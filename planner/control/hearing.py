@@ -87,7 +87,8 @@ class Hearing:
         """Where this metamodule's fixed end is (for the nearest of several pieces' seeds)."""
         self.target: int | None = None
         """The seed chosen among several pieces' (kept until it is taken)."""
-        self._plain = not self._groups and not self.claims
+        self.plain = not self._groups and not self.claims
+        """A plain assembly: one piece, no claims (the paper's rules, unchanged)."""
         self._prebuilt: set[int] = set()
         if plan is not None:
             self._prebuilt = set(plan.built)
@@ -206,7 +207,7 @@ class Hearing:
     def active_seed(self) -> int | None:
         """The lowest-order seed nobody has taken; in a room or a reshape, the seed chosen
         among the pieces' next seeds (``_choose``)."""
-        if self._plain:
+        if self.plain:
             for s in self._seeds:
                 if s.order not in self.taken:
                     return s.order
