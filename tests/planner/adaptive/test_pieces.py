@@ -1,0 +1,57 @@
+"""A room's recipe: pieces joined with their groups, homes, and maps that move with a piece."""
+
+from __future__ import annotations
+
+import pytest
+
+from planner.adaptive import home_pieces, joined, translated
+from planner.io.templates import load_template
+from planner.navigation import seeds
+from planner.navigation.seeds import approach_states
+from planner.recipes.for_assembly import assembly_recipe
+from planner.worlds.starts import default_starts
+
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
+
+@pytest.fixture(scope="module")
+def cube():
+    return assembly_recipe(load_template("cube16").cells, "SRZ", name="cube16")
+
+
+def test_joined_keeps_each_pieces_order_and_support(cube):
+    far = translated(cube, (12, 0, 0))
+    room = joined([cube, far])
+    assert room.groups == (0,) * 4 + (1,) * 4
+    assert [s.order for s in room.seeds] == list(range(8))
+    for a, b in zip(cube.seeds, room.seeds[4:], strict=True):
+        assert b.support == (a.support + 4 if a.support >= 0 else -1)
+        assert [(c[0] - 12, c[1], c[2]) for c in b.cells] == list(a.cells)
+
+
+def test_pieces_of_other_types_are_refused(cube):
+    par = assembly_recipe(load_template("cube16").cells, "PAR", name="par")
+    with pytest.raises(ValueError, match="share a metamodule type"):
+        joined([cube, par])
+
+
+def test_every_piece_gets_its_seed_count_of_homes_and_spares_none(cube):
+    far = translated(cube, (12, 0, 0))
+    starts = default_starts(joined([cube, far]), 10)
+    homes = home_pieces([cube, far], starts)
+    assert homes.count(0) == 4 and homes.count(1) == 4 and homes.count(None) == 2
+
+
+def test_an_approach_map_moves_with_its_seed(cube):
+    """Oracle: the map of a seed moved by (di, dj) is the map of the seed, moved."""
+    s = cube.seeds[1]
+    earlier = tuple(cube.seeds[0].cells)
+    here = approach_states("SRZ", s.cells, s.foot_face, earlier)
+    moved = translated(cube, (7, -3, 0))
+    m = moved.seeds[1]
+    there = approach_states("SRZ", m.cells, m.foot_face, tuple(moved.seeds[0].cells))
+    shift = {(e, r, (c[0] + 7, c[1] - 3, c[2])): d for (e, r, c), d in here.steps.items()}
+    assert shift == there.steps
+    # and what a search of its own at the new place finds (no cache, no move)
+    steps, _ = seeds._approach_states("SRZ", m.cells, m.foot_face, tuple(moved.seeds[0].cells))
+    assert steps == there.steps
