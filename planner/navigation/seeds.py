@@ -143,7 +143,7 @@ MAP_VERSION = "approach-v1"
 
 
 class ApproachStates(NamedTuple):
-    """A seed's approach map (see _approach_states)."""
+    """A seed's approach map (see search_approach_states)."""
 
     steps: dict[Pose, int]
     """Pose -> fewest caterpillar steps to an arrival pose (0 for the arrival poses)."""
@@ -155,7 +155,7 @@ class ApproachStates(NamedTuple):
 def approach_states(
     type_name: str, cells: tuple, foot_face: tuple, earlier: tuple
 ) -> ApproachStates:
-    """_approach_states, cached on disk beside the cloud tables (a map takes seconds to build
+    """search_approach_states, cached on disk beside the cloud tables (a map takes seconds to build
     and a recipe's maps are the same every run). The floor looks the same everywhere, so a
     map is computed with the seed and the earlier seeds moved (i, j) to the origin and moved
     back: a piece of furniture placed elsewhere in a room, or moved, has the maps it had."""
@@ -197,12 +197,12 @@ def _stored_states(
     path = cache_dir() / "approach" / (hashlib.sha256(blob.encode()).hexdigest()[:24] + ".pkl")
     # the disk cache holds plain tuples
     steps, configs = cached_pickle(
-        path, lambda: _approach_states(type_name, cells, foot_face, earlier)
+        path, lambda: search_approach_states(type_name, cells, foot_face, earlier)
     )
     return ApproachStates(steps=steps, configs=configs)
 
 
-def _approach_states(
+def search_approach_states(
     type_name: str, cells: tuple, foot_face: tuple, earlier: tuple
 ) -> tuple[dict[Pose, int], dict[Pose, tuple[int, ...]]]:
     """(distances, configurations). Distances: fewest caterpillar steps from a fixed-end pose (end, rotation, cell) to an arrival pose on

@@ -6,8 +6,7 @@ import pytest
 
 from planner.adaptive import home_pieces, joined, translated
 from planner.io.templates import load_template
-from planner.navigation import seeds
-from planner.navigation.seeds import approach_states
+from planner.navigation.seeds import approach_states, search_approach_states
 from planner.recipes.for_assembly import assembly_recipe
 from planner.worlds.starts import default_starts
 
@@ -53,5 +52,5 @@ def test_an_approach_map_moves_with_its_seed(cube):
     shift = {(e, r, (c[0] + 7, c[1] - 3, c[2])): d for (e, r, c), d in here.steps.items()}
     assert shift == there.steps
     # and what a search of its own at the new place finds (no cache, no move)
-    steps, _ = seeds._approach_states("SRZ", m.cells, m.foot_face, tuple(moved.seeds[0].cells))
+    steps, _ = search_approach_states("SRZ", m.cells, m.foot_face, tuple(moved.seeds[0].cells))
     assert steps == there.steps
