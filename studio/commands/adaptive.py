@@ -112,6 +112,10 @@ def summary(results: list[dict[str, Any]]) -> dict[str, Any]:
         "wall_time_s_max": float(wall.max()),
         "deadlocks": [r["deadlock"] for r in results if r["deadlock"]],
     }
+    welds = [r["max_weld_error_mm"] for r in results if r.get("max_weld_error_mm") is not None]
+    if welds:
+        out["max_weld_error_mm"] = float(max(welds))
+        out["collisions_per_run"] = [int(c) for c in coll]
     scratch = [r["moves_from_scratch"] for r in results if r.get("moves_from_scratch")]
     if scratch:
         ratio = [
