@@ -137,9 +137,10 @@ def test_two_stools_is_small():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["two_stools", "living_room"])
+@pytest.mark.parametrize("name", ["two_stools"])
 def test_the_example_rooms_pieces_have_recipes(name):
-    # about 20 s (two stools) and 7 min (living room) with no approach maps on disk
+    # about 20 s with no approach maps on disk; the living room's take 7 min cold, so
+    # bench/bench_adaptive.py (which builds it) checks those
     room = load_room(ROOMS / f"{name}.json")
     for p, r in zip(room.pieces, piece_recipes(room), strict=True):
         assert tuple(r.cells) == p.cells and verify_seeds("SRZ", r.seeds, p.cells) == []
