@@ -308,7 +308,7 @@ def plan_reshape(
     keep: bool = True,
     obstacles: np.ndarray | None = None,
     floor: tuple[int, int, int, int] | None = None,
-    time_limit_s: float = 120.0,
+    time_limit_s: float = 1800.0,
 ) -> ReshapePlan:
     """The plan that turns the built piece ``old`` into ``new_cells``: ``storage`` the standing
     metamodules storage can give (the first ones are used), ``slots`` the free storage slots
