@@ -32,7 +32,7 @@ from planner.recipes.build_order import MapCheck, disassembly_order, reordered
 from planner.recipes.errors import RecipeError
 from planner.recipes.for_assembly import assembly_recipe
 from planner.recipes.placements import placement_catalogue
-from planner.recipes.solver import Cell, CoverSearch, Recipe, Seed
+from planner.recipes.solver import Cell, CoverSearch, Recipe, Seed, as_cell, as_seed_cells
 
 MAX_COVERS = 6
 """Covers of the new shape that keep most tried before assembly_recipe's cover is used."""
@@ -83,7 +83,7 @@ def _matches(old: Recipe, search: CoverSearch) -> dict[int, int]:
     out: dict[int, int] = {}
     for p in range(len(cand.entry)):
         e = int(cand.entry[p])
-        cells = tuple(tuple(int(x) for x in v[c]) for c in cand.cell_idx[p].tolist())
+        cells = as_seed_cells(v[c] for c in cand.cell_idx[p].tolist())
         key = (cells, int(cat.config[e]), int(cat.foot_rot[e]))
         if key in want:
             out[want[key]] = p
@@ -143,31 +143,22 @@ def _fallback(old: Recipe, cells, time_limit_s: float) -> tuple[Recipe, dict[int
     dropping the latest kept one while the rest cannot be built around them."""
     base = assembly_recipe(cells, old.type_name, time_limit_s, name="reshape")
     index = {(s.cells, s.config, s.foot_rot): s.order for s in base.seeds}
-    owner = {s.order: index.get((s.cells, s.config, s.foot_rot)) for s in old.seeds}
-    kept = [
-        o
-        for o in sorted(
-            _kept(
-                old,
-                {o: p for o, p in owner.items() if p is not None},
-                {p for p in owner.values() if p is not None},
-            )
-        )
-    ]
+    held: dict[int, int] = {}
+    for s in old.seeds:
+        o = index.get((s.cells, s.config, s.foot_rot))
+        if o is not None:
+            held[s.order] = o
+    kept = sorted(_kept(old, held, set(held.values())))
     check = MapCheck(base)
     while True:
-        fixed = frozenset(owner[o] for o in kept)
+        fixed = frozenset(held[o] for o in kept)
         order = disassembly_order(base, check=check, fixed=fixed).order if fixed else None
         if order is not None:
             at = {index: i for i, index in enumerate(order)}
-            return reordered(base, list(order)), {o: at[owner[o]] for o in kept}
+            return reordered(base, list(order)), {o: at[held[o]] for o in kept}
         if not kept:
             return base, {}
-        kept = (
-            [o for o in kept if old.seeds[o].support not in (kept[-1],)][:-1]
-            if len(kept) > 1
-            else []
-        )
+        kept = kept[:-1]  # the last built: no kept seed rests on it
 
 
 def _fallback_none(
@@ -318,7 +309,9 @@ def plan_reshape(
     try:
         new, by_seed = _new_recipe(old, new_cells, time_limit_s, keep)
     except RecipeError as exc:
-        raise ReshapeError(f"the new shape: {exc.message}", exc.cells) from exc
+        raise ReshapeError(
+            f"the new shape: {exc.message}", [as_cell(c) for c in exc.cells]
+        ) from exc
     kept = sorted(by_seed)
     order = disassembly_order(old, fixed=frozenset(kept)).order
     if order is None and kept:

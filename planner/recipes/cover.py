@@ -25,7 +25,7 @@ import time
 from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -112,7 +112,8 @@ class CoverModel:
                 covering[c].append(p)
         self.covering = covering
         self.preferred = False
-        self.kept_vars: dict[int, object] = {}
+        self.kept_vars: dict[int, Any] = {}
+        """keep_most's variables: placement -> its metamodule is kept (a CP-SAT literal)."""
         for c in range(n_cells):
             m.add_exactly_one([self.x[p] for p in covering[c]])
 
