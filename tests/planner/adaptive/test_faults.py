@@ -102,6 +102,10 @@ def test_a_dead_metamodules_seed_is_taken_by_a_spare():
     report = failure_report(run, {victim: t_left + 0.2}, plan.plan.claims)
     assert run.dead == {victim: pytest.approx(run.dead[victim])}
     assert report["seeds_retaken"] == 1, report
-    assert run.result.success, run.result.deadlock
     claimed = plan.plan.roles[victim].claim
-    assert run.seed_of.get(victim) != claimed
+    filler = {s: i for i, s in run.seed_of.items()}
+    assert claimed in filler and filler[claimed] != victim
+    assert filler[claimed] >= len(chair.seeds)  # a spare from storage
+    # the run goes on past it (whether it finishes depends on where the dead one stands:
+    # here by the way in to a later seed, docs/adaptive.md)
+    assert run.result.seeds_filled > claimed
