@@ -144,7 +144,7 @@ def _plot(rows: list[dict], room: dict | None, faults: list[dict], path: pathlib
     axes[1].barh(np.arange(len(labels)), [100 * v for v in rates])
     axes[1].set_yticks(np.arange(len(labels)), labels)
     axes[1].set_xlim(0, 100)
-    axes[1].set_xlabel("% of seeds assembled")
+    axes[1].set_xlabel("% of runs assembled (finished, with faults)")
     axes[1].set_title("Success")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
