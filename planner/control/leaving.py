@@ -11,7 +11,7 @@ from planner.control.cells import cell_tuples
 from planner.control.knowledge import Knowledge
 from planner.control.messages import Leaving, Left, Message, Move, Wait
 from planner.control.transitions import foot_move, step_move
-from planner.navigation.moves import MetamoduleState, generate_moves
+from planner.navigation.moves import MetamoduleState
 from planner.navigation.way_off import Box, next_state, turn_to, way_off
 
 REPLAN_AFTER = 3
@@ -56,21 +56,16 @@ class Leave:
             own = k.state.cells()
             k.view.remove(own, dockable=True)
             out.append(Leaving(k.id, now, cell_tuples(own)))
-        nxt = self.path[self.at + 1]
-        i = next_state(k.state, k.view, nxt)
-        if i is None:
+        found = next_state(k.state, k.view, self.path[self.at + 1])
+        if found is None:
             self.blocked += 1
             if self.blocked < REPLAN_AFTER or not self._replan():
                 return Wait(k.params.retry_s, "its way off the structure is blocked")
-            nxt = self.path[self.at + 1]
-            i = next_state(k.state, k.view, nxt)
-            assert i is not None  # way_off planned it on this view
+            found = next_state(k.state, k.view, self.path[self.at + 1])
+            assert found is not None  # way_off planned it on this view
         self.blocked = 0
-        turn = turn_to(k.state, nxt)
-        moves = generate_moves(
-            k.state, k.view, targets=np.array([nxt.config]), require_landing=not turn
-        )
-        if turn:
+        moves, i = found
+        if turn_to(k.state, self.path[self.at + 1]):
             return foot_move(k.state, moves, i, fold=False, confirm=confirm)
         return step_move(moves, i, np.zeros(3), confirm)
 

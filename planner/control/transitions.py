@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from planner.control.messages import Move
-from planner.navigation.moves import MetamoduleState, Moves
+from planner.navigation.moves import MetamoduleState, Moves, turned
 
 
 def step_move(moves: Moves, i: int, force: np.ndarray, confirm: bool) -> Move:
@@ -35,8 +35,3 @@ def foot_move(state: MetamoduleState, moves: Moves, i: int, fold: bool, confirm:
         np.zeros(3),
         confirm,
     )
-
-
-def turned(state: MetamoduleState, config: int) -> MetamoduleState:
-    """``state`` turned in place (foot kept) into configuration ``config``."""
-    return MetamoduleState(state.type_name, config, state.fixed_end, state.rot, state.cell)

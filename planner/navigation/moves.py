@@ -299,6 +299,11 @@ def _free_clouds(
     return ~any_per_segment(around.blocked[local], seg), local, seg
 
 
+def turned(state: MetamoduleState, config: int) -> MetamoduleState:
+    """``state`` turned in place (foot kept) into configuration ``config``."""
+    return MetamoduleState(state.type_name, config, state.fixed_end, state.rot, state.cell)
+
+
 def generate_moves(
     start: MetamoduleState,
     grid: OccupancyGrid,

@@ -17,7 +17,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planner.navigation.moves import MetamoduleState, generate_moves
+from planner.navigation.moves import MetamoduleState, Moves, generate_moves, turned
 from planner.navigation.occupancy import OccupancyGrid
 
 Cell = tuple[int, int, int]
@@ -30,24 +30,22 @@ MAX_TURNS = 2
 """Turns (foot kept) before the first step."""
 
 
-def next_state(state: MetamoduleState, grid: OccupancyGrid, nxt: MetamoduleState) -> int | None:
-    """Index of the move from ``state`` to ``nxt`` among generate_moves' answer for it (with
-    require_landing as that kind of move needs), or None when it is not free in ``grid``."""
+def next_state(
+    state: MetamoduleState, grid: OccupancyGrid, nxt: MetamoduleState
+) -> tuple[Moves, int] | None:
+    """The move from ``state`` to ``nxt``: generate_moves' answer for it (with require_landing
+    as that kind of move needs) and its index there; None when it is not free in ``grid``."""
     turn = turn_to(state, nxt)
     moves = generate_moves(state, grid, targets=np.array([nxt.config]), require_landing=not turn)
     for i in range(len(moves)):
         if (turned(state, int(moves.target[i])) if turn else moves.state(i)) == nxt:
-            return i
+            return moves, i
     return None
 
 
 def turn_to(state: MetamoduleState, nxt: MetamoduleState) -> bool:
     """Whether going from ``state`` to ``nxt`` keeps the fixed end (a turn), not a step."""
     return (state.fixed_end, state.rot, state.cell) == (nxt.fixed_end, nxt.rot, nxt.cell)
-
-
-def turned(state: MetamoduleState, config: int) -> MetamoduleState:
-    return MetamoduleState(state.type_name, config, state.fixed_end, state.rot, state.cell)
 
 
 def _on_open_floor(s: MetamoduleState, clear_of: Sequence[Box]) -> bool:
@@ -117,4 +115,4 @@ def _neighbours(s: MetamoduleState, grid: OccupancyGrid, may_turn: bool):
                 yield turned(s, int(t)), True
 
 
-__all__ = ["MAX_NODES", "next_state", "turn_to", "turned", "way_off"]
+__all__ = ["MAX_NODES", "next_state", "turn_to", "way_off"]

@@ -22,7 +22,7 @@ from planner.io.formats import FormatError, load_json_file, recipe_from_json
 from planner.worlds.assemble import run_assembly
 from planner.worlds.starts import load_starts
 from studio.cli import UsageError
-from studio.commands import assemble_mujoco
+from studio.commands import adaptive, assemble_mujoco
 from studio.commands.report import print_result
 from studio.core.job_kinds import WORLDS
 
@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
                 args.seed,
                 starts,
                 args.condition,
-                progress=_bar(),
+                progress=adaptive.progress_bar(),
                 reorder=False,
                 params=args.params,
             )
@@ -108,7 +108,6 @@ def _with_faults(args: argparse.Namespace, recipe, starts) -> int:
     """--fail N: the run with N faults and N spares in the start rows (planner.adaptive)."""
     from planner.adaptive import run_pieces
     from planner.worlds.starts import default_starts
-    from studio.commands import adaptive
 
     if not 0 <= args.fail <= 64:
         raise UsageError(f"--fail must be 0..64, got {args.fail}")
@@ -154,20 +153,6 @@ def _buildable(recipe, path: str):
             file=sys.stderr,
         )
     return built
-
-
-def _bar():
-    from tqdm import tqdm
-
-    bar = tqdm(total=None, unit="seed", desc="seeds filled", file=sys.stderr, leave=False)
-
-    def progress(filled: int, total: int, t: float) -> None:
-        bar.total = total
-        bar.n = filled
-        bar.set_postfix_str(f"t={t:.0f} s")
-        bar.refresh()
-
-    return progress
 
 
 def _many(args, recipe, starts) -> int:
