@@ -176,7 +176,7 @@ def main(argv: list[str] | None = None) -> int:
     ]
     runs = _map(_reshape, tasks, args.jobs, "reshapes")
     rows = _pair_rows(runs)
-    room = None
+    room, rr = None, []
     if args.room_seeds:
         rr = _map(
             _room,
@@ -193,7 +193,7 @@ def main(argv: list[str] | None = None) -> int:
             "wall_s_mean": float(np.mean([r["wall_s"] for r in rr])),
             "wall_s_max": float(np.max([r["wall_s"] for r in rr])),
         }
-    faults = []
+    faults, fault_runs = [], []
     for name in [n for n in args.fail_names.split(",") if n]:
         fr = _map(
             _fault,
@@ -201,12 +201,17 @@ def main(argv: list[str] | None = None) -> int:
             args.jobs,
             f"{name} --fail",
         )
+        fault_runs += fr
         faults.append(
             {
                 "piece": name,
                 "fail": args.fail,
                 "runs": len(fr),
                 "finished_rate": float(np.mean([r["finished"] for r in fr])),
+                "closed_by_dead": int(sum(1 for r in fr if r.get("closed_by_dead"))),
+                "finished_rate_finishable": float(
+                    np.mean([r["finished"] for r in fr if not r.get("closed_by_dead")])
+                ),
                 "seeds_retaken": int(sum(r["seeds_retaken"] for r in fr)),
                 "dead_in_furniture": int(sum(len(r["in_furniture"]) for r in fr)),
                 "why_not": [r["why"] for r in fr if r["why"]][:3],
@@ -235,12 +240,24 @@ def main(argv: list[str] | None = None) -> int:
     for f_ in faults:
         print(
             f"{f_['piece']} --fail {f_['fail']}: {f_['runs']} runs, {100 * f_['finished_rate']:.1f} % finished, "
-            f"{f_['seeds_retaken']} seeds re-taken, {f_['dead_in_furniture']} dead in the furniture"
+            f"{f_['seeds_retaken']} seeds re-taken, {f_['dead_in_furniture']} dead in the furniture; "
+            f"{f_['closed_by_dead']} runs a dead one closed a seed for good, "
+            f"{100 * f_['finished_rate_finishable']:.1f} % of the others finished"
         )
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(
-        json.dumps({"pairs": rows, "room": room, "faults": faults, "runs": runs}, indent=1)
+        json.dumps(
+            {
+                "pairs": rows,
+                "room": room,
+                "faults": faults,
+                "runs": runs,
+                "room_runs": rr,
+                "fault_runs": fault_runs,
+            },
+            indent=1,
+        )
     )
     _plot(rows, room, faults, out.with_suffix(".png"))
     print(f"wrote {out} and {out.with_suffix('.png')}")

@@ -23,6 +23,7 @@ from planner.adaptive.room import (
 from planner.adaptive.room_runs import piece_index, reshape_in_room, run_room
 from planner.adaptive.runs import (
     AdaptiveResult,
+    closed_by_dead,
     draw_faults,
     failure_report,
     from_scratch,
@@ -38,6 +39,7 @@ __all__ = [
     "WorldJob",
     "WorldRun",
     "draw_faults",
+    "closed_by_dead",
     "failure_report",
     "folded_state",
     "from_scratch",

@@ -24,6 +24,7 @@ from planner.adaptive.engine import (
 from planner.adaptive.pieces import joined, room_plan
 from planner.adaptive.reshape import ReshapePlan, floor_box, leaving_ways, plan_reshape
 from planner.control.force import StrategyName
+from planner.control.knowledge import SeedMaps
 from planner.control.params import DEFAULT_PARAMS, ControllerParams
 from planner.control.roles import Plan, Role
 from planner.navigation.moves import MetamoduleState
@@ -71,12 +72,40 @@ def draw_faults(fail: int, metamodules: int, seed: int, seeds_to_fill: int) -> d
     return {int(i): round(float(t), 3) for i, t in zip(who, when, strict=True)}
 
 
+def closed_by_dead(recipe: Recipe, run: WorldRun) -> list[dict[str, Any]]:
+    """The seeds left unfilled that no controller could fill: a dead metamodule (not in the
+    furniture) stands in the seed's cells, or the seed's approach map searched round the dead
+    holds no step from the floor (every way up goes through one)."""
+    dead = {i: run.states[i].cells() for i in run.dead if i not in run.done and i < len(run.states)}
+    if not dead:
+        return []
+    filled = set(run.seed_of.values())
+    maps = SeedMaps(recipe, dead)
+    taken = {tuple(int(v) for v in c) for cells in dead.values() for c in cells}
+    out: list[dict[str, Any]] = []
+    for seed in recipe.seeds:
+        if seed.order in filled:
+            continue
+        inside = sorted(taken & {tuple(int(v) for v in c) for c in seed.cells})
+        if inside:
+            out.append({"seed": seed.order, "why": "a dead metamodule in its cells"})
+        elif maps.blocked(seed.order) and not any(
+            d > 0 and cell[2] == 0 for (_, _, cell), d in maps.approach_map(seed.order).items()
+        ):
+            out.append({"seed": seed.order, "why": "every way up goes through a dead one"})
+    return out
+
+
 def failure_report(
-    run: WorldRun, faults: dict[int, float], claims: dict[int, int] | None = None
+    run: WorldRun,
+    faults: dict[int, float],
+    claims: dict[int, int] | None = None,
+    recipe: Recipe | None = None,
 ) -> dict[str, Any]:
     """Per run: the faults injected, those that happened (and where the dead ended up), the
     seeds taken again (taken by two, or given by the plan to one that stopped and filled by
-    another), and whether the run finished and why not."""
+    another), whether the run finished and why not, and (given the ``recipe``) the seeds the
+    dead closed for good (``closed_by_dead``)."""
     filler = {s: i for i, s in run.seed_of.items()}
     given = {s for s, i in (claims or {}).items() if i in run.dead and filler.get(s, i) != i}
     taken = {s for s, who in run.takers.items() if len(who) > 1}
@@ -89,6 +118,9 @@ def failure_report(
         "seeds_retaken": len(taken | given),
         "finished": run.result.success,
         "why": None if run.result.success else run.result.deadlock,
+        "closed_by_dead": []
+        if run.result.success or recipe is None
+        else closed_by_dead(recipe, run),
     }
 
 
@@ -135,7 +167,7 @@ def run_pieces(
     run = engine(job, progress, on_transition)
     fields: dict[str, Any] = {"pieces": _pieces(room, names, run)}
     if fail:
-        fields["failures"] = failure_report(run, faults)
+        fields["failures"] = failure_report(run, faults, recipe=room)
     return AdaptiveResult(run.result, fields)
 
 
@@ -206,7 +238,7 @@ def run_reshape(
         ),
     }
     if fail:
-        fields["failures"] = failure_report(run, faults, rp.plan.claims)
+        fields["failures"] = failure_report(run, faults, rp.plan.claims, rp.recipe)
     if baseline:
         fields.update(
             from_scratch(old, rp.recipe, pool, strategy, seed, params, engine, obstacles, floor)
@@ -319,6 +351,7 @@ def from_scratch(
 __all__ = [
     "AdaptiveResult",
     "draw_faults",
+    "closed_by_dead",
     "failure_report",
     "from_scratch",
     "run_pieces",

@@ -222,7 +222,10 @@ class Controller:
         """The decision procedure, in the order its rules apply."""
         k, p, rules = self.knowledge, self.params, self.strategy
         if self.seed is not None:
-            if p.fault_watch:  # still at it: the others must not take the seed from it
+            if p.fault_watch:
+                if self.folding.blocked_for_good(self.seed):
+                    return self._give_up(now, out)
+                # still at it: the others must not take the seed from it
                 out.append(SeedTaken(k.id, now, self.seed, self.fold_clear))
             return self.folding.fold(self.seed, rules.confirms)
         if self.leave is not None and self.leave.active:
@@ -236,7 +239,7 @@ class Controller:
             return first
         target = self.hearing.active_seed()
         if target is None:
-            return self._no_seed(now, out)
+            return self._out_of_the_way(now) or self._no_seed(now, out)
         clear = self.hearing.clear_cells() | rules.asked_to_clear(target, now)
         if k.own_cells() & clear:
             return evacuate(k, clear, target, rules.looks_ahead_evacuating, rules.confirms)
@@ -276,6 +279,17 @@ class Controller:
                 return wait
         return self._pick(c, now)
 
+    def _give_up(self, now: float, out: list[Message]) -> Wait:
+        """A fault watch's taker whose fold a dead one blocks (no neighbour in it: nobody will
+        make way) frees the seed and comes at it again in another arrival pose."""
+        k, order = self.knowledge, self.seed
+        assert order is not None
+        k.dead.add((order, *pose_config(k.state)))
+        self.seed, self.fold_clear = None, frozenset()
+        self.hearing.taken.pop(order, None)
+        out.append(Freed(k.id, now, order))
+        return Wait(self.params.retry_s, f"fold into seed {order} blocked for good: freed it")
+
     def _to_waiting_place(self) -> Move | Wait | None:
         """A leaver off the structure walks to where it waits while no seed is ready for it;
         None once there, or once its seed is ready (it goes to build)."""
@@ -288,6 +302,18 @@ class Controller:
         if step is None:
             self.wait = None
         return step
+
+    def _out_of_the_way(self, now: float) -> Move | Wait | None:
+        """With no seed left for it, a spare still steps out of a taker's fold and a way in
+        asked for: standing idle there it closed the last seed for good."""
+        k, h, rules = self.knowledge, self.hearing, self.strategy
+        own = k.own_cells()
+        clear = h.clear_cells() | rules.asked_to_clear(None, now)
+        if not own & clear:
+            return None
+        asked = [*h.clear.items(), *((m.seed, m.cells) for m in h.make_way.values())]
+        away = next((order for order, cells in asked if own & cells), 0)
+        return evacuate(k, clear, away, rules.looks_ahead_evacuating, rules.confirms)
 
     def _no_seed(self, now: float, out: list[Message]) -> Move | Wait:
         """No seed left for it: to its storage slot, if it has one."""

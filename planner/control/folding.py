@@ -47,6 +47,15 @@ class Folding:
             return Move(k.state.config, "fold", k.state.cells(), 0.0, k.state, np.zeros(3), False)
         return foot_move(k.state, moves, i, fold=final, confirm=confirm)
 
+    def blocked_for_good(self, order: int) -> bool:
+        """Whether every fold into the taken seed ``order`` from here is blocked with the
+        neighbours left out (by the structure, a dead one or a cell a bump found taken)."""
+        k = self.k
+        targets = k.seeds.poses(order).get((k.state.fixed_end, k.state.rot))
+        if targets is None:
+            return True
+        return not self.can_fold(targets)
+
     def can_fold(self, targets) -> bool:
         """Whether a fold into ``targets`` of at most two transitions is free of the structure
         (neighbours aside: they make way for a taker)."""

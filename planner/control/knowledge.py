@@ -17,7 +17,7 @@ from planner.control.params import ControllerParams
 from planner.control.roles import Plan
 from planner.navigation.moves import MetamoduleState
 from planner.navigation.occupancy import OccupancyGrid
-from planner.navigation.seeds import approach_map, approach_states, foldable_poses
+from planner.navigation.seeds import MAP_MARGIN, approach_map, approach_states, foldable_poses
 
 if TYPE_CHECKING:
     from planner.recipes.solver import Recipe, Seed
@@ -25,11 +25,40 @@ if TYPE_CHECKING:
 
 class SeedMaps:
     """The recipe's seeds and what is computed from them alone, per seed order: the cells of
-    the seeds before it, its approach map, and the arrival poses it can be folded from."""
+    the seeds before it, its approach map, and the arrival poses it can be folded from. With the
+    fault watch's ``dead`` (metamodules presumed dead, and their cells) and ``felt`` (cells a
+    bump found taken, by one perhaps never heard), those near a seed are obstacles of its
+    maps: a map searched round a dead one, not through it."""
 
-    def __init__(self, recipe: Recipe) -> None:
+    def __init__(
+        self,
+        recipe: Recipe,
+        dead: dict[int, np.ndarray] | None = None,
+        felt: dict[Cell, float] | None = None,
+    ) -> None:
         self.recipe = recipe
         self._earlier: dict[int, tuple[Cell, ...]] = {}
+        self._dead = {} if dead is None else dead
+        self._felt = {} if felt is None else felt
+        self._blocked: dict[tuple, tuple[Cell, ...]] = {}
+
+    def blocked(self, order: int) -> tuple[Cell, ...]:
+        """The dead metamodules' and the felt cells within the reach of seed ``order``'s maps."""
+        if not self._dead and not self._felt:
+            return ()
+        key = (order, tuple(sorted(self._dead)), tuple(sorted(self._felt)))
+        if key not in self._blocked:
+            if len(self._blocked) > 256:
+                self._blocked.clear()
+            seed = np.asarray(self.seed(order).cells, dtype=np.int64)
+            lo = seed.min(axis=0) - (MAP_MARGIN + 4)
+            hi = seed.max(axis=0) + (MAP_MARGIN + 4)
+            parts = [c.reshape(-1, 3) for c in self._dead.values()]
+            parts.append(np.array(list(self._felt), dtype=np.int64).reshape(-1, 3))
+            cells = np.concatenate(parts)
+            near = cells[((cells >= lo) & (cells <= hi)).all(axis=1)]
+            self._blocked[key] = tuple(sorted(set(cell_tuples(near))))
+        return self._blocked[key]
 
     def seed(self, order: int) -> Seed:
         return self.recipe.seeds[order]
@@ -51,14 +80,22 @@ class SeedMaps:
         """Pose -> fewest feasible steps to an arrival on seed ``order`` (0: an arrival)."""
         seed = self.seed(order)
         return approach_map(
-            self.recipe.type_name, seed.cells, seed.foot_face, self.earlier_cells(order)
+            self.recipe.type_name,
+            seed.cells,
+            seed.foot_face,
+            self.earlier_cells(order),
+            self.blocked(order),
         )
 
     def map_configs(self, order: int) -> dict[Pose, tuple[int, ...]]:
         """Pose -> the configurations the approach map of seed ``order`` holds there."""
         seed = self.seed(order)
         return approach_states(
-            self.recipe.type_name, seed.cells, seed.foot_face, self.earlier_cells(order)
+            self.recipe.type_name,
+            seed.cells,
+            seed.foot_face,
+            self.earlier_cells(order),
+            self.blocked(order),
         )[1]
 
     def poses(self, order: int) -> dict[tuple[int, int], tuple]:
@@ -66,7 +103,11 @@ class SeedMaps:
         configurations there from which it can be folded into."""
         seed = self.seed(order)
         return foldable_poses(
-            self.recipe.type_name, seed.cells, seed.foot_face, self.earlier_cells(order)
+            self.recipe.type_name,
+            seed.cells,
+            seed.foot_face,
+            self.earlier_cells(order),
+            self.blocked(order),
         )
 
 
@@ -94,7 +135,7 @@ class Knowledge:
         self.view.dockable[:] = static.dockable
         self.view.floor[:] = static.floor
         self.hearing = Hearing(mm_id, recipe, self.view, plan, lambda: as_cell(self.state.cell))
-        self.seeds = SeedMaps(recipe)
+        self.seeds = SeedMaps(recipe, self.hearing.dead, self.hearing.felt)
         self.blocking = np.zeros((0, 3), dtype=np.int64)
         """Cells of the neighbours (and ours: their reservations) the decision under way added
         to the view."""

@@ -52,7 +52,7 @@ class PaperStrategy(Strategy):
     def first_look(self) -> Wait | None:
         return None
 
-    def asked_to_clear(self, target: int, now: float) -> set[Cell]:
+    def asked_to_clear(self, target: int | None, now: float) -> set[Cell]:
         return set()
 
     def may_take(self, target: int, targets: tuple) -> bool:

@@ -64,8 +64,9 @@ class Strategy(ABC):
         """A wait instead of the decision (before the first move), or None."""
 
     @abstractmethod
-    def asked_to_clear(self, target: int, now: float) -> set[Cell]:
-        """Cells to keep out of besides the seed takers' folds."""
+    def asked_to_clear(self, target: int | None, now: float) -> set[Cell]:
+        """Cells to keep out of besides the seed takers' folds (``target`` None: one with no
+        seed left keeps out of every seed's)."""
 
     @abstractmethod
     def may_take(self, target: int, targets: tuple) -> bool:

@@ -101,22 +101,29 @@ def fold_plan(
     return FoldPlan(moves=here, index=int(np.argmin(here.duration_s)), final=False)
 
 
-def structure_grid(cells: tuple, earlier: tuple, margin: int) -> OccupancyGrid:
-    """A connector floor around a seed with the ``earlier`` seeds' cells in place (dockable)."""
+def structure_grid(cells: tuple, earlier: tuple, margin: int, blocked: tuple = ()) -> OccupancyGrid:
+    """A connector floor around a seed with the ``earlier`` seeds' cells in place (dockable)
+    and the ``blocked`` cells taken (not dockable: metamodules presumed dead)."""
     every = np.array(list(cells) + list(earlier), dtype=np.int64)
     grid = OccupancyGrid.around(every, margin=margin)
     lo, hi = grid.lo, grid.lo + grid.shape
     grid.set_floor(int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1]))
     if earlier:
         grid.add(np.array(earlier, dtype=np.int64), dockable=True)
+    if blocked:
+        cut = np.array(blocked, dtype=np.int64).reshape(-1, 3)
+        grid.add(cut[grid.inside(cut)], dockable=False)
     return grid
 
 
 @functools.cache
-def foldable_poses(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple) -> FoldTargets:
+def foldable_poses(
+    type_name: str, cells: tuple, foot_face: tuple, earlier: tuple, blocked: tuple = ()
+) -> FoldTargets:
     """fold_targets restricted to the arrival poses from which the seed's cells can be folded
-    into with the ``earlier`` seeds' cells already in place (and nothing else around)."""
-    grid = structure_grid(cells, earlier, margin=6)
+    into with the ``earlier`` seeds' cells already in place (and nothing else around but the
+    ``blocked`` cells)."""
+    grid = structure_grid(cells, earlier, margin=6, blocked=blocked)
     foot = (int(cells[0][0]), int(cells[0][1]), int(cells[0][2]))
     out: FoldTargets = {}
     for (end, rot), targets in fold_targets(type_name, cells, foot_face).items():
@@ -134,9 +141,11 @@ MAP_HEADROOM = 3
 """... and up to this many cells above the highest cell of the seed and the earlier seeds."""
 
 
-def approach_map(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple) -> dict[Pose, int]:
+def approach_map(
+    type_name: str, cells: tuple, foot_face: tuple, earlier: tuple, blocked: tuple = ()
+) -> dict[Pose, int]:
     """approach_states' distances: pose -> fewest steps to an arrival pose."""
-    return approach_states(type_name, cells, foot_face, earlier).steps
+    return approach_states(type_name, cells, foot_face, earlier, blocked).steps
 
 
 MAP_VERSION = "approach-v1"
@@ -153,12 +162,17 @@ class ApproachStates(NamedTuple):
 
 @functools.cache
 def approach_states(
-    type_name: str, cells: tuple, foot_face: tuple, earlier: tuple
+    type_name: str, cells: tuple, foot_face: tuple, earlier: tuple, blocked: tuple = ()
 ) -> ApproachStates:
     """search_approach_states, cached on disk beside the cloud tables (a map takes seconds to build
     and a recipe's maps are the same every run). The floor looks the same everywhere, so a
     map is computed with the seed and the earlier seeds moved (i, j) to the origin and moved
-    back: a piece of furniture placed elsewhere in a room, or moved, has the maps it had."""
+    back: a piece of furniture placed elsewhere in a room, or moved, has the maps it had.
+    A map with ``blocked`` cells (metamodules presumed dead: a fault) is searched anew, in
+    about a second, and kept in memory only."""
+    if blocked:
+        steps, configs = search_approach_states(type_name, cells, foot_face, earlier, blocked)
+        return ApproachStates(steps=steps, configs=configs)
     every = list(cells) + list(earlier)
     di = min(int(c[0]) for c in every)
     dj = min(int(c[1]) for c in every)
@@ -203,7 +217,7 @@ def _stored_states(
 
 
 def search_approach_states(
-    type_name: str, cells: tuple, foot_face: tuple, earlier: tuple
+    type_name: str, cells: tuple, foot_face: tuple, earlier: tuple, blocked: tuple = ()
 ) -> tuple[dict[Pose, int], dict[Pose, tuple[int, ...]]]:
     """(distances, configurations). Distances: fewest caterpillar steps from a fixed-end pose (end, rotation, cell) to an arrival pose on
     the seed's connector, with the ``earlier`` seeds in place and nothing else around.
@@ -214,16 +228,17 @@ def search_approach_states(
     configurations per pose (approach.PER_POSE; configurations[pose] holds them: from one of them
     a step to a pose one closer is free). It covers every pose reachable within MAP_MARGIN cells of the seed
     (poses found just outside are kept, not expanded). Computed once per seed and cached; a
-    recipe may carry it, a controller only reads it. Arrival poses map to 0.
+    recipe may carry it, a controller only reads it. Arrival poses map to 0. ``blocked``:
+    cells taken besides (not dockable).
     """
     every = np.array(list(cells) + list(earlier), dtype=np.int64)
-    grid = structure_grid(cells, earlier, margin=MAP_MARGIN + 4)
+    grid = structure_grid(cells, earlier, margin=MAP_MARGIN + 4, blocked=blocked)
     seed = np.asarray(cells, dtype=np.int64)
     lo = seed.min(axis=0) - MAP_MARGIN
     hi = seed.max(axis=0) + MAP_MARGIN
     top = int(every[:, 2].max()) + MAP_HEADROOM
     foot = (int(cells[0][0]), int(cells[0][1]), int(cells[0][2]))
-    poses = foldable_poses(type_name, cells, foot_face, earlier)
+    poses = foldable_poses(type_name, cells, foot_face, earlier, blocked)
     dist: dict[Pose, int] = {(e, r, foot): 0 for (e, r) in poses}
     # the fold-ready states: the seed's own configurations, or one turn (foot kept) from them
     ready: list[MetamoduleState] = []

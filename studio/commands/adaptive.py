@@ -134,6 +134,7 @@ def summary(results: list[dict[str, Any]]) -> dict[str, Any]:
             "seeds_retaken": int(sum(f["seeds_retaken"] for f in fails)),
             "dead_in_furniture": int(sum(len(f["in_furniture"]) for f in fails)),
             "why_not": [f["why"] for f in fails if f["why"]],
+            "closed_by_dead": int(sum(1 for f in fails if f.get("closed_by_dead"))),
         }
     return out
 

@@ -29,9 +29,10 @@ class MakeWayRequests:
         self.asked: Asked | None = None
         """This metamodule's request."""
 
-    def honoured(self, target: int, now: float) -> set[Cell]:
+    def honoured(self, target: int | None, now: float) -> set[Cell]:
         """Cells that metamodules with priority over this one asked to be left free on their
-        way into seed ``target`` (until the seed is taken or the request lapses)."""
+        way into seed ``target`` (until the seed is taken or the request lapses); with no seed
+        left for this one (None), every request."""
         heard = self.k.hearing.make_way
         if not heard:
             return set()  # every decision comes here: no priority key to work out for nothing
@@ -40,7 +41,7 @@ class MakeWayRequests:
         for m in list(heard.values()):
             if m.until < now or m.seed in self.k.hearing.taken:
                 del heard[m.sender]
-            elif m.seed == target and (m.key, m.sender) < mine:
+            elif target is None or (m.seed == target and (m.key, m.sender) < mine):
                 cells |= m.cells
         return cells
 

@@ -66,7 +66,7 @@ class ReserveStrategy(Strategy):
         self.listened = True
         return Wait(self.k.params.listen_s, "listening for neighbours")
 
-    def asked_to_clear(self, target: int, now: float) -> set[Cell]:
+    def asked_to_clear(self, target: int | None, now: float) -> set[Cell]:
         return self.makeway.honoured(target, now)
 
     def may_take(self, target: int, targets: tuple) -> bool:

@@ -109,3 +109,37 @@ def test_a_dead_metamodules_seed_is_taken_by_a_spare():
     # the run goes on past it (whether it finishes depends on where the dead one stands:
     # here by the way in to a later seed, docs/adaptive.md)
     assert run.result.seeds_filled > claimed
+
+
+def test_a_dead_one_in_an_unbuilt_seed_closes_it_for_good():
+    """The report tells the runs no controller could finish: a dead metamodule stands in the
+    cells of a seed never filled."""
+    from typing import cast
+
+    from planner.adaptive import WorldRun, closed_by_dead
+    from planner.adaptive.reshape import folded_state
+    from planner.navigation.moves import MetamoduleState
+    from planner.worlds.results import AssemblyResult
+
+    cube = _cube()
+    last = cube.seeds[-1]
+    folded = folded_state("SRZ", last)
+    far = default_starts(cube, 1)[0]
+
+    def run(dead_state: MetamoduleState) -> WorldRun:
+        filled = {i: s.order for i, s in enumerate(cube.seeds[:-1])}
+        states = tuple(folded for _ in filled) + (dead_state,)
+        return WorldRun(
+            result=cast(AssemblyResult, None),
+            states=states,
+            dead={len(states) - 1: 40.0},
+            takers={},
+            done=tuple(filled),
+            seed_of=filled,
+            parked=frozenset(),
+        )
+
+    assert closed_by_dead(cube, run(folded)) == [
+        {"seed": last.order, "why": "a dead metamodule in its cells"}
+    ]
+    assert closed_by_dead(cube, run(far)) == []

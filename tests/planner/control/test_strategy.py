@@ -57,3 +57,23 @@ def test_only_ours_reserves_and_releases(cube_recipe):
             assert "Reserve" in kinds and "Release" in bumped
         else:
             assert kinds == {"Status"} and bumped == {"Status"}
+
+
+def test_a_metamodule_with_no_seed_left_steps_out_of_a_takers_fold(cube_recipe):
+    """A spare left without a seed (faults bring spares) that stands where a taker folds steps
+    out; standing idle there it closed the last seed for good."""
+    from planner.control.cells import cell_tuples
+    from planner.control.messages import Move, SeedTaken, Wait
+
+    starts = default_starts(cube_recipe, 1)
+    grid = world_grid(cube_recipe, starts)
+
+    def idle(clear: frozenset) -> Move | Wait:
+        ctl = Controller(0, starts[0], cube_recipe, OUR_STRATEGY, grid, np.random.default_rng(0))
+        ctl.decide(0.0)  # the first look only listens
+        for s in cube_recipe.seeds:
+            ctl.receive(SeedTaken(7, 0.5, s.order, clear if s.order == 0 else frozenset()), 0.5)
+        return ctl.decide(2.0).decision
+
+    assert isinstance(idle(frozenset()), Wait)
+    assert isinstance(idle(frozenset(cell_tuples(starts[0].cells()))), Move)
