@@ -11,6 +11,7 @@ from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, FastAPI, HTTPException, Path, Query, Request
 from fastapi.responses import JSONResponse
+from fastapi_offline import FastAPIOffline
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
@@ -148,7 +149,9 @@ def _jsonable(item: Any) -> Any:
 
 def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BODY_BYTES) -> FastAPI:
     """The API over ``library`` and ``jobs``: one router per resource."""
-    app = FastAPI(
+    # the docs pages' scripts and styles come from an installed package, not a CDN: /docs
+    # and /redoc work offline
+    app = FastAPIOffline(
         title="Roombots Studio API",
         version="1",
         description="Design furniture from Roombots metamodules: recipes, library, jobs.",
