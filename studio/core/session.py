@@ -66,13 +66,28 @@ class DesignSession:
 
     # --- reading ------------------------------------------------------------------------------
     def recipe_is_current(self) -> bool:
+        """The outcome is of the design as it is now and of the chosen type (a type change
+        leaves the cells as they were: the last type's recipe is not this one's)."""
         with self.lock:
-            return self.outcome is not None and self.outcome_revision == self.editor.revision
+            return (
+                self.outcome is not None
+                and self.outcome_revision == self.editor.revision
+                and self.outcome.type_name == self.type_name
+            )
 
     def current_outcome(self) -> RecipeOutcome | None:
         """The outcome of the design as it is now, or None while it is being solved."""
         with self.lock:
             return self.outcome if self.recipe_is_current() else None
+
+    def recipe_document(self) -> dict | None:
+        """The current recipe as a recipe file's JSON, named after the design (the solver
+        names none), or None without a valid current recipe."""
+        with self.lock:
+            outcome = self.current_outcome()
+            if outcome is None or not outcome.ok or outcome.recipe_json is None:
+                return None
+            return {**outcome.recipe_json, "name": self.design_name}
 
     # --- changing -----------------------------------------------------------------------------
     def edited(self) -> None:
@@ -96,11 +111,14 @@ class DesignSession:
             self.type_name = type_name
         self.edited()
 
-    def load_cells(self, name: str, cells: Iterable[Cell]) -> None:
-        """Replace the design by ``cells`` named ``name``."""
+    def load_cells(self, name: str, cells: Iterable[Cell], type_name: str | None = None) -> None:
+        """Replace the design by ``cells`` named ``name`` (built of ``type_name`` metamodules
+        when given, else of the type chosen now)."""
         with self.lock:
             self.editor.set_cells(cells)
             self.design_name = name
+            if type_name is not None:
+                self.type_name = type_name
         self.edited()
 
     def load_recipe(self, recipe: Recipe) -> None:

@@ -86,6 +86,20 @@ def test_an_edit_makes_the_recipe_stale(gated):
     assert session.type_name == "PER" and solver.calls[-1] == (sorted(LINE[:-1]), "PER")
 
 
+def test_a_type_change_makes_the_recipe_stale(gated):
+    session, solver, heard = gated
+    solver.gate.set()
+    session.load_cells("line", LINE)
+    assert session.worker.wait_idle(10) and session.current_outcome().type_name == "SRZ"
+    solver.gate.clear()
+    session.set_type("PER")  # the cells are the same; the SRZ recipe is not PER's
+    assert session.current_outcome() is None
+    solver.gate.set()
+    assert session.worker.wait_idle(10)
+    time.sleep(0.05)
+    assert session.current_outcome().type_name == "PER"
+
+
 def test_a_loaded_recipe_is_shown_and_the_solver_does_not_replace_it(gated):
     session, solver, heard = gated
     recipe = service.generate_recipe(LINE, "SRZ", time_limit_s=30).recipe
