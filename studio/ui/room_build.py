@@ -16,6 +16,7 @@ from studio.core import service
 from studio.core.job_kinds import WORLDS
 from studio.core.jobs import DONE, FINISHED, Job, JobManager
 from studio.core.room_jobs import MAX_FAIL, MUJOCO_ENGINE, mujoco_rooms_available
+from studio.ui.job_gate import JobGate
 from studio.ui.room_run import RoomRun
 from studio.ui.scene import DesignScene
 
@@ -89,6 +90,7 @@ class RoomBuild:
         self.result: dict[str, Any] | None = None
         self.goal: np.ndarray | None = None
         self.cancel.on_click(lambda _: self.cancel_job())
+        self.gate = JobGate(self.buttons, cancel=self.cancel)
 
     @property
     def busy(self) -> bool:
@@ -122,14 +124,18 @@ class RoomBuild:
         if self.jobs is None:
             self.say("No job runner in this studio.")
             return False
-        if self.busy:
+        if not self.gate.claim():  # a double click: one job
             self.say("A room job is running: wait for it or cancel it.")
             return False
         self.run.close()  # the last run leaves: the room's pieces stand until this one streams
         self.goal = goal
         self.result = None
         self.results.content = ""
-        job = self.jobs.submit(kind, params, listener=self._on_job)
+        try:
+            job = self.jobs.submit(kind, params, listener=self._on_job)
+        except BaseException:
+            self.gate.release()
+            raise
         self.job_id = job.id
         self._set_running(True)
         what = "the room" if kind == "room" else f"piece {params.get('piece')!r}"
@@ -143,9 +149,6 @@ class RoomBuild:
             self.jobs.cancel(self.job_id)
 
     def _set_running(self, running: bool) -> None:
-        for b in self.buttons:
-            b.disabled = running
-        self.cancel.disabled = not running
         self.progress.value = 0.0
         self.progress.visible = running
 
@@ -180,4 +183,5 @@ class RoomBuild:
             self.say(f"Room job {job.state}: {job.error or job.message}")
         self.job_id = None
         self._set_running(False)
+        self.gate.release()
         done(job.result if ok else None)
