@@ -72,10 +72,17 @@ class LatticeFrames:
 
 
 class SampledFrames:
-    """Frames sampled by a physics world; ``add(time, pos_m, wxyz)`` in time order."""
+    """Frames sampled by a physics world; ``add(time, pos_m, wxyz)`` in time order.
 
-    def __init__(self, kinds: tuple[str, ...]) -> None:
+    ``start`` (positions in cells, wxyz) is the pose drawn before the first sample came: a
+    physics world builds its model before it samples, and a viewer opened at its header would
+    have nothing to draw for seconds."""
+
+    def __init__(
+        self, kinds: tuple[str, ...], start: tuple[np.ndarray, np.ndarray] | None = None
+    ) -> None:
         self.kinds = tuple(kinds)
+        self._start = start
         self.finished = False
         self.times: list[float] = []
         self._pos: list[np.ndarray] = []
@@ -108,7 +115,9 @@ class SampledFrames:
     def frame(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         with self._lock:
             if not self.times:
-                raise ValueError("no frames yet")
+                if self._start is None:
+                    raise ValueError("no frames yet and no start pose")
+                return self._start
             k = bisect.bisect_right(self.times, t)
             if k == 0:
                 return self._pos[0], self._wxyz[0]
