@@ -23,6 +23,7 @@ from studio.ui.metamodules import STREAM_SEGMENTS, part_mesh
 from studio.ui.recipe_panel import RecipePanel, StatusLine
 from studio.ui.room_panel import RoomPanel
 from studio.ui.room_view import GatedScene
+from studio.ui.upload_toasts import UploadToasts
 
 
 class StudioUI:
@@ -54,12 +55,14 @@ class StudioUI:
         session.on_change(self.status.refresh)
         session.on_change(self._draw_design)
         session.on_change(self.recipe_panel.refresh)
+        session.on_change(self.assembly_panel.on_design_change)
         session.refresh()
         threading.Thread(target=warm_up, args=(session.type_name,), daemon=True).start()
 
     def _build_panels(self) -> None:
         server, session, scene, jobs = self.server, self.session, self.scene, self.jobs
         gui = server.gui
+        toasts = UploadToasts(server)
         self.status = StatusLine(gui, session)
         tabs = gui.add_tab_group()
         with tabs.add_tab("Design"):
@@ -71,9 +74,9 @@ class StudioUI:
         with tabs.add_tab("Room"):
             self.room_panel = RoomPanel(server, session, scene, jobs, self.library)
         with tabs.add_tab("Gait"):
-            self.gait_panel = GaitPanel(server, session, scene, jobs)
+            self.gait_panel = GaitPanel(server, session, scene, jobs, toasts)
         with tabs.add_tab("Files"):
-            self.files_panel = FilesPanel(gui, session)
+            self.files_panel = FilesPanel(gui, session, toasts)
         with tabs.add_tab("Library"):
             self.library_panel = LibraryPanel(gui, session, self.library)
 

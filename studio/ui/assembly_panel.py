@@ -28,10 +28,12 @@ from studio.playback.assembly import AssemblyTimeline
 from studio.playback.player import Player, Tick
 from studio.playback.pose_stream import LatticeFrames, SampledFrames
 from studio.ui.assembly_view import AssemblyView
+from studio.ui.job_gate import JobGate
 from studio.ui.metamodules import PartsView
 from studio.ui.scene import DesignScene
 
 SPEEDS = ("10x", "30x", "100x", "1x")
+BEST_STRATEGY = "reserve"
 REPLAY = ("Play", "Pause", "Close")
 ReplayAction = Literal["Play", "Pause", "Close"]
 FPS = 80.0
@@ -69,6 +71,8 @@ def result_figures(res: dict[str, Any]) -> str:
             lines.append(f"Failure: {res['failure']}")
     if res.get("deadlock"):
         lines.append(f"Dead-lock: {res['deadlock']}")
+    if not res.get("success"):
+        lines.append(what_to_try(res))
     if res.get("recipe_changed"):
         seeds = len((res.get("recipe") or {}).get("seeds", []))
         lines.append(
@@ -77,6 +81,23 @@ def result_figures(res: dict[str, Any]) -> str:
             "`roombots recipe --for-assembly` writes it to a file)."
         )
     return "\n\n".join(lines)
+
+
+def best_strategy(strategies: tuple[str, ...]) -> str:
+    """The strategy the Assemble tab starts with: the project's best (``reserve``: Table I and
+    the templates in docs/assembly.md), as the command line's default is."""
+    return BEST_STRATEGY if BEST_STRATEGY in strategies else strategies[0]
+
+
+def what_to_try(res: dict[str, Any]) -> str:
+    """What a run that did not build may build with instead, in words."""
+    tries = []
+    if res.get("strategy") != BEST_STRATEGY:
+        tries.append(f"the **{BEST_STRATEGY}** strategy (the project's best)")
+    tries.append("another random seed")
+    if res.get("world") == "mujoco":
+        tries.append("the lattice world")
+    return "Try " + ", ".join(tries[:-1]) + (" or " if len(tries) > 1 else "") + tries[-1] + "."
 
 
 @dataclass
@@ -104,7 +125,9 @@ class AssemblyPanel:
         self.assembly_view = AssemblyView(server, scene)
         gui = server.gui
         strategies = service.assembly_strategies()
-        self.strategy = gui.add_dropdown("Strategy", strategies, initial_value=strategies[0])
+        self.strategy = gui.add_dropdown(
+            "Strategy", strategies, initial_value=best_strategy(strategies)
+        )
         self.world = gui.add_dropdown("World", WORLDS, initial_value="lattice")
         self.mujoco = mujoco_world_available()
         self.world_note = gui.add_markdown(
@@ -112,6 +135,7 @@ class AssemblyPanel:
         )
         self.seed = gui.add_number("Random seed", initial_value=0, step=1, min=0)
         self.button = gui.add_button("Assemble")
+        self.gate = JobGate([self.button])
         self.progress = gui.add_progress_bar(0.0, visible=False)
         self.message = gui.add_markdown("")
         self.play = gui.add_button_group("Replay", REPLAY)
@@ -137,6 +161,8 @@ class AssemblyPanel:
         self.latest_while_computing = 0.0
         """The latest simulated time drawn before the job finished (s)."""
         self._computing = False
+        self._assembled: tuple[int, str] | None = None
+        """The design revision and type of the run shown (None while none is)."""
         self._goal: np.ndarray | None = None
         """The cells of the recipe being assembled (the floor is drawn under starts and goal)."""
         self._auto = False
@@ -162,16 +188,27 @@ class AssemblyPanel:
 
     # --- the job ------------------------------------------------------------------------------
     def start(self) -> None:
+        """Start an assembly of the current recipe, unless one is running (a double click)."""
+        if not self.gate.claim():
+            return
+        started = False
+        try:
+            started = self._submit()
+        finally:
+            if not started:
+                self.gate.release()
+
+    def _submit(self) -> bool:
         outcome = self.session.current_outcome()
         if outcome is None or not outcome.ok or outcome.recipe_json is None:
             self.say("No recipe to assemble: fix the design first (see the recipe above).")
-            return
+            return False
         if self.jobs is None:
             self.say("No job runner in this studio.")
-            return
+            return False
         if self.world.value == "mujoco" and not self.mujoco:
             self._world_note()
-            return
+            return False
         self.player.stop()
         params = {
             "recipe": outcome.recipe_json,
@@ -180,6 +217,8 @@ class AssemblyPanel:
             "seed": int(self.seed.value),
         }
         self._computing = True
+        with self.session.lock:
+            self._assembled = (self.session.editor.revision, self.session.type_name)
         self._goal = np.array([c for seed in outcome.recipe.seeds for c in seed.cells], float)
         self.timeline = None
         self.result = None
@@ -190,11 +229,15 @@ class AssemblyPanel:
         self.job_id = job.id
         self.progress.value = 0.0
         self.progress.visible = True
+        self.time.value = 0.0  # the last run's length is not this one's
+        self.time.max = 1.0
+        self.time.disabled = True
         self.say(
             f"Assembling {len(outcome.recipe.seeds)} {outcome.type_name} metamodules "
             f"({self.strategy.value}, {self.world.value}, seed {int(self.seed.value)}) ..."
         )
         threading.Thread(target=self._wait, args=(self.jobs, job.id), daemon=True).start()
+        return True
 
     def _on_progress(self, job: Job, data: Any) -> None:
         if job.id != self.job_id:
@@ -218,26 +261,31 @@ class AssemblyPanel:
             self.say(f"Assembling: {job.message}")
 
     def _begin_stream(self, header: dict[str, Any]) -> None:
+        lattice = LatticeFrames(header["type"], header["starts"])
         if header["stream"] == "lattice":
-            source: LatticeFrames | SampledFrames = LatticeFrames(header["type"], header["starts"])
-        else:
-            source = SampledFrames(tuple(header["parts"]))
+            source: LatticeFrames | SampledFrames = lattice
+        else:  # until the physics samples, the parts stand where they start, on the floor
+            start = lattice.frame(0.0) if len(header["starts"]) else None
+            source = SampledFrames(tuple(header["parts"]), start=start)
         self._open_view(source, header["starts"])
         self._t = 0.0
         self.player.start()
 
     def _wait(self, jobs: JobManager, job_id: str) -> None:
-        job = jobs.wait(job_id, 1.0)
-        while job.state not in FINISHED:
+        try:
             job = jobs.wait(job_id, 1.0)
-        self._computing = False
-        self.progress.visible = False
-        if job.state != DONE or job.result is None:
-            if self.source is not None:
-                self.source.finish()
-            self.say(f"Assembly {job.state}: {job.error or job.message}")
-            return
-        self.show_result(job.result)
+            while job.state not in FINISHED:
+                job = jobs.wait(job_id, 1.0)
+            self._computing = False
+            self.progress.visible = False
+            if job.state != DONE or job.result is None:
+                if self.source is not None:
+                    self.source.finish()
+                self.say(f"Assembly {job.state}: {job.error or job.message}")
+                return
+            self.show_result(job.result)
+        finally:
+            self.gate.release()
 
     # --- the scene ----------------------------------------------------------------------------
     def _open_view(self, source: LatticeFrames | SampledFrames, starts: list[dict]) -> None:
@@ -311,12 +359,38 @@ class AssemblyPanel:
             if self.source.finished and self._t >= self.source.duration:
                 self._t = 0.0
             self.player.start()
+        elif which == "Play":
+            self.say("Nothing to replay: press Assemble first.")
         elif which == "Pause":
             self.player.pause()
         elif which == "Close":
-            self.player.stop()
-            self.close_view()
-            self.assembly_view.show_design()
+            self.close_run()
+
+    def close_run(self) -> None:
+        """The run leaves the scene and the panel (figures, timeline, slider); the design
+        shows again."""
+        self.player.stop()
+        self.close_view()
+        self.assembly_view.show_design()
+        self.source = None
+        self.timeline = None
+        self.result = None
+        self._assembled = None
+        self._t = 0.0
+        self.say("")
+        self.time.value = 0.0
+        self.time.max = 1.0
+        self.time.disabled = True
+
+    def on_design_change(self, scene: bool) -> None:
+        """A session listener: a run of another design (or type) than the one now designed
+        leaves, unless it is still being computed."""
+        if self._computing or self._assembled is None:
+            return
+        with self.session.lock:
+            now = (self.session.editor.revision, self.session.type_name)
+        if now != self._assembled:
+            self.close_run()
 
     def _new_loop(self) -> Tick:
         return functools.partial(self._tick, _LoopState())

@@ -10,6 +10,7 @@ import viser
 from studio.core import service
 from studio.core.editor import EditError
 from studio.core.session import DesignSession
+from studio.ui.upload_toasts import UploadToasts
 
 MAX_UPLOAD_BYTES = 2_000_000
 
@@ -17,8 +18,11 @@ MAX_UPLOAD_BYTES = 2_000_000
 class FilesPanel:
     """The Files tab: the session's design and recipe to and from JSON files."""
 
-    def __init__(self, gui: viser.GuiApi, session: DesignSession) -> None:
+    def __init__(
+        self, gui: viser.GuiApi, session: DesignSession, toasts: UploadToasts | None = None
+    ) -> None:
         self.session = session
+        self.toasts = toasts
         gui.add_markdown("Shapes and recipes as JSON files (docs/formats.md).")
         self.down_shape = gui.add_button("Download shape")
         self.down_recipe = gui.add_button("Download recipe")
@@ -27,15 +31,22 @@ class FilesPanel:
         self.message = gui.add_markdown("")
         self.down_shape.on_click(lambda ev: self._download_shape(ev.client))
         self.down_recipe.on_click(lambda ev: self._download_recipe(ev.client))
-        self.up_shape.on_upload(lambda _: self._on_upload(self.upload_shape, self.up_shape))
-        self.up_recipe.on_upload(lambda _: self._on_upload(self.upload_recipe, self.up_recipe))
+        self.up_shape.on_upload(lambda ev: self._on_upload(ev, self.upload_shape, "Shape"))
+        self.up_recipe.on_upload(lambda ev: self._on_upload(ev, self.upload_recipe, "Recipe"))
 
     def say(self, text: str) -> None:
         self.message.content = text
 
-    @staticmethod
-    def _on_upload(load: Callable[[bytes], bool], button: viser.GuiUploadButtonHandle) -> None:
-        load(button.value.content)
+    def _on_upload(
+        self,
+        event: viser.GuiEvent[viser.GuiUploadButtonHandle],
+        load: Callable[[bytes], bool],
+        what: str,
+    ) -> None:
+        button = event.target
+        if not load(button.value.content) and self.toasts is not None:
+            reason = self.message.content.replace("**", "").split(":", 1)[-1].strip()
+            self.toasts.refuse(event, button, f"{what} refused: {button.value.name}", reason)
 
     def _download_shape(self, client: viser.ClientHandle | None) -> None:
         session = self.session
@@ -43,17 +54,21 @@ class FilesPanel:
             name = session.design_name
             data = service.shape_to_json(name, session.editor.sorted_cells())
         if client is not None:
-            client.send_file_download(f"{name}.shape.json", json.dumps(data, indent=1).encode())
+            # saved at once: without, the browser shows a toast with a link to click again
+            client.send_file_download(
+                f"{name}.shape.json", json.dumps(data, indent=1).encode(), save_immediately=True
+            )
 
     def _download_recipe(self, client: viser.ClientHandle | None) -> None:
-        outcome = self.session.current_outcome()
-        if outcome is None or not outcome.ok or outcome.recipe_json is None:
+        doc = self.session.recipe_document()
+        if doc is None:
             self.say("No recipe to download: the design has no valid recipe yet.")
             return
         if client is not None:
             client.send_file_download(
-                f"{self.session.design_name}.recipe.json",
-                json.dumps(outcome.recipe_json, indent=1).encode(),
+                f"{doc['name']}.recipe.json",
+                json.dumps(doc, indent=1).encode(),
+                save_immediately=True,
             )
 
     def upload_shape(self, content: bytes) -> bool:

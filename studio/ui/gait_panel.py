@@ -17,8 +17,10 @@ from studio.core.jobs import DONE, FINISHED, Job, JobManager
 from studio.core.session import DesignSession
 from studio.playback.gait import GaitFrames, gait_frames
 from studio.playback.player import Player, Tick
+from studio.ui.job_gate import JobGate
 from studio.ui.metamodules import BodyView
 from studio.ui.scene import DesignScene, seed_colour
+from studio.ui.upload_toasts import UploadToasts
 from studio.ui.view_geometry import centring_offset
 
 DESIGN = "current design"
@@ -39,9 +41,11 @@ class GaitPanel:
         session: DesignSession,
         scene: DesignScene,
         jobs: JobManager | None,
+        toasts: UploadToasts | None = None,
     ) -> None:
         self.server = server
         self.session = session
+        self.toasts = toasts
         self.scene = scene
         self.jobs = jobs
         gui = server.gui
@@ -50,7 +54,9 @@ class GaitPanel:
         self.particles = gui.add_number("Particles", initial_value=12, min=2, max=200, step=1)
         self.iterations = gui.add_number("Iterations", initial_value=15, min=1, max=500, step=1)
         self.seed = gui.add_number("Seed", initial_value=0, min=0, step=1)
-        row = gui.add_button_group("Optimise", ("Start", "Cancel"))
+        self.start_button = gui.add_button("Start")
+        self.cancel_button = gui.add_button("Cancel", disabled=True)
+        self.gate = JobGate([self.start_button], cancel=self.cancel_button)
         self.progress = gui.add_progress_bar(0.0, visible=False)
         self.plot = gui.add_uplot(
             (np.array([0.0, 1.0]), np.array([0.0, 0.0])),
@@ -83,12 +89,13 @@ class GaitPanel:
         """(iteration, best cm/s) of the running optimisation, as it reported them."""
         self.player = Player(self._new_loop, FPS, name="gait-player")
         self._last_plot = 0.0
-        row.on_click(lambda ev: self.start() if ev.target.value == "Start" else self.cancel())
+        self.start_button.on_click(lambda _: self.start())
+        self.cancel_button.on_click(lambda _: self.cancel())
         self.play.on_click(
             lambda ev: self.start_playback() if ev.target.value == "Play" else self.stop_playback()
         )
         self.time.on_update(lambda _: self._show_time(float(self.time.value)))
-        self.upload.on_upload(lambda _: self._on_upload())
+        self.upload.on_upload(self._on_upload)
         self.download.on_click(lambda ev: self._download(ev.client))
 
     def say(self, text: str) -> None:
@@ -96,14 +103,25 @@ class GaitPanel:
 
     # --- optimisation -------------------------------------------------------------------------
     def start(self) -> None:
+        """Start a gait optimisation, unless one is running (a double click)."""
+        if not self.gate.claim():
+            return
+        started = False
+        try:
+            started = self._submit()
+        finally:
+            if not started:
+                self.gate.release()
+
+    def _submit(self) -> bool:
         if self.jobs is None:
             self.say("No job runner in this studio.")
-            return
+            return False
         robot, what = self.robot.value, self.robot.value
         if robot == DESIGN:
             resolved = self._design_robot()
             if resolved is None:
-                return
+                return False
             robot, what = resolved
         params = {
             "robot": robot,
@@ -121,6 +139,7 @@ class GaitPanel:
         self.job_id = job.id
         self.say(f"Optimising a gait for {what} ({params['mode']}) ... job {job.id}")
         threading.Thread(target=self._wait, args=(self.jobs, job.id), daemon=True).start()
+        return True
 
     def _design_robot(self) -> tuple[str, str] | None:
         """The current design's recipe as a structure file, or None (with a message) if the
@@ -174,14 +193,17 @@ class GaitPanel:
             self.say(job.message)
 
     def _wait(self, jobs: JobManager, job_id: str) -> None:
-        job = jobs.wait(job_id, None)
-        while job.state not in FINISHED:
-            job = jobs.wait(job_id, 1.0)
-        self.progress.visible = False
-        if job.state != DONE or job.result is None:
-            self.say(f"Gait job {job.state}: {job.error or job.message}")
-            return
-        self.set_record(job.result)
+        try:
+            job = jobs.wait(job_id, None)
+            while job.state not in FINISHED:
+                job = jobs.wait(job_id, 1.0)
+            self.progress.visible = False
+            if job.state != DONE or job.result is None:
+                self.say(f"Gait job {job.state}: {job.error or job.message}")
+                return
+            self.set_record(job.result)
+        finally:
+            self.gate.release()
 
     def set_record(self, record: dict[str, Any]) -> None:
         self.record = record
@@ -208,8 +230,10 @@ class GaitPanel:
         self.say(f"Loaded gait for **{robot_label(record['robot'])}**. Press Play.")
         return True
 
-    def _on_upload(self) -> None:
-        self.load_file(self.upload.value.content)
+    def _on_upload(self, event: viser.GuiEvent[viser.GuiUploadButtonHandle]) -> None:
+        if not self.load_file(self.upload.value.content) and self.toasts is not None:
+            reason = self.message.content.replace("**", "").split(":", 1)[-1].strip()
+            self.toasts.refuse(event, self.upload, "Gait file refused", reason)
 
     def _download(self, client: viser.ClientHandle | None) -> None:
         if self.record is None:
@@ -217,7 +241,9 @@ class GaitPanel:
             return
         if client is not None:
             name = f"{robot_label(self.record['robot'])}-{self.record['mode']}.gait.json"
-            client.send_file_download(name, json.dumps(self.record, indent=1).encode())
+            client.send_file_download(
+                name, json.dumps(self.record, indent=1).encode(), save_immediately=True
+            )
 
     # --- playback ---------------------------------------------------------------------------
     def ensure_frames(self) -> bool:

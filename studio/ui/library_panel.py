@@ -6,6 +6,7 @@ from typing import Literal
 
 import viser
 
+from planner.geometry.metamodule import TYPE_NAMES
 from studio.core import service
 from studio.core.editor import EditError
 from studio.core.library import Library, LibraryError
@@ -66,8 +67,9 @@ class LibraryPanel:
             return False
         with session.lock:
             cells = [list(c) for c in session.editor.sorted_cells()]
-            outcome = session.current_outcome()
-            recipe = outcome.recipe_json if outcome is not None and outcome.ok else None
+            recipe = session.recipe_document()
+            if recipe is not None and isinstance(name, str) and name.strip():
+                recipe["name"] = name.strip()
         try:
             old = lib.find(name) if isinstance(name, str) else None
             d = lib.save(
@@ -98,7 +100,13 @@ class LibraryPanel:
         try:
             if which == "Open":
                 d = lib.get(design_id)
-                self.session.load_cells(d.name, [tuple(c) for c in d.cells])  # type: ignore[misc]
+                # the type its recipe was solved for: the design opens as it was saved
+                kind = (d.recipe or {}).get("type")
+                self.session.load_cells(
+                    d.name,
+                    [tuple(c) for c in d.cells],  # type: ignore[misc]
+                    kind if kind in TYPE_NAMES else None,
+                )
                 self.name.value = d.name
                 self.say(f"Opened **{d.name}**; places: {d.places or 'none'}.")
             elif which == "Rename":
