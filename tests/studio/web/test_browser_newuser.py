@@ -1,0 +1,356 @@
+"""End-to-end: the studio as a new user finds it (issue 18), in Debian's headless chromium.
+
+Each test is one thing a user met: a double click that started two jobs, a run's figures left
+over a new design, a type change whose scene and panel disagreed, a green toast for a refused
+file, a design reopened as another type, a recipe file named "design", /docs blank offline."""
+
+from __future__ import annotations
+
+import json
+import random
+import re
+import shutil
+import time
+from pathlib import Path
+
+import pytest
+
+from studio.core import service
+from studio.core.library import Library
+from studio.web.browser_flags import ARGS, CHROMIUM
+
+pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
+
+CANVAS = 'canvas[data-engine^="three.js"]'
+SHOTS = Path("/tmp/ux-shots")
+LINE = [(8, 8, 0), (9, 8, 0), (10, 8, 0), (11, 8, 0)]
+"""One metamodule of any type: a quick recipe and a quick assembly."""
+
+if shutil.which(CHROMIUM) is None:
+    pytest.skip(
+        f"{CHROMIUM} is missing: run scripts/install-system-deps.sh", allow_module_level=True
+    )
+
+
+@pytest.fixture(scope="module")
+def ui(tmp_path_factory):
+    from studio.core.job_kinds import register_default_kinds
+    from studio.core.jobs import JobManager
+    from studio.ui.app import StudioUI
+
+    lib = Library(tmp_path_factory.mktemp("lib") / "designs.sqlite3")
+    jobs = register_default_kinds(JobManager(max_running=2))
+    app = StudioUI(port=random.randint(20000, 40000), library=lib, jobs=jobs, environment=False)
+    yield app
+    app.close()
+    jobs.shutdown()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def shared_page(ui, browser):
+    pg = browser.new_page(viewport={"width": 1280, "height": 800}, accept_downloads=True)
+    pg.goto(f"http://127.0.0.1:{ui.port}/")
+    pg.wait_for_selector(CANVAS, timeout=60_000)
+    pg.get_by_text("Connected").wait_for(timeout=60_000)
+    yield pg
+    pg.close()
+
+
+@pytest.fixture()
+def page(ui, shared_page):
+    """One page for the module; each test starts with the design empty, as SRZ, no run."""
+    ui.assembly_panel.replay("Close")
+    ui.session.set_type("SRZ")
+    ui.session.load_cells("design", [])
+    assert ui.session.worker.wait_idle(30)
+    shared_page.get_by_role("tab", name="Design").click()
+    shared_page.get_by_text("0 cells").first.wait_for(timeout=20_000)
+    return shared_page
+
+
+def _wait(predicate, timeout=20.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _shot(page, name: str) -> None:
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SHOTS / f"{name}.png"))
+
+
+def _load(ui, page, name: str, cells) -> None:
+    ui.session.load_cells(name, cells)
+    assert ui.session.worker.wait_idle(60)
+    page.get_by_text(f"{len(cells)} cells").first.wait_for(timeout=20_000)
+    page.get_by_text("Recipe:").first.wait_for(timeout=30_000)
+
+
+def _assembly_jobs(ui) -> int:
+    return sum(1 for j in ui.jobs.list() if j.kind == "assembly")
+
+
+def _assemble_button(page):
+    return page.get_by_role("button", name="Assemble", exact=True)
+
+
+def test_a_double_click_on_assemble_starts_one_job(ui, page):
+    _load(ui, page, "line", LINE)
+    page.get_by_role("tab", name="Assemble").click()
+    before = _assembly_jobs(ui)
+    _assemble_button(page).dblclick()
+    assert _wait(lambda: ui.assembly_panel.job_id is not None, 10)
+    # disabled in the page while its job runs, so a third click cannot start one either
+    page.wait_for_function(
+        "() => [...document.querySelectorAll('button')]"
+        ".some(b => b.textContent.trim() === 'Assemble' && b.disabled)",
+        timeout=10_000,
+    )
+    _shot(page, "assemble-disabled-while-running")
+    page.get_by_text("seeds filled;").first.wait_for(timeout=240_000)
+    time.sleep(1.0)  # a second job would have been submitted by now
+    assert _assembly_jobs(ui) == before + 1
+    page.wait_for_function(
+        "() => [...document.querySelectorAll('button')]"
+        ".some(b => b.textContent.trim() === 'Assemble' && !b.disabled)",
+        timeout=10_000,
+    )
+
+
+def test_close_and_another_design_clear_the_last_run(ui, page):
+    ap = ui.assembly_panel
+    _load(ui, page, "line", LINE)
+    page.get_by_role("tab", name="Assemble").click()
+    _assemble_button(page).click()
+    page.get_by_text("seeds filled;").first.wait_for(timeout=240_000)
+    assert _wait(lambda: ap.timeline is not None)
+    page.get_by_role("button", name="Close").click()
+    assert _wait(lambda: ap.view is None and ap.timeline is None and ap.source is None)
+    assert _wait(lambda: page.get_by_text("seeds filled;").count() == 0, 10)
+    assert ap.time.disabled
+    page.get_by_role("button", name="Play").click()  # nothing to play: said so, nothing drawn
+    page.get_by_text("Nothing to replay").first.wait_for(timeout=10_000)
+    assert ap.view is None
+
+    _assemble_button(page).click()
+    page.get_by_text("seeds filled;").first.wait_for(timeout=240_000)
+    assert _wait(lambda: ap.timeline is not None)
+    page.get_by_role("tab", name="Design").click()
+    page.get_by_label("Template").click()
+    page.get_by_role("option", name="stool").click()
+    page.get_by_role("button", name="Load template").click()
+    assert _wait(lambda: ui.session.design_name == "stool")
+    assert _wait(lambda: ap.view is None and ap.timeline is None and ap.result is None)
+    page.get_by_role("tab", name="Assemble").click()
+    assert _wait(lambda: page.get_by_text("seeds filled;").count() == 0, 10)
+    _shot(page, "assemble-cleared-after-new-design")
+
+
+def _seed_labels(recipe) -> list[str]:
+    return sorted(f"{s['order'] + 1} {s['shape']}" for s in service.seed_view(recipe))
+
+
+def test_a_type_change_shows_one_type_everywhere(ui, page):
+    """At every redraw after PER or SRZ was chosen: the panel's recipe is of the chosen type,
+    the scene's labels and colours are of the panel's recipe, and no red cell stays under a
+    recipe."""
+    from studio.ui.scene import seed_colour
+
+    if "chair" not in service.list_templates():
+        pytest.skip("the chair template is not in this checkout")
+    from studio.ui.view_geometry import centred
+
+    session, scene = ui.session, ui.scene
+    _load(ui, page, "chair", centred(service.load_template("chair")[1], session.bounds))
+    seen: list[str] = []
+
+    def check(_scene: bool) -> None:
+        with session.lock:
+            kind = session.type_name
+            outcome = session.current_outcome()
+            summary = ui.recipe_panel.summary.content
+            labels = sorted(text for (text, _), _h in scene._labels.values())
+            voxels = scene._nodes.get("/design/voxels")
+            colours = {tuple(c) for c in voxels.batched_colors.tolist()} if voxels else set()
+            red = scene._nodes.get("/design/problems")
+        shown = re.search(r"Recipe: \d+ (\w+) metamodules", summary)
+        if shown and shown.group(1) != kind:
+            seen.append(f"type {kind} but the panel shows a {shown.group(1)} recipe")
+        if outcome is not None and outcome.ok:
+            if red is not None:
+                seen.append(f"{kind}: red cells under a recipe")
+            if _scene and labels and labels != _seed_labels(outcome.recipe):
+                seen.append(f"{kind}: the scene's labels {labels} are another recipe's")
+            if _scene and labels:
+                wanted = {seed_colour(s.order) for s in outcome.recipe.seeds}
+                if not colours <= wanted:
+                    seen.append(f"{kind}: the scene's colours are another recipe's")
+
+    session.on_change(check)
+    try:
+        page.get_by_role("tab", name="Recipe").click()
+        for kind, wanted in (("PER", "Type cannot build it"), ("SRZ", "Recipe: 10 SRZ")):
+            page.get_by_role("combobox", name="Metamodule type").click()
+            page.get_by_role("option", name=kind).click()
+            page.get_by_text(wanted).first.wait_for(timeout=60_000)
+            assert session.worker.wait_idle(60)
+            time.sleep(0.5)
+            _shot(page, f"type-change-{kind}")
+    finally:
+        session.listeners.remove(check)
+    assert not seen, seen
+    assert (
+        page.get_by_text("Recipe: 10 SRZ").count() > 0
+        and scene._nodes.get("/design/problems") is None
+    )
+
+
+def test_a_refused_file_gets_no_green_toast(ui, page, tmp_path):
+    with ui.session.lock:
+        ui.session.editor.add([(2, 2, 0), (3, 2, 0)])
+    ui.session.edited()
+    before = ui.session.editor.cells
+    bad = tmp_path / "broken.recipe.json"
+    bad.write_text('{"format": "roombots-recipe", "version": 1, "seeds": [{"cells": "oops"}]}')
+    page.get_by_role("tab", name="Files").click()
+    page.locator(f"#file_upload_{ui.files_panel.up_recipe._impl.uuid}").set_input_files(str(bad))
+    page.get_by_text("Recipe refused:").first.wait_for(timeout=20_000)
+    time.sleep(1.5)  # the browser ends its own toast within a frame of the last byte
+    _shot(page, "refused-upload-toast")
+    assert page.get_by_text("File uploaded successfully").count() == 0
+    page.get_by_text("Recipe refused: broken.recipe.json").first.wait_for(timeout=10_000)
+    assert ui.session.editor.cells == before
+    # a good file still gets its green toast
+    good = tmp_path / "good.shape.json"
+    good.write_text(json.dumps(service.shape_to_json("tiny", [(1, 1, 0)])))
+    page.locator(f"#file_upload_{ui.files_panel.up_shape._impl.uuid}").set_input_files(str(good))
+    page.get_by_text("File uploaded successfully").first.wait_for(timeout=10_000)
+    assert _wait(lambda: ui.session.editor.cells == {(1, 1, 0)})
+
+
+def test_the_library_keeps_the_type_and_a_recipe_file_its_name(ui, page):
+    session = ui.session
+    page.get_by_role("tab", name="Recipe").click()
+    page.get_by_role("combobox", name="Metamodule type").click()
+    page.get_by_role("option", name="SRS").click()
+    assert _wait(lambda: session.type_name == "SRS")
+    _load(ui, page, "bench", LINE)
+    assert session.current_outcome().type_name == "SRS"
+    page.get_by_role("tab", name="Library").click()
+    name_box = page.locator(
+        f"xpath=//label[@for='{ui.library_panel.name._impl.uuid}']"
+        "/ancestor::div[1]/following-sibling::div[1]//input"
+    )
+    name_box.fill("my srs bench")
+    page.get_by_role("button", name="Save design").click()
+    page.get_by_text("Saved my srs bench").first.wait_for(timeout=10_000)
+    session.set_type("SRZ")
+    session.load_cells("design", [])
+    assert session.worker.wait_idle(30)
+    page.get_by_role("button", name="Open").click()
+    page.get_by_text("Opened my srs bench").first.wait_for(timeout=10_000)
+    assert _wait(lambda: session.type_name == "SRS" and session.editor.count == 4)
+    assert session.worker.wait_idle(30)
+    page.get_by_text("Recipe: 1 SRS").first.wait_for(timeout=30_000)
+    page.get_by_role("tab", name="Recipe").click()
+    assert page.get_by_role("combobox", name="Metamodule type").input_value() == "SRS"
+
+    page.get_by_role("tab", name="Files").click()
+    with page.expect_download(timeout=20_000) as got:  # one click: no toast link to click
+        page.get_by_role("button", name="Download recipe").click()
+    download = got.value
+    assert download.suggested_filename == "my srs bench.recipe.json"
+    doc = json.loads(Path(download.path()).read_text())
+    assert doc["name"] == "my srs bench" and doc["type"] == "SRS"
+    _shot(page, "library-srs-reopened")
+
+
+def test_api_docs_work_offline(browser, tmp_path):
+    """/docs draws the API with every request outside this machine refused."""
+    from studio.core.job_kinds import register_default_kinds
+    from studio.core.jobs import JobManager
+    from studio.web.server import start_api
+
+    jobs = register_default_kinds(JobManager(max_running=1))
+    api = start_api(Library(tmp_path / "api.sqlite3"), jobs, port=0)
+    pg = browser.new_page(viewport={"width": 1280, "height": 800})
+    outside: list[str] = []
+
+    def only_local(route) -> None:
+        url = route.request.url
+        if url.startswith(f"http://127.0.0.1:{api.port}/"):
+            route.continue_()
+        else:
+            outside.append(url)
+            route.abort()
+
+    try:
+        pg.route("**/*", only_local)
+        pg.goto(f"http://127.0.0.1:{api.port}/docs")
+        pg.locator(".swagger-ui .info .title").get_by_text("Roombots Studio API").wait_for(
+            timeout=30_000
+        )
+        pg.locator(".opblock").first.wait_for(timeout=10_000)
+        _shot(pg, "api-docs-offline")
+        assert not outside, outside
+    finally:
+        pg.close()
+        api.stop()
+        jobs.shutdown()
+
+
+def test_a_mujoco_assembly_moves_on_the_floor_while_it_computes(ui, page):
+    """The parts stand on the floor from the header on (before the physics samples) and move
+    while the run is computed, as two reads of the scene graph and two screenshots show."""
+    import numpy as np
+
+    from studio.core.job_kinds import mujoco_world_available
+
+    if not mujoco_world_available():
+        pytest.skip("sim's MuJoCo assembly world is not in this checkout")
+    from studio.ui.view_geometry import centred
+
+    ap = ui.assembly_panel
+    _load(ui, page, "cube16", centred(service.load_template("cube16")[1], ui.session.bounds))
+    page.get_by_role("tab", name="Assemble").click()
+    page.get_by_role("combobox", name="World").click()
+    page.get_by_role("option", name="mujoco").click()
+    assert _wait(lambda: ap.world.value == "mujoco")
+    try:
+        _assemble_button(page).click()
+        assert _wait(lambda: ap.job_id is not None and ap.view is not None, 30)
+        job = ui.jobs.get(ap.job_id)
+        first = np.array(ap.view.handle.batched_positions, dtype=float)
+        # the parts of each metamodule on its start cells: on the floor, not one blob
+        assert first[:, 2].min() > 0.3 and np.ptp(first, axis=0).max() > 1.5, first
+        pressed = time.monotonic()
+        assert _wait(lambda: ap.streamed > 10 or job.state != "running", 120)
+        a = np.array(ap.view.handle.batched_positions, dtype=float)
+        first_frame_s = time.monotonic() - pressed
+        page.screenshot(path=str(SHOTS / "mujoco-while-computing-1.png"))
+        time.sleep(1.0)
+        b = np.array(ap.view.handle.batched_positions, dtype=float)
+        running = job.state == "running"
+        page.screenshot(path=str(SHOTS / "mujoco-while-computing-2.png"))
+        page.get_by_text("seeds filled;").first.wait_for(timeout=300_000)
+    finally:
+        ap.world.value = "lattice"
+    assert running, "the run ended before the scene was read twice"
+    assert np.abs(b - a).max() > 0.05, "the parts did not move while the run was computed"
+    assert ap.frames_while_computing > 0 and ap.latest_while_computing > 0
+    assert b[:, 2].min() > 0.2, "a part sank below the floor"
+    assert "mujoco world" in page.get_by_text("seeds filled;").first.inner_text()
+    print(f"first streamed frames {first_frame_s:.1f} s after the header; run {job.state}")
