@@ -87,6 +87,11 @@ def size_cm(cells: Iterable[Cell]) -> tuple[float, float, float]:
     return tuple(round(float(e) * PITCH_M * 100.0, 1) for e in ext)  # type: ignore[return-value]
 
 
+def counted(n: int, noun: str) -> str:
+    """``n`` and ``noun``, plural unless ``n`` is 1 ("1 cell", "4 cells")."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
 class VoxelEditor:
     """A design under edit: a set of cells with unlimited undo/redo and optional symmetry.
 
@@ -122,7 +127,7 @@ class VoxelEditor:
 
     def summary(self) -> str:
         x, y, z = self.size_cm()
-        return f"{self.count} cells, {x:g} x {y:g} x {z:g} cm"
+        return f"{counted(self.count, 'cell')}, {x:g} x {y:g} x {z:g} cm"
 
     @property
     def can_undo(self) -> bool:

@@ -21,6 +21,7 @@ import numpy as np
 import viser
 
 from studio.core import service
+from studio.core.editor import counted
 from studio.core.job_kinds import WORLDS, mujoco_world_available
 from studio.core.jobs import DONE, FINISHED, Job, JobManager
 from studio.core.session import DesignSession
@@ -233,7 +234,7 @@ class AssemblyPanel:
         self.time.max = 1.0
         self.time.disabled = True
         self.say(
-            f"Assembling {len(outcome.recipe.seeds)} {outcome.type_name} metamodules "
+            f"Assembling {counted(len(outcome.recipe.seeds), outcome.type_name + ' metamodule')} "
             f"({self.strategy.value}, {self.world.value}, seed {int(self.seed.value)}) ..."
         )
         threading.Thread(target=self._wait, args=(self.jobs, job.id), daemon=True).start()

@@ -6,6 +6,7 @@ from __future__ import annotations
 import viser
 
 from planner.geometry.metamodule import TYPE_NAMES
+from studio.core.editor import counted
 from studio.core.session import DesignSession
 
 PROBLEM_TITLES = {
@@ -37,7 +38,8 @@ def recipe_summary(session: DesignSession) -> str:
             shapes[str(s.shape)] = shapes.get(str(s.shape), 0) + 1
         mix = ", ".join(f"{n} {k}" for k, n in sorted(shapes.items()))
         src = "from file" if imported else f"solved in {outcome.wall_s:.2f} s"
-        return f"**Recipe: {len(seeds)} {outcome.type_name} metamodules** ({mix}), {src}."
+        what = counted(len(seeds), f"{outcome.type_name} metamodule")
+        return f"**Recipe: {what}** ({mix}), {src}."
     err = outcome.error or {}
     title = PROBLEM_TITLES.get(err.get("code", ""), "Problem")
     text = f"**{title}:** {err.get('message', '')}"

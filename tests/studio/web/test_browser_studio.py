@@ -114,7 +114,7 @@ def test_click_adds_and_shift_click_removes(ui, page):
     page.get_by_text("0 cells").first.wait_for(timeout=10_000)
     _canvas_click(page, 0.4, 0.6)
     assert _wait(lambda: ui.session.editor.count == 1), "a click on the floor did not add a voxel"
-    page.get_by_text("1 cells, 11 x 11 x 11 cm").first.wait_for(timeout=10_000)
+    page.get_by_text("1 cell, 11 x 11 x 11 cm").first.wait_for(timeout=10_000)
     (first,) = ui.session.editor.cells
     _canvas_click(page, 0.4, 0.6)  # the same ray now hits a face of that voxel
     assert _wait(lambda: ui.session.editor.count == 2)
