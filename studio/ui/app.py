@@ -20,6 +20,7 @@ from studio.ui.files_panel import FilesPanel
 from studio.ui.gait_panel import GaitPanel
 from studio.ui.library_panel import LibraryPanel
 from studio.ui.metamodules import STREAM_SEGMENTS, part_mesh
+from studio.ui.page_fixes import fix_page
 from studio.ui.recipe_panel import RecipePanel, StatusLine
 from studio.ui.room_panel import RoomPanel
 from studio.ui.room_view import GatedScene
@@ -97,6 +98,7 @@ class StudioUI:
 
 def _configure(server: viser.ViserServer, environment: bool) -> None:
     server.gui.configure_theme(control_width="large", dark_mode=False)
+    fix_page(server)
     # the panel docked to the right edge instead of floating over the scene: the canvas is
     # the area beside it, so no pixel is drawn under the panel (a software renderer pays
     # per pixel; bench/bench_studio.py)

@@ -250,11 +250,7 @@ def test_the_library_keeps_the_type_and_a_recipe_file_its_name(ui, page):
     _load(ui, page, "bench", LINE)
     assert session.current_outcome().type_name == "SRS"
     page.get_by_role("tab", name="Library").click()
-    name_box = page.locator(
-        f"xpath=//label[@for='{ui.library_panel.name._impl.uuid}']"
-        "/ancestor::div[1]/following-sibling::div[1]//input"
-    )
-    name_box.fill("my srs bench")
+    page.get_by_role("textbox", name="Name", exact=True).fill("my srs bench")  # its label
     page.get_by_role("button", name="Save design").click()
     page.get_by_text("Saved my srs bench").first.wait_for(timeout=10_000)
     session.set_type("SRZ")
@@ -265,6 +261,7 @@ def test_the_library_keeps_the_type_and_a_recipe_file_its_name(ui, page):
     assert _wait(lambda: session.type_name == "SRS" and session.editor.count == 4)
     assert session.worker.wait_idle(30)
     page.get_by_text("Recipe: 1 SRS").first.wait_for(timeout=30_000)
+    assert page.get_by_text("Recipe: 1 SRS").first.inner_text() == "Recipe: 1 SRS metamodule"
     page.get_by_role("tab", name="Recipe").click()
     assert page.get_by_role("combobox", name="Metamodule type").input_value() == "SRS"
 
@@ -354,3 +351,10 @@ def test_a_mujoco_assembly_moves_on_the_floor_while_it_computes(ui, page):
     assert b[:, 2].min() > 0.2, "a part sank below the floor"
     assert "mujoco world" in page.get_by_text("seeds filled;").first.inner_text()
     print(f"first streamed frames {first_frame_s:.1f} s after the header; run {job.state}")
+
+
+def test_the_tab_bar_is_one_row(ui, page):
+    tops = page.get_by_role("tab").evaluate_all("tabs => tabs.map(t => t.offsetTop)")
+    names = page.get_by_role("tab").all_inner_texts()
+    assert "Library" in names and len(set(tops)) == 1, dict(zip(names, tops, strict=True))
+    _shot(page, "tab-bar")
