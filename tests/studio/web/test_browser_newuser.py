@@ -310,8 +310,9 @@ def test_api_docs_work_offline(browser, tmp_path):
 
 
 def test_a_mujoco_assembly_moves_on_the_floor_while_it_computes(ui, page):
-    """The parts stand on the floor from the header on (before the physics samples) and move
-    while the run is computed, as two reads of the scene graph and two screenshots show."""
+    """cube16 with the default strategy: the parts stand on the floor from the header on
+    (before the physics samples), move while the run is computed (two reads of the scene
+    graph, two screenshots) and build it."""
     import numpy as np
 
     from studio.core.job_kinds import mujoco_world_available
@@ -327,13 +328,13 @@ def test_a_mujoco_assembly_moves_on_the_floor_while_it_computes(ui, page):
     page.get_by_role("option", name="mujoco").click()
     assert _wait(lambda: ap.world.value == "mujoco")
     try:
+        pressed = time.monotonic()
         _assemble_button(page).click()
         assert _wait(lambda: ap.job_id is not None and ap.view is not None, 30)
         job = ui.jobs.get(ap.job_id)
         first = np.array(ap.view.handle.batched_positions, dtype=float)
         # the parts of each metamodule on its start cells: on the floor, not one blob
         assert first[:, 2].min() > 0.3 and np.ptp(first, axis=0).max() > 1.5, first
-        pressed = time.monotonic()
         assert _wait(lambda: ap.streamed > 10 or job.state != "running", 120)
         a = np.array(ap.view.handle.batched_positions, dtype=float)
         first_frame_s = time.monotonic() - pressed
@@ -350,7 +351,9 @@ def test_a_mujoco_assembly_moves_on_the_floor_while_it_computes(ui, page):
     assert ap.frames_while_computing > 0 and ap.latest_while_computing > 0
     assert b[:, 2].min() > 0.2, "a part sank below the floor"
     assert "mujoco world" in page.get_by_text("seeds filled;").first.inner_text()
-    print(f"first streamed frames {first_frame_s:.1f} s after the header; run {job.state}")
+    # the default strategy (the project's best) builds cube16 in MuJoCo; greedy dead-locked
+    assert job.result["strategy"] == "reserve" and job.result["success"], job.result.get("deadlock")
+    print(f"10 frames streamed {first_frame_s:.1f} s after Assemble was pressed")
 
 
 def test_the_tab_bar_is_one_row(ui, page):
