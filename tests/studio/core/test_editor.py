@@ -17,7 +17,7 @@ def test_add_remove_and_count_and_size():
     assert not ed.add([(1, 1, 0)])  # no change, no undo step
     assert ed.remove([(1, 1, 0)])
     assert ed.cells == {(2, 1, 0)}
-    assert ed.summary() == "1 cells, 11 x 11 x 11 cm"
+    assert ed.summary() == "1 cell, 11 x 11 x 11 cm"
 
 
 def test_bad_edits_change_nothing():
