@@ -339,17 +339,22 @@ def test_a_mujoco_assembly_moves_on_the_floor_while_it_computes(ui, page):
         a = np.array(ap.view.handle.batched_positions, dtype=float)
         first_frame_s = time.monotonic() - pressed
         page.screenshot(path=str(SHOTS / "mujoco-while-computing-1.png"))
-        time.sleep(1.0)
-        b = np.array(ap.view.handle.batched_positions, dtype=float)
-        running = job.state == "running"
+        later: list[np.ndarray] = []
+
+        def moved() -> bool:
+            pos = np.array(ap.view.handle.batched_positions, dtype=float)
+            if job.state == "running" and np.abs(pos - a).max() > 0.05:
+                later.append(pos)
+            return bool(later) or job.state != "running"
+
+        assert _wait(moved, 30)
         page.screenshot(path=str(SHOTS / "mujoco-while-computing-2.png"))
         page.get_by_text("seeds filled;").first.wait_for(timeout=300_000)
     finally:
         ap.world.value = "lattice"
-    assert running, "the run ended before the scene was read twice"
-    assert np.abs(b - a).max() > 0.05, "the parts did not move while the run was computed"
+    assert later, f"the parts did not move while the run was computed ({ap.streamed} frames)"
     assert ap.frames_while_computing > 0 and ap.latest_while_computing > 0
-    assert b[:, 2].min() > 0.2, "a part sank below the floor"
+    assert later[0][:, 2].min() > 0.2, "a part sank below the floor"
     assert "mujoco world" in page.get_by_text("seeds filled;").first.inner_text()
     # the default strategy (the project's best) builds cube16 in MuJoCo; greedy dead-locked
     assert job.result["strategy"] == "reserve" and job.result["success"], job.result.get("deadlock")
