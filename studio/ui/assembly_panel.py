@@ -57,7 +57,8 @@ def result_figures(res: dict[str, Any]) -> str:
     """The result in words (also used by tests and the API docs)."""
     ok = "**Built.**" if res.get("success") else "**Not built.**"
     lines = [
-        f"{ok} {res.get('seeds_filled', 0)} seeds filled; {res.get('moves_total', 0)} moves "
+        f"{ok} {counted(res.get('seeds_filled', 0), 'seed')} filled; "
+        f"{res.get('moves_total', 0)} moves "
         f"({', '.join(str(m) for m in res.get('moves_per_metamodule', []))} per metamodule); "
         f"{res.get('collisions', 0)} collisions; simulated {res.get('sim_time_s', 0):.0f} s "
         f"in {res.get('wall_time_s', 0):.2f} s ({res.get('world', 'lattice')} world).",

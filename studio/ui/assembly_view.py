@@ -1,5 +1,6 @@
 """The assembly in the scene: every part as one batched mesh, the lattice floor under the run,
-each metamodule's foot trace; the design (and its floor) hidden while it shows."""
+the outline of the cells it builds, each metamodule's foot trace; the design (and its floor)
+hidden while it shows."""
 
 from __future__ import annotations
 
@@ -16,11 +17,14 @@ from studio.ui.view_geometry import (
     framing,
     lattice_lines,
     merged_path,
+    outline,
     ribbon,
 )
 
 TRACE_WIDTH = 0.3
 """Width (cells) of a foot trace's ribbon on the floor."""
+GOAL_COLOUR = (70, 90, 130)
+"""The outline of the cells being built."""
 TRACE_LIFT = np.array([0.0, 0.0, 0.02])
 """How far above the floor a trace lies (cells): over the floor lines."""
 
@@ -51,6 +55,8 @@ class AssemblyView:
         feet = np.array([s["cell"] for s in starts] or [[0, 0, 0]], dtype=float)
         rect = assembly_floor(feet, goal, self.scene.bounds)
         self._draw_floor(rect)
+        if goal is not None and len(goal):
+            self._draw_goal(goal)
         if len(starts):
             self.scene.point_cameras(framing(rect.lo, rect.hi))
         self.scene.set_visible(False)
@@ -80,6 +86,18 @@ class AssemblyView:
                 points=lattice_lines(lo, hi, 0.003),
                 colors=(150, 156, 166),
                 thickness=1.0,
+                thickness_units="screen",
+            )
+        )
+
+    def _draw_goal(self, goal: np.ndarray) -> None:
+        """The outline of the cells the run builds: where the piece will stand."""
+        self._floor.append(
+            self.server.scene.add_line_segments(
+                "/assembly/goal",
+                points=outline(np.rint(goal).astype(int).tolist()),
+                colors=GOAL_COLOUR,
+                thickness=2.0,
                 thickness_units="screen",
             )
         )

@@ -176,3 +176,45 @@ def centring_offset(pos: np.ndarray, bounds: Bounds) -> np.ndarray:
     """(3,) the shift in x and y (cells) that puts the mean of the points ``pos`` (B, 3) on the
     middle of the floor."""
     return np.array([bounds.nx / 2, bounds.ny / 2, 0.0]) - np.r_[pos[:, :2].mean(axis=0), 0.0]
+
+
+def outline(cells: Sequence[Sequence[int]]) -> np.ndarray:
+    """(S, 2, 3) float32 segments: the edges of the solid that ``cells`` fill (each cell the
+    unit cube from its integer corner), without the edges inside a flat face or inside the
+    solid, so a piece's outline reads as its shape and not as a grid."""
+    filled = {tuple(int(v) for v in c) for c in cells}
+    segs = []
+    seen: set[tuple[int, tuple[int, int, int]]] = set()
+    for c in filled:
+        for axis in range(3):
+            b, d = [k for k in range(3) if k != axis]
+            for db in (0, 1):
+                for dd in (0, 1):
+                    p = list(c)
+                    p[b] += db
+                    p[d] += dd
+                    key = (axis, (p[0], p[1], p[2]))
+                    if key in seen:
+                        continue
+                    seen.add(key)
+                    if _on_outline(filled, axis, p):
+                        q = list(p)
+                        q[axis] += 1
+                        segs.append([p, q])
+    return np.array(segs, dtype=np.float32).reshape(-1, 2, 3)
+
+
+def _on_outline(filled: set[tuple[int, ...]], axis: int, p: list[int]) -> bool:
+    """Whether the unit edge from corner ``p`` along ``axis`` is a crease of the solid: the
+    four cells around it are one or three filled, or two filled across a diagonal."""
+    b, d = [k for k in range(3) if k != axis]
+    around = []
+    for db in (-1, 0):
+        for dd in (-1, 0):
+            c = list(p)
+            c[b] += db
+            c[d] += dd
+            around.append(tuple(c) in filled)
+    n = sum(around)
+    # around is (-1,-1), (-1,0), (0,-1), (0,0): the diagonals are 0 & 3 and 1 & 2
+    return n in (1, 3) or (n == 2 and around[0] == around[3])

@@ -205,3 +205,19 @@ def test_no_panel_imports_the_app():
         names = [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
         names += [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
         assert "studio.ui.app" not in names, path.name
+
+
+def test_outline_draws_creases_only():
+    from studio.ui.view_geometry import outline
+
+    assert len(outline([(0, 0, 0)])) == 12
+    # a 2 x 1 x 1 bar: its 4 long edges in 2 unit pieces each, no line across its flat faces
+    bar = outline([(0, 0, 0), (1, 0, 0)])
+    assert len(bar) == 16
+    assert not any((s[:, 0] == 1).all() for s in bar)
+    # a 2 x 2 x 2 cube: 12 edges of 2 units; nothing inside
+    cube = outline([(i, j, k) for i in range(2) for j in range(2) for k in range(2)])
+    assert len(cube) == 24 and not any(((s > 0) & (s < 2)).all() for s in cube)
+    # two cubes touching along an edge: that edge once
+    assert len(outline([(0, 0, 0), (1, 1, 0)])) == 23
+    assert outline([]).shape == (0, 2, 3)

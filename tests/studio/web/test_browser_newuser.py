@@ -120,7 +120,7 @@ def test_a_double_click_on_assemble_starts_one_job(ui, page):
         timeout=10_000,
     )
     _shot(page, "assemble-disabled-while-running")
-    page.get_by_text("seeds filled;").first.wait_for(timeout=240_000)
+    page.get_by_text("filled;").first.wait_for(timeout=240_000)
     time.sleep(1.0)  # a second job would have been submitted by now
     assert _assembly_jobs(ui) == before + 1
     page.wait_for_function(
@@ -135,18 +135,22 @@ def test_close_and_another_design_clear_the_last_run(ui, page):
     _load(ui, page, "line", LINE)
     page.get_by_role("tab", name="Assemble").click()
     _assemble_button(page).click()
-    page.get_by_text("seeds filled;").first.wait_for(timeout=240_000)
+    page.get_by_text("filled;").first.wait_for(timeout=240_000)
     assert _wait(lambda: ap.timeline is not None)
+    # the outline of where the piece stands is drawn with the run
+    assert "/assembly/goal" in [n.name for n in ap.assembly_view._floor]
+    _shot(page, "assemble-done-with-outline")
     page.get_by_role("button", name="Close").click()
     assert _wait(lambda: ap.view is None and ap.timeline is None and ap.source is None)
-    assert _wait(lambda: page.get_by_text("seeds filled;").count() == 0, 10)
+    assert ap.assembly_view._floor == []
+    assert _wait(lambda: page.get_by_text("filled;").count() == 0, 10)
     assert ap.time.disabled
     page.get_by_role("button", name="Play").click()  # nothing to play: said so, nothing drawn
     page.get_by_text("Nothing to replay").first.wait_for(timeout=10_000)
     assert ap.view is None
 
     _assemble_button(page).click()
-    page.get_by_text("seeds filled;").first.wait_for(timeout=240_000)
+    page.get_by_text("filled;").first.wait_for(timeout=240_000)
     assert _wait(lambda: ap.timeline is not None)
     page.get_by_role("tab", name="Design").click()
     page.get_by_label("Template").click()
@@ -155,7 +159,7 @@ def test_close_and_another_design_clear_the_last_run(ui, page):
     assert _wait(lambda: ui.session.design_name == "stool")
     assert _wait(lambda: ap.view is None and ap.timeline is None and ap.result is None)
     page.get_by_role("tab", name="Assemble").click()
-    assert _wait(lambda: page.get_by_text("seeds filled;").count() == 0, 10)
+    assert _wait(lambda: page.get_by_text("filled;").count() == 0, 10)
     _shot(page, "assemble-cleared-after-new-design")
 
 
@@ -349,13 +353,13 @@ def test_a_mujoco_assembly_moves_on_the_floor_while_it_computes(ui, page):
 
         assert _wait(moved, 30)
         page.screenshot(path=str(SHOTS / "mujoco-while-computing-2.png"))
-        page.get_by_text("seeds filled;").first.wait_for(timeout=300_000)
+        page.get_by_text("filled;").first.wait_for(timeout=300_000)
     finally:
         ap.world.value = "lattice"
     assert later, f"the parts did not move while the run was computed ({ap.streamed} frames)"
     assert ap.frames_while_computing > 0 and ap.latest_while_computing > 0
     assert later[0][:, 2].min() > 0.2, "a part sank below the floor"
-    assert "mujoco world" in page.get_by_text("seeds filled;").first.inner_text()
+    assert "mujoco world" in page.get_by_text("filled;").first.inner_text()
     # the default strategy (the project's best) builds cube16 in MuJoCo; greedy dead-locked
     assert job.result["strategy"] == "reserve" and job.result["success"], job.result.get("deadlock")
     print(f"10 frames streamed {first_frame_s:.1f} s after Assemble was pressed")
