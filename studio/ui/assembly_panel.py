@@ -23,7 +23,7 @@ import viser
 from studio.core import service
 from studio.core.editor import counted
 from studio.core.job_kinds import WORLDS, mujoco_world_available
-from studio.core.jobs import DONE, FINISHED, Job, JobManager
+from studio.core.jobs import DONE, FINISHED, RUNNING, Job, JobManager
 from studio.core.session import DesignSession
 from studio.playback.assembly import AssemblyTimeline
 from studio.playback.player import Player, Tick
@@ -53,15 +53,17 @@ NO_MUJOCO = (
 )
 
 
-def result_figures(res: dict[str, Any]) -> str:
-    """The result in words (also used by tests and the API docs)."""
+def result_figures(res: dict[str, Any], waited_s: float | None = None) -> str:
+    """The result in words (also used by tests and the API docs); ``waited_s``: the wall time
+    from Assemble to the result, which counts the build order's search before the run."""
     ok = "**Built.**" if res.get("success") else "**Not built.**"
     lines = [
         f"{ok} {counted(res.get('seeds_filled', 0), 'seed')} filled; "
         f"{res.get('moves_total', 0)} moves "
         f"({', '.join(str(m) for m in res.get('moves_per_metamodule', []))} per metamodule); "
         f"{res.get('collisions', 0)} collisions; simulated {res.get('sim_time_s', 0):.0f} s "
-        f"in {res.get('wall_time_s', 0):.2f} s ({res.get('world', 'lattice')} world).",
+        f"in {res.get('wall_time_s', 0):.2f} s ({res.get('world', 'lattice')} world)"
+        + ("." if waited_s is None else f"; {waited_s:.1f} s from Assemble to this result."),
     ]
     if res.get("world") == "mujoco":
         lines.append(
@@ -163,6 +165,10 @@ class AssemblyPanel:
         self.latest_while_computing = 0.0
         """The latest simulated time drawn before the job finished (s)."""
         self._computing = False
+        self._pressed = 0.0
+        self._header_message: str | None = None
+        """The job's message when its stream began (the search before the run)."""
+        """When Assemble started the job shown (time.monotonic, s)."""
         self._assembled: tuple[int, str] | None = None
         """The design revision and type of the run shown (None while none is)."""
         self._goal: np.ndarray | None = None
@@ -227,6 +233,8 @@ class AssemblyPanel:
         self.streamed = 0
         self.frames_while_computing = 0
         self.latest_while_computing = 0.0
+        self._pressed = time.monotonic()
+        self._header_message = None
         job = self.jobs.submit("assembly", params, listener=self._on_progress)
         self.job_id = job.id
         self.progress.value = 0.0
@@ -254,13 +262,28 @@ class AssemblyPanel:
                 self.streamed += 1
                 return
             if "stream" in data:
+                self._header_message = job.message
                 self._begin_stream(data)
                 return
         value = round(100.0 * job.progress, 1)
         if value != self.progress.value:
             self.progress.value = value
         if job.message:
-            self.say(f"Assembling: {job.message}")
+            self.say(self._progress_text(job))
+
+    def _progress_text(self, job: Job) -> str:
+        """The job's message with the time since Assemble and, once seeds are being filled,
+        about how long is left at the pace so far."""
+        waited = time.monotonic() - self._pressed
+        what = job.message
+        src = self.source
+        if what == self._header_message and src is not None and src.duration > 0:
+            # the build order was found before the stream began: the run is what goes on now
+            what = f"building, {src.duration:.0f} s simulated"
+        left = ""
+        if 0.05 <= job.progress < 1.0:
+            left = f", about {waited * (1.0 - job.progress) / job.progress:.0f} s left"
+        return f"Assembling: {what} ({waited:.0f} s{left})"
 
     def _begin_stream(self, header: dict[str, Any]) -> None:
         lattice = LatticeFrames(header["type"], header["starts"])
@@ -277,6 +300,8 @@ class AssemblyPanel:
         try:
             job = jobs.wait(job_id, 1.0)
             while job.state not in FINISHED:
+                if job.state == RUNNING and job.id == self.job_id:
+                    self.say(self._progress_text(job))  # a long step still counts its seconds
                 job = jobs.wait(job_id, 1.0)
             self._computing = False
             self.progress.visible = False
@@ -285,7 +310,7 @@ class AssemblyPanel:
                     self.source.finish()
                 self.say(f"Assembly {job.state}: {job.error or job.message}")
                 return
-            self.show_result(job.result)
+            self.show_result(job.result, time.monotonic() - self._pressed)
         finally:
             self.gate.release()
 
@@ -297,7 +322,7 @@ class AssemblyPanel:
         if len(starts) and self.assembly_view.parts is not None:
             self.assembly_view.parts.update(*source.frame(0.0))
 
-    def show_result(self, res: dict[str, Any]) -> None:
+    def show_result(self, res: dict[str, Any], waited_s: float | None = None) -> None:
         """The finished run: figures, timeline and traces (also for a result given directly)."""
         self.result = res
         if self.source is None or not self._stream_matches(res):
@@ -309,7 +334,7 @@ class AssemblyPanel:
         tl = AssemblyTimeline(res["type"], res)
         self.time.max = max(round(max(tl.duration, source.duration), 1), 0.1)
         self.time.disabled = False
-        self.say(result_figures(res))
+        self.say(result_figures(res, waited_s))
         self.timeline = tl  # last: readers seeing a timeline also see its figures
         self._show_traces()
 

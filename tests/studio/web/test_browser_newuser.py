@@ -345,6 +345,8 @@ def test_a_mujoco_assembly_moves_on_the_floor_while_it_computes(ui, page):
         page.screenshot(path=str(SHOTS / "mujoco-while-computing-1.png"))
         later: list[np.ndarray] = []
 
+        counting = re.search(r"Assembling: .* \(\d+ s", ap.message.content)
+
         def moved() -> bool:
             pos = np.array(ap.view.handle.batched_positions, dtype=float)
             if job.state == "running" and np.abs(pos - a).max() > 0.05:
@@ -356,6 +358,8 @@ def test_a_mujoco_assembly_moves_on_the_floor_while_it_computes(ui, page):
         page.get_by_text("filled;").first.wait_for(timeout=300_000)
     finally:
         ap.world.value = "lattice"
+    assert counting, "the message did not count the seconds since Assemble"
+    assert "s from Assemble to this result." in ap.message.content
     assert later, f"the parts did not move while the run was computed ({ap.streamed} frames)"
     assert ap.frames_while_computing > 0 and ap.latest_while_computing > 0
     assert later[0][:, 2].min() > 0.2, "a part sank below the floor"
