@@ -108,7 +108,10 @@ def _assemble_button(page):
 
 
 def test_a_double_click_on_assemble_starts_one_job(ui, page):
-    _load(ui, page, "line", LINE)
+    from studio.ui.view_geometry import centred
+
+    # cube16's run lasts long enough to see the button disabled (a line's takes 0.3 s)
+    _load(ui, page, "cube16", centred(service.load_template("cube16")[1], ui.session.bounds))
     page.get_by_role("tab", name="Assemble").click()
     before = _assembly_jobs(ui)
     _assemble_button(page).dblclick()
