@@ -11,7 +11,6 @@ from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, FastAPI, HTTPException, Path, Query, Request
 from fastapi.responses import JSONResponse
-from fastapi_offline import FastAPIOffline
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
@@ -149,15 +148,16 @@ def _jsonable(item: Any) -> Any:
 
 def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BODY_BYTES) -> FastAPI:
     """The API over ``library`` and ``jobs``: one router per resource."""
-    # the docs pages' scripts and styles come from an installed package, not a CDN: /docs
-    # and /redoc work offline
-    app = FastAPIOffline(
+    app = FastAPI(
         title="Roombots Studio API",
         version="1",
         description="Design furniture from Roombots metamodules: recipes, library, jobs.",
     )
     app.state.library = library
     app.state.jobs = jobs
+    from studio.web.offline_docs import serve_docs_offline  # /docs and /redoc with no CDN
+
+    serve_docs_offline(app)
 
     @app.exception_handler(service.Unavailable)
     async def _unavailable(_: Request, exc: service.Unavailable) -> JSONResponse:
