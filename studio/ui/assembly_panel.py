@@ -318,9 +318,8 @@ class AssemblyPanel:
     def _open_view(self, source: LatticeFrames | SampledFrames, starts: list[dict]) -> None:
         self.close_view()
         self.source = source
-        self.assembly_view.open(source.kinds, starts, self._goal)
-        if len(starts) and self.assembly_view.parts is not None:
-            self.assembly_view.parts.update(*source.frame(0.0))
+        first = source.frame(0.0) if len(starts) else None
+        self.assembly_view.open(source.kinds, starts, self._goal, first)
 
     def show_result(self, res: dict[str, Any], waited_s: float | None = None) -> None:
         """The finished run: figures, timeline and traces (also for a result given directly)."""

@@ -46,12 +46,23 @@ class AssemblyView:
         """The scene is drawn for software-rendered browsers (no shadows, toon shading)."""
         return not self.scene.shadows
 
-    def open(self, kinds: tuple[str, ...], starts: list[dict], goal: np.ndarray | None) -> None:
-        """Parts of ``kinds``, the floor under the ``starts`` (their "cell") and the ``goal``
-        cells, the cameras framing that floor; the design hidden."""
+    def open(
+        self,
+        kinds: tuple[str, ...],
+        starts: list[dict],
+        goal: np.ndarray | None,
+        first: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> None:
+        """Parts of ``kinds`` in pose ``first`` (positions, wxyz), the floor under the
+        ``starts`` (their "cell") and the ``goal`` cells, the cameras framing that floor; the
+        design hidden."""
         self.close()
         material = "toon3" if self.light else "standard"
-        self.parts = PartsView(self.server, "/assembly/parts", kinds, material=material)
+        with self.server.atomic():  # no browser draws the parts before their first pose
+            parts = PartsView(self.server, "/assembly/parts", kinds, material=material)
+            if first is not None:
+                parts.update(*first)
+        self.parts = parts
         feet = np.array([s["cell"] for s in starts] or [[0, 0, 0]], dtype=float)
         rect = assembly_floor(feet, goal, self.scene.bounds)
         self._draw_floor(rect)

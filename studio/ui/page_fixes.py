@@ -5,8 +5,8 @@
   readers and ``get_by_label`` found no "Name" box in the Library tab. The label's text becomes
   the box's ``aria-label``, for every box drawn later too.
 - The tab bar stays one row: seven tabs with Mantine's padding (444 px) overflow the docked
-  panel's 384 px, and "Library" wrapped to a second row; less padding beside each label
-  makes them 364 px.
+  panel's 384 px (less with its scroll bar), and "Library" wrapped to a second row; less
+  padding beside each label makes them about 330 px, and the row does not wrap.
 
 Sent once as a script message that viser replays to every client that connects later (the
 message is part of its scene state, as the plotly script it was made for)."""
@@ -20,7 +20,8 @@ SCRIPT = """
 (() => {
   const style = document.createElement("style");
   style.textContent =
-    '[role="tab"] { padding-left: 0.4em !important; padding-right: 0.4em !important; }';
+    '[role="tab"] { padding-left: 0.3em !important; padding-right: 0.3em !important; }' +
+    '[role="tablist"] { flex-wrap: nowrap !important; }';
   document.head.appendChild(style);
   const name = () => {
     for (const label of document.querySelectorAll("label[for]")) {

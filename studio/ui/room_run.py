@@ -70,9 +70,8 @@ class RoomRun:
         self.frames_while_computing = 0
         self.time.disabled = True
         self.source = LatticeFrames(header["type"], header["starts"])
-        self.view.open(self.source.kinds, header["starts"], goal)
-        if header["starts"] and self.view.parts is not None:
-            self.view.parts.update(*self.source.frame(0.0))
+        first = self.source.frame(0.0) if header["starts"] else None
+        self.view.open(self.source.kinds, header["starts"], goal, first)
         self._t = 0.0
         self.player.start()
 

@@ -376,4 +376,10 @@ def test_the_tab_bar_is_one_row(ui, page):
     tops = page.get_by_role("tab").evaluate_all("tabs => tabs.map(t => t.offsetTop)")
     names = page.get_by_role("tab").all_inner_texts()
     assert "Library" in names and len(set(tops)) == 1, dict(zip(names, tops, strict=True))
+    # and the last tab is whole inside the bar, not cut off
+    inside = page.get_by_role("tablist").evaluate(
+        "l => { const r = l.getBoundingClientRect(), t = [...l.querySelectorAll('[role=tab]')]"
+        ".at(-1).getBoundingClientRect(); return t.right <= r.right + 0.5 && t.left >= r.left; }"
+    )
+    assert inside, "the last tab is cut off"
     _shot(page, "tab-bar")
