@@ -7,7 +7,6 @@ browser test fails when one was printed while it ran, with the traceback in the 
 
 from __future__ import annotations
 
-import io
 import threading
 import traceback
 
@@ -18,9 +17,9 @@ _original_print_exception = traceback.print_exception
 
 
 def _recording_print_exception(*args, **kwargs):  # noqa: ANN002, ANN003 - traceback's signature
-    buf = io.StringIO()
-    _original_print_exception(*args, **{**kwargs, "file": buf})
-    _printed.append(buf.getvalue())
+    # the exception, value and traceback are the first three positional arguments; a file
+    # may come fifth (logging's formatException passes it so)
+    _printed.append("".join(traceback.format_exception(*args[:3])))
     return _original_print_exception(*args, **kwargs)
 
 
