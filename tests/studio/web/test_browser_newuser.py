@@ -248,6 +248,19 @@ def test_a_refused_file_gets_no_green_toast(ui, page, tmp_path):
     assert _wait(lambda: ui.session.editor.cells == {(1, 1, 0)})
 
 
+def test_a_refused_gait_file_gets_no_green_toast(ui, page, tmp_path):
+    bad = tmp_path / "broken.gait.json"
+    bad.write_text('{"robot": "PER"}')
+    # a good file's green toast of an earlier test closes on its own first
+    assert _wait(lambda: page.get_by_text("File uploaded successfully").count() == 0, 15)
+    page.get_by_role("tab", name="Gait").click()
+    page.locator(f"#file_upload_{ui.gait_panel.upload._impl.uuid}").set_input_files(str(bad))
+    page.get_by_text("Gait file refused:").first.wait_for(timeout=20_000)
+    time.sleep(1.5)
+    assert page.get_by_text("File uploaded successfully").count() == 0
+    page.get_by_text("not a gait file").first.wait_for(timeout=10_000)
+
+
 def test_the_library_keeps_the_type_and_a_recipe_file_its_name(ui, page):
     session = ui.session
     page.get_by_role("tab", name="Recipe").click()
