@@ -155,6 +155,9 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
     )
     app.state.library = library
     app.state.jobs = jobs
+    from studio.web.offline_docs import serve_docs_offline  # /docs and /redoc with no CDN
+
+    serve_docs_offline(app)
 
     @app.exception_handler(service.Unavailable)
     async def _unavailable(_: Request, exc: service.Unavailable) -> JSONResponse:
