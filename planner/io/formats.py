@@ -62,11 +62,21 @@ def _int(v, field: str, lo: int, hi: int, seed: int | None = None) -> int:
     return v
 
 
-def _str(v, field: str, max_len: int = MAX_NAME, seed: int | None = None) -> str:
+def _str(
+    v, field: str, max_len: int = MAX_NAME, seed: int | None = None, lines: bool = False
+) -> str:
+    """A name: printable text only (no control characters, terminal escapes, right-to-left
+    overrides or lone surrogates, which the terminal and UTF-8 files cannot take); ``lines``
+    also lets a description have line breaks and tabs."""
     if not isinstance(v, str):
         raise FormatError(field, f"must be a string, got {_kind(v)}", seed)
     if not 0 < len(v) <= max_len:
         raise FormatError(field, f"must be 1 to {max_len} characters", seed)
+    for n, ch in enumerate(v):
+        if not ch.isprintable() and not (lines and ch in "\n\t"):
+            raise FormatError(
+                field, f"must be printable text: character {n} (U+{ord(ch):04X}) is not", seed
+            )
     return v
 
 
@@ -164,7 +174,7 @@ def shape_from_json(obj) -> Shape:
     obj = _header(obj, SHAPE_FORMAT, SHAPE_KEYS, {"format", "version", "name", "cells"})
     name = _str(obj["name"], "name")
     if "description" in obj:
-        _str(obj["description"], "description", 2000)
+        _str(obj["description"], "description", 2000, lines=True)
     raw = _list(obj["cells"], "cells", 1, MAX_CELLS)
     cells = [_cell(c, f"cells[{n}]") for n, c in enumerate(raw)]
     seen: dict[Cell, int] = {}

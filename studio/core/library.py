@@ -6,7 +6,8 @@ the designs', so one ``Library`` opens both.
 One file (default in the user data directory, ``platformdirs``), WAL journal, every write in
 its own ``BEGIN IMMEDIATE`` transaction on a fresh connection, so threads and processes can
 write at once without corrupting it. Payloads (shape, recipe, gaits, places) are stored as JSON
-text exactly as given; the library does not interpret them beyond checking they are JSON.
+text exactly as given; the library does not interpret them beyond checking they are strict
+JSON (studio.core.strict_json) and that names are printable text.
 """
 
 from __future__ import annotations
@@ -21,6 +22,9 @@ from pathlib import Path
 from typing import Any
 
 import platformdirs
+
+from planner.recipes.errors import MAX_COORD
+from studio.core import strict_json
 
 SCHEMA_VERSION = 2
 """2: the ``rooms`` table (a version-1 file gains it, empty, when it is opened)."""
@@ -104,7 +108,10 @@ def check_name(name: Any, what: str = "design") -> str:
     name = name.strip()
     if len(name) > MAX_NAME:
         raise LibraryError(f"{what} name is longer than {MAX_NAME} characters")
-    return name
+    try:
+        return strict_json.printable(name, f"{what} name")
+    except strict_json.StrictJSONError as exc:
+        raise LibraryError(str(exc)) from None
 
 
 def _check_cells(cells: Any) -> list[list[int]]:
@@ -117,17 +124,26 @@ def _check_cells(cells: Any) -> list[list[int]]:
             or len(c) != 3
             or not all(isinstance(v, int) and not isinstance(v, bool) for v in c)
         ):
-            raise LibraryError(f"cells[{n}] must be [i, j, k] integers, got {c!r}")
+            raise LibraryError(
+                f"cells[{n}] must be [i, j, k] integers, got {strict_json.safe_text(repr(c), 60)}"
+            )
+        if max(abs(v) for v in c) > MAX_COORD:
+            raise LibraryError(
+                f"cells[{n}] = {list(c)} is too far out (|coordinate| <= {MAX_COORD})"
+            )
         out.append([int(v) for v in c])
     return out
 
 
 def dump_json(value: Any, what: str) -> str:
-    """``value`` as JSON text, else LibraryError naming ``what`` (no NaN, no infinity)."""
+    """``value`` as JSON text, else LibraryError naming ``what``: strict JSON only
+    (studio.core.strict_json: no NaN or infinity, no lone surrogate, bounded nesting), so that
+    whatever is stored can be read and answered again."""
     try:
-        return json.dumps(value, allow_nan=False)
-    except (TypeError, ValueError) as exc:
-        raise LibraryError(f"{what} is not JSON-serialisable: {exc}") from exc
+        strict_json.check(value, what)
+    except strict_json.StrictJSONError as exc:
+        raise LibraryError(f"{what} is not JSON-serialisable: {exc}") from None
+    return json.dumps(value, allow_nan=False)
 
 
 def _check_list(value: Any, what: str) -> list[Any]:

@@ -18,14 +18,17 @@ from typing import Any, NamedTuple
 
 from planner.geometry.lattice import PITCH_M
 from planner.geometry.metamodule import TYPE_NAMES
+from planner.recipes.errors import MAX_COORD
 from studio.core.editor import Cell, size_cm
+from studio.core.strict_json import safe_text
 
 ROOT = Path(__file__).resolve().parents[2]
 TEMPLATE_DIR = ROOT / "web_assets" / "templates"
 
 
-COORD_LIMIT = 10_000
-"""Largest |coordinate| of a cell accepted from outside (files, API)."""
+COORD_LIMIT = MAX_COORD
+"""Largest |coordinate| of a cell accepted from outside (files, API, library): the shape and
+recipe files' limit, so that whatever the studio accepts it can also export."""
 
 
 class Unavailable(RuntimeError):
@@ -78,7 +81,8 @@ def parse_cells(value: Any, what: str = "cells") -> list[Cell]:
             or len(c) != 3
             or not all(isinstance(v, int) and not isinstance(v, bool) for v in c)
         ):
-            raise BadInput(f"{what}[{n}] must be [i, j, k] integers, got {c!r}")
+            got = safe_text(repr(c), 60)
+            raise BadInput(f"{what}[{n}] must be [i, j, k] integers, got {got}")
         t = (int(c[0]), int(c[1]), int(c[2]))
         if max(abs(v) for v in t) > COORD_LIMIT:
             raise BadInput(

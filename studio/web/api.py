@@ -10,12 +10,14 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, FastAPI, HTTPException, Path, Query, Request
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from planner.geometry.metamodule import TYPE_NAMES
-from studio.core import service
+from studio.core import service, strict_json
 from studio.core.job_kinds import WorldName, mujoco_world_available
 from studio.core.jobs import FAILED, Job, JobError, JobManager
 from studio.core.library import Library, LibraryError, NotFound
@@ -23,13 +25,23 @@ from studio.web.room_api import room_routes
 
 MAX_BODY_BYTES = 2_000_000
 MAX_CELLS = 4000
+MAX_ERRORS = 20
+"""Most validation errors one 422 lists."""
 
 TypeName = Literal["PAR", "PER", "SRS", "SRZ"]
 assert set(TYPE_NAMES) == {"PAR", "PER", "SRS", "SRZ"}
-Coord = Annotated[int, Field(ge=-service.COORD_LIMIT, le=service.COORD_LIMIT)]
+Coord = Annotated[int, Field(strict=True, ge=-service.COORD_LIMIT, le=service.COORD_LIMIT)]
+"""A strict integer (docs/formats.md: not true, "2" or 1.0) within the files' limit."""
 CellT = Annotated[list[Coord], Field(min_length=3, max_length=3)]
 Cells = Annotated[list[CellT], Field(max_length=MAX_CELLS)]
-Name = Annotated[str, Field(min_length=1, max_length=120)]
+
+
+def _printable_name(v: str) -> str:
+    return strict_json.printable(v, "name")
+
+
+Name = Annotated[str, Field(min_length=1, max_length=120), AfterValidator(_printable_name)]
+"""Printable text only: no control characters, terminal escapes or right-to-left overrides."""
 
 
 class Strict(BaseModel):
@@ -83,7 +95,11 @@ class GaitIn(Strict):
 
 
 class BodyLimit:
-    """ASGI middleware: refuse request bodies larger than ``limit`` bytes with 413."""
+    """ASGI middleware, the gate every request body passes: larger than ``limit`` bytes answers
+    413 (on ``Content-Length`` and while a chunked body streams in); a JSON body that is not
+    strict JSON (studio.core.strict_json: NaN, Infinity, lone surrogates, nesting deeper than
+    MAX_DEPTH) answers 422 naming the problem. The body is read whole here (it is at most
+    ``limit`` bytes) and handed on unchanged."""
 
     def __init__(self, app: ASGIApp, limit: int) -> None:
         self.app = app
@@ -93,33 +109,74 @@ class BodyLimit:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
-        for key, value in scope.get("headers", []):
-            if key == b"content-length" and value.isdigit() and int(value) > self.limit:
-                await JSONResponse(
-                    {"detail": f"request body larger than {self.limit} bytes"}, status_code=413
-                )(scope, receive, send)
-                return
+        headers = dict(scope.get("headers", []))
+        length = headers.get(b"content-length", b"")
+        if length.isdigit() and int(length) > self.limit:
+            await self._too_large(scope, receive, send)
+            return
+        chunks: list[bytes] = []
         seen = 0
-
-        async def limited() -> Message:
-            nonlocal seen
+        while True:
             msg = await receive()
-            if msg["type"] == "http.request":
-                seen += len(msg.get("body", b""))
-                if seen > self.limit:
-                    raise _TooLarge()
-            return msg
+            if msg["type"] != "http.request":
+                return  # the client went away before sending its body
+            chunk = msg.get("body", b"")
+            seen += len(chunk)
+            if seen > self.limit:
+                await self._too_large(scope, receive, send)
+                return
+            chunks.append(chunk)
+            if not msg.get("more_body", False):
+                break
+        body = b"".join(chunks)
+        if body and _json_content(headers.get(b"content-type")):
+            try:
+                strict_json.loads(body)
+            except strict_json.StrictJSONError as exc:
+                await JSONResponse({"detail": strict_json.safe_text(str(exc))}, 422)(
+                    scope, receive, send
+                )
+                return
+        handed = False
 
-        try:
-            await self.app(scope, limited, send)
-        except _TooLarge:
-            await JSONResponse(
-                {"detail": f"request body larger than {self.limit} bytes"}, status_code=413
-            )(scope, receive, send)
+        async def replay() -> Message:
+            nonlocal handed
+            if not handed:
+                handed = True
+                return {"type": "http.request", "body": body, "more_body": False}
+            return await receive()
+
+        await self.app(scope, replay, send)
+
+    async def _too_large(self, scope: Scope, receive: Receive, send: Send) -> None:
+        await JSONResponse(
+            {"detail": f"request body larger than {self.limit} bytes"}, status_code=413
+        )(scope, receive, send)
 
 
-class _TooLarge(Exception):
-    pass
+def _json_content(content_type: bytes | None) -> bool:
+    """Whether FastAPI parses a body of this Content-Type as JSON (none given, or */json,
+    */*+json)."""
+    if not content_type:
+        return True
+    mime = content_type.split(b";")[0].strip().lower()
+    return mime.endswith(b"/json") or mime.endswith(b"+json")
+
+
+def _errors(exc: RequestValidationError) -> list[dict[str, Any]]:
+    """Pydantic's errors without the input they quote (unbounded, and maybe not renderable):
+    type, location and message, each bounded."""
+    out = []
+    for e in list(exc.errors())[:MAX_ERRORS]:
+        loc = [v if isinstance(v, int) else strict_json.safe_text(str(v), 60) for v in e["loc"]]
+        out.append(
+            {
+                "type": strict_json.safe_text(str(e.get("type", "")), 60),
+                "loc": loc[:12],
+                "msg": strict_json.safe_text(str(e.get("msg", ""))),
+            }
+        )
+    return out
 
 
 def _bad(exc: Exception, status: int = 422) -> HTTPException:
@@ -131,6 +188,16 @@ def _cells(cells: list[list[int]]) -> list[tuple[int, int, int]]:
         return service.parse_cells(cells)
     except service.BadInput as exc:
         raise _bad(exc) from exc
+
+
+def _check_recipe(doc: dict[str, Any] | None) -> None:
+    """A design's recipe, when it has one, is a recipe file (checked before anything is saved)."""
+    if doc is None:
+        return
+    try:
+        service.recipe_from_json(doc)
+    except service.BadInput as exc:
+        raise HTTPException(422, f"recipe: {exc}") from exc
 
 
 def _jsonable(item: Any) -> Any:
@@ -159,6 +226,19 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
     @app.exception_handler(service.Unavailable)
     async def _unavailable(_: Request, exc: service.Unavailable) -> JSONResponse:
         return JSONResponse({"detail": str(exc)}, status_code=503)
+
+    @app.exception_handler(RequestValidationError)
+    async def _invalid(_: Request, exc: RequestValidationError) -> JSONResponse:
+        return JSONResponse({"detail": _errors(exc)}, status_code=422)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(_: Request, exc: StarletteHTTPException) -> JSONResponse:
+        detail = exc.detail if isinstance(exc.detail, str) else str(exc.detail)
+        return JSONResponse(
+            {"detail": strict_json.safe_text(detail, 2000)},
+            status_code=exc.status_code,
+            headers=exc.headers,
+        )
 
     app.include_router(_health_routes())
     app.include_router(_shape_routes())
@@ -271,6 +351,7 @@ def _library_routes(library: Library) -> APIRouter:
 
     @router.post("/api/designs", status_code=201)
     def save_design(body: DesignIn) -> dict[str, Any]:
+        _check_recipe(body.recipe)
         try:
             d = library.save(
                 body.name,
@@ -301,6 +382,7 @@ def _library_routes(library: Library) -> APIRouter:
         for key in ("name", "cells", "gaits", "places"):
             if key in fields and fields[key] is None:
                 raise HTTPException(422, f"{key} cannot be null")
+        _check_recipe(fields.get("recipe"))
         try:
             return library.update(design_id, **fields).as_json()
         except NotFound as exc:

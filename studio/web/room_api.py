@@ -11,14 +11,17 @@ from typing import Annotated, Any
 
 from fastapi import APIRouter, HTTPException, Path
 from fastapi.responses import JSONResponse
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
-from studio.core import room_jobs, rooms, service
+from studio.core import room_jobs, rooms, service, strict_json
 from studio.core.job_kinds import WorldName
 from studio.core.jobs import JobError, JobManager
 from studio.core.library import Library, LibraryError, NotFound
+from studio.core.strict_json import printable
 
-Name = Annotated[str, Field(min_length=1, max_length=120)]
+Name = Annotated[
+    str, Field(min_length=1, max_length=120), AfterValidator(lambda v: printable(v, "name"))
+]
 RoomId = Annotated[int, Path(ge=1, le=2**62)]
 Yawed = Annotated[list[int], Field(min_length=3, max_length=3)]
 
@@ -65,7 +68,7 @@ class ReshapeIn(RoomJobIn):
 
 def refusal(exc: service.BadInput | LibraryError) -> JSONResponse:
     """A 422 answer naming what is wrong (and, for a room, its field, piece and cells)."""
-    body: dict[str, Any] = {"detail": str(exc)}
+    body: dict[str, Any] = {"detail": strict_json.safe_text(str(exc), 2000)}
     if isinstance(exc, rooms.RoomRefused):
         body.update(field=exc.field, piece=exc.piece, cells=exc.cells)
     return JSONResponse(body, status_code=422)

@@ -309,3 +309,12 @@ def test_recipe_must_cover_the_given_shape(golden_recipe):
     recipe_from_json(golden_recipe, cells)
     with pytest.raises(FormatError, match="no seed covers"):
         recipe_from_json(golden_recipe, cells + [(9, 9, 0)])
+
+
+@pytest.mark.parametrize("name", ["\ud800", "a\u202eb", "bell\x07", "esc\x1b[2J", "two\nlines"])
+def test_names_must_be_printable_text(name):
+    obj = {"format": "roombots-shape", "version": 1, "name": name, "cells": [[0, 0, 0]]}
+    with pytest.raises(FormatError, match="printable"):
+        shape_from_json(obj)
+    described = {**obj, "name": "ok", "description": "two\nlines\tand a tab"}
+    assert shape_from_json(described).name == "ok"
