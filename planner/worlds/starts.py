@@ -14,6 +14,7 @@ from planner.geometry.kinematics import FOOT
 from planner.geometry.lattice import ROTATIONS
 from planner.geometry.metamodule import FOOT_FACE
 from planner.navigation.moves import MetamoduleState
+from planner.recipes.errors import MAX_COORD
 
 if TYPE_CHECKING:
     from planner.recipes.solver import Recipe
@@ -95,9 +96,9 @@ def load_starts(path: str | pathlib.Path, type_name: str) -> list[MetamoduleStat
             not isinstance(foot, list)
             or len(foot) != 3
             or not all(isinstance(v, int) and not isinstance(v, bool) for v in foot)
-            or max(abs(v) for v in foot) > 10000
+            or max(abs(v) for v in foot) > MAX_COORD
         ):
-            raise ValueError(f"{where}.foot must be 3 integers [i, j, k] of size <= 10000")
+            raise ValueError(f"{where}.foot must be 3 integers [i, j, k] of size <= {MAX_COORD}")
         cfg, rot, end = m.get("config", cfg0), m.get("rot", rot0), m.get("fixed_end", FOOT)
         for key, val, top in (("config", cfg, 1295), ("rot", rot, 23), ("fixed_end", end, 1)):
             if not isinstance(val, int) or isinstance(val, bool) or not 0 <= val <= top:

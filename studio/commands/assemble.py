@@ -23,6 +23,7 @@ from planner.worlds.assemble import run_assembly
 from planner.worlds.starts import load_starts
 from studio.cli import UsageError
 from studio.commands import adaptive, assemble_mujoco
+from studio.commands.outputs import writable_file
 from studio.commands.report import print_result
 from studio.core.job_kinds import WORLDS
 
@@ -66,6 +67,8 @@ def run(args: argparse.Namespace) -> int:
         args.params = with_overrides(DEFAULT_PARAMS, args.param)
     except ValueError as exc:
         raise UsageError(f"--param: {exc}") from exc
+    writable_file(args.trace, "--trace")
+    writable_file(args.frames, "--frames")
     recipe = load_recipe(args.recipe)
     starts = None
     if args.start:

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import pathlib
 
 from tqdm import tqdm
 
 from sim.locomotion.evaluate import EpisodeSpec
 from sim.locomotion.fig10 import BASELINES, ROBOTS, campaign, run_campaign, summarise, write_outputs
 from sim.locomotion.gait import SETTINGS
+from studio.commands.outputs import writable_folder
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -40,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.runs < 1 or args.particles < 2 or args.iterations < 1:
         raise UsageError("--runs and --iterations must be >= 1 and --particles >= 2")
-    out = pathlib.Path(args.out)
+    out = writable_folder(args.out, "--out")
     specs = campaign(
         args.runs,
         args.particles,

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import pathlib
 
 from tqdm import tqdm
 
@@ -12,6 +11,9 @@ from sim.locomotion.evaluate import EpisodeSpec
 from sim.locomotion.gait import SETTINGS
 from sim.locomotion.optimize import OPTIMIZERS, run_gait
 from sim.locomotion.robots import ROBOT_NAMES
+from studio.commands.outputs import writable_file, write_text
+from studio.commands.replay import robot_of
+from studio.core.gait_file import MAX_DURATION
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -34,8 +36,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from studio.cli import UsageError
 
-    if args.particles < 2 or args.iterations < 1:
-        raise UsageError("--particles must be >= 2 and --iterations >= 1")
+    if not 2 <= args.particles <= 10_000 or not 1 <= args.iterations <= 100_000:
+        raise UsageError("--particles must be 2..10000 and --iterations 1..100000")
+    if not EpisodeSpec.settle < args.duration <= MAX_DURATION:
+        raise UsageError(
+            f"--duration must be over the {EpisodeSpec.settle:g} s settling time and at most "
+            f"{MAX_DURATION:g} s, got {args.duration}"
+        )
+    if not 1 <= args.threads <= 64:
+        raise UsageError(f"--threads must be 1..64, got {args.threads}")
+    output = writable_file(args.output, "-o")
+    assert output is not None
+    robot_of(args.robot, "--robot")
     bar = tqdm(total=args.iterations, desc=f"gait {args.robot} {args.mode}", unit="it")
 
     def progress(it: int, best: float) -> None:
@@ -58,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from None
     finally:
         bar.close()
-    pathlib.Path(args.output).write_text(json.dumps(record, indent=1))
+    write_text(output, json.dumps(record, indent=1), "-o")
     val = record["validated"]
     if args.json:
         print(json.dumps({"output": args.output, **val}))

@@ -23,14 +23,16 @@ from typing import Any
 from planner.geometry.metamodule import TYPE_NAMES
 from planner.io.formats import (
     FormatError,
+    dump_json,
     load_recipe_file,
     load_shape_file,
     recipe_to_json,
-    save_json_file,
 )
 from planner.io.templates import list_templates, load_template, template_description
 from planner.recipes.errors import RecipeError
 from planner.recipes.solver import Recipe, solve_recipe
+from studio.cli import UsageError
+from studio.commands.outputs import writable_file, write_text
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -112,6 +114,11 @@ def run(args: argparse.Namespace) -> int:
         return _fail(args, "usage", "give a shape file or --template NAME (one of them)", {})
     if not args.type:
         return _fail(args, "usage", f"--type is required ({', '.join(TYPE_NAMES)})", {})
+    if args.output:
+        try:
+            writable_file(args.output, "-o")
+        except UsageError as exc:
+            return _fail(args, "usage", str(exc), {})
     try:
         name, cells = load_template(args.template) if args.template else load_shape_file(args.shape)
     except FormatError as exc:
@@ -132,7 +139,10 @@ def run(args: argparse.Namespace) -> int:
     except RecipeError as exc:
         return _fail(args, exc.code, exc.message, exc.as_json())
     if args.output:
-        save_json_file(args.output, recipe_to_json(recipe))
+        try:
+            write_text(args.output, dump_json(recipe_to_json(recipe)), "-o")
+        except UsageError as exc:
+            return _fail(args, "usage", str(exc), {})
     if args.json:
         print(json.dumps({"ok": True, **_summary(recipe, output=args.output)}))
     else:

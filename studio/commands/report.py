@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import pathlib
+
+from studio.commands.outputs import write_text
 
 
 def print_result(args: argparse.Namespace, result) -> int:
     """Writes ``--trace`` if asked, prints the result (``--json`` or one ``key: value`` a line)."""
     if args.trace:
-        pathlib.Path(args.trace).write_text(json.dumps(result.as_json(with_trace=True)))
+        write_text(args.trace, json.dumps(result.as_json(with_trace=True)), "--trace")
     out = result.as_json()
     if args.json:
         print(json.dumps(out))

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import pathlib
 import sys
 import time
 
 from studio.cli import UsageError
+from studio.commands.outputs import writable_folder
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -26,11 +26,7 @@ def run(args: argparse.Namespace) -> int:
 
     if not 1 <= args.workers <= 64:
         raise UsageError(f"--workers must be 1..64, got {args.workers}")
-    out = pathlib.Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UsageError(f"cannot create {out}: {exc.strerror or exc}") from exc
+    out = writable_folder(args.out, "--out")
     t0 = time.perf_counter()
     bar = tqdm(total=48, desc="Table I runs", file=sys.stderr)
 
