@@ -1,0 +1,105 @@
+"""The REST API fuzzed from its OpenAPI schema (tests/api_fuzz.py) at scale: thousands of bad
+requests (NaN, Infinity, surrogates, deep nesting, huge arrays, wrong types, broken bodies)
+across every route, sent over HTTP to a real server on 127.0.0.1 (or in-process with
+--in-process). Prints the counts: requests, answers by status and by kind of poison, 5xx
+answers, rows written by refused requests, designs and rooms unreadable afterwards.
+
+Run: .venv/bin/python bench/bench_fuzz.py [--requests 5000] [--seed 0] [--in-process]
+Exits 1 when any property failed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import httpx  # noqa: E402
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import seed as hseed  # noqa: E402
+
+from tests import api_fuzz  # noqa: E402
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n")[0])
+    ap.add_argument("--requests", type=int, default=5000)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--in-process", action="store_true", help="ASGI in-process, no socket")
+    args = ap.parse_args()
+    db = Path(tempfile.mkdtemp(prefix="roombots-fuzz-")) / "fuzz.sqlite3"
+    app, jobs, docs = api_fuzz.fuzz_app(db)
+    server = None
+    if args.in_process:
+        from fastapi.testclient import TestClient
+
+        client = TestClient(app, raise_server_exceptions=False)
+    else:
+        import uvicorn
+
+        from studio.web.server import ApiServer
+
+        config = uvicorn.Config(app, host="127.0.0.1", port=0, log_level="error", lifespan="off")
+        server = _serve(ApiServer, uvicorn.Server(config))
+        client = httpx.Client(base_url=f"http://127.0.0.1:{server.port}", timeout=60)
+    fuzz = api_fuzz.Fuzzer(client, db)
+    openapi = client.get("/openapi.json").json()
+
+    @hseed(args.seed)
+    @settings(
+        max_examples=args.requests,
+        deadline=None,
+        database=None,
+        suppress_health_check=api_fuzz.SLOW_IS_FINE,
+    )
+    @given(api_fuzz.requests(openapi, docs))
+    def one(req: api_fuzz.Request) -> None:
+        fuzz.send(req, docs)
+
+    t0 = time.perf_counter()
+    one()
+    wall = time.perf_counter() - t0
+    fuzz.check_readable()
+    designs = len(client.get("/api/designs").json())
+    rooms = len(client.get("/api/rooms").json())
+    jobs.shutdown()
+    if server is not None:
+        server.stop()
+    report = fuzz.report()
+    refused = sum(n for s, n in report["statuses"].items() if not 200 <= s < 300)
+    print(f"requests: {report['requests']} in {wall:.1f} s ({report['requests'] / wall:.0f}/s)")
+    print(f"  over {'ASGI in-process' if args.in_process else 'HTTP to 127.0.0.1'}")
+    print(f"  answers by status: {json.dumps(report['statuses'])}")
+    print(f"  refused (not 2xx): {refused}")
+    print(f"  by kind of poison: {json.dumps(report['kinds'])}")
+    print(f"  5xx answers: {report['server_errors']}")
+    print(
+        f"  property failures (5xx, a row written by a refused request, not JSON, unreadable"
+        f" design or room): {report['failures']}"
+    )
+    print(f"  afterwards: {designs} designs and {rooms} rooms in the library, each read back")
+    for line in fuzz.failures[:10]:
+        print(f"  FAIL {line}")
+    return 1 if fuzz.failures else 0
+
+
+def _serve(api_server_cls, server):
+    import threading
+
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    deadline = time.monotonic() + 20
+    while not server.started:
+        if time.monotonic() > deadline:
+            raise TimeoutError("the API server did not start")
+        time.sleep(0.02)
+    return api_server_cls(server, thread)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
