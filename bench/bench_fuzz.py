@@ -38,7 +38,7 @@ def main() -> int:
     if args.in_process:
         from fastapi.testclient import TestClient
 
-        client = TestClient(app, raise_server_exceptions=False)
+        client = TestClient(app, base_url="http://127.0.0.1", raise_server_exceptions=False)
     else:
         import uvicorn
 

@@ -16,6 +16,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--db", default=None, help=f"design library file (default {default_db_path()})")
     p.add_argument("--headless", action="store_true", help="run the REST API only, no UI")
     p.add_argument(
+        "--allow-host",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="also answer API requests for this Host name (repeatable; the loopback names and "
+        "--host are always allowed)",
+    )
+    p.add_argument(
         "--no-environment",
         action="store_true",
         help="no HDRI lighting (faster in software-rendered browsers)",
@@ -39,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
             args.db,
             args.headless,
             environment=not args.no_environment,
+            allow_hosts=args.allow_host,
         )
     except OSError as exc:
         raise UsageError(str(exc)) from exc

@@ -10,7 +10,7 @@ with its message; it never reaches the server.
 
 from __future__ import annotations
 
-import itertools
+import secrets
 import threading
 import time
 import traceback
@@ -109,6 +109,12 @@ class JobContext:
 JobFn = Callable[[dict[str, Any], JobContext], dict[str, Any]]
 
 
+def new_job_id(kind: str) -> str:
+    """``kind-`` and 128 random bits: an id another page cannot guess (and so cannot cancel or
+    read the job by), never the order the jobs came in."""
+    return f"{kind}-{secrets.token_urlsafe(16)}"
+
+
 class JobManager:
     """Runs jobs of registered kinds, at most ``max_running`` at once, ``max_queued`` waiting."""
 
@@ -120,7 +126,6 @@ class JobManager:
         self._jobs: dict[str, Job] = {}
         self._queue: deque[Job] = deque()
         self._cv = threading.Condition()
-        self._ids = itertools.count(1)
         self._stopped = False
         self._threads = [
             threading.Thread(target=self._loop, name=f"job-worker-{n}", daemon=True)
@@ -140,7 +145,7 @@ class JobManager:
         with self._cv:
             if len(self._queue) >= self.max_queued:
                 raise JobError(f"too many queued jobs ({self.max_queued}); try again later")
-            job = Job(id=f"{kind}-{next(self._ids)}", kind=kind, params=dict(params))
+            job = Job(id=new_job_id(kind), kind=kind, params=dict(params))
             if listener is not None:
                 job.listeners.append(listener)
             self._jobs[job.id] = job

@@ -7,6 +7,7 @@ the problem; request bodies over ``max_body_bytes`` answer 413 before they are r
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, FastAPI, HTTPException, Path, Query, Request
@@ -21,6 +22,7 @@ from studio.core import service, strict_json
 from studio.core.job_kinds import WorldName, mujoco_world_available
 from studio.core.jobs import FAILED, Job, JobError, JobManager
 from studio.core.library import Library, LibraryError, NotFound
+from studio.web.guards import LOOPBACK_HOSTS, HostCheck
 from studio.web.room_api import room_routes
 
 MAX_BODY_BYTES = 2_000_000
@@ -213,8 +215,14 @@ def _jsonable(item: Any) -> Any:
     return item
 
 
-def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BODY_BYTES) -> FastAPI:
-    """The API over ``library`` and ``jobs``: one router per resource."""
+def create_app(
+    library: Library,
+    jobs: JobManager,
+    max_body_bytes: int = MAX_BODY_BYTES,
+    allowed_hosts: Iterable[str] = LOOPBACK_HOSTS,
+) -> FastAPI:
+    """The API over ``library`` and ``jobs``: one router per resource; requests must name one
+    of ``allowed_hosts`` in their Host header (studio.web.guards.HostCheck)."""
     app = FastAPI(
         title="Roombots Studio API",
         version="1",
@@ -248,6 +256,7 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
     app.include_router(room_routes(library, jobs))
     app.include_router(_job_routes(jobs))
     app.add_middleware(BodyLimit, limit=max_body_bytes)
+    app.add_middleware(HostCheck, allowed=tuple(allowed_hosts))
     return app
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,6 +14,7 @@ from studio.core.job_kinds import register_default_kinds
 from studio.core.jobs import JobManager
 from studio.core.library import Library
 from studio.web.api import create_app
+from studio.web.guards import LOOPBACK_HOSTS
 
 
 @dataclass
@@ -34,11 +36,26 @@ class ApiServer:
         self.thread.join(timeout=10)
 
 
+def allowed_hosts(host: str, extra: Iterable[str] = ()) -> tuple[str, ...]:
+    """The Host names the API answers when bound to ``host``: the loopback names, ``host``
+    itself unless it is a wildcard (0.0.0.0, ::), and ``extra`` (``roombots studio
+    --allow-host``)."""
+    names = [*LOOPBACK_HOSTS, *extra]
+    if host not in ("0.0.0.0", "::", ""):
+        names.append(host)
+    return tuple(dict.fromkeys(names))
+
+
 def start_api(
-    library: Library, jobs: JobManager, host: str = "127.0.0.1", port: int = 8000
+    library: Library,
+    jobs: JobManager,
+    host: str = "127.0.0.1",
+    port: int = 8000,
+    allow_hosts: Iterable[str] = (),
 ) -> ApiServer:
-    """Start the API on ``host:port`` (0 picks a free port); returns once it accepts requests."""
-    app = create_app(library, jobs)
+    """Start the API on ``host:port`` (0 picks a free port); returns once it accepts requests.
+    It answers requests naming allowed_hosts(host, allow_hosts) only."""
+    app = create_app(library, jobs, allowed_hosts=allowed_hosts(host, allow_hosts))
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", lifespan="off")
     server = uvicorn.Server(config)
     thread = threading.Thread(target=server.run, name="api-server", daemon=True)
@@ -75,10 +92,11 @@ def start_studio(
     headless: bool = False,
     environment: bool = True,
     max_jobs: int = 2,
+    allow_hosts: Iterable[str] = (),
 ) -> Studio:
     library = Library(db)
     jobs = register_default_kinds(JobManager(max_running=max_jobs))
-    api = start_api(library, jobs, host, api_port)
+    api = start_api(library, jobs, host, api_port, allow_hosts)
     ui = None
     if not headless:
         from studio.ui.app import StudioUI

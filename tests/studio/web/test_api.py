@@ -16,11 +16,16 @@ from studio.core.job_kinds import register_default_kinds
 from studio.core.jobs import JobManager
 from studio.core.library import Library
 from studio.web.api import create_app
+from studio.web.guards import LOOPBACK_HOSTS
 
 pytestmark = pytest.mark.usefixtures("cloud_tables")
 
 _TMP = Path(tempfile.mkdtemp(prefix="roombots-api-"))
-FUZZ_APP = create_app(Library(_TMP / "fuzz.sqlite3"), register_default_kinds(JobManager(1)))
+FUZZ_APP = create_app(
+    Library(_TMP / "fuzz.sqlite3"),
+    register_default_kinds(JobManager(1)),
+    allowed_hosts=[*LOOPBACK_HOSTS, "testserver"],  # schemathesis's ASGI client's Host
+)
 SCHEMA = schemathesis.openapi.from_asgi("/openapi.json", FUZZ_APP).exclude(
     # solving (up to 60 s per request) and job starts are exercised by the tests below (the
     # room and reshape jobs by tests/studio/web/test_room_api.py)
@@ -46,7 +51,7 @@ def client(tmp_path):
     app = create_app(Library(tmp_path / "lib.sqlite3"), jobs, max_body_bytes=20_000)
     jobs.register("sleep", _sleep_job)
     jobs.register("boom", _boom_job)
-    with TestClient(app) as c:
+    with TestClient(app, base_url="http://127.0.0.1") as c:
         c.jobs = jobs  # type: ignore[attr-defined]
         yield c
     jobs.shutdown()

@@ -17,7 +17,7 @@ EXAMPLES = 300
 @pytest.mark.slow
 def test_bad_requests_never_get_a_5xx_nor_write(tmp_path):
     app, jobs, docs = api_fuzz.fuzz_app(tmp_path / "fuzz.sqlite3")
-    client = TestClient(app, raise_server_exceptions=False)
+    client = TestClient(app, base_url="http://127.0.0.1", raise_server_exceptions=False)
     fuzz = api_fuzz.Fuzzer(client, tmp_path / "fuzz.sqlite3")
     openapi = client.get("/openapi.json").json()
 

@@ -20,7 +20,8 @@ DEEP = "[" * 600 + "]" * 600
 def api(tmp_path):
     lib = Library(tmp_path / "lib.sqlite3")
     jobs = JobManager(max_running=1)
-    with TestClient(create_app(lib, jobs), raise_server_exceptions=False) as c:
+    app = create_app(lib, jobs)
+    with TestClient(app, base_url="http://127.0.0.1", raise_server_exceptions=False) as c:
         c.db = tmp_path / "lib.sqlite3"  # type: ignore[attr-defined]
         yield c
     jobs.shutdown()

@@ -38,7 +38,7 @@ CELLS = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]]
 def client(tmp_path):
     jobs = register_default_kinds(JobManager(max_running=1))
     lib = Library(tmp_path / "lib.sqlite3")
-    with TestClient(create_app(lib, jobs)) as c:
+    with TestClient(create_app(lib, jobs), base_url="http://127.0.0.1") as c:
         c.library = lib  # type: ignore[attr-defined]
         c.jobs = jobs  # type: ignore[attr-defined]
         yield c

@@ -1,0 +1,54 @@
+"""ASGI guards of the API that are about who may talk to it, not what they send.
+
+HostCheck answers 400 to a request whose ``Host`` header names no allowed host: a page on
+another site that rebinds its DNS name to 127.0.0.1 reaches the port, but its requests carry its
+own name, so they are refused (DNS rebinding). The allowed hosts are the loopback names unless
+the studio is bound elsewhere (studio.web.server.allowed_hosts).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from fastapi.responses import JSONResponse
+from starlette.types import ASGIApp, Receive, Scope, Send
+
+LOOPBACK_HOSTS: tuple[str, ...] = ("127.0.0.1", "localhost", "::1")
+"""The names a local browser or client uses for this machine."""
+ANY_HOST = "*"
+
+
+def host_name(header: str) -> str:
+    """The host of a ``Host`` header, without its port, lower case (``[::1]:8000`` -> ``::1``)."""
+    header = header.strip().lower()
+    if header.startswith("["):
+        end = header.find("]")
+        return header[1:end] if end > 0 else header
+    if header.count(":") == 1:
+        return header.split(":", 1)[0]
+    return header
+
+
+class HostCheck:
+    """Refuse (400) HTTP and websocket requests whose Host is not in ``allowed`` (``"*"``:
+    any)."""
+
+    def __init__(self, app: ASGIApp, allowed: Iterable[str] = LOOPBACK_HOSTS) -> None:
+        self.app = app
+        self.allowed = {host_name(h) for h in allowed}
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] not in ("http", "websocket") or ANY_HOST in self.allowed:
+            await self.app(scope, receive, send)
+            return
+        raw = dict(scope.get("headers", [])).get(b"host", b"")
+        host = host_name(raw.decode("latin-1"))
+        if host in self.allowed:
+            await self.app(scope, receive, send)
+            return
+        if scope["type"] == "websocket":
+            await send({"type": "websocket.close", "code": 1008})
+            return
+        shown = ", ".join(sorted(self.allowed))
+        body = {"detail": f"Host {host[:60]!r} is not allowed (allowed: {shown})"}
+        await JSONResponse(body, status_code=400)(scope, receive, send)

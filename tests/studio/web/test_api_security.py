@@ -1,0 +1,77 @@
+"""Who may drive the API: requests naming another Host are refused (DNS rebinding), job ids
+cannot be guessed, and no answer names a path on the server."""
+
+from __future__ import annotations
+
+import re
+import sqlite3
+
+import httpx
+import pytest
+from fastapi.testclient import TestClient
+
+from studio.core.jobs import JobManager
+from studio.core.library import Library
+from studio.web.api import create_app
+from studio.web.guards import host_name
+from studio.web.server import allowed_hosts, start_api
+
+
+@pytest.fixture()
+def app(tmp_path):
+    jobs = JobManager(max_running=1)
+    jobs.register("sleep", lambda params, ctx: {"ok": True})
+    yield create_app(Library(tmp_path / "lib.sqlite3"), jobs)
+    jobs.shutdown()
+
+
+@pytest.mark.parametrize(
+    "host", ["evil.example", "127.0.0.1.evil.example", "testserver", "0.0.0.0"]
+)
+def test_another_host_is_refused_before_anything_is_read(app, tmp_path, host):
+    client = TestClient(app, base_url=f"http://{host}")
+    assert client.get("/api/health").status_code == 400
+    r = client.post("/api/designs", json={"name": "rebound", "cells": []})
+    assert r.status_code == 400 and "not allowed" in r.json()["detail"]
+    db = sqlite3.connect(tmp_path / "lib.sqlite3")
+    assert db.execute("SELECT count(*) FROM designs").fetchone()[0] == 0
+
+
+@pytest.mark.parametrize(
+    "base", ["http://127.0.0.1", "http://localhost:8000", "http://[::1]:8000", "http://LOCALHOST"]
+)
+def test_the_loopback_names_are_allowed(app, base):
+    assert TestClient(app, base_url=base).get("/api/health").status_code == 200
+
+
+def test_host_names_and_the_bound_host():
+    assert host_name("[::1]:8000") == "::1" and host_name("Localhost:80") == "localhost"
+    assert host_name("::1") == "::1"
+    assert "0.0.0.0" not in allowed_hosts("0.0.0.0")
+    assert "192.168.1.5" in allowed_hosts("192.168.1.5")
+    assert "studio.lan" in allowed_hosts("0.0.0.0", ["studio.lan"])
+
+
+def test_a_real_server_refuses_a_rebound_name(tmp_path):
+    jobs = JobManager(max_running=1)
+    api = start_api(Library(tmp_path / "lib.sqlite3"), jobs, "127.0.0.1", 0)
+    try:
+        url = f"http://127.0.0.1:{api.port}/api/health"
+        assert httpx.get(url).status_code == 200
+        assert httpx.get(url, headers={"host": f"evil.example:{api.port}"}).status_code == 400
+    finally:
+        api.stop()
+        jobs.shutdown()
+
+
+def test_job_ids_cannot_be_guessed():
+    jobs = JobManager(max_running=1)
+    jobs.register("sleep", lambda params, ctx: {"ok": True})
+    try:
+        ids = [jobs.submit("sleep", {}).id for _ in range(3)]
+    finally:
+        jobs.shutdown()
+    assert len(set(ids)) == 3
+    for job_id in ids:
+        assert re.fullmatch(r"sleep-[A-Za-z0-9_-]{20,}", job_id), job_id
+    assert not any(job_id.endswith(("-1", "-2", "-3")) for job_id in ids)
