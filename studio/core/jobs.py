@@ -138,13 +138,22 @@ class JobManager:
         self.kinds[kind] = fn
 
     def submit(
-        self, kind: str, params: dict[str, Any], listener: Callable[[Job, Any], None] | None = None
+        self,
+        kind: str,
+        params: dict[str, Any],
+        listener: Callable[[Job, Any], None] | None = None,
+        prepare: Callable[[dict[str, Any]], dict[str, Any]] | None = None,
     ) -> Job:
+        """Queue a job (JobError when the queue is full). ``prepare(params) -> params`` runs
+        once the job has its place, so that a refused job leaves nothing behind (a file it
+        would have read)."""
         if kind not in self.kinds:
             raise JobError(f"unknown job kind {kind!r}; valid: {', '.join(sorted(self.kinds))}")
         with self._cv:
             if len(self._queue) >= self.max_queued:
                 raise JobError(f"too many queued jobs ({self.max_queued}); try again later")
+            if prepare is not None:
+                params = prepare(dict(params))
             job = Job(id=new_job_id(kind), kind=kind, params=dict(params))
             if listener is not None:
                 job.listeners.append(listener)

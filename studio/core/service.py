@@ -331,12 +331,20 @@ class DesignRobot(NamedTuple):
 def design_robot(recipe: Any, name: str = "design") -> DesignRobot:
     """A built recipe (or recipe document) as a gait robot: (structure file path, its
     studio.core.design_robot.DesignStructure). The path is what gait jobs and records name."""
-    from studio.core.design_robot import design_structure, write_structure
+    from studio.core.design_robot import write_structure
+
+    ds = design_robot_structure(recipe, name)
+    return DesignRobot(path=str(write_structure(ds)), structure=ds)
+
+
+def design_robot_structure(recipe: Any, name: str = "design") -> Any:
+    """design_robot's structure (studio.core.design_robot.DesignStructure), not written yet:
+    BadInput or ValueError for a recipe that builds no robot."""
+    from studio.core.design_robot import design_structure
 
     if isinstance(recipe, dict | str | bytes):
         recipe = recipe_from_json(recipe)
-    ds = design_structure(recipe, name)
-    return DesignRobot(path=str(write_structure(ds)), structure=ds)
+    return design_structure(recipe, name)
 
 
 def run_gait_optimisation(params: dict[str, Any], progress: Any) -> dict[str, Any]:

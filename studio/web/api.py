@@ -19,10 +19,11 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from planner.geometry.metamodule import TYPE_NAMES
 from studio.core import service, strict_json
+from studio.core.design_robot import write_structure
 from studio.core.job_kinds import WorldName, mujoco_world_available
 from studio.core.jobs import FAILED, Job, JobError, JobManager
 from studio.core.library import Library, LibraryError, NotFound
-from studio.web.guards import LOOPBACK_HOSTS, HostCheck
+from studio.web.guards import LOOPBACK_HOSTS, HostCheck, without_paths
 from studio.web.room_api import room_routes
 
 MAX_BODY_BYTES = 2_000_000
@@ -243,7 +244,7 @@ def create_app(
     async def _http(_: Request, exc: StarletteHTTPException) -> JSONResponse:
         detail = exc.detail if isinstance(exc.detail, str) else str(exc.detail)
         return JSONResponse(
-            {"detail": strict_json.safe_text(detail, 2000)},
+            {"detail": without_paths(strict_json.safe_text(detail, 2000))},
             status_code=exc.status_code,
             headers=exc.headers,
         )
@@ -413,9 +414,9 @@ def _job_start_routes(jobs: JobManager) -> APIRouter:
     """Assembly and gait jobs, checked before they are queued."""
     router = APIRouter()
 
-    def _submit(kind: str, params: dict[str, Any]) -> dict[str, Any]:
+    def _submit(kind: str, params: dict[str, Any], prepare: Any = None) -> dict[str, Any]:
         try:
-            return jobs.submit(kind, params).status()
+            return without_paths(jobs.submit(kind, params, prepare=prepare).status())
         except JobError as exc:
             raise _bad(exc, 429 if "too many" in str(exc) else 422) from exc
 
@@ -440,16 +441,22 @@ def _job_start_routes(jobs: JobManager) -> APIRouter:
     def start_gait(body: GaitIn) -> dict[str, Any]:
         params = body.model_dump()
         recipe = params.pop("recipe")
-        if body.robot == "design":
-            if recipe is None:
-                raise HTTPException(422, "robot 'design' needs a 'recipe' (a recipe document)")
-            try:
-                params["robot"], _ = service.design_robot(recipe, str(recipe.get("name", "design")))
-            except (service.BadInput, ValueError) as exc:
-                raise _bad(exc) from exc
-        elif recipe is not None:
-            raise HTTPException(422, "'recipe' is only for robot 'design'")
-        return _submit("gait", params)
+        if body.robot != "design":
+            if recipe is not None:
+                raise HTTPException(422, "'recipe' is only for robot 'design'")
+            return _submit("gait", params)
+        if recipe is None:
+            raise HTTPException(422, "robot 'design' needs a 'recipe' (a recipe document)")
+        try:
+            ds = service.design_robot_structure(recipe, str(recipe.get("name", "design")))
+        except (service.BadInput, ValueError) as exc:
+            raise _bad(exc) from exc
+
+        def with_structure_file(p: dict[str, Any]) -> dict[str, Any]:
+            # written once the job has its place in the queue: a refused one writes nothing
+            return {**p, "robot": str(write_structure(ds))}
+
+        return _submit("gait", params, with_structure_file)
 
     return router
 
@@ -460,7 +467,7 @@ def _job_routes(jobs: JobManager) -> APIRouter:
 
     @router.get("/api/jobs")
     def list_jobs() -> list[dict[str, Any]]:
-        return [j.status() for j in jobs.list()]
+        return [without_paths(j.status()) for j in jobs.list()]
 
     def _job(job_id: str) -> Job:
         try:
@@ -470,7 +477,7 @@ def _job_routes(jobs: JobManager) -> APIRouter:
 
     @router.get("/api/jobs/{job_id}")
     def job_status(job_id: Annotated[str, Path(max_length=64)]) -> dict[str, Any]:
-        return _job(job_id).status()
+        return without_paths(_job(job_id).status())
 
     @router.get("/api/jobs/{job_id}/result")
     def job_result(job_id: Annotated[str, Path(max_length=64)]) -> dict[str, Any]:
@@ -479,7 +486,7 @@ def _job_routes(jobs: JobManager) -> APIRouter:
             raise HTTPException(409, f"job failed: {job.error}")
         if job.result is None:
             raise HTTPException(409, f"job is {job.state}: no result yet")
-        return job.result
+        return without_paths(job.result)
 
     @router.get("/api/jobs/{job_id}/stream")
     def job_stream(
@@ -501,6 +508,6 @@ def _job_routes(jobs: JobManager) -> APIRouter:
     @router.post("/api/jobs/{job_id}/cancel")
     def cancel_job(job_id: Annotated[str, Path(max_length=64)]) -> dict[str, Any]:
         _job(job_id)
-        return jobs.cancel(job_id).status()
+        return without_paths(jobs.cancel(job_id).status())
 
     return router

@@ -3,12 +3,15 @@
 HostCheck answers 400 to a request whose ``Host`` header names no allowed host: a page on
 another site that rebinds its DNS name to 127.0.0.1 reaches the port, but its requests carry its
 own name, so they are refused (DNS rebinding). The allowed hosts are the loopback names unless
-the studio is bound elsewhere (studio.web.server.allowed_hosts).
+the studio is bound elsewhere (studio.web.server.allowed_hosts). without_paths keeps the
+server's folders out of what the API answers.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable
+from typing import Any
 
 from fastapi.responses import JSONResponse
 from starlette.types import ASGIApp, Receive, Scope, Send
@@ -52,3 +55,19 @@ class HostCheck:
         shown = ", ".join(sorted(self.allowed))
         body = {"detail": f"Host {host[:60]!r} is not allowed (allowed: {shown})"}
         await JSONResponse(body, status_code=400)(scope, receive, send)
+
+
+_DIRECTORIES = re.compile(r"(?<![\w.:/~-])/(?:[^\s/'\"<>]+/)+")
+"""The folders of an absolute path (``/home/me/.local/x/``), not a URL's or a unit's slash."""
+
+
+def without_paths(value: Any) -> Any:
+    """``value`` (JSON data) with every absolute path cut to its file name: what the API shows
+    of the server's file system (a design robot's structure file, a job's error message)."""
+    if isinstance(value, str):
+        return _DIRECTORIES.sub("", value) if "/" in value else value
+    if isinstance(value, dict):
+        return {k: without_paths(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [without_paths(v) for v in value]
+    return value

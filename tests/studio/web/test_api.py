@@ -220,5 +220,8 @@ def test_gait_job_for_the_design(client, tmp_path, monkeypatch):
     job = client.jobs.wait(r.json()["id"], 180)
     assert job.state == "done", job.error
     res = client.get(f"/api/jobs/{job.id}/result").json()
-    assert res["robot"].endswith(".structure.json") and Path(res["robot"]).is_file()
+    # the structure file by its name, not by where it is on the server
+    assert res["robot"].endswith(".structure.json") and "/" not in res["robot"]
+    assert (tmp_path / "structures" / res["robot"]).is_file()
+    assert job.result is not None and Path(job.result["robot"]).is_file()  # the UI's record
     assert len(res["history_cm_s"]) == 1

@@ -13,7 +13,7 @@ from fastapi.testclient import TestClient
 from studio.core.jobs import JobManager
 from studio.core.library import Library
 from studio.web.api import create_app
-from studio.web.guards import host_name
+from studio.web.guards import host_name, without_paths
 from studio.web.server import allowed_hosts, start_api
 
 
@@ -75,3 +75,67 @@ def test_job_ids_cannot_be_guessed():
     for job_id in ids:
         assert re.fullmatch(r"sleep-[A-Za-z0-9_-]{20,}", job_id), job_id
     assert not any(job_id.endswith(("-1", "-2", "-3")) for job_id in ids)
+
+
+@pytest.mark.parametrize(
+    ("text", "shown"),
+    [
+        (
+            "/home/me/.local/share/roombots-studio/structures/chair-1.structure.json",
+            "chair-1.structure.json",
+        ),
+        ("cannot read '/srv/x/y.json': gone", "cannot read 'y.json': gone"),
+        (
+            "16.05 cm/s, see http://127.0.0.1:8000/docs",
+            "16.05 cm/s, see http://127.0.0.1:8000/docs",
+        ),
+        ("module A/B", "module A/B"),
+    ],
+)
+def test_paths_are_cut_to_their_file_name(text, shown):
+    assert without_paths({"a": [text]}) == {"a": [shown]}
+
+
+def test_no_answer_names_a_server_folder(tmp_path):
+    jobs = JobManager(max_running=1)
+
+    def leaky(params, ctx):
+        raise FileNotFoundError(f"[Errno 2] No such file: '{tmp_path}/secret/robot.json'")
+
+    jobs.register("leaky", leaky)
+    jobs.register("writes", lambda params, ctx: {"robot": str(tmp_path / "s" / "r.json")})
+    client = TestClient(
+        create_app(Library(tmp_path / "l.sqlite3"), jobs), base_url="http://127.0.0.1"
+    )
+    try:
+        bad, good = jobs.submit("leaky", {}), jobs.submit("writes", {})
+        jobs.wait(bad.id, 10), jobs.wait(good.id, 10)
+        texts = [
+            client.get(f"/api/jobs/{bad.id}").text,
+            client.get(f"/api/jobs/{bad.id}/result").text,
+            client.get("/api/jobs").text,
+            client.get(f"/api/jobs/{good.id}/result").text,
+        ]
+    finally:
+        jobs.shutdown()
+    assert "robot.json" in texts[0] and "r.json" in texts[3]
+    for text in texts:
+        assert str(tmp_path) not in text, text
+
+
+def test_a_refused_design_gait_writes_no_structure_file(tmp_path, monkeypatch):
+    monkeypatch.setenv("ROOMBOTS_STUDIO_DATA", str(tmp_path))
+    jobs = JobManager(max_running=1, max_queued=0)  # every job refused: the queue is full
+    jobs.register("gait", lambda params, ctx: {})
+    client = TestClient(
+        create_app(Library(tmp_path / "l.sqlite3"), jobs), base_url="http://127.0.0.1"
+    )
+    cells = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]]
+    try:
+        recipe = client.post("/api/recipes/generate", json={"cells": cells}).json()["recipe"]
+        body = {"robot": "design", "recipe": recipe, "mode": "oscillation", "duration": 3.0}
+        r = client.post("/api/jobs/gait", json=body)
+    finally:
+        jobs.shutdown()
+    assert r.status_code == 429, r.text
+    assert not (tmp_path / "structures").exists() or not any((tmp_path / "structures").iterdir())
