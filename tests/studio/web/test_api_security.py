@@ -109,7 +109,8 @@ def test_no_answer_names_a_server_folder(tmp_path):
     )
     try:
         bad, good = jobs.submit("leaky", {}), jobs.submit("writes", {})
-        jobs.wait(bad.id, 10), jobs.wait(good.id, 10)
+        jobs.wait(bad.id, 10)
+        jobs.wait(good.id, 10)
         texts = [
             client.get(f"/api/jobs/{bad.id}").text,
             client.get(f"/api/jobs/{bad.id}/result").text,
