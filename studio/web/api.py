@@ -7,6 +7,7 @@ the problem; request bodies over ``max_body_bytes`` answer 413 before they are r
 
 from __future__ import annotations
 
+import asyncio
 from collections.abc import Iterable
 from typing import Annotated, Any, Literal
 
@@ -28,6 +29,8 @@ from studio.web.room_api import room_routes
 
 MAX_BODY_BYTES = 2_000_000
 MAX_CELLS = 4000
+BODY_TIMEOUT_S = 10.0
+"""Longest a request body may take to arrive whole."""
 MAX_ERRORS = 20
 """Most validation errors one 422 lists."""
 
@@ -102,11 +105,13 @@ class BodyLimit:
     413 (on ``Content-Length`` and while a chunked body streams in); a JSON body that is not
     strict JSON (studio.core.strict_json: NaN, Infinity, lone surrogates, nesting deeper than
     MAX_DEPTH) answers 422 naming the problem. The body is read whole here (it is at most
-    ``limit`` bytes) and handed on unchanged."""
+    ``limit`` bytes) and handed on unchanged; one not all there within ``timeout_s`` answers
+    408, so a half-sent body does not hold the connection."""
 
-    def __init__(self, app: ASGIApp, limit: int) -> None:
+    def __init__(self, app: ASGIApp, limit: int, timeout_s: float = BODY_TIMEOUT_S) -> None:
         self.app = app
         self.limit = limit
+        self.timeout_s = timeout_s
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
@@ -119,8 +124,15 @@ class BodyLimit:
             return
         chunks: list[bytes] = []
         seen = 0
+        deadline = asyncio.get_running_loop().time() + self.timeout_s
         while True:
-            msg = await receive()
+            try:
+                left = deadline - asyncio.get_running_loop().time()
+                msg = await asyncio.wait_for(receive(), timeout=max(left, 0.0))
+            except TimeoutError:
+                body = {"detail": f"request body not received within {self.timeout_s:g} s"}
+                await JSONResponse(body, status_code=408)(scope, receive, send)
+                return
             if msg["type"] != "http.request":
                 return  # the client went away before sending its body
             chunk = msg.get("body", b"")
@@ -221,6 +233,7 @@ def create_app(
     jobs: JobManager,
     max_body_bytes: int = MAX_BODY_BYTES,
     allowed_hosts: Iterable[str] = LOOPBACK_HOSTS,
+    body_timeout_s: float = BODY_TIMEOUT_S,
 ) -> FastAPI:
     """The API over ``library`` and ``jobs``: one router per resource; requests must name one
     of ``allowed_hosts`` in their Host header (studio.web.guards.HostCheck)."""
@@ -256,7 +269,7 @@ def create_app(
     app.include_router(_job_start_routes(jobs))
     app.include_router(room_routes(library, jobs))
     app.include_router(_job_routes(jobs))
-    app.add_middleware(BodyLimit, limit=max_body_bytes)
+    app.add_middleware(BodyLimit, limit=max_body_bytes, timeout_s=body_timeout_s)
     app.add_middleware(HostCheck, allowed=tuple(allowed_hosts))
     return app
 

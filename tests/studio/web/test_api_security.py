@@ -4,17 +4,21 @@ cannot be guessed, and no answer names a path on the server."""
 from __future__ import annotations
 
 import re
+import socket
 import sqlite3
+import threading
+import time
 
 import httpx
 import pytest
+import uvicorn
 from fastapi.testclient import TestClient
 
 from studio.core.jobs import JobManager
 from studio.core.library import Library
 from studio.web.api import create_app
 from studio.web.guards import host_name, without_paths
-from studio.web.server import allowed_hosts, start_api
+from studio.web.server import ApiServer, allowed_hosts, start_api
 
 
 @pytest.fixture()
@@ -140,3 +144,29 @@ def test_a_refused_design_gait_writes_no_structure_file(tmp_path, monkeypatch):
         jobs.shutdown()
     assert r.status_code == 429, r.text
     assert not (tmp_path / "structures").exists() or not any((tmp_path / "structures").iterdir())
+
+
+def test_a_half_sent_body_gets_408_and_the_connection_back(tmp_path):
+    jobs = JobManager(max_running=1)
+    app = create_app(Library(tmp_path / "l.sqlite3"), jobs, body_timeout_s=0.5)
+    config = uvicorn.Config(app, host="127.0.0.1", port=0, log_level="error", lifespan="off")
+    server = uvicorn.Server(config)
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    while not server.started:
+        time.sleep(0.02)
+    api = ApiServer(server, thread)
+    try:
+        with socket.create_connection(("127.0.0.1", api.port), timeout=5) as s:
+            head = "POST /api/designs HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+            head += "Content-Type: application/json\r\nContent-Length: 100\r\n\r\n"
+            s.sendall(head.encode() + b'{"name": "slow"')
+            t0 = time.monotonic()
+            answer = s.recv(4096).decode()
+            took = time.monotonic() - t0
+        assert answer.startswith("HTTP/1.1 408"), answer
+        assert took < 3.0
+        assert httpx.get(f"http://127.0.0.1:{api.port}/api/designs").json() == []
+    finally:
+        api.stop()
+        jobs.shutdown()
