@@ -170,3 +170,23 @@ def test_a_half_sent_body_gets_408_and_the_connection_back(tmp_path):
     finally:
         api.stop()
         jobs.shutdown()
+
+
+@pytest.mark.parametrize(
+    "content_type",
+    ["text/plain", "application/x-www-form-urlencoded", "multipart/form-data; boundary=x"],
+)
+def test_a_cross_site_simple_body_is_refused_by_every_route(app, tmp_path, content_type):
+    """What a page on another site can send without a preflight is never taken as JSON."""
+    client = TestClient(app, base_url="http://127.0.0.1")
+    body = b'{"name": "x", "cells": [], "room": {}}'
+    for path, item in app.openapi()["paths"].items():
+        for method, op in item.items():
+            if "requestBody" in op:
+                url = path.replace("{design_id}", "1").replace("{room_id}", "1")
+                r = client.request(
+                    method, url, content=body, headers={"content-type": content_type}
+                )
+                assert r.status_code == 422, (method, path, r.status_code)
+    db = sqlite3.connect(tmp_path / "lib.sqlite3")
+    assert db.execute("SELECT count(*) FROM designs").fetchone()[0] == 0
