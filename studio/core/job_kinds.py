@@ -17,16 +17,12 @@ The room and reshape jobs stream as a lattice assembly does, in either world.
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import multiprocessing
 import os
-import signal
-import stat
-import sys
 from collections.abc import Callable
 from typing import Any, Literal, get_args
 
-from studio.core import room_jobs, service
+from studio.core import forked, room_jobs, service
 from studio.core.jobs import Cancelled, JobContext, JobManager
 
 WorldName = Literal["lattice", "mujoco"]
@@ -74,9 +70,6 @@ class _PipeContext:
         self.conn.send(("stream", item))
 
 
-PR_SET_PDEATHSIG = 1
-"""prctl(2)'s option: the signal a process gets when its parent (thread) dies."""
-
 CHILD_NICE = int(os.environ.get("ROOMBOTS_STUDIO_CHILD_NICE", "10"))
 """The planner child runs this much nicer than the studio, so that on few cores its loop does
 not take the core that the player thread and viser's sender need (docs/studio.md, "Figures")."""
@@ -86,42 +79,9 @@ Run = Callable[[dict[str, Any], JobContext], dict[str, Any]]
 """What a forked child runs: a job function (params, context) -> result."""
 
 
-def _die_with(parent: int) -> None:
-    """Have the kernel kill this process when the thread that forked it dies (Linux's parent-
-    death signal), and end now if the parent is already gone: a studio killed with SIGKILL
-    leaves no child behind, blocked on a pipe nobody reads."""
-    if sys.platform == "linux":
-        with contextlib.suppress(OSError, AttributeError):
-            libc = ctypes.CDLL(None, use_errno=True)
-            libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
-    if os.getppid() != parent:
-        os._exit(1)
-
-
-def _drop_sockets(keep: int) -> None:
-    """Put /dev/null in place of every socket inherited from the studio but ``keep`` (the pipe):
-    its listening sockets, its clients' connections and the parent's end of the pipe, so that a
-    child outliving the studio never keeps its port taken or its pipe open. /dev/null, not a
-    close: the numbers stay taken, so no object here that still names one reaches a file this
-    process opens later."""
-    null = os.open(os.devnull, os.O_RDWR)
-    try:
-        for name in os.listdir("/proc/self/fd"):
-            fd = int(name)
-            if fd in (keep, null):
-                continue
-            with contextlib.suppress(OSError):
-                if stat.S_ISSOCK(os.fstat(fd).st_mode):
-                    os.dup2(null, fd)
-    except OSError:  # no /proc: nothing to go through
-        pass
-    finally:
-        os.close(null)
-
-
 def _child(run: Run, params: dict[str, Any], conn: Any, parent: int) -> None:
-    _die_with(parent)
-    _drop_sockets(conn.fileno())
+    forked.die_with(parent)
+    forked.drop_sockets(conn.fileno())
     with contextlib.suppress(OSError):  # not allowed here: run at the studio's priority
         os.nice(CHILD_NICE)
     try:

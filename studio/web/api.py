@@ -1,36 +1,40 @@
 """The studio's REST API (FastAPI, OpenAPI at /openapi.json, docs at /docs).
 
 Same operations as the UI: shapes and recipes (generate, validate, import, export), templates,
-the design library, assembly and gait jobs; rooms and their jobs (studio.web.room_api). Bad input answers 422 with a ``detail`` that names
-the problem; request bodies over ``max_body_bytes`` answer 413 before they are read whole.
+the design library, assembly and gait jobs; rooms and their jobs (studio.web.room_api). Bad
+input answers 422 with a ``detail`` that names the problem; every body passes
+studio.web.body_gate first (413 over ``max_body_bytes``, 408 when slow, 422 when not strict
+JSON), every request studio.web.guards.HostCheck. Recipe solves run in a solve pool's children
+(studio.core.solve_pool).
 """
 
 from __future__ import annotations
 
-import asyncio
 from collections.abc import Iterable
 from typing import Annotated, Any, Literal
 
+import anyio
+import anyio.to_thread
 from fastapi import APIRouter, FastAPI, HTTPException, Path, Query, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
-from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from planner.geometry.metamodule import TYPE_NAMES
 from studio.core import service, strict_json
 from studio.core.design_robot import write_structure
+from studio.core.editor import Cell
 from studio.core.job_kinds import WorldName, mujoco_world_available
 from studio.core.jobs import FAILED, Job, JobError, JobManager
 from studio.core.library import Library, LibraryError, NotFound
+from studio.core.solve_pool import Busy, SolvePool, TimedOut
+from studio.web.body_gate import BODY_TIMEOUT_S, BodyLimit
 from studio.web.guards import LOOPBACK_HOSTS, HostCheck, without_paths
 from studio.web.room_api import room_routes
 
 MAX_BODY_BYTES = 2_000_000
 MAX_CELLS = 4000
-BODY_TIMEOUT_S = 10.0
-"""Longest a request body may take to arrive whole."""
 MAX_ERRORS = 20
 """Most validation errors one 422 lists."""
 
@@ -100,84 +104,6 @@ class GaitIn(Strict):
     duration: Annotated[float, Field(ge=3.0, le=30.0)] = 6.0
 
 
-class BodyLimit:
-    """ASGI middleware, the gate every request body passes: larger than ``limit`` bytes answers
-    413 (on ``Content-Length`` and while a chunked body streams in); a JSON body that is not
-    strict JSON (studio.core.strict_json: NaN, Infinity, lone surrogates, nesting deeper than
-    MAX_DEPTH) answers 422 naming the problem. The body is read whole here (it is at most
-    ``limit`` bytes) and handed on unchanged; one not all there within ``timeout_s`` answers
-    408, so a half-sent body does not hold the connection."""
-
-    def __init__(self, app: ASGIApp, limit: int, timeout_s: float = BODY_TIMEOUT_S) -> None:
-        self.app = app
-        self.limit = limit
-        self.timeout_s = timeout_s
-
-    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        if scope["type"] != "http":
-            await self.app(scope, receive, send)
-            return
-        headers = dict(scope.get("headers", []))
-        length = headers.get(b"content-length", b"")
-        if length.isdigit() and int(length) > self.limit:
-            await self._too_large(scope, receive, send)
-            return
-        chunks: list[bytes] = []
-        seen = 0
-        deadline = asyncio.get_running_loop().time() + self.timeout_s
-        while True:
-            try:
-                left = deadline - asyncio.get_running_loop().time()
-                msg = await asyncio.wait_for(receive(), timeout=max(left, 0.0))
-            except TimeoutError:
-                body = {"detail": f"request body not received within {self.timeout_s:g} s"}
-                await JSONResponse(body, status_code=408)(scope, receive, send)
-                return
-            if msg["type"] != "http.request":
-                return  # the client went away before sending its body
-            chunk = msg.get("body", b"")
-            seen += len(chunk)
-            if seen > self.limit:
-                await self._too_large(scope, receive, send)
-                return
-            chunks.append(chunk)
-            if not msg.get("more_body", False):
-                break
-        body = b"".join(chunks)
-        if body and _json_content(headers.get(b"content-type")):
-            try:
-                strict_json.loads(body)
-            except strict_json.StrictJSONError as exc:
-                await JSONResponse({"detail": strict_json.safe_text(str(exc))}, 422)(
-                    scope, receive, send
-                )
-                return
-        handed = False
-
-        async def replay() -> Message:
-            nonlocal handed
-            if not handed:
-                handed = True
-                return {"type": "http.request", "body": body, "more_body": False}
-            return await receive()
-
-        await self.app(scope, replay, send)
-
-    async def _too_large(self, scope: Scope, receive: Receive, send: Send) -> None:
-        await JSONResponse(
-            {"detail": f"request body larger than {self.limit} bytes"}, status_code=413
-        )(scope, receive, send)
-
-
-def _json_content(content_type: bytes | None) -> bool:
-    """Whether FastAPI parses a body of this Content-Type as JSON (none given, or */json,
-    */*+json)."""
-    if not content_type:
-        return True
-    mime = content_type.split(b";")[0].strip().lower()
-    return mime.endswith(b"/json") or mime.endswith(b"+json")
-
-
 def _errors(exc: RequestValidationError) -> list[dict[str, Any]]:
     """Pydantic's errors without the input they quote (unbounded, and maybe not renderable):
     type, location and message, each bounded."""
@@ -234,6 +160,7 @@ def create_app(
     max_body_bytes: int = MAX_BODY_BYTES,
     allowed_hosts: Iterable[str] = LOOPBACK_HOSTS,
     body_timeout_s: float = BODY_TIMEOUT_S,
+    solve_pool: SolvePool | None = None,
 ) -> FastAPI:
     """The API over ``library`` and ``jobs``: one router per resource; requests must name one
     of ``allowed_hosts`` in their Host header (studio.web.guards.HostCheck)."""
@@ -264,7 +191,7 @@ def create_app(
 
     app.include_router(_health_routes())
     app.include_router(_shape_routes())
-    app.include_router(_recipe_routes())
+    app.include_router(_recipe_routes(solve_pool or SolvePool()))
     app.include_router(_library_routes(library))
     app.include_router(_job_start_routes(jobs))
     app.include_router(room_routes(library, jobs))
@@ -319,17 +246,35 @@ def _shape_routes() -> APIRouter:
     return router
 
 
-def _recipe_routes() -> APIRouter:
+def _solve(cells: list[Cell], type_name: str, time_limit_s: float, name: str) -> dict[str, Any]:
+    """A recipe solve's answer (run in a solve pool's child)."""
+    return service.generate_recipe(cells, type_name, time_limit_s=time_limit_s, name=name).as_json()
+
+
+def _recipe_routes(pool: SolvePool) -> APIRouter:
     router = APIRouter()
 
+    # threads of their own to wait for the pool in, so that waiting solves never take the
+    # threads that every other route runs in
+    waiting = anyio.CapacityLimiter(pool.workers + pool.queued + 1)
+
     @router.post("/api/recipes/generate")
-    def generate(body: GenerateIn) -> JSONResponse:
-        outcome = service.generate_recipe(
-            _cells(body.cells), body.type, time_limit_s=body.time_limit_s, name=body.name
-        )
-        if outcome.error and outcome.error.get("code") == "unavailable":
-            raise HTTPException(503, outcome.error["message"])
-        return JSONResponse(outcome.as_json(), status_code=200 if outcome.ok else 422)
+    async def generate(body: GenerateIn) -> JSONResponse:
+        """Solved in a child process of the solve pool (studio.core.solve_pool): 429 when it is
+        full, the time limit kept even under load."""
+        args = (_cells(body.cells), body.type, body.time_limit_s, body.name)
+        try:
+            out = await anyio.to_thread.run_sync(
+                pool.run, _solve, args, body.time_limit_s, limiter=waiting
+            )
+        except Busy as exc:
+            raise HTTPException(429, str(exc)) from exc
+        except TimedOut as exc:
+            raise HTTPException(422, str(exc)) from exc
+        error = out.get("error") or {}
+        if error.get("code") == "unavailable":
+            raise HTTPException(503, error["message"])
+        return JSONResponse(out, status_code=200 if out["ok"] else 422)
 
     @router.post("/api/recipes/validate")
     def validate_recipe(doc: dict[str, Any]) -> dict[str, Any]:
