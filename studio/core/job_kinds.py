@@ -111,7 +111,7 @@ def _in_child(params: dict[str, Any], ctx: JobContext, run: Run | None = None) -
                 raise Cancelled()
             if not here.poll(0.05):
                 if not child.is_alive() and not here.poll():
-                    raise RuntimeError(f"the assembly process ended ({child.exitcode})")
+                    raise RuntimeError(f"the job process ended ({child.exitcode})")
                 continue
             msg = here.recv()
             if msg[0] == "progress":
@@ -227,7 +227,15 @@ def _buildable(recipe: Any, ctx: JobContext) -> tuple[Any, bool]:
 
 
 def gait_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
-    """params: robot, mode, particles, iterations, seed, duration (see service)."""
+    """params: robot, mode, particles, iterations, seed, duration (see service). Runs in a
+    forked child (unless IN_PROCESS): an iteration of a big swarm takes tens of seconds, and a
+    cancel kills the child at once instead of waiting for the iteration's progress report."""
+    if IN_PROCESS:
+        return _gait(params, ctx)
+    return _in_child(params, ctx, _gait)
+
+
+def _gait(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
     return service.run_gait_optimisation(params, ctx.progress)
 
 
