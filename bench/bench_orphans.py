@@ -1,6 +1,6 @@
 """`kill -9` of the studio during running jobs: no orphan, and a restart on the same port.
 
-For each job kind that runs in a forked child (a lattice assembly, a room), N times: start
+For each job kind that runs in a forked child (a lattice assembly, a room, a gait), N times: start
 `roombots studio --headless` on a fixed API port, start the job through the API, wait until
 its child process runs, SIGKILL the studio, then count the children still alive after 3 s and
 whether a new studio binds the same port. Loopback only.
@@ -79,7 +79,12 @@ def main() -> int:
 
     recipe = service.generate_recipe(service.load_template("chair")[1], "SRZ", 30.0).recipe_json
     room = json.loads((ROOT / "web_assets" / "rooms" / "two_stools.json").read_text())
-    kinds = {"assembly": {"recipe": recipe, "strategy": "reserve"}, "room": {"room": room}}
+    gait = {"robot": "PER", "mode": "hybrid", "particles": 50, "iterations": 20, "duration": 10}
+    kinds = {
+        "assembly": {"recipe": recipe, "strategy": "reserve"},
+        "room": {"room": room},
+        "gait": gait,
+    }
     port = _free_port()
     db = Path(tempfile.mkdtemp(prefix="roombots-orphans-")) / "lib.sqlite3"
     failed = 0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import secrets
 import threading
 
 from studio.core.library import default_db_path
@@ -24,6 +25,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--host are always allowed)",
     )
     p.add_argument(
+        "--token",
+        default=None,
+        help="the token API requests must carry (Authorization: Bearer TOKEN); one is made "
+        "and printed when --host is not loopback and none is given",
+    )
+    p.add_argument(
         "--no-environment",
         action="store_true",
         help="no HDRI lighting (faster in software-rendered browsers)",
@@ -33,12 +40,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from studio.cli import UsageError
+    from studio.web.guards import is_loopback
     from studio.web.server import start_studio
 
     for name in ("port", "api_port"):
         value = getattr(args, name)
         if not 0 <= value <= 65535:
             raise UsageError(f"--{name.replace('_', '-')} must be 0..65535, got {value}")
+    token = args.token
+    if token is None and not is_loopback(args.host):
+        token = secrets.token_urlsafe(24)
+    if token is not None and len(token) < 16:
+        raise UsageError("--token must be at least 16 characters")
     try:
         studio = start_studio(
             args.host,
@@ -48,12 +61,15 @@ def run(args: argparse.Namespace) -> int:
             args.headless,
             environment=not args.no_environment,
             allow_hosts=args.allow_host,
+            token=token,
         )
     except OSError as exc:
         raise UsageError(str(exc)) from exc
     if studio.ui is not None:
         print(f"Studio UI:  http://{args.host}:{studio.ui.port}/", flush=True)  # type: ignore[attr-defined]
     print(f"REST API:   http://{args.host}:{studio.api.port}/docs", flush=True)
+    if token is not None:
+        print(f"API token:  {token}  (send Authorization: Bearer TOKEN)", flush=True)
     print(f"Library:    {studio.library.path}", flush=True)
     print("Press Ctrl+C to stop.", flush=True)
     try:

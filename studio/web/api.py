@@ -30,7 +30,7 @@ from studio.core.jobs import FAILED, Job, JobError, JobManager
 from studio.core.library import Library, LibraryError, NotFound
 from studio.core.solve_pool import Busy, SolvePool, TimedOut
 from studio.web.body_gate import BODY_TIMEOUT_S, BodyLimit
-from studio.web.guards import LOOPBACK_HOSTS, HostCheck, without_paths
+from studio.web.guards import LOOPBACK_HOSTS, HostCheck, TokenCheck, without_paths
 from studio.web.room_api import room_routes
 
 MAX_BODY_BYTES = 2_000_000
@@ -161,9 +161,11 @@ def create_app(
     allowed_hosts: Iterable[str] = LOOPBACK_HOSTS,
     body_timeout_s: float = BODY_TIMEOUT_S,
     solve_pool: SolvePool | None = None,
+    token: str | None = None,
 ) -> FastAPI:
     """The API over ``library`` and ``jobs``: one router per resource; requests must name one
-    of ``allowed_hosts`` in their Host header (studio.web.guards.HostCheck)."""
+    of ``allowed_hosts`` in their Host header (studio.web.guards.HostCheck) and, with a
+    ``token``, carry it (TokenCheck)."""
     app = FastAPI(
         title="Roombots Studio API",
         version="1",
@@ -197,6 +199,8 @@ def create_app(
     app.include_router(room_routes(library, jobs))
     app.include_router(_job_routes(jobs))
     app.add_middleware(BodyLimit, limit=max_body_bytes, timeout_s=body_timeout_s)
+    if token:
+        app.add_middleware(TokenCheck, token=token)
     app.add_middleware(HostCheck, allowed=tuple(allowed_hosts))
     return app
 

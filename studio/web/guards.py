@@ -9,6 +9,7 @@ server's folders out of what the API answers.
 
 from __future__ import annotations
 
+import hmac
 import re
 from collections.abc import Iterable
 from typing import Any
@@ -71,3 +72,40 @@ def without_paths(value: Any) -> Any:
     if isinstance(value, list):
         return [without_paths(v) for v in value]
     return value
+
+
+TOKEN_HEADER = "x-roombots-token"
+
+
+class TokenCheck:
+    """Refuse (401) HTTP and websocket requests that do not carry ``token``, as
+    ``Authorization: Bearer TOKEN`` or ``X-Roombots-Token: TOKEN`` (compared in constant time):
+    what `roombots studio` asks for whenever it is bound beyond loopback."""
+
+    def __init__(self, app: ASGIApp, token: str) -> None:
+        self.app = app
+        self.token = token.encode()
+
+    def _given(self, scope: Scope) -> bytes:
+        headers = dict(scope.get("headers", []))
+        auth = headers.get(b"authorization", b"")
+        if auth[:7].lower() == b"bearer ":
+            return auth[7:].strip()
+        return headers.get(TOKEN_HEADER.encode(), b"").strip()
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] not in ("http", "websocket") or hmac.compare_digest(
+            self._given(scope), self.token
+        ):
+            await self.app(scope, receive, send)
+            return
+        if scope["type"] == "websocket":
+            await send({"type": "websocket.close", "code": 1008})
+            return
+        body = {"detail": "a token is needed: Authorization: Bearer TOKEN (printed at start)"}
+        await JSONResponse(body, status_code=401)(scope, receive, send)
+
+
+def is_loopback(host: str) -> bool:
+    """Whether binding to ``host`` keeps the studio on this machine."""
+    return host_name(host) in LOOPBACK_HOSTS or host.startswith("127.")

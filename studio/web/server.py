@@ -52,10 +52,12 @@ def start_api(
     host: str = "127.0.0.1",
     port: int = 8000,
     allow_hosts: Iterable[str] = (),
+    token: str | None = None,
 ) -> ApiServer:
     """Start the API on ``host:port`` (0 picks a free port); returns once it accepts requests.
-    It answers requests naming allowed_hosts(host, allow_hosts) only."""
-    app = create_app(library, jobs, allowed_hosts=allowed_hosts(host, allow_hosts))
+    It answers requests naming allowed_hosts(host, allow_hosts) only, and with a ``token``
+    only those that carry it."""
+    app = create_app(library, jobs, allowed_hosts=allowed_hosts(host, allow_hosts), token=token)
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", lifespan="off")
     server = uvicorn.Server(config)
     thread = threading.Thread(target=server.run, name="api-server", daemon=True)
@@ -93,10 +95,11 @@ def start_studio(
     environment: bool = True,
     max_jobs: int = 2,
     allow_hosts: Iterable[str] = (),
+    token: str | None = None,
 ) -> Studio:
     library = Library(db)
     jobs = register_default_kinds(JobManager(max_running=max_jobs))
-    api = start_api(library, jobs, host, api_port, allow_hosts)
+    api = start_api(library, jobs, host, api_port, allow_hosts, token)
     ui = None
     if not headless:
         from studio.ui.app import StudioUI

@@ -17,7 +17,7 @@ from fastapi.testclient import TestClient
 from studio.core.jobs import JobManager
 from studio.core.library import Library
 from studio.web.api import create_app
-from studio.web.guards import host_name, without_paths
+from studio.web.guards import host_name, is_loopback, without_paths
 from studio.web.server import ApiServer, allowed_hosts, start_api
 
 
@@ -190,3 +190,32 @@ def test_a_cross_site_simple_body_is_refused_by_every_route(app, tmp_path, conte
                 assert r.status_code == 422, (method, path, r.status_code)
     db = sqlite3.connect(tmp_path / "lib.sqlite3")
     assert db.execute("SELECT count(*) FROM designs").fetchone()[0] == 0
+
+
+def test_with_a_token_only_requests_that_carry_it_are_answered(tmp_path):
+    jobs = JobManager(max_running=1)
+    token = "t0ken-of-the-studio-xyz"
+    app = create_app(Library(tmp_path / "l.sqlite3"), jobs, token=token)
+    client = TestClient(app, base_url="http://127.0.0.1")
+    try:
+        assert client.get("/api/health").status_code == 401
+        assert (
+            client.get("/api/health", headers={"authorization": "Bearer nope"}).status_code == 401
+        )
+        r = client.post("/api/designs", json={"name": "x", "cells": []})
+        assert r.status_code == 401 and "token" in r.json()["detail"]
+        for headers in ({"authorization": f"Bearer {token}"}, {"x-roombots-token": token}):
+            assert client.get("/api/health", headers=headers).status_code == 200
+    finally:
+        jobs.shutdown()
+    assert (
+        sqlite3.connect(tmp_path / "l.sqlite3")
+        .execute("SELECT count(*) FROM designs")
+        .fetchone()[0]
+        == 0
+    )
+
+
+def test_which_hosts_are_loopback():
+    assert is_loopback("127.0.0.1") and is_loopback("localhost") and is_loopback("::1")
+    assert not is_loopback("0.0.0.0") and not is_loopback("192.168.1.5") and not is_loopback("::")
