@@ -22,7 +22,7 @@ import os
 from collections.abc import Callable
 from typing import Any, Literal, get_args
 
-from studio.core import room_jobs, service
+from studio.core import forked, room_jobs, service
 from studio.core.jobs import Cancelled, JobContext, JobManager
 
 WorldName = Literal["lattice", "mujoco"]
@@ -79,7 +79,9 @@ Run = Callable[[dict[str, Any], JobContext], dict[str, Any]]
 """What a forked child runs: a job function (params, context) -> result."""
 
 
-def _child(run: Run, params: dict[str, Any], conn: Any) -> None:
+def _child(run: Run, params: dict[str, Any], conn: Any, parent: int) -> None:
+    forked.die_with(parent)
+    forked.drop_sockets(conn.fileno())
     with contextlib.suppress(OSError):  # not allowed here: run at the studio's priority
         os.nice(CHILD_NICE)
     try:
@@ -99,7 +101,8 @@ def _in_child(params: dict[str, Any], ctx: JobContext, run: Run | None = None) -
     websocket sender while poses stream; its reports reach ``ctx`` here, cancellation kills it."""
     mp = multiprocessing.get_context("fork")
     here, there = mp.Pipe()
-    child = mp.Process(target=_child, args=(run or _assembly, params, there), daemon=True)
+    args = (run or _assembly, params, there, os.getpid())
+    child = mp.Process(target=_child, args=args, daemon=True)
     child.start()
     there.close()
     try:
@@ -108,7 +111,7 @@ def _in_child(params: dict[str, Any], ctx: JobContext, run: Run | None = None) -
                 raise Cancelled()
             if not here.poll(0.05):
                 if not child.is_alive() and not here.poll():
-                    raise RuntimeError(f"the assembly process ended ({child.exitcode})")
+                    raise RuntimeError(f"the job process ended ({child.exitcode})")
                 continue
             msg = here.recv()
             if msg[0] == "progress":
@@ -224,7 +227,15 @@ def _buildable(recipe: Any, ctx: JobContext) -> tuple[Any, bool]:
 
 
 def gait_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
-    """params: robot, mode, particles, iterations, seed, duration (see service)."""
+    """params: robot, mode, particles, iterations, seed, duration (see service). Runs in a
+    forked child (unless IN_PROCESS): an iteration of a big swarm takes tens of seconds, and a
+    cancel kills the child at once instead of waiting for the iteration's progress report."""
+    if IN_PROCESS:
+        return _gait(params, ctx)
+    return _in_child(params, ctx, _gait)
+
+
+def _gait(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
     return service.run_gait_optimisation(params, ctx.progress)
 
 

@@ -1,35 +1,57 @@
 """The studio's REST API (FastAPI, OpenAPI at /openapi.json, docs at /docs).
 
 Same operations as the UI: shapes and recipes (generate, validate, import, export), templates,
-the design library, assembly and gait jobs; rooms and their jobs (studio.web.room_api). Bad input answers 422 with a ``detail`` that names
-the problem; request bodies over ``max_body_bytes`` answer 413 before they are read whole.
+the design library, assembly and gait jobs; rooms and their jobs (studio.web.room_api). Bad
+input answers 422 with a ``detail`` that names the problem; every body passes
+studio.web.body_gate first (413 over ``max_body_bytes``, 408 when slow, 422 when not strict
+JSON), every request studio.web.guards.HostCheck. Recipe solves run in a solve pool's children
+(studio.core.solve_pool).
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Annotated, Any, Literal
 
+import anyio
+import anyio.to_thread
 from fastapi import APIRouter, FastAPI, HTTPException, Path, Query, Request
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
-from pydantic import BaseModel, ConfigDict, Field
-from starlette.types import ASGIApp, Message, Receive, Scope, Send
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from planner.geometry.metamodule import TYPE_NAMES
-from studio.core import service
+from studio.core import service, strict_json
+from studio.core.design_robot import write_structure
+from studio.core.editor import Cell
 from studio.core.job_kinds import WorldName, mujoco_world_available
 from studio.core.jobs import FAILED, Job, JobError, JobManager
 from studio.core.library import Library, LibraryError, NotFound
+from studio.core.solve_pool import Busy, SolvePool, TimedOut
+from studio.web.body_gate import BODY_TIMEOUT_S, BodyLimit
+from studio.web.guards import LOOPBACK_HOSTS, HostCheck, TokenCheck, without_paths
 from studio.web.room_api import room_routes
 
 MAX_BODY_BYTES = 2_000_000
 MAX_CELLS = 4000
+MAX_ERRORS = 20
+"""Most validation errors one 422 lists."""
 
 TypeName = Literal["PAR", "PER", "SRS", "SRZ"]
 assert set(TYPE_NAMES) == {"PAR", "PER", "SRS", "SRZ"}
-Coord = Annotated[int, Field(ge=-service.COORD_LIMIT, le=service.COORD_LIMIT)]
+Coord = Annotated[int, Field(strict=True, ge=-service.COORD_LIMIT, le=service.COORD_LIMIT)]
+"""A strict integer (docs/formats.md: not true, "2" or 1.0) within the files' limit."""
 CellT = Annotated[list[Coord], Field(min_length=3, max_length=3)]
 Cells = Annotated[list[CellT], Field(max_length=MAX_CELLS)]
-Name = Annotated[str, Field(min_length=1, max_length=120)]
+
+
+def _printable_name(v: str) -> str:
+    return strict_json.printable(v, "name")
+
+
+Name = Annotated[str, Field(min_length=1, max_length=120), AfterValidator(_printable_name)]
+"""Printable text only: no control characters, terminal escapes or right-to-left overrides."""
 
 
 class Strict(BaseModel):
@@ -82,44 +104,20 @@ class GaitIn(Strict):
     duration: Annotated[float, Field(ge=3.0, le=30.0)] = 6.0
 
 
-class BodyLimit:
-    """ASGI middleware: refuse request bodies larger than ``limit`` bytes with 413."""
-
-    def __init__(self, app: ASGIApp, limit: int) -> None:
-        self.app = app
-        self.limit = limit
-
-    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        if scope["type"] != "http":
-            await self.app(scope, receive, send)
-            return
-        for key, value in scope.get("headers", []):
-            if key == b"content-length" and value.isdigit() and int(value) > self.limit:
-                await JSONResponse(
-                    {"detail": f"request body larger than {self.limit} bytes"}, status_code=413
-                )(scope, receive, send)
-                return
-        seen = 0
-
-        async def limited() -> Message:
-            nonlocal seen
-            msg = await receive()
-            if msg["type"] == "http.request":
-                seen += len(msg.get("body", b""))
-                if seen > self.limit:
-                    raise _TooLarge()
-            return msg
-
-        try:
-            await self.app(scope, limited, send)
-        except _TooLarge:
-            await JSONResponse(
-                {"detail": f"request body larger than {self.limit} bytes"}, status_code=413
-            )(scope, receive, send)
-
-
-class _TooLarge(Exception):
-    pass
+def _errors(exc: RequestValidationError) -> list[dict[str, Any]]:
+    """Pydantic's errors without the input they quote (unbounded, and maybe not renderable):
+    type, location and message, each bounded."""
+    out = []
+    for e in list(exc.errors())[:MAX_ERRORS]:
+        loc = [v if isinstance(v, int) else strict_json.safe_text(str(v), 60) for v in e["loc"]]
+        out.append(
+            {
+                "type": strict_json.safe_text(str(e.get("type", "")), 60),
+                "loc": loc[:12],
+                "msg": strict_json.safe_text(str(e.get("msg", ""))),
+            }
+        )
+    return out
 
 
 def _bad(exc: Exception, status: int = 422) -> HTTPException:
@@ -131,6 +129,16 @@ def _cells(cells: list[list[int]]) -> list[tuple[int, int, int]]:
         return service.parse_cells(cells)
     except service.BadInput as exc:
         raise _bad(exc) from exc
+
+
+def _check_recipe(doc: dict[str, Any] | None) -> None:
+    """A design's recipe, when it has one, is a recipe file (checked before anything is saved)."""
+    if doc is None:
+        return
+    try:
+        service.recipe_from_json(doc)
+    except service.BadInput as exc:
+        raise HTTPException(422, f"recipe: {exc}") from exc
 
 
 def _jsonable(item: Any) -> Any:
@@ -146,8 +154,18 @@ def _jsonable(item: Any) -> Any:
     return item
 
 
-def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BODY_BYTES) -> FastAPI:
-    """The API over ``library`` and ``jobs``: one router per resource."""
+def create_app(
+    library: Library,
+    jobs: JobManager,
+    max_body_bytes: int = MAX_BODY_BYTES,
+    allowed_hosts: Iterable[str] = LOOPBACK_HOSTS,
+    body_timeout_s: float = BODY_TIMEOUT_S,
+    solve_pool: SolvePool | None = None,
+    token: str | None = None,
+) -> FastAPI:
+    """The API over ``library`` and ``jobs``: one router per resource; requests must name one
+    of ``allowed_hosts`` in their Host header (studio.web.guards.HostCheck) and, with a
+    ``token``, carry it (TokenCheck)."""
     app = FastAPI(
         title="Roombots Studio API",
         version="1",
@@ -163,14 +181,30 @@ def create_app(library: Library, jobs: JobManager, max_body_bytes: int = MAX_BOD
     async def _unavailable(_: Request, exc: service.Unavailable) -> JSONResponse:
         return JSONResponse({"detail": str(exc)}, status_code=503)
 
+    @app.exception_handler(RequestValidationError)
+    async def _invalid(_: Request, exc: RequestValidationError) -> JSONResponse:
+        return JSONResponse({"detail": _errors(exc)}, status_code=422)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(_: Request, exc: StarletteHTTPException) -> JSONResponse:
+        detail = exc.detail if isinstance(exc.detail, str) else str(exc.detail)
+        return JSONResponse(
+            {"detail": without_paths(strict_json.safe_text(detail, 2000))},
+            status_code=exc.status_code,
+            headers=exc.headers,
+        )
+
     app.include_router(_health_routes())
     app.include_router(_shape_routes())
-    app.include_router(_recipe_routes())
+    app.include_router(_recipe_routes(solve_pool or SolvePool()))
     app.include_router(_library_routes(library))
     app.include_router(_job_start_routes(jobs))
     app.include_router(room_routes(library, jobs))
     app.include_router(_job_routes(jobs))
-    app.add_middleware(BodyLimit, limit=max_body_bytes)
+    app.add_middleware(BodyLimit, limit=max_body_bytes, timeout_s=body_timeout_s)
+    if token:
+        app.add_middleware(TokenCheck, token=token)
+    app.add_middleware(HostCheck, allowed=tuple(allowed_hosts))
     return app
 
 
@@ -219,17 +253,35 @@ def _shape_routes() -> APIRouter:
     return router
 
 
-def _recipe_routes() -> APIRouter:
+def _solve(cells: list[Cell], type_name: str, time_limit_s: float, name: str) -> dict[str, Any]:
+    """A recipe solve's answer (run in a solve pool's child)."""
+    return service.generate_recipe(cells, type_name, time_limit_s=time_limit_s, name=name).as_json()
+
+
+def _recipe_routes(pool: SolvePool) -> APIRouter:
     router = APIRouter()
 
+    # threads of their own to wait for the pool in, so that waiting solves never take the
+    # threads that every other route runs in
+    waiting = anyio.CapacityLimiter(pool.workers + pool.queued + 1)
+
     @router.post("/api/recipes/generate")
-    def generate(body: GenerateIn) -> JSONResponse:
-        outcome = service.generate_recipe(
-            _cells(body.cells), body.type, time_limit_s=body.time_limit_s, name=body.name
-        )
-        if outcome.error and outcome.error.get("code") == "unavailable":
-            raise HTTPException(503, outcome.error["message"])
-        return JSONResponse(outcome.as_json(), status_code=200 if outcome.ok else 422)
+    async def generate(body: GenerateIn) -> JSONResponse:
+        """Solved in a child process of the solve pool (studio.core.solve_pool): 429 when it is
+        full, the time limit kept even under load."""
+        args = (_cells(body.cells), body.type, body.time_limit_s, body.name)
+        try:
+            out = await anyio.to_thread.run_sync(
+                pool.run, _solve, args, body.time_limit_s, limiter=waiting
+            )
+        except Busy as exc:
+            raise HTTPException(429, str(exc)) from exc
+        except TimedOut as exc:
+            raise HTTPException(422, str(exc)) from exc
+        error = out.get("error") or {}
+        if error.get("code") == "unavailable":
+            raise HTTPException(503, error["message"])
+        return JSONResponse(out, status_code=200 if out["ok"] else 422)
 
     @router.post("/api/recipes/validate")
     def validate_recipe(doc: dict[str, Any]) -> dict[str, Any]:
@@ -274,6 +326,7 @@ def _library_routes(library: Library) -> APIRouter:
 
     @router.post("/api/designs", status_code=201)
     def save_design(body: DesignIn) -> dict[str, Any]:
+        _check_recipe(body.recipe)
         try:
             d = library.save(
                 body.name,
@@ -304,6 +357,7 @@ def _library_routes(library: Library) -> APIRouter:
         for key in ("name", "cells", "gaits", "places"):
             if key in fields and fields[key] is None:
                 raise HTTPException(422, f"{key} cannot be null")
+        _check_recipe(fields.get("recipe"))
         try:
             return library.update(design_id, **fields).as_json()
         except NotFound as exc:
@@ -325,9 +379,9 @@ def _job_start_routes(jobs: JobManager) -> APIRouter:
     """Assembly and gait jobs, checked before they are queued."""
     router = APIRouter()
 
-    def _submit(kind: str, params: dict[str, Any]) -> dict[str, Any]:
+    def _submit(kind: str, params: dict[str, Any], prepare: Any = None) -> dict[str, Any]:
         try:
-            return jobs.submit(kind, params).status()
+            return without_paths(jobs.submit(kind, params, prepare=prepare).status())
         except JobError as exc:
             raise _bad(exc, 429 if "too many" in str(exc) else 422) from exc
 
@@ -352,16 +406,22 @@ def _job_start_routes(jobs: JobManager) -> APIRouter:
     def start_gait(body: GaitIn) -> dict[str, Any]:
         params = body.model_dump()
         recipe = params.pop("recipe")
-        if body.robot == "design":
-            if recipe is None:
-                raise HTTPException(422, "robot 'design' needs a 'recipe' (a recipe document)")
-            try:
-                params["robot"], _ = service.design_robot(recipe, str(recipe.get("name", "design")))
-            except (service.BadInput, ValueError) as exc:
-                raise _bad(exc) from exc
-        elif recipe is not None:
-            raise HTTPException(422, "'recipe' is only for robot 'design'")
-        return _submit("gait", params)
+        if body.robot != "design":
+            if recipe is not None:
+                raise HTTPException(422, "'recipe' is only for robot 'design'")
+            return _submit("gait", params)
+        if recipe is None:
+            raise HTTPException(422, "robot 'design' needs a 'recipe' (a recipe document)")
+        try:
+            ds = service.design_robot_structure(recipe, str(recipe.get("name", "design")))
+        except (service.BadInput, ValueError) as exc:
+            raise _bad(exc) from exc
+
+        def with_structure_file(p: dict[str, Any]) -> dict[str, Any]:
+            # written once the job has its place in the queue: a refused one writes nothing
+            return {**p, "robot": str(write_structure(ds))}
+
+        return _submit("gait", params, with_structure_file)
 
     return router
 
@@ -372,7 +432,7 @@ def _job_routes(jobs: JobManager) -> APIRouter:
 
     @router.get("/api/jobs")
     def list_jobs() -> list[dict[str, Any]]:
-        return [j.status() for j in jobs.list()]
+        return [without_paths(j.status()) for j in jobs.list()]
 
     def _job(job_id: str) -> Job:
         try:
@@ -382,7 +442,7 @@ def _job_routes(jobs: JobManager) -> APIRouter:
 
     @router.get("/api/jobs/{job_id}")
     def job_status(job_id: Annotated[str, Path(max_length=64)]) -> dict[str, Any]:
-        return _job(job_id).status()
+        return without_paths(_job(job_id).status())
 
     @router.get("/api/jobs/{job_id}/result")
     def job_result(job_id: Annotated[str, Path(max_length=64)]) -> dict[str, Any]:
@@ -391,7 +451,7 @@ def _job_routes(jobs: JobManager) -> APIRouter:
             raise HTTPException(409, f"job failed: {job.error}")
         if job.result is None:
             raise HTTPException(409, f"job is {job.state}: no result yet")
-        return job.result
+        return without_paths(job.result)
 
     @router.get("/api/jobs/{job_id}/stream")
     def job_stream(
@@ -413,6 +473,6 @@ def _job_routes(jobs: JobManager) -> APIRouter:
     @router.post("/api/jobs/{job_id}/cancel")
     def cancel_job(job_id: Annotated[str, Path(max_length=64)]) -> dict[str, Any]:
         _job(job_id)
-        return jobs.cancel(job_id).status()
+        return without_paths(jobs.cancel(job_id).status())
 
     return router
