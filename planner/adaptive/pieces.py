@@ -75,8 +75,17 @@ def home_pieces(recipes: Sequence[Recipe], starts: Sequence[MetamoduleState]) ->
 
 
 def room_plan(recipes: Sequence[Recipe], starts: Sequence[MetamoduleState]) -> Plan:
-    """The roles of a room's assembly: a home piece for each metamodule (spares none)."""
-    return Plan(roles=tuple(Role(home=h) for h in home_pieces(recipes, starts)))
+    """The roles of a room's assembly: a home piece for each metamodule (spares none), and its
+    place in the piece's queue, nearest the piece first."""
+    homes = home_pieces(recipes, starts)
+    queue = [0] * len(starts)
+    for g, r in enumerate(recipes):
+        middle = np.mean([c for s in r.seeds for c in s.cells], axis=0)
+        mine = [i for i, h in enumerate(homes) if h == g]
+        d = [float(np.linalg.norm(np.asarray(starts[i].cell, dtype=float) - middle)) for i in mine]
+        for place, k in enumerate(np.argsort(d, kind="stable").tolist()):
+            queue[mine[k]] = place
+    return Plan(roles=tuple(Role(home=h, queue=q) for h, q in zip(homes, queue, strict=True)))
 
 
 __all__ = ["home_pieces", "joined", "room_plan", "translated"]

@@ -106,6 +106,8 @@ class Controller:
         """Where it waits, off the structure, until a seed is ready for it (None: there)."""
         self.fold_clear: frozenset = frozenset()
         """The cells its fold into its taken seed sweeps (as its SeedTaken said)."""
+        self._went = False
+        """A room: it has left its place in storage's queue (it does not queue again)."""
 
     @property
     def idle(self) -> bool:
@@ -169,15 +171,30 @@ class Controller:
             cell_tuples(k.state.cells()),
             float("inf") if self.done or self._waiting_elsewhere() else self.strategy.status_key(),
             self.done,
+            None if self.hearing.plain or self.done else self.hearing.active_seed(),
         )
 
+    def _queued(self) -> bool:
+        """A room's metamodule still waiting in storage for its turn at its home piece:
+        fewer than ``queue - queue_ahead`` of the piece's seeds are taken."""
+        h = self.hearing
+        role = h.role
+        wait_for = role.queue - self.params.queue_ahead
+        if role.home is None or wait_for <= 0 or self._went:
+            return False
+        self._went = h.taken_in(role.home) >= wait_for
+        return not self._went
+
     def _waiting_elsewhere(self) -> bool:
-        """A room's or a reshape's metamodule whose seed is not ready yet: it claims no
-        priority (priority keys compare metamodules going for the same seed; one waiting for
-        another piece's or a later claimed seed stood in the way of the one going in)."""
+        """A room's or a reshape's metamodule whose seed is not ready yet, or still queued in
+        storage: it claims no priority (priority keys compare metamodules going for the same
+        seed; one waiting for another piece's or a later claimed seed stood in the way of the
+        one going in)."""
         h = self.hearing
         if h.plain:
             return False
+        if self._queued():
+            return True
         target = h.active_seed()
         return target is None or not h.seed_ready(target)
 
@@ -237,6 +254,9 @@ class Controller:
         first = rules.first_look()
         if first is not None:
             return first
+        if self._queued():
+            role = self.hearing.role
+            return Wait(p.standoff_wait_s, f"in storage, queued for piece {role.home}", wake=True)
         target = self.hearing.active_seed()
         if target is None:
             return self._out_of_the_way(now) or self._no_seed(now, out)

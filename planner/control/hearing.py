@@ -224,6 +224,11 @@ class Hearing:
         who = self.claims.get(order)
         return who is not None and who != self.id
 
+    def taken_in(self, group: int) -> int:
+        """Seeds of piece ``group`` taken or filled, as heard."""
+        groups = self._groups
+        return sum(1 for o in set(self.taken) | self.filled if groups and groups[o] == group)
+
     def heads(self) -> list[int]:
         """Each piece's lowest-order seed that nobody has taken nor is given to another."""
         out: dict[int, int] = {}

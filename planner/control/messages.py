@@ -32,6 +32,9 @@ class Status:
     strategy sends its priority key here instead (ours.priority.Priority.key: steps on the
     seed's approach map, or ControllerParams.off_map + cells, plus yield_cost per hand-over)."""
     done: bool = False
+    target: int | None = None
+    """A room or a reshape: the seed (order) it goes for, whose key ``seed_distance`` is
+    (keys of different seeds do not compare); None in a plain assembly (one active seed)."""
 
 
 @dataclass(frozen=True)

@@ -85,6 +85,10 @@ class ControllerParams:
     """A neighbour within range not heard for this long is presumed dead (s)."""
     seed_timeout_s: float = 45.0
     """A taken seed whose taker has not said so again for this long is free again (s)."""
+    queue_ahead: int = 8
+    """A room: a metamodule leaves storage for its home piece once all but this many of the
+    piece's metamodules before it in the plan's queue have taken a seed there (count; a crowd
+    of twenty round the shelf's floor seeds dead-locked)."""
 
 
 DEFAULT_PARAMS = ControllerParams()

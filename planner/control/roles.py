@@ -24,6 +24,9 @@ class Role:
     """The seed (order) it already fills at the start: it is furniture, and never moves."""
     home: int | None = None
     """A room: the piece (recipe group) whose seeds it takes first."""
+    queue: int = 0
+    """A room: its place in its home piece's queue (0: nearest the piece); it leaves storage
+    once ``queue - ControllerParams.queue_ahead`` of the piece's seeds are taken."""
     claim: int | None = None
     """A reshape: the new seed (order) the plan gives it; nobody else takes it while it lives."""
     leave: tuple[MetamoduleState, ...] = ()

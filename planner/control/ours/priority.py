@@ -51,10 +51,17 @@ class Priority:
         return base + self.k.params.yield_cost * self.yields
 
     def rank(self, neighbours: list[Status]) -> int:
-        """Place among the metamodules heard, by priority key (then id); 0: priority."""
+        """Place among the metamodules heard going for the same seed, by priority key (then
+        id); 0: priority. (In a room two pieces' seeds are active at once: one going for the
+        table's stood off for ever behind the shelf's crowd, in its way.)"""
         mine = self.key()
+        target = None if self.k.hearing.plain else self.k.hearing.active_seed()
         return sum(
-            1 for n in neighbours if not n.done and (n.seed_distance, n.sender) < (mine, self.k.id)
+            1
+            for n in neighbours
+            if not n.done
+            and (n.target is None or n.target == target)
+            and (n.seed_distance, n.sender) < (mine, self.k.id)
         )
 
     def track_lead(self, leading: bool, now: float) -> None:

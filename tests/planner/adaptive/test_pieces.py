@@ -54,3 +54,50 @@ def test_an_approach_map_moves_with_its_seed(cube):
     # and what a search of its own at the new place finds (no cache, no move)
     steps, _ = search_approach_states("SRZ", m.cells, m.foot_face, tuple(moved.seeds[0].cells))
     assert steps == there.steps
+
+
+def test_each_pieces_queue_puts_the_nearest_first(cube):
+    import numpy as np
+
+    from planner.adaptive import room_plan
+
+    far = translated(cube, (12, 0, 0))
+    starts = default_starts(joined([cube, far]), 8)
+    plan = room_plan([cube, far], starts)
+    for g, piece in enumerate((cube, far)):
+        mine = [i for i, r in enumerate(plan.roles) if r.home == g]
+        assert sorted(plan.roles[i].queue for i in mine) == list(range(len(piece.seeds)))
+        middle = np.mean([c for s in piece.seeds for c in s.cells], axis=0)
+        by_queue = sorted(mine, key=lambda i: plan.roles[i].queue)
+        d = [np.linalg.norm(np.asarray(starts[i].cell) - middle) for i in by_queue]
+        assert d == sorted(d)
+
+
+def test_a_queued_metamodule_waits_in_storage_until_its_turn(cube):
+    """Only queue_ahead metamodules of a piece leave storage at once; the next goes when one
+    of them has taken a seed there (heard as any seed news is)."""
+    import dataclasses
+
+    import numpy as np
+
+    from planner.control import Controller
+    from planner.control.messages import SeedTaken, Wait
+    from planner.control.params import DEFAULT_PARAMS
+    from planner.control.roles import Plan, Role
+    from planner.worlds.assemble import world_grid
+
+    room = joined([cube, translated(cube, (12, 0, 0))])
+    starts = default_starts(room, 8)
+    grid = world_grid(room, starts)
+    params = dataclasses.replace(DEFAULT_PARAMS, queue_ahead=2)
+    plan = Plan(roles=(Role(home=0, queue=4),) + (Role(home=0),) * 7)
+    ctl = Controller(0, starts[0], room, "reserve", grid, np.random.default_rng(0), params, plan)
+    ctl.decide(0.0)  # the first look only listens
+    first = ctl.decide(2.0).decision
+    assert isinstance(first, Wait) and "queued" in first.reason
+    assert ctl.status(2.0).seed_distance == float("inf")  # it claims no priority meanwhile
+    ctl.receive(SeedTaken(5, 2.5, 0), 2.5)
+    ctl.receive(SeedTaken(6, 2.6, 4), 2.6)  # the other piece's seed: not its turn yet
+    assert "queued" in ctl.decide(3.0).decision.reason
+    ctl.receive(SeedTaken(6, 3.5, 1), 3.5)
+    assert "queued" not in ctl.decide(4.0).decision.reason
