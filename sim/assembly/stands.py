@@ -91,27 +91,28 @@ def furniture_welds(states: list[MetamoduleState]) -> list[tuple[int, int, int |
     return out
 
 
-def furniture_stands(
-    states: list[MetamoduleState],
-    physics: AssemblyPhysics | None = None,
-    duration_s: float = 5.0,
-    tol_mm: float = 3.0,
-    sag_tol_mm: float = 10.0,
-    settle_s: float = 0.5,
-) -> StandsResult:
-    """Simulate the finished furniture ``states`` with all its welds on and report whether it
-    stands: after ``settle_s`` (the servos and welds take up the load, a swing of a few mm) no
-    part moves more than ``tol_mm`` over ``duration_s``, and none sags more than ``sag_tol_mm``
-    from its lattice pose."""
+@dataclass
+class FurnitureModel:
+    """The finished furniture as a spec to add to (loads), then compiled and posed."""
+
+    spec: mujoco.MjSpec
+    states: list[MetamoduleState]
+    welds: list[tuple[int, int, int | None, int]]
+    """``furniture_welds`` of ``states``, in the order of the spec's equalities."""
+    names: tuple[str, ...]
+    """Each weld's name, e.g. "mm0.foot-floor"."""
+
+
+def furniture_spec(states: list[MetamoduleState], physics: AssemblyPhysics) -> FurnitureModel:
+    """The spec of the furniture ``states``: its metamodules and one weld per end face that rests
+    on the floor (to the world) or on another metamodule's socket (to the part that owns it)."""
     if not states:
         raise ValueError("furniture_stands: no metamodules given")
-    physics = AssemblyPhysics() if physics is None else physics
     params = physics.model_params()
     spec = new_spec(params)
     type_name = states[0].type_name
     for i in range(len(states)):
         add_metamodule(spec, mm_name(i), type_name, params)
-    poses = [state_body_poses(s) for s in states]
     welds = furniture_welds(states)
     names = []
     for i, part, j, jpart in welds:
@@ -125,18 +126,24 @@ def furniture_stands(
         eq.solimp = list(physics.weld_solimp)
         end = "foot" if part == 0 else "head"
         names.append(f"{mm_name(i)}.{end}-" + ("floor" if j is None else eq.name2))
-    model = spec.compile()
-    data = mujoco.MjData(model)
-    bodies = []
-    for k, (i, part, j, jpart) in enumerate(welds):
+    return FurnitureModel(spec, list(states), welds, tuple(names))
+
+
+def pose_furniture(
+    fm: FurnitureModel, model: mujoco.MjModel, data: mujoco.MjData
+) -> tuple[np.ndarray, np.ndarray]:
+    """Put the compiled furniture in its lattice pose, servos on it, welds at their poses.
+    Returns the body ids of every part (8 per metamodule, PART_NAMES order) and their poses (m)."""
+    poses = [state_body_poses(s) for s in fm.states]
+    for k, (i, part, j, jpart) in enumerate(fm.welds):
         pos, rot = poses[i]
         if j is None:
             model.eq_data[k, :11] = weld_data(pos[part], rot[part])
         else:
             pj, rj = poses[j]
             model.eq_data[k, :11] = weld_data(pos[part], rot[part], pj[jpart], rj[jpart])
-    want = []
-    for i, s in enumerate(states):
+    bodies, want = [], []
+    for i, s in enumerate(fm.states):
         pos, rot = poses[i]
         a = model.jnt_qposadr[model.joint(f"{mm_name(i)}.free").id]
         data.qpos[a : a + 3] = pos[0]
@@ -147,8 +154,26 @@ def furniture_stands(
             data.ctrl[model.actuator(jn).id] = theta[k]
         bodies.extend(model.body(f"{mm_name(i)}.{p}").id for p in PART_NAMES)
         want.append(pos)
-    want = np.concatenate(want)
-    bodies = np.array(bodies)
+    return np.array(bodies), np.concatenate(want)
+
+
+def furniture_stands(
+    states: list[MetamoduleState],
+    physics: AssemblyPhysics | None = None,
+    duration_s: float = 5.0,
+    tol_mm: float = 3.0,
+    sag_tol_mm: float = 10.0,
+    settle_s: float = 0.5,
+) -> StandsResult:
+    """Simulate the finished furniture ``states`` with all its welds on and report whether it
+    stands: after ``settle_s`` (the servos and welds take up the load, a swing of a few mm) no
+    part moves more than ``tol_mm`` over ``duration_s``, and none sags more than ``sag_tol_mm``
+    from its lattice pose."""
+    physics = AssemblyPhysics() if physics is None else physics
+    fm = furniture_spec(states, physics)
+    model = fm.spec.compile()
+    data = mujoco.MjData(model)
+    bodies, want = pose_furniture(fm, model, data)
     mujoco.mj_forward(model, data)
     for _ in range(int(round(settle_s / model.opt.timestep))):
         mujoco.mj_step(model, data)
@@ -161,12 +186,15 @@ def furniture_stands(
         worst = max(worst, float(np.linalg.norm(data.xpos[bodies] - settled, axis=1).max()))
     worst_mm, sag_mm = 1e3 * worst, 1e3 * sag
     ok = worst_mm <= tol_mm and sag_mm <= sag_tol_mm
-    return StandsResult(ok, worst_mm, sag_mm, tuple(names), duration_s)
+    return StandsResult(ok, worst_mm, sag_mm, fm.names, duration_s)
 
 
 __all__ = [
+    "FurnitureModel",
     "StandsResult",
     "furniture_stands",
+    "furniture_spec",
     "furniture_welds",
+    "pose_furniture",
     "recipe_states",
 ]
