@@ -20,6 +20,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "studio.commands.reshape",
     "studio.commands.table1",
     "studio.commands.recipe",
+    "studio.commands.loadtest",
     "studio.commands.gait",
     "studio.commands.replay",
     "studio.commands.fig10",

@@ -1,0 +1,103 @@
+"""`roombots loadtest`: will the finished furniture of a recipe hold its load? (docs/loadtest.md)
+
+    roombots loadtest RECIPE.json [--load person|table|shelf] [--json]
+
+Prints the verdict (holds / overloaded / tips), max_torque_ratio, max_connector_ratio,
+max_deflection_mm, tipped and the overloaded joints and connectors with their cells, worst
+first. A bad recipe file, or a load the shape has no place for (a shelf load on a stool), exits
+with status 2 and one line saying what is wrong.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from planner.io.formats import FormatError, load_recipe_file
+from sim.assembly.loads import BUILTIN_LOADS, builtin_load
+from sim.assembly.loadtest import LoadResult, PartLoad, Ratings, load_test
+from sim.assembly.stands import recipe_states
+from studio.cli import UsageError
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "loadtest",
+        help="load test of the finished furniture of a recipe (MuJoCo)",
+        description="Will it hold? The recipe's finished piece in MuJoCo under a load case.",
+    )
+    p.add_argument("recipe", help="recipe file (roombots-recipe JSON)")
+    p.add_argument("--load", choices=BUILTIN_LOADS, default="person", help="load case")
+    p.add_argument(
+        "--holding-factor",
+        type=float,
+        default=1.0,
+        help="servo holding torque / rated torque (default 1)",
+    )
+    p.add_argument(
+        "--latched-floor",
+        action="store_true",
+        help="the feet are latched to floor connectors: the piece cannot tip",
+    )
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.set_defaults(func=run)
+
+
+def _part(p: PartLoad) -> dict[str, Any]:
+    return {
+        "kind": p.kind,
+        "name": p.name,
+        "what": p.what,
+        "ratio": round(p.ratio, 3),
+        "value": round(p.value, 3),
+        "rated": p.rated,
+        "cells": [list(c) for c in p.cells],
+    }
+
+
+def result_json(res: LoadResult) -> dict[str, Any]:
+    """The result as the JSON ``--json`` prints."""
+    return {
+        "load": res.load,
+        "verdict": res.verdict,
+        "max_torque_ratio": round(res.max_torque_ratio, 3),
+        "max_connector_ratio": round(res.max_connector_ratio, 3),
+        "max_deflection_mm": round(res.max_deflection_mm, 2),
+        "tipped": res.tipped,
+        "overloaded": [_part(p) for p in res.overloaded],
+        "wall_s": round(res.wall_s, 2),
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    if not args.holding_factor > 0 or args.holding_factor == float("inf"):
+        raise UsageError(f"--holding-factor must be a positive number, not {args.holding_factor}")
+    try:
+        recipe = load_recipe_file(args.recipe)
+    except FormatError as exc:
+        raise UsageError(f"{args.recipe}: {exc}") from None
+    try:
+        case = builtin_load(args.load, recipe.cells)
+        res = load_test(
+            recipe_states(recipe),
+            case,
+            ratings=Ratings(holding_factor=args.holding_factor),
+            floor_latched=args.latched_floor,
+        )
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    out = result_json(res)
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    for key in ("load", "verdict", "max_torque_ratio", "max_connector_ratio"):
+        print(f"{key}: {out[key]}")
+    print(f"max_deflection_mm: {out['max_deflection_mm']}")
+    print(f"tipped: {'yes' if res.tipped else 'no'}")
+    if res.overloaded:
+        print(f"overloaded ({len(res.overloaded)}):")
+    for p in res.overloaded:
+        cells = " ".join(str(tuple(c)) for c in p.cells)
+        print(f"  {p.kind} {p.name}: {p.what} x{p.ratio:.2f} of {p.rated:g} at {cells}")
+    return 0
