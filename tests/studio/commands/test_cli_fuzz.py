@@ -1,5 +1,5 @@
 """The command line's file inputs fuzzed: a gait file for `replay`, a shape and a recipe file for
-`recipe`, a recipe and a start file for `assemble`, each a real one with one value poisoned
+`recipe`, a recipe and a start file for `assemble`, a recipe for `loadtest`, each a real one with one value poisoned
 (tests/api_fuzz.py: NaN, surrogates, deep nesting, huge arrays, wrong types, keys added or
 removed). Every run ends with exit 0 or 2, never an exception, the refusals in one line, and
 within its time bound."""
@@ -47,6 +47,7 @@ def inputs(tmp_path_factory):
         "recipe": (["recipe", "FILE", "--type", "SRZ", "--time-limit", "5"], shape),
         "check": (["recipe", "--check", "FILE"], json.loads(recipe.read_text())),
         "assemble": (["assemble", str(recipe), "--start", "FILE"], start),
+        "loadtest": (["loadtest", "FILE", "--load", "table"], json.loads(recipe.read_text())),
     }
 
 
