@@ -210,3 +210,18 @@ def test_cli_loadtest_bad_input_exits_2(tmp_path, capsys):
 
 def _recipe_of_column():
     return solve_recipe([(0, 0, z) for z in range(4)], "SRZ", time_limit_s=10.0)
+
+
+def test_arm_rests_alone_are_no_backrest_and_a_back_is_found_on_any_side():
+    seat = [(x, y, 1) for x in range(1, 5) for y in range(3)] + [
+        (x, y, 0) for x in range(1, 5) for y in range(3)
+    ]
+    arms = [(x, y, z) for x in (0, 5) for y in range(3) for z in range(3)]
+    cells = seat + arms
+    found = seat_cells(cells)
+    assert {c[2] for c in found} == {1} and len(found) == 12
+    assert backrest_cells(cells, found) == ([], None)
+    back = [(x, -1, z) for x in range(0, 6) for z in range(4)]
+    b, direction = backrest_cells(cells + back, seat_cells(cells + back))
+    assert direction == (0, -1, 0)
+    assert b and all(c[1] == -1 and c[2] >= 2 and 1 <= c[0] <= 4 for c in b)
