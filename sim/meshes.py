@@ -34,14 +34,20 @@ COLOURS = {
 }
 
 
+def cell_body(ball: float = 0.5, gap: float = 0.04, segments: int = 48) -> m3d.Manifold:
+    """One cube of a module, whole: a ball of radius ``ball`` cut flat by the cube shrunk by
+    ``gap`` on every side, centred at the origin, in cell units."""
+    side = 1.0 - 2 * gap
+    return m3d.Manifold.cube([side] * 3, center=True) ^ m3d.Manifold.sphere(ball, segments)
+
+
 def hemisphere(
     part: str, ball: float = 0.5, gap: float = 0.04, segments: int = 48
 ) -> trimesh.Trimesh:
     """The display mesh of module part ``part`` (one of MODULE_PARTS), in metres."""
     if part not in MODULE_PARTS:
         raise ValueError(f"unknown part {part!r}; valid: {', '.join(MODULE_PARTS)}")
-    side = 1.0 - 2 * gap
-    body = m3d.Manifold.cube([side] * 3, center=True) ^ m3d.Manifold.sphere(ball, segments)
+    body = cell_body(ball, gap, segments)
     n = OUTER_DIAGONAL[part[0]] / np.sqrt(3)
     if part.endswith("inner"):
         n = -n

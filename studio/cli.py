@@ -23,6 +23,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "studio.commands.gait",
     "studio.commands.replay",
     "studio.commands.fig10",
+    "studio.commands.export",
 )
 """Modules that register sub-commands, in the order they appear in --help."""
 

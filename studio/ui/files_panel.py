@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import json
+import threading
 from collections.abc import Callable
 
 import viser
 
-from studio.core import service
+from studio.core import exports, service
 from studio.core.editor import EditError
 from studio.core.session import DesignSession
 from studio.ui.upload_toasts import UploadToasts
@@ -26,6 +27,9 @@ class FilesPanel:
         gui.add_markdown("Shapes and recipes as JSON files (docs/formats.md).")
         self.down_shape = gui.add_button("Download shape")
         self.down_recipe = gui.add_button("Download recipe")
+        gui.add_markdown("The recipe as a watertight mesh, or its build plan (docs/studio.md).")
+        self.exports = {kind: gui.add_button(label) for kind, label in exports.DOWNLOADS.items()}
+        self._exporting = threading.Lock()
         self.up_shape = gui.add_upload_button("Upload shape", mime_type="application/json")
         self.up_recipe = gui.add_upload_button("Upload recipe", mime_type="application/json")
         self.message = gui.add_markdown("")
@@ -33,6 +37,8 @@ class FilesPanel:
         self.down_recipe.on_click(lambda ev: self._download_recipe(ev.client))
         self.up_shape.on_upload(lambda ev: self._on_upload(ev, self.upload_shape, "Shape"))
         self.up_recipe.on_upload(lambda ev: self._on_upload(ev, self.upload_recipe, "Recipe"))
+        for kind, button in self.exports.items():
+            button.on_click(lambda ev, kind=kind: self._start_export(kind, ev.client))
 
     def say(self, text: str) -> None:
         self.message.content = text
@@ -70,6 +76,34 @@ class FilesPanel:
                 json.dumps(doc, indent=1).encode(),
                 save_immediately=True,
             )
+
+    def _start_export(self, kind: str, client: viser.ClientHandle | None) -> None:
+        doc = self.session.recipe_document()
+        if doc is None:
+            self.say("No recipe to export: the design has no valid recipe yet.")
+            return
+        if not self._exporting.acquire(blocking=False):
+            self.say("An export is being made; wait for its download.")
+            return
+        for button in self.exports.values():
+            button.disabled = True
+        self.say(f"Making {exports.DOWNLOADS[kind].removeprefix('Download ')} ...")
+        threading.Thread(target=self._export, args=(kind, doc, client), daemon=True).start()
+
+    def _export(self, kind: str, doc: dict, client: viser.ClientHandle | None) -> None:
+        """Runs off the callback thread: a plan runs an assembly (seconds)."""
+        try:
+            name, data = exports.download(doc, kind)
+        except Exception as exc:  # a recipe whose plan cannot be made: said, not raised
+            self.say(f"**Export failed:** {exc}")
+        else:
+            self.say(f"Exported **{name}** ({len(data) // 1024 + 1} kB).")
+            if client is not None:
+                client.send_file_download(name, data, save_immediately=True)
+        finally:
+            for button in self.exports.values():
+                button.disabled = False
+            self._exporting.release()
 
     def upload_shape(self, content: bytes) -> bool:
         """Replace the design by an uploaded shape file; refuse (and change nothing) when bad."""

@@ -14,6 +14,7 @@ import trimesh
 import viser
 
 from studio.core.editor import Bounds, Cell
+from studio.core.palette import seed_colour
 from studio.core.service import RecipeOutcome, seed_view
 from studio.ui.view_geometry import CameraPose, design_view, floor_sockets, lattice_lines
 
@@ -21,28 +22,6 @@ VOXEL_COLOUR = (170, 178, 190)
 PROBLEM_COLOUR = (235, 40, 40)
 ANCHOR_COLOUR = (255, 170, 0)
 FLOOR_COLOUR = (205, 210, 215)
-
-SEED_PALETTE: tuple[tuple[int, int, int], ...] = (
-    (31, 119, 180),
-    (255, 127, 14),
-    (44, 160, 44),
-    (214, 39, 40),
-    (148, 103, 189),
-    (140, 86, 75),
-    (227, 119, 194),
-    (255, 187, 120),
-    (188, 189, 34),
-    (23, 190, 207),
-    (57, 59, 121),
-    (99, 121, 57),
-    (140, 109, 49),
-    (132, 60, 57),
-    (123, 65, 115),
-)
-
-
-def seed_colour(order: int) -> tuple[int, int, int]:
-    return SEED_PALETTE[order % len(SEED_PALETTE)]
 
 
 _BOX = trimesh.creation.box(extents=(1.0, 1.0, 1.0))

@@ -396,3 +396,36 @@ def test_the_tab_bar_is_one_row(ui, page):
     )
     assert inside, "the last tab is cut off"
     _shot(page, "tab-bar")
+
+
+def test_the_files_tab_downloads_the_mesh_and_the_build_plan(ui, page):
+    import io
+
+    import jsonschema
+    import numpy as np
+    import trimesh
+
+    from planner.io.plan_format import replay_plan
+    from planner.io.templates import load_template
+    from studio.core.palette import seed_colour
+
+    _load(ui, page, "cube16", load_template("cube16")[1])
+    recipe = ui.session.recipe_document()
+    assert recipe is not None
+    page.get_by_role("tab", name="Files").click()
+    with page.expect_download(timeout=30_000) as got:
+        page.get_by_role("button", name="Download mesh (GLB)").click()
+    assert got.value.suggested_filename == "cube16.glb"
+    scene = trimesh.load_scene(io.BytesIO(Path(got.value.path()).read_bytes()), file_type="glb")
+    (geo,) = scene.geometry.values()
+    colours = {tuple(int(v) for v in c[:3]) for c in np.asarray(geo.visual.vertex_colors)}
+    assert {seed_colour(s["order"]) for s in recipe["seeds"]} <= colours
+    assert trimesh.Trimesh(geo.vertices, geo.faces).is_watertight
+    page.get_by_text("Exported cube16.glb").first.wait_for(timeout=10_000)
+    with page.expect_download(timeout=60_000) as got:
+        page.get_by_role("button", name="Download build plan (JSON)").click()
+    plan = json.loads(Path(got.value.path()).read_text())
+    schema = Path(__file__).resolve().parents[3] / "planner" / "io" / "schemas"
+    jsonschema.validate(plan, json.loads((schema / "plan.schema.json").read_text()))
+    assert replay_plan(plan) == sorted(c for s in recipe["seeds"] for c in s["cells"])
+    _shot(page, "files-export")
