@@ -5,6 +5,11 @@
     roombots recipe --template sofa --type SRZ --for-assembly -o sofa.json
     roombots recipe --check RECIPE.json [--shape SHAPE.json]
     roombots recipe --list-templates
+    roombots recipe SHAPE.json --suggest [--json]
+
+--suggest: for a shape no type can build, the fewest cells to add or remove (at most
+--max-edits, default 6) after which a type can (planner.recipes.suggest), within --time-limit
+(default 10 s); exits 2 when none was found.
 
 --for-assembly also checks that every seed can be reached from the floor in the recipe's order (its
 approach map, planner.recipes.for_assembly) and changes the cut where one cannot: seconds to minutes
@@ -62,6 +67,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="with --check: the recipe must cover exactly this shape",
     )
     p.add_argument("--list-templates", action="store_true", help="list the templates")
+    p.add_argument(
+        "--suggest",
+        action="store_true",
+        help="the fewest cells to add or remove after which a type builds the shape",
+    )
+    p.add_argument("--max-edits", type=int, default=6, help="with --suggest: at most this many")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     p.set_defaults(func=run)
 
@@ -110,6 +121,8 @@ def run(args: argparse.Namespace) -> int:
         return _check(args)
     if bool(args.shape) == bool(args.template):
         return _fail(args, "usage", "give a shape file or --template NAME (one of them)", {})
+    if args.suggest:
+        return _suggest(args)
     if not args.type:
         return _fail(args, "usage", f"--type is required ({', '.join(TYPE_NAMES)})", {})
     try:
@@ -158,4 +171,49 @@ def _check(args: argparse.Namespace) -> int:
             f"{args.check}: valid {recipe.type_name} recipe, {len(recipe.seeds)} seeds, "
             "buildable in order"
         )
+    return 0
+
+
+def _suggest(args: argparse.Namespace) -> int:
+    from planner.recipes.suggest import suggest_fix
+
+    if not 1 <= args.max_edits <= 32:
+        return _fail(args, "usage", f"--max-edits must be 1..32, got {args.max_edits}", {})
+    limit = 10.0 if args.time_limit is None else args.time_limit
+    if not 0 < limit <= 3600:
+        return _fail(args, "usage", f"--time-limit must be in (0, 3600] s, got {limit:g}", {})
+    try:
+        name, cells = load_template(args.template) if args.template else load_shape_file(args.shape)
+    except FormatError as exc:
+        return _fail_format(args, exc)
+    try:
+        found = suggest_fix(cells, limit, args.max_edits, name=name)
+    except RecipeError as exc:
+        return _fail(args, exc.code, exc.message, exc.as_json())
+    if found is None:
+        return _fail(
+            args,
+            "no-suggestion",
+            f"no edit of at most {args.max_edits} cells found in {limit:g} s that a type can "
+            "build (allow more time or edits)",
+            {},
+        )
+    if args.json:
+        print(
+            json.dumps(
+                {"ok": True, "name": name, **found.as_json(), "seeds": len(found.recipe.seeds)}
+            )
+        )
+        return 0
+    if found.size == 0:
+        print(f"{name}: {found.type_name} builds it as it is ({len(found.recipe.seeds)} seeds)")
+        return 0
+    parts = []
+    if found.add:
+        parts.append(f"add {len(found.add)}: " + ", ".join(str(list(c)) for c in found.add))
+    if found.remove:
+        parts.append(
+            f"remove {len(found.remove)}: " + ", ".join(str(list(c)) for c in found.remove)
+        )
+    print(f"{name}: {found.type_name} builds it after {'; '.join(parts)}")
     return 0
