@@ -260,7 +260,11 @@ class Controller:
         target = self.hearing.active_seed()
         if target is None:
             return self._out_of_the_way(now) or self._no_seed(now, out)
-        clear = self.hearing.clear_cells() | rules.asked_to_clear(target, now)
+        # waiting for a seed not ready yet (a room's, a reshape's claim) it has no way in of
+        # its own to keep: it makes way for anyone's (a claimant of an earlier seed asked
+        # those waiting for later ones, and they heard only requests for their own seed)
+        idle = not self.hearing.plain and not self.hearing.seed_ready(target)
+        clear = self.hearing.clear_cells() | rules.asked_to_clear(None if idle else target, now)
         if k.own_cells() & clear:
             return evacuate(k, clear, target, rules.looks_ahead_evacuating, rules.confirms)
         if not self.hearing.seed_ready(target):
