@@ -77,3 +77,28 @@ def test_a_metamodule_with_no_seed_left_steps_out_of_a_takers_fold(cube_recipe):
 
     assert isinstance(idle(frozenset()), Wait)
     assert isinstance(idle(frozenset(cell_tuples(starts[0].cells()))), Move)
+
+
+def test_one_waiting_for_a_seed_not_ready_makes_way_for_anyones_way_in(cube_recipe):
+    """A reshape's claimant of a later seed, waiting for it to be ready, steps out of the way
+    in that the claimant of an earlier seed asks for (it used to honour requests for its own
+    seed only, and the run dead-locked)."""
+    from planner.control.cells import cell_tuples
+    from planner.control.messages import MakeWay, Move, Wait
+    from planner.control.roles import Plan, Role
+
+    starts = default_starts(cube_recipe, 2)
+    grid = world_grid(cube_recipe, starts)
+    plan = Plan(roles=(Role(claim=3), Role(claim=0)))
+
+    def waiting(asked: frozenset) -> Move | Wait:
+        ctl = Controller(
+            0, starts[0], cube_recipe, OUR_STRATEGY, grid, np.random.default_rng(0), plan=plan
+        )
+        ctl.decide(0.0)  # the first look only listens
+        ctl.receive(MakeWay(1, 0.5, 0, asked, 60.0, 3.0), 0.5)
+        return ctl.decide(2.0).decision
+
+    calm = waiting(frozenset())
+    assert isinstance(calm, Wait) and "not active" in calm.reason
+    assert isinstance(waiting(frozenset(cell_tuples(starts[0].cells()))), Move)
