@@ -56,6 +56,12 @@ class Layout:
     def decode(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(R (P, J) rad, X (P, J) rad, psi (P, E) rad) of unit vectors u (P, D)."""
         u = np.atleast_2d(np.asarray(u, dtype=np.float64))
+        bad = np.argwhere(~np.isfinite(u))
+        if len(bad):
+            # a NaN here (or an inf angle, whose wrap is NaN) becomes a NaN servo target that
+            # MuJoCo zeroes with an "unstable" warning at every start the gait is run from
+            g, k = (int(v) for v in bad[0])
+            raise ValueError(f"u: gait parameters must be finite, got {u[g, k]} at [{g}, {k}]")
         j = self.n_joints
         amp = np.clip(u[:, :j], 0.0, 1.0) * R_MAX
         off = (np.mod(u[:, j : 2 * j], 1.0) - 0.5) * 2 * np.pi

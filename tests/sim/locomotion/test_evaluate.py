@@ -90,7 +90,7 @@ def test_collisions_score_zero():
 
 
 def test_a_diverging_episode_is_detected_scored_zero_and_counted(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)  # MuJoCo logs the warning to MUJOCO_LOG.TXT in the cwd
+    monkeypatch.chdir(tmp_path)  # MuJoCo's default handler would log the warning here
     # a far too stiff servo at a far too long step blows up; MuJoCo resets it silently in rollout
     params = PhysicsParams(timestep=0.03, kp=3000.0, armature=0.0, kv=0.0, noload_factor=1e6)
     with Evaluator(get_robot("PER"), params, EpisodeSpec(duration=3.0, settle=1.0)) as ev:
@@ -99,6 +99,7 @@ def test_a_diverging_episode_is_detected_scored_zero_and_counted(tmp_path, monke
         res = ev.evaluate(np.zeros((4, 6), int), u)
         assert res.diverged.all() and (res.fitness == 0).all()
         assert ev.diverged_total == 4
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
 
 
 def test_fitness_is_net_horizontal_speed_after_settling():
