@@ -8,6 +8,9 @@ import threading
 
 from studio.core.library import default_db_path
 
+FIRST_LOOK = "chair"
+"""The template a newcomer finds designed, with its recipe, when the studio opens."""
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("studio", help="start the browser design studio and its REST API")
@@ -34,6 +37,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--no-environment",
         action="store_true",
         help="no HDRI lighting (faster in software-rendered browsers)",
+    )
+    p.add_argument(
+        "--empty",
+        action="store_true",
+        help=f"open with an empty design (default: the {FIRST_LOOK} template, designed)",
     )
     p.set_defaults(func=run)
 
@@ -62,6 +70,7 @@ def run(args: argparse.Namespace) -> int:
             environment=not args.no_environment,
             allow_hosts=args.allow_host,
             token=token,
+            first_look=None if args.empty else FIRST_LOOK,
         )
     except OSError as exc:
         raise UsageError(str(exc)) from exc

@@ -26,10 +26,17 @@ from studio.ui.room_panel import RoomPanel
 from studio.ui.room_view import GatedScene
 from studio.ui.upload_toasts import UploadToasts
 
+FIRST_LOOK_HINT = (
+    "*New here?* Open the **Assemble** tab and press **Assemble** to watch this design build "
+    "itself; in **Design**, click a face to add a cell."
+)
+"""The one line above the tabs when the studio opens with a template designed."""
+
 
 class StudioUI:
     """The viser server with the design editor, live recipe, assembly, room, gait, files and
-    library panels around one ``DesignSession``."""
+    library panels around one ``DesignSession``; ``first_look``: a template designed at the start,
+    with a one-line hint of what to click (None: an empty floor)."""
 
     def __init__(
         self,
@@ -41,6 +48,7 @@ class StudioUI:
         environment: bool = True,
         recipe_time_limit_s: float = 5.0,
         verbose: bool = False,
+        first_look: str | None = None,
     ) -> None:
         self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
         _configure(self.server, environment)
@@ -51,19 +59,23 @@ class StudioUI:
         self.scene = GatedScene(self.server, self.session.bounds, shadows=environment)
         self.scene.point_cameras(self.scene.design_view)
         _preload()
-        self._build_panels()
+        self._build_panels(first_look is not None)
         session = self.session
         session.on_change(self.status.refresh)
         session.on_change(self._draw_design)
         session.on_change(self.recipe_panel.refresh)
         session.on_change(self.assembly_panel.on_design_change)
         session.refresh()
+        if first_look is not None:
+            # a newcomer finds a piece of furniture designed and its recipe solving, not a bare floor
+            self.design_panel.load_template(first_look)
         threading.Thread(target=warm_up, args=(session.type_name,), daemon=True).start()
 
-    def _build_panels(self) -> None:
+    def _build_panels(self, hint: bool) -> None:
         server, session, scene, jobs = self.server, self.session, self.scene, self.jobs
         gui = server.gui
         toasts = UploadToasts(server)
+        self.hint = gui.add_markdown(FIRST_LOOK_HINT) if hint else None
         self.status = StatusLine(gui, session)
         tabs = gui.add_tab_group()
         with tabs.add_tab("Design"):

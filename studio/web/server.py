@@ -96,6 +96,7 @@ def start_studio(
     max_jobs: int = 2,
     allow_hosts: Iterable[str] = (),
     token: str | None = None,
+    first_look: str | None = None,
 ) -> Studio:
     library = Library(db)
     jobs = register_default_kinds(JobManager(max_running=max_jobs))
@@ -104,5 +105,12 @@ def start_studio(
     if not headless:
         from studio.ui.app import StudioUI
 
-        ui = StudioUI(host=host, port=port, library=library, jobs=jobs, environment=environment)
+        ui = StudioUI(
+            host=host,
+            port=port,
+            library=library,
+            jobs=jobs,
+            environment=environment,
+            first_look=first_look,
+        )
     return Studio(library, jobs, api, ui)
