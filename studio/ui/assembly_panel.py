@@ -197,14 +197,7 @@ class AssemblyPanel:
     # --- the job ------------------------------------------------------------------------------
     def start(self) -> None:
         """Start an assembly of the current recipe, unless one is running (a double click)."""
-        if not self.gate.claim():
-            return
-        started = False
-        try:
-            started = self._submit()
-        finally:
-            if not started:
-                self.gate.release()
+        self.gate.start(self._submit)
 
     def _submit(self) -> bool:
         outcome = self.session.current_outcome()

@@ -104,14 +104,7 @@ class GaitPanel:
     # --- optimisation -------------------------------------------------------------------------
     def start(self) -> None:
         """Start a gait optimisation, unless one is running (a double click)."""
-        if not self.gate.claim():
-            return
-        started = False
-        try:
-            started = self._submit()
-        finally:
-            if not started:
-                self.gate.release()
+        self.gate.start(self._submit)
 
     def _submit(self) -> bool:
         if self.jobs is None:

@@ -7,7 +7,7 @@ the atomic check, the disabled buttons what the user sees."""
 from __future__ import annotations
 
 import threading
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 
 import viser
 
@@ -37,6 +37,19 @@ class JobGate:
             self._held = True
             self._show(True)
         return True
+
+    def start(self, submit: Callable[[], bool]) -> bool:
+        """Claim the gate and ``submit`` the job (True when it started); the gate is released
+        at once when it did not start (refused, or raised). False also for a double click."""
+        if not self.claim():
+            return False
+        started = False
+        try:
+            started = submit()
+        finally:
+            if not started:
+                self.release()
+        return started
 
     def release(self) -> None:
         with self._lock:
