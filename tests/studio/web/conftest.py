@@ -12,6 +12,8 @@ import traceback
 
 import pytest
 
+from studio.web.browser_flags import ARGS, CHROMIUM
+
 _printed: list[str] = []
 _original_print_exception = traceback.print_exception
 
@@ -21,6 +23,17 @@ def _recording_print_exception(*args, **kwargs):  # noqa: ANN002, ANN003 - trace
     # may come fifth (logging's formatException passes it so)
     _printed.append("".join(traceback.format_exception(*args[:3])))
     return _original_print_exception(*args, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """Debian's chromium, headless, for one test module."""
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+        yield b
+        b.close()
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -11,7 +11,7 @@ import pytest
 
 from studio.commands import studio as studio_command
 from studio.core import service
-from studio.web.browser_flags import ARGS, CHROMIUM
+from studio.web.browser_flags import CHROMIUM
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
@@ -80,22 +80,17 @@ def test_a_fresh_studio_shows_the_chair_with_its_recipe_and_a_hint(ui, browser_p
 
 
 @pytest.fixture(scope="module")
-def browser_page():
-    from playwright.sync_api import sync_playwright
+def browser_page(browser):
+    pages = []
 
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-        pages = []
+    def open_page(port: int):
+        pg = browser.new_page(viewport={"width": 1280, "height": 800})
+        pg.goto(f"http://127.0.0.1:{port}/")
+        pg.wait_for_selector(CANVAS, timeout=60_000)
+        pg.get_by_text("Connected").wait_for(timeout=60_000)
+        pages.append(pg)
+        return pg
 
-        def open_page(port: int):
-            pg = b.new_page(viewport={"width": 1280, "height": 800})
-            pg.goto(f"http://127.0.0.1:{port}/")
-            pg.wait_for_selector(CANVAS, timeout=60_000)
-            pg.get_by_text("Connected").wait_for(timeout=60_000)
-            pages.append(pg)
-            return pg
-
-        yield open_page
-        for pg in pages:
-            pg.close()
-        b.close()
+    yield open_page
+    for pg in pages:
+        pg.close()

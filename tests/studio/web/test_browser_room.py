@@ -16,7 +16,7 @@ from studio.core.library import Library
 from studio.core.rooms import RoomStore
 from studio.ui.room_geometry import top_view
 from studio.ui.view_geometry import FOV_DEG
-from studio.web.browser_flags import ARGS, CHROMIUM
+from studio.web.browser_flags import CHROMIUM
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
@@ -58,17 +58,13 @@ def ui(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def page(ui):
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-        pg = browser.new_page(viewport={"width": 960, "height": 640})
-        pg.goto(f"http://127.0.0.1:{ui.port}/")
-        pg.wait_for_selector(CANVAS, timeout=60_000)
-        pg.get_by_text("Connected").wait_for(timeout=60_000)
-        yield pg
-        browser.close()
+def page(ui, browser):
+    pg = browser.new_page(viewport={"width": 960, "height": 640})
+    pg.goto(f"http://127.0.0.1:{ui.port}/")
+    pg.wait_for_selector(CANVAS, timeout=60_000)
+    pg.get_by_text("Connected").wait_for(timeout=60_000)
+    yield pg
+    pg.close()
 
 
 def _wait(predicate, timeout=20.0) -> bool:

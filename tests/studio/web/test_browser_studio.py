@@ -14,7 +14,7 @@ import pytest
 
 from studio.core import service
 from studio.core.library import Library
-from studio.web.browser_flags import ARGS, CHROMIUM
+from studio.web.browser_flags import CHROMIUM
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
@@ -52,16 +52,6 @@ def ui(tmp_path_factory):
     yield app
     app.close()
     jobs.shutdown()
-
-
-@pytest.fixture(scope="module")
-def browser():
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-        yield b
-        b.close()
 
 
 @pytest.fixture(scope="module")
