@@ -263,11 +263,12 @@ class Controller:
         # waiting for a seed not ready yet (a room's, a reshape's claim) it has no way in of
         # its own to keep: it makes way for anyone's (a claimant of an earlier seed asked
         # those waiting for later ones, and they heard only requests for their own seed)
-        idle = not self.hearing.plain and not self.hearing.seed_ready(target)
+        ready = self.hearing.seed_ready(target)
+        idle = not self.hearing.plain and not ready
         clear = self.hearing.clear_cells() | rules.asked_to_clear(None if idle else target, now)
         if k.own_cells() & clear:
             return evacuate(k, clear, target, rules.looks_ahead_evacuating, rules.confirms)
-        if not self.hearing.seed_ready(target):
+        if not ready:
             # the force field has no sink until the seed being folded into is filled
             return Wait(p.standoff_wait_s, f"seed {target} not active yet", wake=True)
         poses = self.seeds.poses(target)
