@@ -327,20 +327,22 @@ class AssemblyPanel:
         self.time.max = max(round(max(tl.duration, source.duration), 1), 0.1)
         self.time.disabled = False
         self.say(result_figures(res, waited_s))
-        self.timeline = tl  # last: readers seeing a timeline also see its figures
-        self._show_traces()
+        self._show_traces(tl)
+        self.timeline = tl  # last: readers seeing a timeline also see its figures and traces
 
     def _stream_matches(self, res: dict[str, Any]) -> bool:
         src = self.source
         n = len(res.get("starts") or [])
         return src is not None and not src.finished and len(src.kinds) == 8 * n
 
-    def _show_traces(self) -> None:
-        """Each metamodule's foot trace as a ribbon in its seed colour (one mesh each)."""
-        if self.timeline is None or not self.traces.value:
+    def _show_traces(self, timeline: AssemblyTimeline | None = None) -> None:
+        """Each metamodule's foot trace as a ribbon in its seed colour (one mesh each), of
+        ``timeline`` (default: the current one)."""
+        tl = self.timeline if timeline is None else timeline
+        if tl is None or not self.traces.value:
             self.assembly_view.remove_traces()
             return
-        self.assembly_view.show_traces(self.timeline.foot_traces())
+        self.assembly_view.show_traces(tl.foot_traces())
 
     def _on_slider(self) -> None:
         v = float(self.time.value)
