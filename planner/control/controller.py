@@ -207,7 +207,9 @@ class Controller:
         freed: list[int] = []
         if self.params.fault_watch:
             p = self.params
-            freed = self.hearing.watch(now, as_cell(k.state.cell), p.silence_s, p.seed_timeout_s)
+            freed = self.hearing.watch(
+                now, as_cell(k.state.cell), p.silence_s, p.seed_timeout_s, k.own_cells()
+            )
         neighbours = self.neighbours(now)
         self.last_decide = now
         out: list[Message] = [self.status(now), *(Freed(k.id, now, s) for s in freed)]

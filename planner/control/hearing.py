@@ -143,10 +143,17 @@ class Hearing:
             self.heard.pop(msg.sender, None)
         return None
 
-    def watch(self, now: float, foot: Cell, silence_s: float, seed_timeout_s: float) -> list[int]:
+    def watch(
+        self,
+        now: float,
+        foot: Cell,
+        silence_s: float,
+        seed_timeout_s: float,
+        own: frozenset[Cell] | set[Cell] = frozenset(),
+    ) -> list[int]:
         """The fault watch: a neighbour whose last status put it within range of ``foot`` and
         that has been silent for ``silence_s`` is presumed dead (its cells an obstacle until
-        it is heard again); a seed taken and not refreshed for ``seed_timeout_s`` is free
+        it is heard again, those of ``own``, where this metamodule stands, aside); a seed taken and not refreshed for ``seed_timeout_s`` is free
         again (its taker presumed dead), and so is any seed the plan gave a dead one. Returns
         the seeds it freed because of a neighbour it found dead (to be said: Freed)."""
         freed: list[int] = []
@@ -160,7 +167,11 @@ class Hearing:
             # a step carries a fixed end at most STEP_CELLS: one well within range that
             # stepped would have been heard from where it landed (not just out of range)
             if cell_distance(msg.foot, foot) <= RANGE_CELLS - STEP_CELLS:
-                cells = np.array(msg.cells, dtype=np.int64).reshape(-1, 3)
+                # the last status can be a step old (it moved, then stopped): where this
+                # one stands now, it is not; where it is instead is felt by a bump
+                cells = np.array(
+                    [c for c in msg.cells if tuple(c) not in own], dtype=np.int64
+                ).reshape(-1, 3)
                 cells = cells[self.view.inside(cells)]
                 self.view.add(cells, dockable=False)
                 self.dead[sender] = cells
@@ -178,13 +189,33 @@ class Hearing:
         return freed
 
     def touched(self, now: float, cells) -> None:
-        """A bump met ``cells``: obstacles in view for a while (``watch`` lets them go)."""
+        """A bump met ``cells``: obstacles in view for a while (``watch`` lets them go), or,
+        within a step of where one presumed dead was last heard, for good: that is where it
+        stopped (its last status can be a step old)."""
         for c in cells:
             cell = (int(c[0]), int(c[1]), int(c[2]))
-            if cell not in self.felt and self.view.inside(np.array([cell]))[0]:
+            if not self.view.inside(np.array([cell]))[0]:
+                continue
+            owner = self._dead_near(cell)
+            if owner is not None:
+                held = self.dead[owner]
+                if (held == cell).all(axis=1).any():
+                    continue
+                if self.felt.pop(cell, None) is None:
+                    self.view.add(np.array([cell], dtype=np.int64), dockable=False)
+                self.dead[owner] = np.concatenate([held, np.array([cell], dtype=np.int64)])
+                continue
+            if cell not in self.felt:
                 self.view.add(np.array([cell], dtype=np.int64), dockable=False)
-            if cell in self.felt or self.view.inside(np.array([cell]))[0]:
-                self.felt[cell] = now
+            self.felt[cell] = now
+
+    def _dead_near(self, cell: Cell) -> int | None:
+        """The one presumed dead whose last status had a cell within STEP_CELLS of ``cell``."""
+        for sender in self.dead:
+            last = np.array(self.last_heard[sender][1].cells, dtype=np.int64).reshape(-1, 3)
+            if len(last) and (np.abs(last - np.asarray(cell)).max(axis=1) <= STEP_CELLS).any():
+                return sender
+        return None
 
     def _free(self, order: int) -> None:
         self.taken.pop(order, None)

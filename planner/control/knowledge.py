@@ -46,7 +46,8 @@ class SeedMaps:
         """The dead metamodules' and the felt cells within the reach of seed ``order``'s maps."""
         if not self._dead and not self._felt:
             return ()
-        key = (order, tuple(sorted(self._dead)), tuple(sorted(self._felt)))
+        dead = tuple(sorted((who, len(cells)) for who, cells in self._dead.items()))
+        key = (order, dead, tuple(sorted(self._felt)))
         if key not in self._blocked:
             if len(self._blocked) > 256:
                 self._blocked.clear()

@@ -76,6 +76,30 @@ def test_a_silent_neighbour_is_presumed_dead_and_its_seed_freed():
     assert 1 not in h.dead and not grid.blocked(np.array([[0, 0, 2]]))[0]  # alive after all
 
 
+def test_a_dead_ones_stale_cells_where_the_watcher_stands_are_not_obstacles():
+    """The last status of one that stopped can be a step old: the watcher may stand in those
+    cells since (an obstacle in its own cells would leave it no move for ever); a bump near
+    them finds where the dead one is, and that stays an obstacle."""
+    cube = _cube()
+    grid = OccupancyGrid((-10, -10, 0), (30, 30, 10))
+    h = Hearing(0, cube, grid)
+    old = ((4, 0, 0), (5, 0, 0), (6, 0, 0), (7, 0, 0))
+    h.take_in(Status(1, 0.0, (4, 0, 0), old, 3.0), 0.0)
+    own = {(6, 0, 0), (7, 0, 0), (8, 0, 0), (9, 0, 0)}
+    h.watch(30.0, (6, 0, 0), silence_s=20.0, seed_timeout_s=45.0, own=own)
+    assert 1 in h.dead
+    assert grid.blocked(np.array([[4, 0, 0], [5, 0, 0]])).all()
+    assert not grid.blocked(np.array(sorted(own))).any()
+    h.touched(31.0, [(5, 1, 0), (5, 1, 1)])  # where it stepped to before it stopped
+    h.watch(80.0, (6, 0, 0), silence_s=20.0, seed_timeout_s=45.0, own=own)
+    assert grid.blocked(np.array([[5, 1, 0], [5, 1, 1]])).all()  # not let go as a bump is
+    h.touched(32.0, [(15, 15, 0)])  # far from any dead one: a bump, let go after a while
+    h.watch(90.0, (6, 0, 0), silence_s=20.0, seed_timeout_s=45.0, own=own)
+    assert not grid.blocked(np.array([[15, 15, 0]]))[0]
+    h.take_in(Status(1, 91.0, (4, 0, 0), old, 3.0), 91.0)  # alive after all: all of it freed
+    assert not grid.blocked(np.array([[4, 0, 0], [5, 1, 0], [5, 1, 1]])).any()
+
+
 @pytest.mark.slow
 def test_a_dead_metamodules_seed_is_taken_by_a_spare():
     """A leaver given a new seed stops right after it has left: the others notice its silence,
