@@ -1,6 +1,8 @@
 """Compares a Table I run (``roombots table1 --out DIR``, its table1.json) with the golden runs
 in tests/golden/table1_runs.json, run for run: success, moves, collisions, dead-lock reason and
-simulated time. Exit 0 when all 48 are identical, 1 (listing the differences) otherwise.
+simulated time. Exit 0 when all 48 are identical, 1 (listing the differences) otherwise. The
+golden runs predate the modes and the pair count: they are the augmented and ours runs, and
+their ``collisions`` are the world's bumps (a run's ``bumps`` now).
 
     python scripts/compare_table1.py DIR/table1.json
 """
@@ -20,7 +22,11 @@ def differences(runs: list[dict], golden: list[dict]) -> list[str]:
         return (r["type"], r["strategy"], r["condition"])
 
     want = {key(r): r for r in golden}
-    got = {key(r): r for r in runs}
+    got = {
+        key(r): {**r, "collisions": r.get("bumps", r["collisions"])}
+        for r in runs
+        if r.get("mode", "augmented") != "paper"
+    }
     out = [f"{k}: missing" for k in want if k not in got]
     for k, r in got.items():
         if k not in want:

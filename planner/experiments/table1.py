@@ -1,5 +1,10 @@
 """The paper's Table I experiment: 4 metamodules ~20 cells from a 16-cell cube-like goal, 3
-initial conditions, 4 types x the paper's 3 strategies (36 runs), plus ours beside them."""
+initial conditions, 4 types x the paper's 3 strategies, in two modes, plus ours beside them.
+
+Modes (docs/assembly.md, "Paper mode"): ``paper``, the paper's strategies as the paper
+describes them (planner.control.paper_mode); ``augmented``, the paper's force fields on our
+navigation (planner.control.controller); ``ours``, our strategy. Collisions are counted the same
+way in every mode (planner.worlds.collisions)."""
 
 from __future__ import annotations
 
@@ -9,9 +14,7 @@ import os
 import pathlib
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from typing import TYPE_CHECKING, Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any, Literal
 
 from planner.control.force import OUR_STRATEGY, PAPER_STRATEGIES, StrategyName
 from planner.geometry.metamodule import TYPE_NAMES
@@ -21,6 +24,14 @@ if TYPE_CHECKING:
 
 CONDITIONS = (0, 1, 2)
 STRATEGY_COLUMNS: tuple[StrategyName, ...] = (*PAPER_STRATEGIES, OUR_STRATEGY)
+Mode = Literal["paper", "augmented", "ours"]
+MODES: tuple[Mode, ...] = ("paper", "augmented", "ours")
+MODE_STRATEGIES: dict[Mode, tuple[StrategyName, ...]] = {
+    "paper": PAPER_STRATEGIES,
+    "augmented": PAPER_STRATEGIES,
+    "ours": (OUR_STRATEGY,),
+}
+"""The strategies each mode runs."""
 
 PAPER = {
     # (moves per metamodule, result) per condition; result: "ok", "*" dead-lock, or collisions
@@ -42,12 +53,13 @@ PAPER = {
 Table1Run = dict[str, Any]
 """One run's JSON record (type, strategy, condition, success, moves, collisions, trace, ...), as
 tests/golden/table1_runs.json and docs/results/ keep them."""
-Job = tuple[str, StrategyName, int]
-"""(type, strategy, condition)."""
+Job = tuple[Mode, str, StrategyName, int]
+"""(mode, type, strategy, condition)."""
 
 
-def goal_recipe(type_name: str) -> Recipe:
-    """Table I's goal (the cube16 template) as a recipe of ``type_name``, seeds in approach order.
+def goal_recipe(type_name: str, approach: bool = True) -> Recipe:
+    """Table I's goal (the cube16 template) as a recipe of ``type_name``, seeds in approach order
+    (``approach`` False: in the solver's order, paper mode's fixed recipe, no approach maps).
 
     Cached on disk ($ROOMBOTS_CACHE/recipes/) under a hash of the template, the type's
     kinematics and the source of every planner module (any change to the solver or the seed
@@ -57,7 +69,7 @@ def goal_recipe(type_name: str) -> Recipe:
 
     blob = repr(
         (
-            "table1-recipe-v1",
+            "table1-recipe-v1" if approach else "table1-solver-recipe-v1",
             type_name,
             kinematics_key(type_name),
             template_path("cube16").read_bytes(),
@@ -67,7 +79,7 @@ def goal_recipe(type_name: str) -> Recipe:
     path = (
         cache_dir()
         / "recipes"
-        / f"cube16-{type_name}-{hashlib.sha256(blob.encode()).hexdigest()[:20]}.pkl"
+        / f"cube16-{type_name}{'' if approach else '-solver'}-{hashlib.sha256(blob.encode()).hexdigest()[:20]}.pkl"
     )
 
     def build() -> Recipe:
@@ -76,7 +88,8 @@ def goal_recipe(type_name: str) -> Recipe:
 
         _, cells = load_template("cube16")
         # a generous limit: on a loaded machine the default 5 s can run out
-        return approach_order(solve_recipe(cells, type_name, time_limit_s=60.0))
+        recipe = solve_recipe(cells, type_name, time_limit_s=60.0)
+        return approach_order(recipe) if approach else recipe
 
     return cached_pickle(path, build)
 
@@ -96,38 +109,59 @@ the full dead-lock time), SRS's are the shortest; with the short runs last, the 
 finish within about one run of each other."""
 
 
-def prepare_type(type_name: str) -> None:
-    """A type's recipe, into the disk cache (building, when cold, its cloud table and its seeds'
-    approach maps), and its open-floor step table (our strategy's; built here once rather than
-    by both processes at once in the middle of the runs)."""
+def prepare_type(type_name: str, modes: tuple[Mode, ...] = MODES) -> None:
+    """A type's recipes for ``modes``, into the disk cache (building, when cold, its cloud table
+    and, for our navigation, its seeds' approach maps), and for our strategy its open-floor step
+    table (built here once rather than by both processes at once in the middle of the runs)."""
     from planner.navigation.floor_steps import floor_table
 
-    goal_recipe(type_name)
-    floor_table(type_name)
+    if "paper" in modes:
+        goal_recipe(type_name, approach=False)
+    if set(modes) - {"paper"}:
+        goal_recipe(type_name)
+    if "ours" in modes:
+        floor_table(type_name)
 
 
 @functools.cache
-def _recipe(type_name: str) -> Recipe:
+def _recipe(type_name: str, approach: bool) -> Recipe:
     """goal_recipe once per process (from the disk cache that prepare_type filled)."""
-    return goal_recipe(type_name)
+    return goal_recipe(type_name, approach)
 
 
 def run_one(job: Job) -> Table1Run:
-    """One run of the experiment: (type, strategy, condition)."""
-    from planner.worlds.assemble import run_assembly
+    """One run of the experiment: (mode, type, strategy, condition)."""
+    from planner.control.controller import Controller
+    from planner.control.paper_mode import PaperController
+    from planner.worlds.assemble import assembly_world
+    from planner.worlds.collisions import colliding_pairs
 
-    type_name, strategy, condition = job
-    recipe = _recipe(type_name)
-    r = run_assembly(recipe, strategy, seed=condition, condition=condition, reorder=False)
+    mode, type_name, strategy, condition = job
+    if strategy not in MODE_STRATEGIES[mode]:
+        raise ValueError(f"mode {mode!r} runs {', '.join(MODE_STRATEGIES[mode])}, not {strategy!r}")
+    paper = mode == "paper"
+    recipe = _recipe(type_name, not paper)
+    world = assembly_world(
+        recipe,
+        strategy,
+        seed=condition,
+        condition=condition,
+        controller=PaperController if paper else Controller,
+    )
+    r = world.run()
+    pairs = colliding_pairs(world.collision_log)
     n = len(r.moves_per_metamodule)
     return {
+        "mode": mode,
         "type": type_name,
         "strategy": strategy,
         "condition": condition,
         "success": r.success,
         "moves_mean": r.moves_total / n,
         "moves_total": r.moves_total,
-        "collisions": r.collisions,
+        "collisions": len(pairs),
+        "colliding_pairs": [list(pair) for pair in pairs],
+        "bumps": r.collisions,
         "deadlock": r.deadlock,
         "sim_time_s": r.sim_time_s,
         "wall_time_s": r.wall_time_s,
@@ -139,107 +173,53 @@ def run_one(job: Job) -> Table1Run:
     }
 
 
-def run_table1(
-    workers: int | None = None, progress: Callable[[int, int], None] | None = None
-) -> list[Table1Run]:
-    """Every run of the experiment (48: 4 types x 4 strategies x 3 conditions), in table order.
-
-    Each type's recipe (and with it its seeds' approach maps) and floor step table are built
-    once, into the disk cache, the four types on the pool; then the 48 runs go to ``workers``
-    processes one at a time, longest first (LONGEST_FIRST), so that neither process waits for
-    the other at the end (PAR's runs are the longest)."""
-    workers = workers or min(2, os.cpu_count() or 1)
-    jobs: list[Job] = [
-        (t, s, c) for t in LONGEST_FIRST for s in STRATEGY_COLUMNS for c in CONDITIONS
+def table_jobs(modes: tuple[Mode, ...] = MODES) -> list[Job]:
+    """Every run of ``modes``, in table order: mode, type, strategy, condition."""
+    return [
+        (m, t, s, c)
+        for m in modes
+        for t in TYPE_NAMES
+        for s in MODE_STRATEGIES[m]
+        for c in CONDITIONS
     ]
+
+
+def run_table1(
+    workers: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    modes: tuple[Mode, ...] = MODES,
+) -> list[Table1Run]:
+    """Every run of ``modes`` (paper 36, augmented 36, ours 12), in table order (table_jobs).
+
+    Each type's recipes (and with them, for our navigation, its seeds' approach maps) and floor
+    step table are built once, into the disk cache, the four types on the pool; then the runs
+    go to ``workers`` processes one at a time, longest first (LONGEST_FIRST), so that neither
+    process waits for the other at the end (PAR's runs are the longest)."""
+    for m in modes:
+        if m not in MODES:
+            raise ValueError(f"unknown mode {m!r}; valid: {', '.join(MODES)}")
+    workers = workers or min(2, os.cpu_count() or 1)
+    rank = {t: i for i, t in enumerate(LONGEST_FIRST)}
+    order = table_jobs(modes)
+    jobs = sorted(order, key=lambda j: rank[j[1]])
     total = len(jobs)
     done: dict[Job, Table1Run] = {}
 
     def collect(res: Table1Run) -> None:
-        done[(res["type"], res["strategy"], res["condition"])] = res
+        done[(res["mode"], res["type"], res["strategy"], res["condition"])] = res
         if progress:
             progress(len(done), total)
 
+    prepare = functools.partial(prepare_type, modes=modes)
     if workers > 1:
         with ProcessPoolExecutor(workers) as pool:
             # the recipes stay in the processes (the parent would have to load the solver to
             # unpickle them): each run's process reads its type's recipe from the disk cache
-            list(pool.map(prepare_type, LONGEST_FIRST))
+            list(pool.map(prepare, LONGEST_FIRST))
             futures = [pool.submit(run_one, j) for j in jobs]
             for f in as_completed(futures):
                 collect(f.result())
     else:
         for j in jobs:
             collect(run_one(j))
-    order: list[Job] = [(t, s, c) for t in TYPE_NAMES for s in STRATEGY_COLUMNS for c in CONDITIONS]
     return [done[k] for k in order]
-
-
-def _cell(success: bool, collisions: int, deadlock: bool) -> str:
-    if not success:
-        return "*"
-    return str(collisions) if collisions else "ok"
-
-
-def table1_markdown(runs: list[Table1Run]) -> str:
-    """The table laid out like the paper's: per type, per strategy, per condition, moves per
-    metamodule and the result (ok, * for a dead-lock, or the number of collisions)."""
-    by = {(r["type"], r["strategy"], r["condition"]): r for r in runs}
-    lines = [
-        "# Table I, regenerated",
-        "",
-        "Each cell: average moves per metamodule / result (`ok` = assembled without collision,",
-        "a number = assembled with that many collisions, `*` = dead-lock). Ours and the paper's",
-        "(in brackets) side by side; `reserve` is our strategy, which the paper does not have.",
-        "",
-    ]
-    header = (
-        "| type | "
-        + " | ".join(
-            f"{s} exp{3 * k + c + 1}" for k, s in enumerate(STRATEGY_COLUMNS) for c in CONDITIONS
-        )
-        + " |"
-    )
-    lines += [header, "|" + "---|" * (1 + len(STRATEGY_COLUMNS) * len(CONDITIONS))]
-    for t in TYPE_NAMES:
-        cells = []
-        for s in STRATEGY_COLUMNS:
-            for c in CONDITIONS:
-                r = by.get((t, s, c))
-                ours = (
-                    f"{r['moves_mean']:.0f} / {_cell(r['success'], r['collisions'], r['deadlock'])}"
-                    if r
-                    else "-"
-                )
-                paper = PAPER.get((t, s))
-                if paper:
-                    m, res = paper[c]
-                    ours += f" ({m} / {res})"
-                cells.append(ours)
-        lines.append(f"| {t} | " + " | ".join(cells) + " |")
-    lines += [
-        "",
-        "## Summary",
-        "",
-        "| strategy | assembled | collision-free | moves/metamodule | collisions | paper assembled |",
-        "|---|---|---|---|---|---|",
-    ]
-    for s in STRATEGY_COLUMNS:
-        rs = [r for r in runs if r["strategy"] == s]
-        ok = sum(r["success"] for r in rs)
-        free = sum(r["success"] and r["collisions"] == 0 for r in rs)
-        moves = np.mean([r["moves_mean"] for r in rs if r["success"]]) if ok else float("nan")
-        coll = sum(r["collisions"] for r in rs)
-        paper = [res for (t, st), v in PAPER.items() if st == s for (_, res) in v]
-        pap = f"{sum(x != '*' for x in paper)} of {len(paper)}" if paper else "-"
-        lines.append(
-            f"| {s} | {ok} of {len(rs)} | {free} of {len(rs)} | {moves:.1f} | {coll} | {pap} |"
-        )
-    lines += ["", "| type | assembled (paper's 3 strategies) | paper |", "|---|---|---|"]
-    for t in TYPE_NAMES:
-        rs = [r for r in runs if r["type"] == t and r["strategy"] in PAPER_STRATEGIES]
-        paper = [res for (tt, st), v in PAPER.items() if tt == t for (_, res) in v]
-        lines.append(
-            f"| {t} | {sum(r['success'] for r in rs)} of {len(rs)} | {sum(x != '*' for x in paper)} of {len(paper)} |"
-        )
-    return "\n".join(lines) + "\n"

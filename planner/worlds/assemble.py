@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from planner.control.controller import Controller
 from planner.control.force import STRATEGIES, StrategyName
 from planner.control.params import DEFAULT_PARAMS, ControllerParams
 from planner.control.roles import Plan
@@ -37,6 +38,7 @@ def run_assembly(
     plan: Plan | None = None,
     floor: tuple[int, int, int, int] | None = None,
     around: CellsLike | None = None,
+    controller: type[Controller] = Controller,
 ) -> AssemblyResult:
     """Assemble ``recipe`` in the lattice world; same inputs and seed give the same result.
 
@@ -45,7 +47,8 @@ def run_assembly(
     controllers' parameters (docs/architecture.md, "How to change a controller parameter").
     ``plan``: a room's or a reshape's roles, one per start (planner.adaptive); ``floor`` (i0,
     j0, i1, j1): the connector floor, else the whole world box; ``around``: more cells the
-    world box must hold."""
+    world box must hold; ``controller``: the metamodules' controller class (Table I's paper
+    mode runs planner.control.paper_mode.PaperController)."""
     if reorder:
         recipe = approach_order(recipe)
     world = assembly_world(
@@ -61,6 +64,7 @@ def run_assembly(
         plan,
         floor,
         around,
+        controller,
     )
     return world.run(progress, on_transition)
 
@@ -78,6 +82,7 @@ def assembly_world(
     plan: Plan | None = None,
     floor: tuple[int, int, int, int] | None = None,
     around: CellsLike | None = None,
+    controller: type[Controller] = Controller,
 ) -> LatticeWorld:
     """run_assembly's world, ready to run, with ``recipe`` in the order given (for a caller
     that sets faults or reads the metamodules' states after the run)."""
@@ -92,7 +97,9 @@ def assembly_world(
     grid = world_grid(recipe, starts, obstacles, floor, around)
     config = WorldConfig() if config is None else config
     rng = np.random.default_rng(seed)
-    return LatticeWorld(recipe, starts, strategy, grid, rng, config, check, params, plan)
+    return LatticeWorld(
+        recipe, starts, strategy, grid, rng, config, check, params, plan, controller
+    )
 
 
 # default_starts too: the studio's job runner finds both through this module by name

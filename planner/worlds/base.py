@@ -94,6 +94,7 @@ class EventWorld(ABC, Generic[Timing]):
         timing: Timing,
         params: ControllerParams = DEFAULT_PARAMS,
         plan: Plan | None = None,
+        controller: type[Controller] = Controller,
     ) -> None:
         self.recipe = recipe
         self.plan = plan
@@ -108,7 +109,7 @@ class EventWorld(ABC, Generic[Timing]):
         """After a stopped or withdrawn move, a metamodule decides again this much later (s)."""
         child = rng.spawn(len(starts))
         self.ctl = [
-            Controller(i, s, recipe, strategy, grid, child[i], params=params, plan=plan)
+            controller(i, s, recipe, strategy, grid, child[i], params=params, plan=plan)
             for i, s in enumerate(starts)
         ]
         self.queue: list[Event] = []

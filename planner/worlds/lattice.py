@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from planner.control.controller import Controller
 from planner.control.force import StrategyName
 from planner.control.messages import Move
 from planner.control.params import DEFAULT_PARAMS, ControllerParams
@@ -67,9 +68,10 @@ class LatticeWorld(EventWorld[WorldConfig]):
         check: bool = False,
         params: ControllerParams = DEFAULT_PARAMS,
         plan: Plan | None = None,
+        controller: type[Controller] = Controller,
     ) -> None:
         timing = WorldConfig() if config is None else config
-        super().__init__(recipe, starts, strategy, grid, rng, timing, params, plan)
+        super().__init__(recipe, starts, strategy, grid, rng, timing, params, plan, controller)
         self.check = check
         """Check the invariants (no shared cell, everyone attached, seeds in order) after
         every transition."""

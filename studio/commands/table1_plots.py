@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from planner.control.force import PAPER_STRATEGIES  # noqa: E402
 from planner.experiments.table1 import STRATEGY_COLUMNS  # noqa: E402
 from planner.geometry.metamodule import TYPE_NAMES  # noqa: E402
 
@@ -44,13 +45,13 @@ def _draw(ax, run: dict) -> None:
     ax.tick_params(labelsize=6)
 
 
-def _grid(by: dict, path: pathlib.Path, condition: int) -> None:
-    fig, axes = plt.subplots(len(TYPE_NAMES), len(STRATEGY_COLUMNS), figsize=(14, 12))
+def _grid(by: dict, path: pathlib.Path, condition: int, columns: tuple, title: str) -> None:
+    fig, axes = plt.subplots(len(TYPE_NAMES), len(columns), figsize=(3.5 * len(columns), 12))
     for i, t in enumerate(TYPE_NAMES):
-        for j, s in enumerate(STRATEGY_COLUMNS):
+        for j, s in enumerate(columns):
             if (t, s, condition) in by:
                 _draw(axes[i, j], by[(t, s, condition)])
-    fig.suptitle(f"Foot traces (top view, cells) and force vectors, condition {condition}")
+    fig.suptitle(f"{title}: foot traces (top view, cells) and force vectors, condition {condition}")
     # fixed margins: tight_layout measures every tick label, a third of the plotting time
     fig.subplots_adjust(left=0.03, right=0.99, bottom=0.03, top=0.93, wspace=0.2, hspace=0.3)
     fig.savefig(path, dpi=110)
@@ -58,18 +59,25 @@ def _grid(by: dict, path: pathlib.Path, condition: int) -> None:
 
 
 def write_plots(runs: list[dict], out: pathlib.Path, condition: int = 0) -> list[pathlib.Path]:
-    """A grid of every type x strategy for one condition, and the two panels of Fig. 6. The grid
-    (most of the drawing) is drawn in a forked process while this one draws the panels."""
-    by = {(r["type"], r["strategy"], r["condition"]): r for r in runs}
-    files = [out / "table1_traces.png"]
+    """For the modes in ``runs``: a grid of every type x strategy for one condition
+    (table1_traces.png: augmented and ours; table1_traces_paper.png: paper mode), and the two
+    panels of Fig. 6 (augmented). The paper mode's grid is drawn in a forked process while this
+    one draws the rest."""
+    by = {(r["type"], r["strategy"], r["condition"]): r for r in runs if r["mode"] != "paper"}
+    paper = {(r["type"], r["strategy"], r["condition"]): r for r in runs if r["mode"] == "paper"}
+    files: list[pathlib.Path] = []
     child = None
-    if "fork" in multiprocessing.get_all_start_methods():
-        child = multiprocessing.get_context("fork").Process(
-            target=_grid, args=(by, files[0], condition)
-        )
-        child.start()
-    else:
-        _grid(by, files[0], condition)
+    if paper:
+        files.append(out / "table1_traces_paper.png")
+        args = (paper, files[-1], condition, PAPER_STRATEGIES, "Paper mode")
+        if "fork" in multiprocessing.get_all_start_methods():
+            child = multiprocessing.get_context("fork").Process(target=_grid, args=args)
+            child.start()
+        else:
+            _grid(*args)
+    if by:
+        files.append(out / "table1_traces.png")
+        _grid(by, files[-1], condition, STRATEGY_COLUMNS, "Augmented and ours")
     for name, key in (
         ("fig6a_srs_greedy.png", ("SRS", "greedy")),
         ("fig6b_srz_slope.png", ("SRZ", "slope")),
@@ -87,5 +95,7 @@ def write_plots(runs: list[dict], out: pathlib.Path, condition: int = 0) -> list
     if child is not None:
         child.join()
         if child.exitcode != 0:
-            raise RuntimeError(f"drawing {files[0]} failed (exit code {child.exitcode})")
+            raise RuntimeError(
+                f"drawing {out / 'table1_traces_paper.png'} failed (exit code {child.exitcode})"
+            )
     return files
