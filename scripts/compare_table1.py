@@ -41,7 +41,8 @@ def differences(runs: list[dict], golden: list[dict]) -> list[str]:
 def main(argv: list[str]) -> int:
     runs = json.loads(pathlib.Path(argv[0]).read_text())
     diff = differences(runs, json.loads(GOLDEN.read_text()))
-    print("\n".join(diff) if diff else f"all {len(runs)} runs identical to the golden runs")
+    n = sum(r.get("mode", "augmented") != "paper" for r in runs)
+    print("\n".join(diff) if diff else f"all {n} runs identical to the golden runs")
     return 1 if diff else 0
 
 

@@ -57,9 +57,9 @@ Job = tuple[Mode, str, StrategyName, int]
 """(mode, type, strategy, condition)."""
 
 
-def goal_recipe(type_name: str, approach: bool = True) -> Recipe:
-    """Table I's goal (the cube16 template) as a recipe of ``type_name``, seeds in approach order
-    (``approach`` False: in the solver's order, paper mode's fixed recipe, no approach maps).
+def goal_recipe(type_name: str) -> Recipe:
+    """Table I's goal (the cube16 template) as a recipe of ``type_name``, seeds in approach order:
+    every mode's one fixed order per type (docs/assembly.md, "Paper mode").
 
     Cached on disk ($ROOMBOTS_CACHE/recipes/) under a hash of the template, the type's
     kinematics and the source of every planner module (any change to the solver or the seed
@@ -69,7 +69,7 @@ def goal_recipe(type_name: str, approach: bool = True) -> Recipe:
 
     blob = repr(
         (
-            "table1-recipe-v1" if approach else "table1-solver-recipe-v1",
+            "table1-recipe-v1",
             type_name,
             kinematics_key(type_name),
             template_path("cube16").read_bytes(),
@@ -79,7 +79,7 @@ def goal_recipe(type_name: str, approach: bool = True) -> Recipe:
     path = (
         cache_dir()
         / "recipes"
-        / f"cube16-{type_name}{'' if approach else '-solver'}-{hashlib.sha256(blob.encode()).hexdigest()[:20]}.pkl"
+        / f"cube16-{type_name}-{hashlib.sha256(blob.encode()).hexdigest()[:20]}.pkl"
     )
 
     def build() -> Recipe:
@@ -88,8 +88,7 @@ def goal_recipe(type_name: str, approach: bool = True) -> Recipe:
 
         _, cells = load_template("cube16")
         # a generous limit: on a loaded machine the default 5 s can run out
-        recipe = solve_recipe(cells, type_name, time_limit_s=60.0)
-        return approach_order(recipe) if approach else recipe
+        return approach_order(solve_recipe(cells, type_name, time_limit_s=60.0))
 
     return cached_pickle(path, build)
 
@@ -110,23 +109,20 @@ finish within about one run of each other."""
 
 
 def prepare_type(type_name: str, modes: tuple[Mode, ...] = MODES) -> None:
-    """A type's recipes for ``modes``, into the disk cache (building, when cold, its cloud table
-    and, for our navigation, its seeds' approach maps), and for our strategy its open-floor step
-    table (built here once rather than by both processes at once in the middle of the runs)."""
+    """A type's recipe, into the disk cache (building, when cold, its cloud table and its seeds'
+    approach maps), and for our strategy its open-floor step table (built here once rather than
+    by both processes at once in the middle of the runs)."""
     from planner.navigation.floor_steps import floor_table
 
-    if "paper" in modes:
-        goal_recipe(type_name, approach=False)
-    if set(modes) - {"paper"}:
-        goal_recipe(type_name)
+    goal_recipe(type_name)
     if "ours" in modes:
         floor_table(type_name)
 
 
 @functools.cache
-def _recipe(type_name: str, approach: bool) -> Recipe:
+def _recipe(type_name: str) -> Recipe:
     """goal_recipe once per process (from the disk cache that prepare_type filled)."""
-    return goal_recipe(type_name, approach)
+    return goal_recipe(type_name)
 
 
 def run_one(job: Job) -> Table1Run:
@@ -140,7 +136,7 @@ def run_one(job: Job) -> Table1Run:
     if strategy not in MODE_STRATEGIES[mode]:
         raise ValueError(f"mode {mode!r} runs {', '.join(MODE_STRATEGIES[mode])}, not {strategy!r}")
     paper = mode == "paper"
-    recipe = _recipe(type_name, not paper)
+    recipe = _recipe(type_name)
     world = assembly_world(
         recipe,
         strategy,
@@ -165,6 +161,15 @@ def run_one(job: Job) -> Table1Run:
         "deadlock": r.deadlock,
         "sim_time_s": r.sim_time_s,
         "wall_time_s": r.wall_time_s,
+        "seed_feet": [list(s.foot) for s in recipe.seeds],
+        "folds": [
+            {"t": round(t.t_end, 3), "mm": t.metamodule}
+            for t in r.trace
+            if t.kind == "fold" and not t.collided
+        ],
+        "bump_log": [
+            {"t": round(e["time"], 3), "mm": e["metamodules"][0]} for e in world.collision_log
+        ],
         "trace": [
             {"t": t.t_start, "mm": t.metamodule, "cell": t.start["cell"], "force": t.force}
             for t in r.trace

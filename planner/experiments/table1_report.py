@@ -14,8 +14,9 @@ from planner.geometry.metamodule import TYPE_NAMES
 
 ALPHA = 0.05
 """Significance level of the orderings (one-sided)."""
-SOURCE = "paper"
+SOURCE = "the paper's Table I"
 """The paper's own numbers, as a pseudo-mode of the findings."""
+LABELS = {"paper": "paper mode", "augmented": "augmented", "ours": "ours"}
 
 
 def _result(success: bool, collisions: int) -> str:
@@ -79,25 +80,39 @@ def finding_types(runs: list[Table1Run]) -> tuple[bool, str]:
 
 
 def finding_moves(runs: list[Table1Run]) -> tuple[bool, str]:
-    """Greedy takes the fewest moves: paired by (type, condition), greedy's moves per metamodule
-    below slope's and below step's (sign-flip tests; every run, dead-locked ones included, as
-    the paper's table gives moves for every run)."""
-    by = {(r["type"], r["strategy"], r["condition"]): r["moves_mean"] for r in runs}
+    """Greedy takes the fewest moves: paired by (type, condition) where both runs assembled,
+    greedy's moves per metamodule below slope's and below step's (sign-flip tests; a
+    dead-lock's moves count how long it wandered, not what assembling took). The same tests
+    over every pair are given beside them."""
+    by = {(r["type"], r["strategy"], r["condition"]): r for r in runs}
     parts, ok = [], True
-    mean = {s: np.mean([v for (_, st, _), v in by.items() if st == s]) for s in PAPER_STRATEGIES}
     for other in ("slope", "step"):
-        d = [
-            by[(t, other, c)] - by[(t, "greedy", c)]
+        pairs = [
+            (by[(t, "greedy", c)], by[(t, other, c)])
             for t in TYPE_NAMES
             for c in CONDITIONS
             if (t, other, c) in by and (t, "greedy", c) in by
         ]
-        p = sign_flip_p(d)
+        both = [(g, o) for g, o in pairs if g["success"] and o["success"]]
+        p = sign_flip_p([o["moves_mean"] - g["moves_mean"] for g, o in both])
+        p_all = sign_flip_p([o["moves_mean"] - g["moves_mean"] for g, o in pairs])
         ok &= p < ALPHA
-        parts.append(f"greedy < {other}: {_p(p)}")
+        if both:
+            g_mean = np.mean([g["moves_mean"] for g, _ in both])
+            o_mean = np.mean([o["moves_mean"] for _, o in both])
+            parts.append(
+                f"greedy < {other} over the {len(both)} pairs both assembled "
+                f"({g_mean:.1f} against {o_mean:.1f}): {_p(p)}"
+            )
+        else:
+            parts.append(f"greedy < {other}: no pair both assembled")
+        parts.append(f"over all {len(pairs)} pairs: {_p(p_all)}")
+    mean = {
+        s: np.mean([r["moves_mean"] for r in runs if r["strategy"] == s]) for s in PAPER_STRATEGIES
+    }
     text = (
-        f"moves/metamodule greedy {mean['greedy']:.1f}, slope {mean['slope']:.1f}, step "
-        f"{mean['step']:.1f}; " + ", ".join(parts)
+        f"moves/metamodule, every run: greedy {mean['greedy']:.1f}, slope {mean['slope']:.1f}, "
+        f"step {mean['step']:.1f}; " + "; ".join(parts)
     )
     return ok, text
 
@@ -141,7 +156,8 @@ def character_lines(runs: list[Table1Run]) -> list[str]:
         "",
         f"One-sided permutation tests (planner/experiments/stats.py; exact, or {20000} seeded",
         f"draws), significant at p < {ALPHA}. Every test runs over the paper's three strategies;",
-        "the `paper` rows apply the same tests to the values read from the paper's Table I",
+        "the first row of each finding applies the same tests to the values read from the",
+        "paper's Table I",
         "(its dead-locks give no collision count: 0 there).",
         "",
         "| finding | mode | reproduced | figures and tests |",
@@ -155,13 +171,15 @@ def character_lines(runs: list[Table1Run]) -> list[str]:
             if not rs:
                 continue
             ok, text = test(rs)
-            lines.append(f"| {name} | {mode} | {'yes' if ok else '**no**'} | {text} |")
+            label = LABELS.get(mode, mode)
+            lines.append(f"| {name} | {label} | {'yes' if ok else '**no**'} | {text} |")
     return lines
 
 
-def table1_markdown(runs: list[Table1Run], walls: dict[str, float] | None = None) -> str:
+def table1_markdown(runs: list[Table1Run]) -> str:
     """Every cell of the table in every mode beside the paper's, the summary per mode and
-    strategy, and the findings (``walls``: wall time per mode run, s)."""
+    strategy, the findings, and each mode's wall time (its runs' ``mode_wall_s``)."""
+    walls = {r["mode"]: r["mode_wall_s"] for r in runs if "mode_wall_s" in r}
     by = {(r["mode"], r["type"], r["strategy"], r["condition"]): r for r in runs}
     lines = [
         "# Table I, regenerated",
@@ -209,10 +227,17 @@ def table1_markdown(runs: list[Table1Run], walls: dict[str, float] | None = None
             paper = [res for (_, st), v in PAPER.items() if st == s for (_, res) in v]
             pap = f"{sum(x != '*' for x in paper)} of {len(paper)}" if paper else "-"
             lines.append(
-                f"| {m} | {s} | {ok} of {len(rs)} | {free} of {len(rs)} | {moves:.1f} | {coll} "
+                f"| {LABELS[m]} | {s} | {ok} of {len(rs)} | {free} of {len(rs)} | {moves:.1f} | {coll} "
                 f"| {bumps} | {pap} |"
             )
-    lines += ["", "| type | paper | " + " | ".join(m for m in MODES if m != "ours") + " |"]
+    lines += [
+        "",
+        "Assembled by type (the paper's three strategies x 3 conditions):",
+        "",
+        "| type | the paper's Table I | "
+        + " | ".join(LABELS[m] for m in MODES if m != "ours")
+        + " |",
+    ]
     lines.append("|---|---|" + "---|" * (len(MODES) - 1))
     for t in TYPE_NAMES:
         paper = [res for (tt, _), v in PAPER.items() if tt == t for (_, res) in v]
@@ -225,7 +250,11 @@ def table1_markdown(runs: list[Table1Run], walls: dict[str, float] | None = None
         lines.append(f"| {t} | " + " | ".join(row) + " |")
     lines += ["", *character_lines(runs)]
     if walls:
-        lines += ["", "Wall time: " + ", ".join(f"{m} {w:.1f} s" for m, w in walls.items())]
+        lines += [
+            "",
+            "Wall time of each mode's runs (`roombots table1`, 2 processes): "
+            + ", ".join(f"{LABELS[m]} {w:.1f} s" for m, w in walls.items()),
+        ]
     return "\n".join(lines) + "\n"
 
 

@@ -12,6 +12,9 @@ import time
 from studio.cli import UsageError
 from studio.commands.outputs import writable_folder
 
+IN_MEMORY = ("trace", "bump_log")
+"""A run's fields for the plots only, not written to table1.json (the bumps of one run can be
+a few hundred)."""
 MODE_NAMES = ("paper", "augmented", "ours")
 """planner.experiments.table1.MODES (not imported here: the parser stays light)."""
 
@@ -37,6 +40,7 @@ def run(args: argparse.Namespace) -> int:
     from planner.experiments.table1 import MODES, Mode, run_table1, table_jobs
     from planner.experiments.table1_report import table1_markdown
     from studio.commands.table1_plots import write_plots
+    from studio.commands.table1_reach import write_reach_plot
 
     if not 1 <= args.workers <= 64:
         raise UsageError(f"--workers must be 1..64, got {args.workers}")
@@ -57,15 +61,19 @@ def run(args: argparse.Namespace) -> int:
         part = run_table1(args.workers, progress, (mode,))
         base += len(part)
         walls[mode] = time.perf_counter() - t0
+        for r in part:
+            r["mode_wall_s"] = round(walls[mode], 1)  # kept with the runs when others re-run
         runs += part
     bar.close()
     t0 = time.perf_counter()
     every = sorted(kept + runs, key=lambda r: MODES.index(r["mode"]))
     (out / "table1.json").write_text(
-        json.dumps([{k: v for k, v in r.items() if k != "trace"} for r in every], indent=1)
+        json.dumps([{k: v for k, v in r.items() if k not in IN_MEMORY} for r in every], indent=1)
     )
-    (out / "table1.md").write_text(table1_markdown(every, walls))
+    (out / "table1.md").write_text(table1_markdown(every))
     pngs = write_plots(runs, out)
+    reach = write_reach_plot(runs, out)
+    pngs += [reach] if reach is not None else []
     print((out / "table1.md").read_text())
     print(f"wrote {out / 'table1.md'}, {out / 'table1.json'}, " + ", ".join(map(str, pngs)))
     print(

@@ -28,13 +28,11 @@ def test_paper_mode_cell_is_deterministic_and_says_its_mode():
     assert all(a < b for a, b in first["colliding_pairs"])
 
 
-def test_paper_mode_recipe_is_the_solvers_fixed_order():
-    paper = table1.goal_recipe("SRZ", approach=False)
-    assert [s.order for s in paper.seeds] == list(range(len(paper.seeds)))
-    # its force field: a status carries the foot only (the cloud check knows no more)
+def test_paper_mode_status_is_id_and_foot_and_runs_only_the_papers_strategies():
     from planner.control.paper_mode import PaperController
     from planner.worlds.assemble import assembly_world
 
+    paper = table1.goal_recipe("SRZ")
     world = assembly_world(paper, "greedy", seed=0, controller=PaperController)
     status = world.ctl[0].status(0.0)
     assert status.cells == (status.foot,)
