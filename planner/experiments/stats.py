@@ -48,9 +48,8 @@ def permutation_p(a: np.ndarray | list[float], b: np.ndarray | list[float], seed
         np.put_along_axis(mask, idx, True, axis=1)
     else:
         rng = np.random.default_rng(seed)
-        mask = np.zeros((SAMPLES, n), dtype=bool)
-        for row in mask:
-            row[rng.choice(n, size=len(x), replace=False)] = True
+        # a random relabelling per row: the len(x) smallest of n uniform draws are "a"
+        mask = np.argsort(rng.random((SAMPLES, n)), axis=1) < len(x)
     sums = (mask * pooled).sum(axis=1)
     diffs = sums / len(x) - (pooled.sum() - sums) / len(y)
     return float(np.mean(diffs >= observed - 1e-12))

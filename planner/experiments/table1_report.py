@@ -176,36 +176,9 @@ def character_lines(runs: list[Table1Run]) -> list[str]:
     return lines
 
 
-def table1_markdown(runs: list[Table1Run]) -> str:
-    """Every cell of the table in every mode beside the paper's, the summary per mode and
-    strategy, the findings, and each mode's wall time (its runs' ``mode_wall_s``)."""
-    walls = {r["mode"]: r["mode_wall_s"] for r in runs if "mode_wall_s" in r}
-    by = {(r["mode"], r["type"], r["strategy"], r["condition"]): r for r in runs}
-    lines = [
-        "# Table I, regenerated",
-        "",
-        "Each cell: average moves per metamodule / result (`ok` = assembled without collision,",
-        "a number = assembled with that many collisions, `*` = dead-lock). Columns: the paper's",
-        "values (read from the paper's Table I; blank result cells read as successes), paper",
-        "mode (the paper's strategies as the paper describes them), augmented (the paper's force",
-        "fields on our navigation) and ours (`reserve`, the same type and condition; the paper",
-        "has no such strategy). A collision is a pair of metamodules whose clouds overlapped,",
-        'once per pair and run (docs/assembly.md, "Counting collisions"); `bumps` counts every',
-        'stopped transition. Modes and recipes: docs/assembly.md, "Paper mode".',
-        "",
-        "| exp | type | strategy | condition | paper | paper mode | augmented | ours |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for t in TYPE_NAMES:
-        for k, s in enumerate(PAPER_STRATEGIES):
-            for c in CONDITIONS:
-                cells = [
-                    _paper_cell(t, s, c),
-                    _cell(by.get(("paper", t, s, c))),
-                    _cell(by.get(("augmented", t, s, c))),
-                    _cell(by.get(("ours", t, OUR_STRATEGY, c))),
-                ]
-                lines.append(f"| {3 * k + c + 1} | {t} | {s} | {c} | " + " | ".join(cells) + " |")
+def _summary_lines(runs: list[Table1Run]) -> list[str]:
+    """Per mode and strategy: assembled, collision-free, moves, collisions, bumps; per type."""
+    lines: list[str] = []
     lines += [
         "",
         "## Summary",
@@ -248,7 +221,50 @@ def table1_markdown(runs: list[Table1Run]) -> str:
             rs = _of(runs, mode=m, type=t)
             row.append(f"{sum(r['success'] for r in rs)} of {len(rs)}" if rs else "-")
         lines.append(f"| {t} | " + " | ".join(row) + " |")
-    lines += ["", *character_lines(runs)]
+    return lines
+
+
+def table1_markdown(runs: list[Table1Run]) -> str:
+    """Every cell of the table in every mode beside the paper's, the summary per mode and
+    strategy, the findings, and each mode's wall time (its runs' ``mode_wall_s``)."""
+    walls = {r["mode"]: r["mode_wall_s"] for r in runs if "mode_wall_s" in r}
+    by = {(r["mode"], r["type"], r["strategy"], r["condition"]): r for r in runs}
+    lines = [
+        "# Table I, regenerated",
+        "",
+        "Each cell: average moves per metamodule / result (`ok` = assembled without collision,",
+        "a number = assembled with that many collisions, `*` = dead-lock). Columns: the paper's",
+        "values (read from the paper's Table I; blank result cells read as successes), paper",
+        "mode (the paper's strategies as the paper describes them), augmented (the paper's force",
+        "fields on our navigation) and ours (`reserve`, the same type and condition; the paper",
+        "has no such strategy). A collision is a pair of metamodules whose clouds overlapped,",
+        'once per pair and run (docs/assembly.md, "Counting collisions"); `bumps` counts every',
+        'stopped transition. Modes and recipes: docs/assembly.md, "Paper mode".',
+        "",
+        "| exp | type | strategy | condition | paper | paper mode | augmented | ours |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for t in TYPE_NAMES:
+        for k, s in enumerate(PAPER_STRATEGIES):
+            for c in CONDITIONS:
+                cells = [
+                    _paper_cell(t, s, c),
+                    _cell(by.get(("paper", t, s, c))),
+                    _cell(by.get(("augmented", t, s, c))),
+                    _cell(by.get(("ours", t, OUR_STRATEGY, c))),
+                ]
+                lines.append(f"| {3 * k + c + 1} | {t} | {s} | {c} | " + " | ".join(cells) + " |")
+    lines += _summary_lines(runs)
+    lines += [
+        "",
+        *character_lines(runs),
+        "",
+        'Where paper mode does not reproduce a finding, why, traced: docs/assembly.md, "Paper',
+        'mode, traced", with [table1_paper_reach.png](table1_paper_reach.png) (each',
+        "metamodule's distance to the active seed over a run, bumps marked) and",
+        "[table1_traces_paper.png](table1_traces_paper.png) (foot traces and forces, condition",
+        "0); augmented and ours: [table1_traces.png](table1_traces.png).",
+    ]
     if walls:
         lines += [
             "",

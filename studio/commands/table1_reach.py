@@ -60,7 +60,7 @@ def write_reach_plot(runs: list[dict], out: pathlib.Path) -> pathlib.Path | None
         why = "assembled" if run["success"] else str(run["deadlock"])[:90]
         ax.set_title(f"{run['type']} {run['strategy']} c{run['condition']}: {why}", fontsize=8)
         ax.set_ylabel("cells to seed", fontsize=7)
-        ax.set_ylim(0, 12)
+        ax.set_ylim(bottom=0)
         ax.tick_params(labelsize=6)
         ax.legend(title="mm", fontsize=6, title_fontsize=6, loc="upper right")
     np.atleast_1d(axes)[-1].set_xlabel(
