@@ -35,6 +35,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if not 1 <= args.workers <= 64:
+        raise UsageError(f"--workers must be 1..64, got {args.workers}")
+    # the folder and an earlier table1.json are checked before the heavy imports (matplotlib)
+    out = writable_folder(args.out, "--out")
+    kept = _kept_runs(out / "table1.json", tuple(args.mode or MODE_NAMES))
+
     from tqdm import tqdm
 
     from planner.experiments.table1 import MODES, Mode, run_table1, table_jobs
@@ -42,11 +48,7 @@ def run(args: argparse.Namespace) -> int:
     from studio.commands.table1_plots import write_plots
     from studio.commands.table1_reach import write_reach_plot
 
-    if not 1 <= args.workers <= 64:
-        raise UsageError(f"--workers must be 1..64, got {args.workers}")
     modes: tuple[Mode, ...] = tuple(m for m in MODES if m in (args.mode or MODES))
-    out = writable_folder(args.out, "--out")
-    kept = _kept_runs(out / "table1.json", modes)
     walls: dict[str, float] = {}
     runs = []
     bar = tqdm(total=len(table_jobs(modes)), desc="Table I runs", file=sys.stderr)
