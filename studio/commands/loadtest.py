@@ -1,6 +1,10 @@
 """`roombots loadtest`: will the finished furniture of a recipe hold its load? (docs/loadtest.md)
 
-    roombots loadtest RECIPE.json [--load person|table|shelf] [--json]
+    roombots loadtest RECIPE.json [--load person|table|shelf|FILE] [--json]
+    roombots loadtest RECIPE.json --load point --at I,J,K --force FX,FY,FZ
+
+--load FILE reads a ``roombots-load`` v1 file (docs/formats.md, "Load case"); ``point`` is a force
+(N, world frame) at the centre of one cell.
 
 Prints the verdict (holds / overloaded / tips), max_torque_ratio, max_connector_ratio,
 max_deflection_mm, tipped and the overloaded joints and connectors with their cells, worst
@@ -15,7 +19,8 @@ import json
 from typing import Any
 
 from planner.io.formats import FormatError, load_recipe_file
-from sim.assembly.loads import BUILTIN_LOADS, builtin_load
+from sim.assembly.load_format import load_load_file
+from sim.assembly.loads import BUILTIN_LOADS, LoadCase, builtin_load, point_load
 from sim.assembly.loadtest import LoadResult, PartLoad, Ratings, load_test
 from sim.assembly.stands import recipe_states
 from studio.cli import UsageError
@@ -28,7 +33,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Will it hold? The recipe's finished piece in MuJoCo under a load case.",
     )
     p.add_argument("recipe", help="recipe file (roombots-recipe JSON)")
-    p.add_argument("--load", choices=BUILTIN_LOADS, default="person", help="load case")
+    p.add_argument(
+        "--load",
+        default="person",
+        metavar="person|table|shelf|point|FILE",
+        help="a built-in load case, point (with --at and --force) or a roombots-load file",
+    )
+    p.add_argument("--at", metavar="I,J,K", help="with --load point: the cell")
+    p.add_argument("--force", metavar="FX,FY,FZ", help="with --load point: the force (N)")
     p.add_argument(
         "--holding-factor",
         type=float,
@@ -70,6 +82,43 @@ def result_json(res: LoadResult) -> dict[str, Any]:
     }
 
 
+def _triple(text: str | None, flag: str, kind: type) -> tuple:
+    if text is None:
+        raise UsageError(f"--load point needs {flag}")
+    parts = text.split(",")
+    try:
+        vals = tuple(kind(v) for v in parts)
+    except ValueError:
+        vals = ()
+    if len(vals) != 3 or not all(abs(float(v)) <= (1000 if kind is int else 10_000) for v in vals):
+        what = "integers" if kind is int else "numbers within +-10000 N"
+        raise UsageError(f"{flag} must be three {what} separated by commas, not {text[:40]!r}")
+    return vals
+
+
+def load_case(args: argparse.Namespace, cells) -> LoadCase:
+    """The load case ``--load`` (with ``--at``/``--force``) names for a piece of ``cells``."""
+    if args.load != "point" and (args.at is not None or args.force is not None):
+        raise UsageError("--at and --force go with --load point")
+    if args.load == "point":
+        at = _triple(args.at, "--at", int)
+        force = _triple(args.force, "--force", float)
+        if at not in {tuple(c) for c in cells}:
+            raise UsageError(f"--at: cell {list(at)} is not in the piece")
+        return point_load(at, force)
+    if args.load in BUILTIN_LOADS:
+        return builtin_load(args.load, cells)
+    if not args.load.endswith(".json") and "/" not in args.load:
+        raise UsageError(
+            f"--load: {args.load!r} is not a load case ({', '.join(BUILTIN_LOADS)}, point) "
+            "nor a .json file"
+        )
+    try:
+        return load_load_file(args.load)
+    except FormatError as exc:
+        raise UsageError(f"{args.load}: {exc}") from None
+
+
 def run(args: argparse.Namespace) -> int:
     if not args.holding_factor > 0 or args.holding_factor == float("inf"):
         raise UsageError(f"--holding-factor must be a positive number, not {args.holding_factor}")
@@ -78,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
     except FormatError as exc:
         raise UsageError(f"{args.recipe}: {exc}") from None
     try:
-        case = builtin_load(args.load, recipe.cells)
+        case = load_case(args, recipe.cells)
         res = load_test(
             recipe_states(recipe),
             case,

@@ -195,17 +195,52 @@ def test_cli_loadtest_bad_input_exits_2(tmp_path, capsys):
         assert exc.value.code == 2
         err = capsys.readouterr().err.strip()
         assert err.count("\n") == 0 and err.startswith("roombots loadtest: error:"), err
-    with pytest.raises(SystemExit) as exc:  # argparse's own: usage, then the one-line error
-        main(["loadtest", str(bad), "--load", "piano"])
-    assert exc.value.code == 2
-    assert "invalid choice: 'piano'" in capsys.readouterr().err.splitlines()[-1]
     column = tmp_path / "column.json"
     obj = recipe_to_json(_recipe_of_column())
     save_json_file(column, obj)
+    bad_load = tmp_path / "load.json"
+    bad_load.write_text(
+        '{"format": "roombots-load", "version": 1, "name": "x", '
+        '"bodies": [{"cells": [[0, 0, 3]], "mass_kg": -1}]}'
+    )
+    for argv, says in (
+        (["--load", "piano"], "'piano' is not a load case"),
+        (["--load", "point", "--force", "1,0,0"], "needs --at"),
+        (["--load", "point", "--at", "0,0,3"], "needs --force"),
+        (["--load", "point", "--at", "0,0", "--force", "1,0,0"], "--at must be three integers"),
+        (["--load", "point", "--at", "0,0,3", "--force", "1,nan,0"], "--force must be three"),
+        (["--load", "point", "--at", "5,0,3", "--force", "1,0,0"], "[5, 0, 3] is not in the piece"),
+        (["--load", "table", "--at", "0,0,3"], "go with --load point"),
+        (["--load", str(bad_load)], "bodies[0].mass_kg: must be between 0 and 1000"),
+        (["--load", str(tmp_path / "none.json")], "cannot read"),
+    ):
+        with pytest.raises(SystemExit) as exc:
+            main(["loadtest", str(column), *argv])
+        assert exc.value.code == 2
+        err = capsys.readouterr().err.strip()
+        assert err.count("\n") == 0 and says in err, (argv, err)
     with pytest.raises(SystemExit) as exc:
         main(["loadtest", str(column), "--load", "shelf"])
     assert exc.value.code == 2
     assert "no shelf" in capsys.readouterr().err
+
+
+def test_cli_loadtest_point_and_file_loads(tmp_path, capsys):
+    column = tmp_path / "column.json"
+    save_json_file(column, recipe_to_json(_recipe_of_column()))
+    argv = ["loadtest", str(column), "--latched-floor", "--json", "--load"]
+    assert main([*argv, "point", "--at", "0,0,3", "--force", "0,0,-20"]) == 0
+    point = json.loads(capsys.readouterr().out)
+    load = tmp_path / "load.json"
+    load.write_text(
+        '{"format": "roombots-load", "version": 1, "name": "press", '
+        '"forces": [{"cell": [0, 0, 3], "force_n": [0, 0, -20]}]}'
+    )
+    assert main([*argv, str(load)]) == 0
+    from_file = json.loads(capsys.readouterr().out)
+    assert point["load"] == "point" and from_file["load"] == "press"
+    for key in ("verdict", "max_torque_ratio", "max_connector_ratio", "max_deflection_mm"):
+        assert point[key] == from_file[key], key  # the same force, the same figures
 
 
 def _recipe_of_column():
