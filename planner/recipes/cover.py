@@ -133,6 +133,14 @@ class CoverModel:
         if keep:
             self.model.maximize(sum(keep))
 
+    def reward(self, weights: Mapping[int, int]) -> None:
+        """Look for the cover with the largest total weight of its placements (the strength
+        model: planner.recipes.strength), within PREFER_PHASES' work budget."""
+        terms = [(w, self.x[p]) for p, w in weights.items() if p in self.x and w]
+        self.preferred = bool(terms)
+        if terms:
+            self.model.maximize(sum(w * x for w, x in terms))
+
     def keep_most(self, supported_by: Mapping[int, int]) -> None:
         """Look for the cover that keeps most of a standing structure's metamodules where they
         are (a reshape: planner.adaptive.reshape): ``supported_by`` maps each placement a

@@ -213,13 +213,17 @@ class _Search:
         t0: float,
         prefer: Sequence[int] = (),
         keep_most: Mapping[int, int] | None = None,
+        reward: Mapping[int, int] | None = None,
     ) -> _Attempt:
         """Covers from one candidate set, each ordered, until one orders or none is left;
         ``prefer``: placements to keep most of (CoverModel.prefer); ``keep_most``: a standing
-        structure's placements to keep most of (CoverModel.keep_most)."""
+        structure's placements to keep most of (CoverModel.keep_most); ``reward``: a weight per
+        placement, the cover of the largest total weight first (CoverModel.reward)."""
         cand, v = self.cand, self.v
         model = CoverModel(len(v), cand, keep)
-        if keep_most is not None:
+        if reward is not None:
+            model.reward(reward)
+        elif keep_most is not None:
             model.keep_most(keep_most)
         else:
             model.prefer(prefer)
@@ -310,17 +314,25 @@ class CoverSearch:
         v = check_shape(cells)
         self.search = _Search(v, type_name, self.t0 + float(time_limit_s))
         self.keep = monotone_support(self.search.cand, floor_distance(v, self.search.index))
+        self.last_status: CoverStatus = FOUND
+        """How the last ``next`` ended: FOUND, INFEASIBLE (no cover is left: proved) or a
+        timeout."""
 
     def next(
-        self, prefer: Sequence[int] = (), keep_most: Mapping[int, int] | None = None
+        self,
+        prefer: Sequence[int] = (),
+        keep_most: Mapping[int, int] | None = None,
+        reward: Mapping[int, int] | None = None,
     ) -> Cover | None:
         """The next recipe and its placements (candidate indices, one per seed), keeping most
-        of ``prefer`` (or of a standing structure, ``keep_most``: CoverModel.keep_most); None
-        when no cover is left or the time is up."""
-        att = self.search.try_covers(self.keep, self.name, self.t0, prefer, keep_most)
+        of ``prefer`` (or of a standing structure, ``keep_most``: CoverModel.keep_most; or of
+        the largest total ``reward``: CoverModel.reward); None when no cover is left or the
+        time is up."""
+        att = self.search.try_covers(self.keep, self.name, self.t0, prefer, keep_most, reward)
         if att.recipe is None and att.status == INFEASIBLE and self.keep is not None:
             self.keep = None  # as _solve: every placement, loops cut lazily
-            att = self.search.try_covers(None, self.name, self.t0, prefer, keep_most)
+            att = self.search.try_covers(None, self.name, self.t0, prefer, keep_most, reward)
+        self.last_status = att.status
         return None if att.recipe is None else Cover(recipe=att.recipe, placements=att.placements)
 
     def forbid(self, placements: Sequence[int]) -> None:

@@ -79,6 +79,11 @@ class LoadResult:
     wall_s: float = 0.0
     warnings: int = 0
     """MuJoCo's ``data.warning`` counts summed at the end (0 for a sound model)."""
+    displacement: tuple[tuple[tuple[int, int, int], tuple[float, float, float]], ...] = field(
+        default=(), repr=False
+    )
+    """Each cell and how far (m, world frame) its cube moved from the settled pose by the end of
+    the hold: the deflected shape (the studio draws it exaggerated)."""
 
 
 Cell = tuple[int, int, int]
@@ -276,6 +281,7 @@ def load_test(
         conr = np.maximum(conr, _connector_ratios(con, f, ratings))
         defl = max(defl, float(np.linalg.norm(data.xpos[bodies] - settled, axis=1).max()))
         tipped = tipped or _tips(con, data, f, hull)
+    moved = data.xpos[bodies] - settled
     joints = _joint_loads(states, torque, rated)
     connectors = _connector_loads(fm.names, con, conr, ratings)
     over = tuple(sorted((p for p in joints + connectors if p.ratio > 1.0), key=lambda p: -p.ratio))
@@ -294,7 +300,18 @@ def load_test(
         connectors,
         time.perf_counter() - t0,
         int(data.warning.number.sum()),
+        _cell_moves(states, moved),
     )
+
+
+def _cell_moves(states, moved: np.ndarray):
+    """(cell, displacement) per cube: the mean of its two parts' (8 parts per metamodule)."""
+    out = []
+    for i, s in enumerate(states):
+        for q, c in enumerate(s.cells().tolist()):
+            d = 0.5 * (moved[8 * i + 2 * q] + moved[8 * i + 2 * q + 1])
+            out.append((_cell(c), (float(d[0]), float(d[1]), float(d[2]))))
+    return tuple(out)
 
 
 _JOINT_CUBES = ((0,), (0, 1), (1,), (2,), (2, 3), (3,))

@@ -19,6 +19,7 @@ from studio.ui.design_panel import DesignPanel
 from studio.ui.files_panel import FilesPanel
 from studio.ui.gait_panel import GaitPanel
 from studio.ui.library_panel import LibraryPanel
+from studio.ui.load_panel import LoadPanel
 from studio.ui.metamodules import STREAM_SEGMENTS, part_mesh
 from studio.ui.page_fixes import fix_page
 from studio.ui.recipe_panel import RecipePanel, StatusLine
@@ -65,6 +66,7 @@ class StudioUI:
         session.on_change(self._draw_design)
         session.on_change(self.recipe_panel.refresh)
         session.on_change(self.assembly_panel.on_design_change)
+        session.on_change(self.load_panel.on_design_change)
         session.refresh()
         if first_look is not None:
             # a newcomer finds a piece of furniture designed and its recipe solving, not a bare floor
@@ -82,6 +84,7 @@ class StudioUI:
             self.design_panel = DesignPanel(gui, session, scene)
         with tabs.add_tab("Recipe"):
             self.recipe_panel = RecipePanel(gui, session)
+            self.load_panel = LoadPanel(gui, session, scene)
         with tabs.add_tab("Assemble"):
             self.assembly_panel = AssemblyPanel(server, session, scene, jobs)
         with tabs.add_tab("Room"):
@@ -134,6 +137,7 @@ def _preload() -> None:
         "sim.locomotion.optimize",
         "sim.meshes",
         "sim.assembly.world",
+        "sim.assembly.strong",
         "planner.worlds.assemble",
         "planner.adaptive",
     ):

@@ -187,6 +187,35 @@ class DesignScene:
             problems = [tuple(c) for c in outcome.error.get("cells", [])]  # type: ignore[misc]
         self.show_cells(cells, seeds)
         self.show_problems(problems)
+        self.show_deflected([], np.zeros((0, 3)))
+
+    def show_loads(self, cells: Sequence[Cell], colours: np.ndarray) -> None:
+        """The voxels coloured by load (studio.core.load_view.cell_colours); the next
+        ``show_design`` puts the seed colours back."""
+        self._batched("/design/voxels", cells, colours, 0.97)
+
+    def show_deflected(self, cells: Sequence[Cell], centres: np.ndarray) -> None:
+        """Small translucent cubes at ``centres`` (cell units): the deflected shape; none for
+        no cells."""
+        name = "/design/deflected"
+        old = self._nodes.pop(name, None)
+        if old is not None:
+            old.remove()  # type: ignore[attr-defined]
+        if not len(cells):
+            return
+        n = len(cells)
+        self._nodes[name] = self.server.scene.add_batched_meshes_simple(
+            name,
+            vertices=BOX_VERTICES,
+            faces=BOX_FACES,
+            batched_wxyzs=np.tile(np.array([1.0, 0.0, 0.0, 0.0], np.float32), (n, 1)),
+            batched_positions=np.asarray(centres, dtype=np.float32),
+            batched_scales=np.full(n, 0.6, np.float32),
+            batched_colors=np.full((n, 3), (40, 40, 170), np.uint8),
+            opacity=0.55,
+            lod="off",
+            visible=self._visible,
+        )
 
     def show_problems(self, cells: Iterable[Cell]) -> None:
         self._batched("/design/problems", sorted(cells), PROBLEM_COLOUR, 1.06, opacity=0.55)
