@@ -1,10 +1,18 @@
-"""Load test of every template's finished piece (SRZ, its default recipe) under its natural load.
+"""Load test of every template's finished piece (SRZ) under its natural load: its default recipe,
+then (``--strong``) the strong recipe of ``roombots recipe --strength`` beside it.
 
 chair, stool, bench, sofa: person (80 kg seat + 15 kg backrest); table, cube16: table (20 kg on
 the top); shelf: shelf (10 kg per shelf). One load test each (0.5 s settle, 1 s ramp, 5 s hold);
 "s" is its wall time (model build and simulation, the recipe solve not included). Figure to
 reach: under 30 s each. The worst part is the overloaded joint or connector with the largest
 ratio (docs/loadtest.md).
+
+With ``--strong``, a second table: per template the default recipe's verdict and ratios, and the
+strong search's (sim.assembly.strong: at most 12 covers by the strength model, each load-tested,
+the first that holds; else the least overloaded), with the covers tried, the whole search's time
+and the longest single load test of it.
+
+    python bench/bench_loadtest.py [--strong] [TEMPLATE ...]
 """
 
 from __future__ import annotations
@@ -14,8 +22,9 @@ import sys
 from planner.io.templates import load_template
 from planner.recipes.solver import solve_recipe
 from sim.assembly.loads import builtin_load
-from sim.assembly.loadtest import load_test
+from sim.assembly.loadtest import LoadResult, load_test
 from sim.assembly.stands import recipe_states
+from sim.assembly.strong import strong_recipe
 
 NATURAL = {
     "chair": "person",
@@ -28,25 +37,65 @@ NATURAL = {
 }
 
 
-def main(names: list[str]) -> int:
+def _worst(res: LoadResult) -> str:
+    w = res.overloaded[0] if res.overloaded else None
+    return "-" if w is None else f"{w.name} {w.what} x{w.ratio:.2f}"
+
+
+def _ratios(res: LoadResult) -> str:
+    return f"{res.verdict} | {res.max_torque_ratio:.2f} | {res.max_connector_ratio:.2f}"
+
+
+def default_table(names: list[str]) -> dict[str, LoadResult]:
     print(
         "| template | metamodules | load | verdict | torque ratio | connector ratio | "
         "deflection mm | tipped | overloaded parts | worst | s |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|---|")
-    for name in names or list(NATURAL):
+    out = {}
+    for name in names:
         _, cells = load_template(name)
         recipe = solve_recipe(cells, "SRZ", time_limit_s=30.0)
         res = load_test(recipe_states(recipe), builtin_load(NATURAL[name], recipe.cells))
-        worst = res.overloaded[0] if res.overloaded else None
-        worst_s = "-" if worst is None else f"{worst.name} {worst.what} x{worst.ratio:.2f}"
+        out[name] = res
         print(
             f"| {name} | {len(recipe.seeds)} | {res.load} | {res.verdict} | "
             f"{res.max_torque_ratio:.2f} | {res.max_connector_ratio:.2f} | "
             f"{res.max_deflection_mm:.1f} | {'yes' if res.tipped else 'no'} | "
-            f"{len(res.overloaded)} | {worst_s} | {res.wall_s:.1f} |",
+            f"{len(res.overloaded)} | {_worst(res)} | {res.wall_s:.1f} |",
             flush=True,
         )
+    return out
+
+
+def strong_table(names: list[str], default: dict[str, LoadResult]) -> None:
+    print()
+    print(
+        "| template | load | default: verdict | torque | connector | strong: verdict | torque | "
+        "connector | deflection mm | covers tried | all covers tried | worst part | search s | "
+        "longest test s |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name in names:
+        _, cells = load_template(name)
+        found = strong_recipe(cells, "SRZ", NATURAL[name], time_limit_s=600.0, name=name)
+        res = found.result
+        longest = max((c.result.wall_s for c in found.tried), default=0.0)
+        strong = "- | - | - | -" if res is None else f"{_ratios(res)} | {res.max_deflection_mm:.1f}"
+        print(
+            f"| {name} | {NATURAL[name]} | {_ratios(default[name])} | {strong} | "
+            f"{len(found.tried)} | {'yes' if found.exhausted else 'no'} | "
+            f"{'-' if res is None else _worst(res)} | {found.wall_s:.0f} | {longest:.1f} |",
+            flush=True,
+        )
+
+
+def main(argv: list[str]) -> int:
+    strong = "--strong" in argv
+    names = [a for a in argv if a != "--strong"] or list(NATURAL)
+    default = default_table(names)
+    if strong:
+        strong_table(names, default)
     return 0
 
 

@@ -6,6 +6,14 @@
     roombots recipe --check RECIPE.json [--shape SHAPE.json]
     roombots recipe --list-templates
     roombots recipe SHAPE.json --suggest [--json]
+    roombots recipe --template chair --type SRZ --strength [--load person|table|shelf|FILE]
+
+--strength: the covers that score best under the strength model (planner.recipes.strength:
+both ends latched, feet on what is below, columns, no hanging metamodules) are load-tested in
+MuJoCo (sim.assembly.strong, docs/loadtest.md) until one holds --load (default person), at most
+--max-candidates (default 12) within --time-limit (default 120 s); the first that holds is the
+recipe. Exits 2 when none held, naming the weakest cells (and saying whether every cover was
+tested).
 
 --suggest: for a shape no type can build, the fewest cells to add or remove (at most
 --max-edits, default 6) after which a type can (planner.recipes.suggest), within --time-limit
@@ -75,6 +83,26 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="the fewest cells to add or remove after which a type builds the shape",
     )
     p.add_argument("--max-edits", type=int, default=6, help="with --suggest: at most this many")
+    p.add_argument(
+        "--strength",
+        action="store_true",
+        help="a recipe that holds --load in the MuJoCo load test (slower)",
+    )
+    p.add_argument(
+        "--load",
+        default="person",
+        metavar="person|table|shelf|FILE",
+        help="with --strength: the load case (a built-in or a roombots-load file)",
+    )
+    p.add_argument(
+        "--max-candidates", type=int, default=12, help="with --strength: covers load-tested"
+    )
+    p.add_argument(
+        "--holding-factor",
+        type=float,
+        default=1.0,
+        help="with --strength: servo holding torque / rated torque (default 1)",
+    )
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     p.set_defaults(func=run)
 
@@ -136,6 +164,8 @@ def run(args: argparse.Namespace) -> int:
         name, cells = load_template(args.template) if args.template else load_shape_file(args.shape)
     except FormatError as exc:
         return _fail_format(args, exc)
+    if args.strength:
+        return _strength(args, name, cells)
     try:
         if args.for_assembly:
             from planner.recipes.for_assembly import assembly_recipe
@@ -163,6 +193,110 @@ def run(args: argparse.Namespace) -> int:
         print(
             f"{recipe.name}: {len(recipe.seeds)} {recipe.type_name} seeds ({shapes}) "
             f"in {recipe.solve_time_s:.2f} s" + (f" -> {args.output}" if args.output else "")
+        )
+    return 0
+
+
+def _strength(args: argparse.Namespace, name: str, cells) -> int:
+    from sim.assembly.load_format import load_load_file
+    from sim.assembly.loads import BUILTIN_LOADS
+    from sim.assembly.loadtest import Ratings
+    from sim.assembly.strong import Candidate, strong_recipe
+    from studio.commands.loadtest import result_json
+
+    if args.for_assembly:
+        return _fail(args, "usage", "--strength and --for-assembly do not go together", {})
+    if not 1 <= args.max_candidates <= 200:
+        return _fail(
+            args, "usage", f"--max-candidates must be 1 to 200, not {args.max_candidates}", {}
+        )
+    if not 0 < args.holding_factor < float("inf"):
+        return _fail(
+            args,
+            "usage",
+            f"--holding-factor must be a positive number, not {args.holding_factor}",
+            {},
+        )
+    load = args.load
+    if load not in BUILTIN_LOADS:
+        try:
+            load = load_load_file(args.load)
+        except FormatError as exc:
+            return _fail(args, "usage", f"--load {args.load}: {exc}", {})
+
+    def note(k: int, c: Candidate) -> None:
+        if not args.json:
+            r = c.result
+            print(
+                f"cover {k} (strength score {c.score}): {r.verdict}, torque "
+                f"x{r.max_torque_ratio:.2f}, connector x{r.max_connector_ratio:.2f}, "
+                f"{r.max_deflection_mm:.1f} mm ({r.wall_s:.1f} s)",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    limit = 120.0 if args.time_limit is None else args.time_limit
+    try:
+        found = strong_recipe(
+            cells,
+            args.type,
+            load,
+            time_limit_s=limit,
+            max_candidates=args.max_candidates,
+            ratings=Ratings(holding_factor=args.holding_factor),
+            name=name,
+            progress=note,
+        )
+    except RecipeError as exc:
+        return _fail(args, exc.code, exc.message, exc.as_json())
+    except ValueError as exc:  # a load the shape has no place for
+        return _fail(args, "usage", str(exc), {})
+    tried = [
+        {"score": c.score, **{k: v for k, v in result_json(c.result).items() if k != "overloaded"}}
+        for c in found.tried
+    ]
+    if found.recipe is None:
+        why = (
+            "every cover was load-tested"
+            if found.exhausted
+            else f"{len(found.tried)} covers load-tested in {found.wall_s:.0f} s"
+        )
+        return _fail(
+            args,
+            "strength",
+            f"no recipe found that holds the {found.tried[0].result.load if found.tried else args.load} "
+            f"load ({why}); the weakest cells are those the least overloaded one overloads",
+            {
+                "cells": [list(c) for c in found.weakest_cells],
+                "exhausted": found.exhausted,
+                "tried": tried,
+            },
+        )
+    recipe = found.recipe
+    if args.output:
+        try:
+            write_text(args.output, dump_json(recipe_to_json(recipe)), "-o")
+        except UsageError as exc:
+            return _fail(args, "usage", str(exc), {})
+    assert found.result is not None
+    res = result_json(found.result)
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "ok": True,
+                    **_summary(recipe, output=args.output),
+                    "load_test": res,
+                    "tried": tried,
+                }
+            )
+        )
+    else:
+        print(
+            f"{recipe.name}: {len(recipe.seeds)} {recipe.type_name} seeds hold the {res['load']} "
+            f"load (cover {len(found.tried)}): torque x{res['max_torque_ratio']}, connector "
+            f"x{res['max_connector_ratio']}, {res['max_deflection_mm']} mm"
+            + (f" -> {args.output}" if args.output else "")
         )
     return 0
 
