@@ -12,11 +12,15 @@ strong search's (sim.assembly.strong: at most 12 covers by the strength model, e
 the first that holds; else the least overloaded), with the covers tried, the whole search's time
 and the longest single load test of it.
 
-    python bench/bench_loadtest.py [--strong] [TEMPLATE ...]
+    python bench/bench_loadtest.py [--strong] [--time-limit S] [--max-candidates N] [TEMPLATE ...]
+
+``--time-limit`` bounds each template's strong search (default 600 s), ``--max-candidates`` the
+covers it load-tests (default 12).
 """
 
 from __future__ import annotations
 
+import argparse
 import sys
 
 from planner.io.templates import load_template
@@ -68,7 +72,9 @@ def default_table(names: list[str]) -> dict[str, LoadResult]:
     return out
 
 
-def strong_table(names: list[str], default: dict[str, LoadResult]) -> None:
+def strong_table(
+    names: list[str], default: dict[str, LoadResult], limit_s: float, most: int
+) -> None:
     print()
     print(
         "| template | load | default: verdict | torque | connector | strong: verdict | torque | "
@@ -78,7 +84,9 @@ def strong_table(names: list[str], default: dict[str, LoadResult]) -> None:
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in names:
         _, cells = load_template(name)
-        found = strong_recipe(cells, "SRZ", NATURAL[name], time_limit_s=600.0, name=name)
+        found = strong_recipe(
+            cells, "SRZ", NATURAL[name], time_limit_s=limit_s, max_candidates=most, name=name
+        )
         res = found.result
         longest = max((c.result.wall_s for c in found.tried), default=0.0)
         strong = "- | - | - | -" if res is None else f"{_ratios(res)} | {res.max_deflection_mm:.1f}"
@@ -91,11 +99,19 @@ def strong_table(names: list[str], default: dict[str, LoadResult]) -> None:
 
 
 def main(argv: list[str]) -> int:
-    strong = "--strong" in argv
-    names = [a for a in argv if a != "--strong"] or list(NATURAL)
+    p = argparse.ArgumentParser(description="load test of every template, default vs strong")
+    p.add_argument("templates", nargs="*", help=f"of {', '.join(NATURAL)} (default all)")
+    p.add_argument("--strong", action="store_true")
+    p.add_argument("--time-limit", type=float, default=600.0)
+    p.add_argument("--max-candidates", type=int, default=12)
+    args = p.parse_args(argv)
+    names = args.templates or list(NATURAL)
+    for n in names:
+        if n not in NATURAL:
+            p.error(f"unknown template {n!r}")
     default = default_table(names)
-    if strong:
-        strong_table(names, default)
+    if args.strong:
+        strong_table(names, default, args.time_limit, args.max_candidates)
     return 0
 
 
