@@ -8,8 +8,8 @@ reach: under 30 s each. The worst part is the overloaded joint or connector with
 ratio (docs/loadtest.md).
 
 With ``--strong``, a second table: per template the default recipe's verdict and ratios, and the
-strong search's (sim.assembly.strong: at most 12 covers by the strength model, each load-tested,
-the first that holds; else the least overloaded), with the covers tried, the whole search's time
+strong search's (sim.assembly.strong: at most --max-candidates covers by the strength model,
+each load-tested, the first that holds; else the least overloaded), with the covers tried, the whole search's time
 and the longest single load test of it.
 
     python bench/bench_loadtest.py [--strong] [--time-limit S] [--max-candidates N] [TEMPLATE ...]
@@ -103,7 +103,7 @@ def main(argv: list[str]) -> int:
     p.add_argument("templates", nargs="*", help=f"of {', '.join(NATURAL)} (default all)")
     p.add_argument("--strong", action="store_true")
     p.add_argument("--time-limit", type=float, default=600.0)
-    p.add_argument("--max-candidates", type=int, default=12)
+    p.add_argument("--max-candidates", type=int, default=24)
     args = p.parse_args(argv)
     names = args.templates or list(NATURAL)
     for n in names:

@@ -27,8 +27,9 @@ from sim.assembly.stands import recipe_states
 
 Cell = tuple[int, int, int]
 
-MAX_CANDIDATES = 12
-"""Covers load-tested before giving up (each a few seconds; the sofa's 13 s)."""
+MAX_CANDIDATES = 24
+"""Covers load-tested before giving up (each a few seconds, the sofa's 13 s): the shelf holds at
+the 19th."""
 
 PENALTY = 8
 """Reward taken from a metamodule's placement per unit of ratio over 1 of a part it holds."""
@@ -82,7 +83,7 @@ def strong_recipe(
     cells,
     type_name: str,
     load: str | LoadCase,
-    time_limit_s: float = 120.0,
+    time_limit_s: float = 600.0,
     max_candidates: int = MAX_CANDIDATES,
     ratings: Ratings | None = None,
     weights: StrengthWeights | None = None,

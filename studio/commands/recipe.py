@@ -11,7 +11,7 @@
 --strength: the covers that score best under the strength model (planner.recipes.strength:
 both ends latched, feet on what is below, columns, no hanging metamodules) are load-tested in
 MuJoCo (sim.assembly.strong, docs/loadtest.md) until one holds --load (default person), at most
---max-candidates (default 12) within --time-limit (default 120 s); the first that holds is the
+--max-candidates (default 24) within --time-limit (default 600 s); the first that holds is the
 recipe. Exits 2 when none held, naming the weakest cells (and saying whether every cover was
 tested).
 
@@ -95,7 +95,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="with --strength: the load case (a built-in or a roombots-load file)",
     )
     p.add_argument(
-        "--max-candidates", type=int, default=12, help="with --strength: covers load-tested"
+        "--max-candidates", type=int, default=24, help="with --strength: covers load-tested"
     )
     p.add_argument(
         "--holding-factor",
@@ -235,7 +235,7 @@ def _strength(args: argparse.Namespace, name: str, cells) -> int:
                 flush=True,
             )
 
-    limit = 120.0 if args.time_limit is None else args.time_limit
+    limit = 600.0 if args.time_limit is None else args.time_limit
     try:
         found = strong_recipe(
             cells,

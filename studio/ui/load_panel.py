@@ -22,8 +22,8 @@ from studio.core.session import DesignSession
 from studio.ui.job_gate import JobGate
 from studio.ui.scene import DesignScene
 
-STRONG_TIME_S = 90.0
-STRONG_CANDIDATES = 12
+STRONG_TIME_S = 300.0
+STRONG_CANDIDATES = 24
 EXPECTED_S_PER_METAMODULE = 0.25
 """For the progress bar of one load test (a chair's 10 metamodules: about 2.5 s here)."""
 
