@@ -251,6 +251,13 @@ def _strength(args: argparse.Namespace, name: str, cells) -> int:
         return _fail(args, exc.code, exc.message, exc.as_json())
     except ValueError as exc:  # a load the shape has no place for
         return _fail(args, "usage", str(exc), {})
+    if not found.tried:
+        # no cover at all (or none in time): solve_recipe says which, and which cells
+        try:
+            solve_recipe(cells, args.type, min(limit, 30.0), name)
+        except RecipeError as exc:
+            return _fail(args, exc.code, exc.message, exc.as_json())
+        return _fail(args, "timeout", f"no cover found within {limit:g} s", {})
     tried = [
         {"score": c.score, **{k: v for k, v in result_json(c.result).items() if k != "overloaded"}}
         for c in found.tried
