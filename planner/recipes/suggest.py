@@ -1,15 +1,22 @@
 """Fix suggestions for a shape no type can build: the fewest cells to add or remove after which a
 type can.
 
-One CP-SAT model per type over the shape and a ring of empty cells around it (cells within
-``ring`` face steps, k >= 0): a boolean per candidate placement (planner.recipes.placements) inside
-that set, one per shape cell ("removed") and one per ring cell ("added"). A shape cell is
-covered by one chosen placement or removed; a ring cell is covered exactly when added; a chosen
-placement's foot rests on the floor or on a cell that stays. The objective is the number of
-edits. The model knows nothing of build order, so its answer is checked with solve_recipe on the
-edited shape; an edit set that fails is forbidden and the model solved again, until one passes,
-the model has no answer within ``max_edits``, or the time is up. The smallest passing edit over
-all types is the suggestion.
+One CP-SAT model per type over the shape and a ring of empty cells around it: a boolean per
+candidate placement (planner.recipes.placements) inside that set, one per shape cell
+("removed") and one per ring cell ("added"). A shape cell is covered by exactly one chosen
+placement or removed; a ring cell is covered exactly when added; a chosen placement's foot rests
+on the floor or on a cell that stays; the cells left are a multiple of 4. Each size of edit is a
+feasibility search of its own, smallest first. The model knows nothing of build order, so its
+answer is checked with solve_recipe on the edited shape; an edit set that fails is forbidden and
+the model solved again, until one passes, the model has no answer within the size, or the time
+is up.
+
+The cheaper edits are searched first, in stages: removals only (no ring: a model of the shape's
+own placements, built in milliseconds, whose size 0 also tells at once whether the shape as it
+is has a cover at all), then added cells one face step from the shape, then two. A later stage
+looks only for an edit smaller than the best so far, and is not started when its model would
+not be built in the time left. The smallest passing edit over all types and stages is the
+suggestion.
 """
 
 from __future__ import annotations
@@ -71,11 +78,14 @@ def ring_cells(shape: np.ndarray, ring: int) -> np.ndarray:
 
 
 class _EditModel:
-    """The edit model of one type; ``next()`` gives the next smallest edit set not forbidden."""
+    """The edit model of one type over the shape and ``ring`` (possibly empty: removals only);
+    ``next()`` gives the next smallest edit set not forbidden."""
 
-    def __init__(self, shape: np.ndarray, ring: np.ndarray, type_name: str, max_edits: int) -> None:
+    def __init__(
+        self, shape: np.ndarray, ring: np.ndarray, type_name: str, max_edits: int, least: int
+    ) -> None:
         self.shape, self.ring = shape, ring
-        every = np.vstack([shape, ring])
+        every = np.vstack([shape, ring]) if len(ring) else shape
         n_shape = len(shape)
         cand = candidates(every, type_name, CellIndex(every))
         # a placement of added cells alone is never needed by a smallest edit that keeps the
@@ -86,39 +96,48 @@ class _EditModel:
         x = [m.new_bool_var(f"p{i}") for i in range(len(cell_idx))]
         self.edit = [m.new_bool_var(f"e{c}") for c in range(len(every))]
         covering: list[list[int]] = [[] for _ in every]
-        for p, cells in enumerate(cell_idx):
+        for p, cells in enumerate(cell_idx.tolist()):
             for c in cells:
-                covering[int(c)].append(p)
+                covering[c].append(p)
+        # exactly-one and implication constraints, not linear sums: the model builds several
+        # times faster and presolve reads them directly
         for c, ps in enumerate(covering):
-            cover = sum(x[p] for p in ps)
+            lits = [x[p] for p in ps]
             if c < n_shape:
-                m.add(cover + self.edit[c] == 1)  # covered, or removed
+                m.add_exactly_one([*lits, self.edit[c]])  # covered, or removed
             else:
-                m.add(cover == self.edit[c])  # covered exactly when added
-        for p, s in enumerate(support):
+                m.add_exactly_one([*lits, ~self.edit[c]])  # covered exactly when added
+        for p, s in enumerate(support.tolist()):
             if s >= 0:  # the foot rests on a cell that stays (a shape cell kept, a ring cell added)
-                keep = 1 - self.edit[int(s)] if s < n_shape else self.edit[int(s)]
-                m.add(x[p] <= keep)
+                m.add_implication(x[p], ~self.edit[s] if s < n_shape else self.edit[s])
         # the edited shape has a multiple of 4 cells: said outright, it prunes far more
         groups = m.new_int_var(0, (len(every) + 3) // 4, "metamodules")
-        added = sum(self.edit[n_shape:])
-        m.add(n_shape - sum(self.edit[:n_shape]) + added == 4 * groups)
-        self.size = m.new_int_var(1, max_edits, "edits")
+        m.add(n_shape - sum(self.edit[:n_shape]) + sum(self.edit[n_shape:]) == 4 * groups)
+        self.size = m.new_int_var(0, max_edits, "edits")
         m.add(sum(self.edit) == self.size)
         self.model = m
         self.every = every
         self.max_edits = max_edits
-        self.at_least = 1
-        self.n_shape = n_shape
+        self.at_least = least
         """No edit set smaller than this is left (each smaller size was proved to have none)."""
+        self.n_shape = n_shape
+        self.adds = len(ring) > 0
+
+    def _possible(self, size: int) -> bool:
+        """Whether ``size`` edits can leave a multiple of 4 cells: removing r and adding
+        size - r leaves n + size - 2r, so n + size must be even, and with removals only,
+        n - size a multiple of 4."""
+        if self.adds:
+            return (self.n_shape + size) % 2 == 0
+        return (self.n_shape - size) % 4 == 0 and size < self.n_shape
 
     def next(self, deadline: float) -> list[int] | None:
         """The next edit set, smallest size first (each size a feasibility search: proving the
         optimum of the whole model at once is slow), or None when none is left or time is up."""
         while self.at_least <= self.max_edits:
-            if (self.n_shape + self.at_least) % 2:
-                self.at_least += 1  # removing r and adding k - r cells leaves n + k - 2r cells,
-                continue  # a multiple of 4 only when n + k is even
+            if not self._possible(self.at_least):
+                self.at_least += 1
+                continue
             left = deadline - time.perf_counter()
             if left <= 0:
                 return None
@@ -126,10 +145,10 @@ class _EditModel:
             solver.parameters.max_time_in_seconds = max(0.05, left)
             solver.parameters.num_workers = 1
             solver.parameters.random_seed = 0
-            # a copy with the size fixed: presolve works on it (assumptions would turn it off)
-            sized = self.model.clone()
-            sized.add(sized.get_int_var_from_proto_index(self.size.index) == self.at_least)
-            status = solver.solve(sized)
+            # the size fixed in the model itself (assumptions would turn presolve off)
+            domain = self.model.proto.variables[self.size.index].domain
+            domain[0] = domain[1] = self.at_least
+            status = solver.solve(self.model)
             if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
                 return [c for c, e in enumerate(self.edit) if solver.value(e)]
             if status != cp_model.INFEASIBLE:
@@ -138,7 +157,10 @@ class _EditModel:
         return None
 
     def forbid(self, edits: list[int]) -> None:
-        self.model.add(sum(self.edit[c] for c in edits) <= len(edits) - 1)
+        if edits:
+            self.model.add(sum(self.edit[c] for c in edits) <= len(edits) - 1)
+        else:
+            self.model.add(sum(self.edit) >= 1)
 
     def edited(self, edits: list[int]) -> tuple[list[Cell], list[Cell], list[Cell]]:
         """(cells of the edited shape, cells added, cells removed)."""
@@ -177,20 +199,70 @@ def suggest_fix(
     if not 1 <= ring <= 4:
         raise ValueError(f"ring must be 1..4, got {ring}")
     shape = normalize_cells(cells)
-    deadline = time.perf_counter() + float(time_limit_s)
-    as_is = [_cell(c) for c in shape]
-    for t in TYPE_NAMES:  # a shape a type builds as it is needs no edit
-        recipe = _recipe(as_is, t, min(1.0, max(0.05, deadline - time.perf_counter())), name)
-        if recipe is not None:
-            return Suggestion(t, (), (), recipe)
-    around = ring_cells(shape, ring)
-    models = {t: _EditModel(shape, around, t, max_edits) for t in TYPE_NAMES}
+    # a margin for the last recipe check, which may run a little past its own limit
+    deadline = time.perf_counter() + 0.95 * float(time_limit_s)
+    best: Suggestion | None = None
+    # the cheaper edits first: removals only (a small model, and the shape as it is at size 0),
+    # then added cells next to the shape, then farther; each later stage looks only for an
+    # edit smaller than the best so far
+    rings = [np.empty((0, 3), dtype=np.int64)] + [ring_cells(shape, r) for r in range(1, ring + 1)]
+    for r, around in enumerate(rings):
+        most = max_edits if best is None else best.size - 1
+        left = deadline - time.perf_counter()
+        if left <= 0 or (most < 1 and r > 0):
+            break
+        # a stage may not take all that is left while a later one can still be built and
+        # searched in what it leaves
+        later = [a for a in rings[r + 1 :] if _BUILD.estimate(len(shape) + len(a)) * 8 < left]
+        share = (0.35 if best is None else 0.5) if later else 1.0
+        found = _search(
+            shape, around, most, min(deadline, time.perf_counter() + share * left), name
+        )
+        if found is not None:
+            best = found
+            if best.size == 0:
+                break
+    return best
+
+
+class _BuildTime:
+    """How long an edit model takes to build, from the last one built: the candidates, and so
+    the model, grow faster than the cells (measured here, loaded: 84 and 184 cells, 0.4-0.6 s
+    and 1.2-1.8 s a type)."""
+
+    def __init__(self) -> None:
+        self.cells, self.seconds = 100, 0.15
+
+    def estimate(self, cells: int) -> float:
+        return self.seconds * (cells / self.cells) ** 2
+
+    def measured(self, cells: int, seconds: float) -> None:
+        self.cells, self.seconds = max(cells, 1), seconds
+
+
+_BUILD = _BuildTime()
+
+
+def _search(
+    shape: np.ndarray, around: np.ndarray, most: int, deadline: float, name: str
+) -> Suggestion | None:
+    """The smallest edit of at most ``most`` cells found by the types' edit models over
+    ``shape`` and the cells ``around`` it (none: removals, and no edit, only)."""
+    least = 0 if len(around) == 0 else 1
+    models: dict[str, _EditModel] = {}
     best: Suggestion | None = None
     live = list(TYPE_NAMES)
     turn = TURN_S
     while live and time.perf_counter() < deadline:
         turn *= 2  # each round gives every type twice the time of the last
         for t in list(live):
+            if t not in models:  # built on its first turn: a model over a wide ring takes a while
+                t0 = time.perf_counter()
+                if t0 + _BUILD.estimate(len(shape) + len(around)) >= deadline:
+                    live.remove(t)  # it would not be built in time, let alone searched
+                    continue
+                models[t] = _EditModel(shape, around, t, most, least)
+                _BUILD.measured(len(shape) + len(around), time.perf_counter() - t0)
             model = models[t]
             if best is not None and model.at_least >= best.size:
                 live.remove(t)  # nothing smaller than the best from this type
@@ -207,7 +279,7 @@ def suggest_fix(
                 continue
             new_cells, add, remove = model.edited(edits)
             left = deadline - time.perf_counter()
-            recipe = _recipe(new_cells, t, min(max(left, 0.2), 2.0), name)
+            recipe = _recipe(new_cells, t, min(max(left, 0.2), 1.0), name)
             if recipe is None:
                 model.forbid(edits)
                 continue

@@ -60,3 +60,25 @@ def test_the_cli_json_has_type_add_remove_and_the_edit_gets_a_recipe(tmp_path, c
     assert main(["recipe", str(tmp_path / "fixed.json"), "--type", out["type"]]) == 0
     assert main(["recipe", str(shape), "--suggest", "--max-edits", "0"]) == 2
     assert "--max-edits" in capsys.readouterr().err
+
+
+RING_TABLE = [(i, j, k) for i in (0, 3) for j in (0, 3) for k in range(2)] + [
+    (i, j, 2) for i in range(4) for j in range(4) if i in (0, 3) or j in (0, 3)
+]
+STOOL = [(i, j, k) for i in (0, 2) for j in (0, 2) for k in range(3)] + [
+    (i, j, 3) for i in range(3) for j in range(3)
+]
+SIDE_TABLE = (
+    [(1, 1, k) for k in range(3)] + [(0, 1, 0)] + [(i, j, 3) for i in range(3) for j in range(3)]
+)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("cells", [RING_TABLE, STOOL, SIDE_TABLE], ids=["ring", "stool", "side"])
+def test_the_furniture_shapes_that_got_none_get_a_fix_within_10_s(cells):
+    for t in ("PAR", "PER", "SRS", "SRZ"):
+        with pytest.raises(RecipeError):
+            solve_recipe(cells, t, 2.0)
+    found = suggest_fix(cells, 10.0)
+    assert found is not None and 1 <= found.size <= 6
+    solve_recipe(_edited(cells, found), found.type_name, 5.0)
