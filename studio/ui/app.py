@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import importlib
 import threading
+from collections.abc import Iterable
 
 import viser
 
@@ -25,6 +26,8 @@ from studio.ui.recipe_panel import RecipePanel, StatusLine
 from studio.ui.room_panel import RoomPanel
 from studio.ui.room_view import GatedScene
 from studio.ui.upload_toasts import UploadToasts
+from studio.web.guards import LOOPBACK_HOSTS
+from studio.web.ui_gate import UiGate
 
 FIRST_LOOK_HINT = (
     "*New here?* Open the **Assemble** tab and press **Assemble** to watch this design build "
@@ -36,7 +39,9 @@ FIRST_LOOK_HINT = (
 class StudioUI:
     """The viser server with the design editor, live recipe, assembly, room, gait, files and
     library panels around one ``DesignSession``; ``first_look``: a template designed at the start,
-    with a one-line hint of what to click (None: an empty floor)."""
+    with a one-line hint of what to click (None: an empty floor). Served on ``host:port``
+    through studio.web.ui_gate.UiGate: only requests naming ``allowed_hosts``, from no other
+    site's page, and with a ``token`` only those carrying it."""
 
     def __init__(
         self,
@@ -49,8 +54,18 @@ class StudioUI:
         recipe_time_limit_s: float = 5.0,
         verbose: bool = False,
         first_look: str | None = None,
+        allowed_hosts: Iterable[str] = LOOPBACK_HOSTS,
+        token: str | None = None,
     ) -> None:
-        self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
+        # viser on a loopback port of its own, the public one ours: viser has no hook into its
+        # websocket's handshake (studio.web.ui_gate)
+        self.server = viser.ViserServer(host="127.0.0.1", port=0, verbose=verbose)
+        self.gate = UiGate(self.server.get_port(), host, port, allowed_hosts, token)
+        try:
+            self.gate.start()
+        except BaseException:
+            self.server.stop()
+            raise
         _configure(self.server, environment)
         self.library = library
         self.jobs = jobs
@@ -101,10 +116,11 @@ class StudioUI:
 
     @property
     def port(self) -> int:
-        return self.server.get_port()
+        return self.gate.port
 
     def close(self) -> None:
         self.session.close()
+        self.gate.stop()
         self.server.stop()
 
 

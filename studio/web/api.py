@@ -30,7 +30,13 @@ from studio.core.jobs import FAILED, Job, JobError, JobManager
 from studio.core.library import Library, LibraryError, NotFound
 from studio.core.solve_pool import Busy, SolvePool, TimedOut
 from studio.web.body_gate import BODY_TIMEOUT_S, BodyLimit
-from studio.web.guards import LOOPBACK_HOSTS, HostCheck, TokenCheck, without_paths
+from studio.web.guards import (
+    LOOPBACK_HOSTS,
+    HostCheck,
+    OriginCheck,
+    TokenCheck,
+    without_paths,
+)
 from studio.web.room_api import room_routes
 
 MAX_BODY_BYTES = 2_000_000
@@ -164,8 +170,9 @@ def create_app(
     token: str | None = None,
 ) -> FastAPI:
     """The API over ``library`` and ``jobs``: one router per resource; requests must name one
-    of ``allowed_hosts`` in their Host header (studio.web.guards.HostCheck) and, with a
-    ``token``, carry it (TokenCheck)."""
+    of ``allowed_hosts`` in their Host header (studio.web.guards.HostCheck), come from no other
+    site's page when they change anything (OriginCheck) and, with a ``token``, carry it
+    (TokenCheck)."""
     app = FastAPI(
         title="Roombots Studio API",
         version="1",
@@ -204,6 +211,7 @@ def create_app(
     app.add_middleware(BodyLimit, limit=max_body_bytes, timeout_s=body_timeout_s)
     if token:
         app.add_middleware(TokenCheck, token=token)
+    app.add_middleware(OriginCheck, allowed=tuple(allowed_hosts))
     app.add_middleware(HostCheck, allowed=tuple(allowed_hosts))
     return app
 

@@ -15,6 +15,7 @@ from studio.core.jobs import JobManager
 from studio.core.library import Library
 from studio.web.api import create_app
 from studio.web.guards import LOOPBACK_HOSTS
+from studio.web.header_timeout import HeaderTimeoutH11
 
 
 @dataclass
@@ -58,7 +59,9 @@ def start_api(
     It answers requests naming allowed_hosts(host, allow_hosts) only, and with a ``token``
     only those that carry it."""
     app = create_app(library, jobs, allowed_hosts=allowed_hosts(host, allow_hosts), token=token)
-    config = uvicorn.Config(app, host=host, port=port, log_level="warning", lifespan="off")
+    config = uvicorn.Config(
+        app, host=host, port=port, log_level="warning", lifespan="off", http=HeaderTimeoutH11
+    )
     server = uvicorn.Server(config)
     thread = threading.Thread(target=server.run, name="api-server", daemon=True)
     thread.start()
@@ -100,6 +103,7 @@ def start_studio(
 ) -> Studio:
     library = Library(db)
     jobs = register_default_kinds(JobManager(max_running=max_jobs))
+    allow_hosts = tuple(allow_hosts)
     api = start_api(library, jobs, host, api_port, allow_hosts, token)
     ui = None
     if not headless:
@@ -112,5 +116,7 @@ def start_studio(
             jobs=jobs,
             environment=environment,
             first_look=first_look,
+            allowed_hosts=allowed_hosts(host, allow_hosts),
+            token=token,
         )
     return Studio(library, jobs, api, ui)

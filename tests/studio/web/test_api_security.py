@@ -219,3 +219,102 @@ def test_with_a_token_only_requests_that_carry_it_are_answered(tmp_path):
 def test_which_hosts_are_loopback():
     assert is_loopback("127.0.0.1") and is_loopback("localhost") and is_loopback("::1")
     assert not is_loopback("0.0.0.0") and not is_loopback("192.168.1.5") and not is_loopback("::")
+
+
+def _state_changing_routes(app):
+    for path, item in app.openapi()["paths"].items():
+        for method in item:
+            if method.upper() in ("POST", "PUT", "PATCH", "DELETE"):
+                yield method, path.replace("{design_id}", "1").replace("{room_id}", "1")
+
+
+def test_another_sites_page_changes_nothing(tmp_path):
+    """A cross-site text/plain POST (what a page elsewhere sends without a preflight) gets
+    403 on every state-changing route, a job's cancel included; the studio's pages and
+    clients that send no Origin are answered."""
+    jobs = JobManager(max_running=1)
+    release = threading.Event()
+    jobs.register("sleep", lambda params, ctx: {"ok": release.wait(20)})
+    app = create_app(Library(tmp_path / "lib.sqlite3"), jobs)
+    client = TestClient(app, base_url="http://127.0.0.1")
+    try:
+        job = jobs.submit("sleep", {})
+        evil = {"origin": "http://evil.example", "content-type": "text/plain"}
+        routes = [*_state_changing_routes(app), ("post", f"/api/jobs/{job.id}/cancel")]
+        for method, url in routes:
+            r = client.request(method, url, content=b'{"name": "x", "cells": []}', headers=evil)
+            assert r.status_code == 403, (method, url, r.status_code)
+        assert jobs.get(job.id).state not in ("cancelling", "cancelled")
+        for origin in ("http://127.0.0.1:8080", "http://localhost:8000"):
+            r = client.post("/api/shapes/validate", json={"cells": []}, headers={"origin": origin})
+            assert r.status_code != 403
+        assert client.post(f"/api/jobs/{job.id}/cancel").status_code == 200  # no Origin: a script
+        assert (
+            client.get("/api/health", headers={"origin": "http://evil.example"}).status_code == 200
+        )
+    finally:
+        release.set()
+        jobs.shutdown()
+    db = sqlite3.connect(tmp_path / "lib.sqlite3")
+    assert db.execute("SELECT count(*) FROM designs").fetchone()[0] == 0
+
+
+def test_a_half_sent_request_head_is_dropped_within_the_header_timeout(tmp_path, monkeypatch):
+    from studio.web.header_timeout import HeaderTimeoutH11
+
+    monkeypatch.setattr(HeaderTimeoutH11, "header_timeout_s", 1.0)
+    jobs = JobManager(max_running=1)
+    api = start_api(Library(tmp_path / "lib.sqlite3"), jobs, "127.0.0.1", 0)
+    try:
+        with socket.create_connection(("127.0.0.1", api.port), timeout=10) as s:
+            t0 = time.monotonic()
+            s.sendall(b"GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\n")
+            closed = False
+            for _ in range(8):  # a header line trickled in every 0.4 s: each byte is no reprieve
+                time.sleep(0.4)
+                try:
+                    s.sendall(b"X-Slow: 1\r\n")
+                except OSError:
+                    closed = True
+                    break
+            if not closed:
+                s.settimeout(5)
+                closed = s.recv(100) == b""
+            took = time.monotonic() - t0
+        assert closed and took < 3.5, took
+        with socket.create_connection(("127.0.0.1", api.port), timeout=10) as s:
+            for _ in range(2):  # keep-alive: each request's head in time is answered
+                s.sendall(b"GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")
+                assert s.recv(4096).startswith(b"HTTP/1.1 200")
+                time.sleep(0.6)
+    finally:
+        api.stop()
+        jobs.shutdown()
+
+
+def test_with_a_token_docs_open_from_the_printed_link(tmp_path):
+    jobs = JobManager(max_running=1)
+    token = "t0ken-of-the-studio-xyz"
+    app = create_app(Library(tmp_path / "l.sqlite3"), jobs, token=token)
+    client = TestClient(app, base_url="http://127.0.0.1", follow_redirects=False)
+    try:
+        assert client.get("/docs").status_code == 401
+        assert client.get("/docs?token=wrong").status_code == 401
+        r = client.get(f"/docs?token={token}")
+        assert r.status_code == 303 and r.headers["location"] == "/docs"
+        assert (
+            "HttpOnly" in r.headers["set-cookie"] and "SameSite=Strict" in r.headers["set-cookie"]
+        )
+        page = client.get("/docs")  # the client keeps the cookie, as a browser does
+        assert page.status_code == 200 and "swagger" in page.text.lower()
+        assert client.get("/openapi.json").status_code == 200
+        assert client.get("/api/health").status_code == 200
+        # the cookie does not make another site's request the user's
+        r = client.post(
+            "/api/designs",
+            json={"name": "x", "cells": []},
+            headers={"origin": "http://evil.example"},
+        )
+        assert r.status_code == 403
+    finally:
+        jobs.shutdown()
