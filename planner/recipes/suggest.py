@@ -30,7 +30,7 @@ from ortools.sat.python import cp_model
 from planner.geometry.metamodule import TYPE_NAMES
 from planner.recipes.cover import NEIGHBOURS
 from planner.recipes.errors import RecipeError, normalize_cells
-from planner.recipes.placements import CellIndex, candidates
+from planner.recipes.placements import CellIndex, candidates, placement_catalogue
 from planner.recipes.solver import Recipe, _solve, check_shape
 
 Cell = tuple[int, int, int]
@@ -201,6 +201,8 @@ def suggest_fix(
     shape = normalize_cells(cells)
     # a margin for the last recipe check, which may run a little past its own limit
     deadline = time.perf_counter() + 0.95 * float(time_limit_s)
+    for t in TYPE_NAMES:  # once per process, and not part of any model's build time below
+        placement_catalogue(t)
     best: Suggestion | None = None
     # the cheaper edits first: removals only (a small model, and the shape as it is at size 0),
     # then added cells next to the shape, then farther; each later stage looks only for an

@@ -43,7 +43,7 @@ def mujoco_world_available() -> bool:
 
 
 IN_PROCESS = os.environ.get("ROOMBOTS_STUDIO_JOBS_IN_PROCESS") == "1"
-"""Run lattice assembly jobs in the studio's own process (thread) instead of a forked child."""
+"""Run assembly and room jobs in the studio's own process (thread) instead of a forked child."""
 
 
 class _PipeContext:
@@ -137,9 +137,11 @@ def _in_child(params: dict[str, Any], ctx: JobContext, run: Run | None = None) -
 def assembly_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
     """params: recipe (a recipe document), strategy, world, seed. Result: figures + trace.
 
-    The lattice world runs in a forked child process (``_in_child``) unless
-    ``ROOMBOTS_STUDIO_JOBS_IN_PROCESS=1``; the MuJoCo world runs here."""
-    return _lattice_forked(_assembly, params, ctx)
+    Either world runs in a forked child process (``_in_child``) unless
+    ``ROOMBOTS_STUDIO_JOBS_IN_PROCESS=1``: cancel kills it at once (a MuJoCo run in a thread
+    here stopped only at its next report, and finding a build order reports nothing for
+    seconds)."""
+    return _forked(_assembly, params, ctx)
 
 
 def _assembly(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
@@ -239,21 +241,21 @@ def _gait(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
     return service.run_gait_optimisation(params, ctx.progress)
 
 
-def _lattice_forked(run: Run, params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
-    """``run`` in a forked child for the lattice world (unless IN_PROCESS), here for MuJoCo."""
-    if params.get("world", "lattice") == "lattice" and not IN_PROCESS:
+def _forked(run: Run, params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
+    """``run`` in a forked child (here when IN_PROCESS)."""
+    if not IN_PROCESS:
         return _in_child(params, ctx, run)
     return run(params, ctx)
 
 
 def room_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
     """params: room (designs inline), strategy, seed, fail, world (studio.core.room_jobs)."""
-    return _lattice_forked(room_jobs.room_run, params, ctx)
+    return _forked(room_jobs.room_run, params, ctx)
 
 
 def reshape_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:
     """params: room, piece, to, at, strategy, seed, fail, world (studio.core.room_jobs)."""
-    return _lattice_forked(room_jobs.reshape_run, params, ctx)
+    return _forked(room_jobs.reshape_run, params, ctx)
 
 
 def register_default_kinds(jobs: JobManager) -> JobManager:

@@ -18,6 +18,7 @@ from studio.playback.poses import PART_KINDS
 from studio.ui.assembly_panel import AssemblyPanel
 from studio.ui.design_panel import DesignPanel
 from studio.ui.files_panel import FilesPanel
+from studio.ui.fix_panel import FixPanel
 from studio.ui.gait_panel import GaitPanel
 from studio.ui.library_panel import LibraryPanel
 from studio.ui.metamodules import STREAM_SEGMENTS, part_mesh
@@ -79,6 +80,7 @@ class StudioUI:
         session.on_change(self.status.refresh)
         session.on_change(self._draw_design)
         session.on_change(self.recipe_panel.refresh)
+        session.on_change(self.fix_panel.refresh)
         session.on_change(self.assembly_panel.on_design_change)
         session.refresh()
         if first_look is not None:
@@ -97,6 +99,7 @@ class StudioUI:
             self.design_panel = DesignPanel(gui, session, scene)
         with tabs.add_tab("Recipe"):
             self.recipe_panel = RecipePanel(gui, session)
+            self.fix_panel = FixPanel(gui, session, scene)
         with tabs.add_tab("Assemble"):
             self.assembly_panel = AssemblyPanel(server, session, scene, jobs)
         with tabs.add_tab("Room"):

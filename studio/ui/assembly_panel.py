@@ -21,7 +21,7 @@ import numpy as np
 import viser
 
 from studio.core import service
-from studio.core.editor import counted
+from studio.core.editor import Cell, counted
 from studio.core.job_kinds import WORLDS, mujoco_world_available
 from studio.core.jobs import DONE, FINISHED, RUNNING, Job, JobManager
 from studio.core.session import DesignSession
@@ -85,6 +85,16 @@ def result_figures(res: dict[str, Any], waited_s: float | None = None) -> str:
             "`roombots recipe --for-assembly` writes it to a file)."
         )
     return "\n\n".join(lines)
+
+
+def cells_key(cells: Any) -> tuple[Cell, ...]:
+    """Cells as a sorted tuple of int triples: a seed's cells in any order give one key."""
+    return tuple(sorted((int(c[0]), int(c[1]), int(c[2])) for c in cells))
+
+
+def seed_cells_index(recipe_json: dict[str, Any]) -> dict[tuple[Cell, ...], int]:
+    """A recipe document's seeds: order by (sorted) cells."""
+    return {cells_key(s["cells"]): int(s["order"]) for s in recipe_json.get("seeds", [])}
 
 
 def best_strategy(strategies: tuple[str, ...]) -> str:
@@ -172,6 +182,10 @@ class AssemblyPanel:
         self._assembled: tuple[int, str] | None = None
         """The design revision and type of the run shown (None while none is)."""
         self._goal: np.ndarray | None = None
+        self._seed_cells: dict[tuple[Cell, ...], int] = {}
+        """The run's recipe: each seed's order by its (sorted) cells."""
+        self._seed_of: dict[int, int] = {}
+        """Metamodule -> the seed it stands on, as far as the run has come."""
         """The cells of the recipe being assembled (the floor is drawn under starts and goal)."""
         self._auto = False
         self._slider_sent: deque[float] = deque(maxlen=50)
@@ -221,6 +235,8 @@ class AssemblyPanel:
         with self.session.lock:
             self._assembled = (self.session.editor.revision, self.session.type_name)
         self._goal = np.array([c for seed in outcome.recipe.seeds for c in seed.cells], float)
+        self._seed_cells = seed_cells_index(outcome.recipe_json)
+        self._seed_of = {}
         self.timeline = None
         self.result = None
         self.streamed = 0
@@ -249,6 +265,7 @@ class AssemblyPanel:
             if "record" in data and self.source is not None:
                 self.source.add(data["record"])  # type: ignore[union-attr]
                 self.streamed += 1
+                self._placed([data["record"]])
                 return
             if "frame" in data and isinstance(self.source, SampledFrames):
                 self.source.add(*data["frame"])
@@ -327,6 +344,10 @@ class AssemblyPanel:
         self.time.max = max(round(max(tl.duration, source.duration), 1), 0.1)
         self.time.disabled = False
         self.say(result_figures(res, waited_s))
+        if "recipe" in res:  # the run built another cover of the same cells
+            self._seed_cells = seed_cells_index(res["recipe"])
+        self._seed_of = {}
+        self._placed(res.get("trace") or [])
         self._show_traces(tl)
         self.timeline = tl  # last: readers seeing a timeline also see its figures and traces
 
@@ -342,7 +363,19 @@ class AssemblyPanel:
         if tl is None or not self.traces.value:
             self.assembly_view.remove_traces()
             return
-        self.assembly_view.show_traces(tl.foot_traces())
+        self.assembly_view.show_traces(tl.foot_traces(), self._seed_of)
+
+    def _placed(self, records: list[dict[str, Any]]) -> None:
+        """Metamodules whose move left them on a seed's cells take that seed's colour."""
+        changed = False
+        for rec in records:
+            seed = self._seed_cells.get(cells_key(rec.get("cells_after") or []))
+            m = int(rec.get("metamodule", -1))
+            if seed is not None and self._seed_of.get(m) != seed:
+                self._seed_of[m] = seed
+                changed = True
+        if changed:
+            self.assembly_view.colour_by_seed(self._seed_of)
 
     def _on_slider(self) -> None:
         v = float(self.time.value)

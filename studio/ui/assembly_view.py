@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import viser
 
-from studio.ui.metamodules import PartsView
+from studio.ui.metamodules import PartsView, kind_colour
 from studio.ui.scene import DesignScene, seed_colour
 from studio.ui.view_geometry import (
     FloorRect,
@@ -21,6 +21,8 @@ from studio.ui.view_geometry import (
     ribbon,
 )
 
+PARTS_PER_METAMODULE = 8
+"""Parts drawn per metamodule (studio.playback.poses.metamodule_kinds)."""
 TRACE_WIDTH = 0.3
 """Width (cells) of a foot trace's ribbon on the floor."""
 GOAL_COLOUR = (70, 90, 130)
@@ -113,8 +115,23 @@ class AssemblyView:
             )
         )
 
-    def show_traces(self, traces: list[np.ndarray]) -> None:
-        """Each metamodule's foot trace (its polyline, cells) as a ribbon in its seed colour."""
+    def colour_by_seed(self, seed_of: dict[int, int]) -> None:
+        """Metamodule ``m``'s outer halves in the colour of seed ``seed_of[m]``, the colour the
+        design shows that seed in (its inner halves stay white); a metamodule not placed yet
+        keeps its parts' own colours."""
+        parts = self.parts
+        if parts is None:
+            return
+        colours = np.array([kind_colour(k) for k in parts.kinds], dtype=np.uint8)
+        for m, seed in seed_of.items():
+            for p in range(PARTS_PER_METAMODULE * m, PARTS_PER_METAMODULE * (m + 1)):
+                if p < len(colours) and parts.kinds[p].endswith("_outer"):
+                    colours[p] = seed_colour(seed)
+        parts.set_colours(colours)
+
+    def show_traces(self, traces: list[np.ndarray], seed_of: dict[int, int] | None = None) -> None:
+        """Each metamodule's foot trace (its polyline, cells) as a ribbon in its seed's colour
+        (``seed_of``: metamodule -> the seed it filled; default its own index)."""
         self.remove_traces()
         for m, pts in enumerate(traces):
             if len(pts) < 2:
@@ -125,7 +142,7 @@ class AssemblyView:
                     f"/assembly/traces/{m}",
                     verts,
                     faces,
-                    color=seed_colour(m),
+                    color=seed_colour((seed_of or {}).get(m, m)),
                     material="toon3" if self.light else "standard",
                     side="double",
                     cast_shadow=False,

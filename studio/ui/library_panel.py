@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import base64
+import html
 from typing import Literal
 
 import viser
@@ -9,13 +11,42 @@ import viser
 from planner.geometry.metamodule import TYPE_NAMES
 from studio.core import service
 from studio.core.editor import EditError
-from studio.core.library import Library, LibraryError
+from studio.core.library import Design, Library, LibraryError
 from studio.core.session import DesignSession
+from studio.core.thumbnails import design_thumbnail_png
 
 NONE: str = "(no designs)"
 """The one option while the library holds no design (typed str: the options are names)."""
 ACTIONS = ("Open", "Rename", "Delete")
 DesignAction = Literal["Open", "Rename", "Delete"]
+
+
+GALLERY_MAX = 60
+"""Most designs the list draws a thumbnail for (the dropdown names them all)."""
+
+
+def gallery_html(designs: list[Design]) -> str:
+    """The library as a list: each design's thumbnail (a PNG data URL) beside its id and name."""
+    rows = []
+    for d in designs[:GALLERY_MAX]:
+        png = base64.b64encode(design_thumbnail_png(d.cells, d.recipe)).decode("ascii")
+        kind = (d.recipe or {}).get("type")
+        label = html.escape(f"{d.id}: {d.name}")
+        what = html.escape(f"{len(d.cells)} cells" + (f", {kind}" if kind in TYPE_NAMES else ""))
+        rows.append(
+            '<li style="display:flex;align-items:center;gap:8px;margin:2px 0">'
+            f'<img src="data:image/png;base64,{png}" width="48" height="48" '
+            f'alt="thumbnail of {label}" data-design="{d.id}">'
+            f"<span><b>{label}</b><br><small>{what}</small></span></li>"
+        )
+    more = len(designs) - GALLERY_MAX
+    tail = f"<small>and {more} more</small>" if more > 0 else ""
+    return (
+        f'<ul aria-label="Saved designs" style="list-style:none;padding:0;margin:0">'
+        f"{''.join(rows)}</ul>{tail}"
+        if rows
+        else ""
+    )
 
 
 class LibraryPanel:
@@ -34,6 +65,8 @@ class LibraryPanel:
             self.prot = gui.add_dropdown("Rotation", ("0", "90", "180", "270"), initial_value="0")
             self.add_place = gui.add_button("Add place to selected design")
         self.message = gui.add_markdown("")
+        self.gallery = gui.add_html("")
+        """Every design of the library with its thumbnail (studio.core.thumbnails)."""
         self.save.on_click(lambda _: self._on_save())
         row.on_click(lambda ev: self.act(ev.target.value))  # type: ignore[arg-type]
         self.add_place.on_click(lambda _: self.add_selected_place())
@@ -50,7 +83,9 @@ class LibraryPanel:
         if lib is None:
             self.say("No library configured.")
             return
-        names = [f"{d.id}: {d.name}" for d in lib.list()]
+        designs = lib.list()
+        names = [f"{d.id}: {d.name}" for d in designs]
+        self.gallery.content = gallery_html(designs)
         options = tuple(names) or (NONE,)
         self.pick.options = options
         if self.pick.value not in options:

@@ -126,6 +126,10 @@ class PartsView:
             self.handle.batched_positions = p
         self.updates += 1
 
+    def set_colours(self, colours: np.ndarray) -> None:
+        """(B, 3) uint8 colours, in the order of kinds."""
+        self.handle.batched_colors = np.asarray(colours, dtype=np.uint8).reshape(-1, 3)
+
     def set_visible(self, visible: bool) -> None:
         self.handle.visible = visible
 

@@ -21,6 +21,8 @@ from studio.ui.view_geometry import CameraPose, design_view, floor_sockets, latt
 VOXEL_COLOUR = (170, 178, 190)
 PROBLEM_COLOUR = (235, 40, 40)
 ANCHOR_COLOUR = (255, 170, 0)
+FIX_ADD_COLOUR = (40, 190, 70)
+FIX_REMOVE_COLOUR = (235, 40, 40)
 FLOOR_COLOUR = (205, 210, 215)
 
 
@@ -190,6 +192,12 @@ class DesignScene:
 
     def show_problems(self, cells: Iterable[Cell]) -> None:
         self._batched("/design/problems", sorted(cells), PROBLEM_COLOUR, 1.06, opacity=0.55)
+
+    def show_fix(self, add: Iterable[Cell], remove: Iterable[Cell]) -> None:
+        """A suggested fix: ghost cells to add in green, the cells to remove in red over them
+        (empty: none shown)."""
+        self._batched("/design/fix_add", sorted(add), FIX_ADD_COLOUR, 0.9, opacity=0.45)
+        self._batched("/design/fix_remove", sorted(remove), FIX_REMOVE_COLOUR, 1.07, opacity=0.6)
 
     def show_anchor(self, cell: Cell | None) -> None:
         self._batched(

@@ -17,7 +17,7 @@ import anyio
 import anyio.to_thread
 from fastapi import APIRouter, FastAPI, HTTPException, Path, Query, Request
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import JSONResponse
+from fastapi.responses import JSONResponse, Response
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
@@ -354,6 +354,21 @@ def _library_routes(library: Library) -> APIRouter:
             return library.get(design_id).as_json()
         except NotFound as exc:
             raise _bad(exc, 404) from exc
+
+    @router.get(
+        "/api/designs/{design_id}/thumbnail.png",
+        response_class=Response,
+        responses={200: {"content": {"image/png": {}}}},
+    )
+    def design_thumbnail(design_id: Annotated[int, Path(ge=1, le=2**62)]) -> Response:
+        """The design's picture, as the Library tab lists it (studio.core.thumbnails)."""
+        from studio.core.thumbnails import design_thumbnail_png
+
+        try:
+            d = library.get(design_id)
+        except NotFound as exc:
+            raise _bad(exc, 404) from exc
+        return Response(design_thumbnail_png(d.cells, d.recipe), media_type="image/png")
 
     @router.patch("/api/designs/{design_id}")
     def patch_design(

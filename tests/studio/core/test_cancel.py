@@ -50,3 +50,34 @@ def test_a_gait_job_stops_within_a_second_of_its_cancel():
         assert not any(_busy(c) for c in children)  # it uses no CPU any more
     finally:
         jobs.shutdown()
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="reads /proc")
+def test_a_mujoco_assembly_stops_within_a_second_of_its_cancel():
+    from planner.io.formats import recipe_to_json
+    from planner.recipes.solver import solve_recipe
+    from studio.core.job_kinds import mujoco_world_available
+
+    if not mujoco_world_available():
+        pytest.skip("no MuJoCo assembly world")
+    box = [(i, j, k) for i in range(4) for j in range(2) for k in range(2)]
+    recipe = recipe_to_json(solve_recipe(box, "SRZ", 10.0))
+    jobs = register_default_kinds(JobManager(max_running=1))
+    try:
+        params = {"recipe": recipe, "world": "mujoco", "strategy": "reserve", "seed": 0}
+        job = jobs.submit("assembly", params)
+        deadline = time.monotonic() + 60
+        while not (job.state == "running" and _children()):
+            assert time.monotonic() < deadline, job.state
+            time.sleep(0.05)
+        children = _children()
+        time.sleep(1.0)  # finding its build order, or building: no report comes in between
+        t0 = time.monotonic()
+        jobs.cancel(job.id)
+        jobs.wait(job.id, 10)
+        took = time.monotonic() - t0
+        assert job.state == "cancelled" and took < 1.0, (job.state, took)
+        assert not any(_busy(c) for c in children)
+    finally:
+        jobs.shutdown()
