@@ -30,8 +30,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--token",
         default=None,
-        help="the token API requests must carry (Authorization: Bearer TOKEN); one is made "
-        "and printed when --host is not loopback and none is given",
+        help="the token UI and API requests must carry (Authorization: Bearer TOKEN, or the "
+        "cookie the printed ?token= links set); one is made and printed when --host is not "
+        "loopback and none is given",
     )
     p.add_argument(
         "--no-environment",
@@ -74,11 +75,13 @@ def run(args: argparse.Namespace) -> int:
         )
     except OSError as exc:
         raise UsageError(str(exc)) from exc
+    # with a token, the links carry it: opening one sets the cookie a browser then sends
+    link = f"?token={token}" if token is not None else ""
     if studio.ui is not None:
-        print(f"Studio UI:  http://{args.host}:{studio.ui.port}/", flush=True)  # type: ignore[attr-defined]
-    print(f"REST API:   http://{args.host}:{studio.api.port}/docs", flush=True)
+        print(f"Studio UI:  http://{args.host}:{studio.ui.port}/{link}", flush=True)  # type: ignore[attr-defined]
+    print(f"REST API:   http://{args.host}:{studio.api.port}/docs{link}", flush=True)
     if token is not None:
-        print(f"API token:  {token}  (send Authorization: Bearer TOKEN)", flush=True)
+        print(f"Token:      {token}  (scripts: send Authorization: Bearer TOKEN)", flush=True)
     print(f"Library:    {studio.library.path}", flush=True)
     print("Press Ctrl+C to stop.", flush=True)
     try:
