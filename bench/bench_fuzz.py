@@ -2,7 +2,11 @@
 requests (NaN, Infinity, surrogates, deep nesting, huge arrays, wrong types, broken bodies)
 across every route, sent over HTTP to a real server on 127.0.0.1 (or in-process with
 --in-process). Prints the counts: requests, answers by status and by kind of poison, 5xx
-answers, rows written by refused requests, designs and rooms unreadable afterwards.
+answers, rows written by refused requests, designs and rooms unreadable afterwards. Then
+(over HTTP) cross-site requests: every state-changing route sent a text/plain body with
+another site's Origin, counted by status (all must be 403); and slow request heads: N
+connections that trickle a header line every 0.5 s, each timed until the server drops it (all
+must be dropped within the header limit + 1 s).
 
 Run: .venv/bin/python bench/bench_fuzz.py [--requests 5000] [--seed 0] [--in-process]
 Exits 1 when any property failed.
@@ -23,6 +27,7 @@ import httpx  # noqa: E402
 from hypothesis import given, settings  # noqa: E402
 from hypothesis import seed as hseed  # noqa: E402
 
+from studio.web.header_timeout import HEADER_TIMEOUT_S as HEADER_LIMIT_S  # noqa: E402
 from tests import api_fuzz  # noqa: E402
 
 
@@ -42,9 +47,12 @@ def main() -> int:
     else:
         import uvicorn
 
+        from studio.web.header_timeout import HeaderTimeoutH11
         from studio.web.server import ApiServer
 
-        config = uvicorn.Config(app, host="127.0.0.1", port=0, log_level="error", lifespan="off")
+        config = uvicorn.Config(
+            app, host="127.0.0.1", port=0, log_level="error", lifespan="off", http=HeaderTimeoutH11
+        )
         server = _serve(ApiServer, uvicorn.Server(config))
         client = httpx.Client(base_url=f"http://127.0.0.1:{server.port}", timeout=60)
     fuzz = api_fuzz.Fuzzer(client, db)
@@ -65,6 +73,8 @@ def main() -> int:
     one()
     wall = time.perf_counter() - t0
     fuzz.check_readable()
+    cross = _cross_site(client, openapi, args.seed)
+    slow = _slow_heads(server.port, 20) if server is not None else []
     designs = len(client.get("/api/designs").json())
     rooms = len(client.get("/api/rooms").json())
     jobs.shutdown()
@@ -83,9 +93,71 @@ def main() -> int:
         f" design or room): {report['failures']}"
     )
     print(f"  afterwards: {designs} designs and {rooms} rooms in the library, each read back")
+    print(f"cross-site (text/plain, another Origin) by status: {json.dumps(cross)}")
+    bad_cross = sum(n for st, n in cross.items() if st != 403)
+    limit = HEADER_LIMIT_S + 1.0
+    if slow:
+        print(
+            f"slow request heads: {len(slow)} connections, held {min(slow):.1f}-{max(slow):.1f} s"
+            f" before the server dropped them (limit {HEADER_LIMIT_S:g} s)"
+        )
     for line in fuzz.failures[:10]:
         print(f"  FAIL {line}")
-    return 1 if fuzz.failures else 0
+    return 1 if fuzz.failures or bad_cross or any(t > limit for t in slow) else 0
+
+
+ORIGINS = ("http://evil.example", "null", "http://127.0.0.1.evil.example", "https://x.test:8080")
+
+
+def _cross_site(client, openapi: dict, seed: int) -> dict[int, int]:
+    """Every state-changing route, once per foreign Origin, with a text/plain JSON-ish body."""
+    import random
+
+    rng = random.Random(seed)
+    counts: dict[int, int] = {}
+    for path, item in openapi["paths"].items():
+        for method in item:
+            if method.upper() not in ("POST", "PUT", "PATCH", "DELETE"):
+                continue
+            for origin in ORIGINS:
+                url = path.replace("{design_id}", str(rng.randint(1, 5)))
+                url = url.replace("{room_id}", str(rng.randint(1, 5)))
+                url = url.replace("{job_id}", "assembly-" + "x" * 22)
+                r = client.request(
+                    method,
+                    url,
+                    content=b'{"name": "x", "cells": [[0, 0, 0]]}',
+                    headers={"origin": origin, "content-type": "text/plain"},
+                )
+                counts[r.status_code] = counts.get(r.status_code, 0) + 1
+    return dict(sorted(counts.items()))
+
+
+def _slow_heads(port: int, n: int) -> list[float]:
+    """Seconds each of ``n`` concurrent slow-header connections was held open by the server."""
+    import socket
+    import threading
+
+    held: list[float] = []
+
+    def one() -> None:
+        with socket.create_connection(("127.0.0.1", port), timeout=30) as s:
+            t0 = time.monotonic()
+            s.sendall(b"GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\n")
+            try:
+                for _ in range(120):
+                    time.sleep(0.5)
+                    s.sendall(b"X-Slow: 1\r\n")
+            except OSError:
+                pass
+            held.append(time.monotonic() - t0)
+
+    threads = [threading.Thread(target=one) for _ in range(n)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return held
 
 
 def _serve(api_server_cls, server):
