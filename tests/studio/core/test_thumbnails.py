@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 
+import numpy as np
 from fastapi.testclient import TestClient
 from PIL import Image
 
@@ -16,10 +17,11 @@ from studio.web.api import create_app
 LINE = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]]
 
 
-def _colours(png: bytes) -> set[tuple[int, int, int]]:
+def _colours(png: bytes) -> set[tuple[int, ...]]:
     img = Image.open(io.BytesIO(png)).convert("RGBA")
     assert img.size == (THUMB_PX, THUMB_PX)
-    return {p[:3] for p in img.getdata() if p[3] == 255}
+    px = np.asarray(img).reshape(-1, 4)
+    return {tuple(int(v) for v in p[:3]) for p in px[px[:, 3] == 255]}
 
 
 def test_a_seeded_design_shows_its_seed_colour_and_a_plain_one_grey():
