@@ -165,11 +165,5 @@ class DesignSession:
 
 
 def warm_up(type_name: str) -> None:
-    """Build the solver's per-type tables once, so the first edit's recipe comes quickly; then
-    every type's placements, which a fix suggestion (planner.recipes.suggest) searches."""
+    """Build the solver's per-type tables once, so the first edit's recipe comes quickly."""
     generate_recipe([(0, 0, 0), (1, 0, 0), (2, 0, 0), (3, 0, 0)], type_name, time_limit_s=60)
-    from planner.geometry.metamodule import TYPE_NAMES
-    from planner.recipes.placements import placement_catalogue
-
-    for t in TYPE_NAMES:
-        placement_catalogue(t)

@@ -19,6 +19,14 @@ SUGGEST_TIME_S = 10.0
 """How long the search may take from the button (the command line's default too)."""
 
 
+def _warm_placements() -> None:
+    from planner.geometry.metamodule import TYPE_NAMES
+    from planner.recipes.placements import placement_catalogue
+
+    for t in TYPE_NAMES:
+        placement_catalogue(t)
+
+
 class FixPanel:
     """The "Suggest a fix" and "Apply fix" buttons and the line between them; ``refresh`` is a
     session listener."""
@@ -33,6 +41,7 @@ class FixPanel:
         """(editor revision, type, cells to add, cells to remove) of the suggestion shown."""
         self._searching: int | None = None
         """The revision a search is running for."""
+        self._warmed = False
         self.suggest_button.on_click(lambda _: self._clicked(self.suggest))
         self.apply_button.on_click(lambda _: self._clicked(self.apply))
 
@@ -48,6 +57,11 @@ class FixPanel:
         with self.session.lock:
             revision = self.session.editor.revision
             unbuildable = self._unbuildable()
+        if unbuildable and not self._warmed:
+            # every type's placements, which the search needs, built while the user reads the
+            # problem (not at start: they would slow the first recipe down)
+            self._warmed = True
+            threading.Thread(target=_warm_placements, name="fix-warm-up", daemon=True).start()
         with self._lock:
             if self._found is not None and self._found[0] != revision:
                 self._found = None
