@@ -106,9 +106,15 @@ class FixPanel:
             self._searching = None
             if not current:
                 return  # edited meanwhile: the answer is of a design that is gone
-            if found is None or found.size == 0:
+            if found is None:
                 self.text.content = problem or (
                     f"No fix of a few cells found in {SUGGEST_TIME_S:.0f} s."
+                )
+            elif found.size == 0:  # another type builds it as it is: Apply chooses that type
+                self._found = (revision, found.type_name, (), ())
+                self.text.content = (
+                    f"**Fix:** choose {found.type_name}: it builds the design as it is "
+                    f"({counted(len(found.recipe.seeds), 'metamodule')})."
                 )
             else:
                 self._found = (revision, found.type_name, found.add, found.remove)
@@ -141,5 +147,9 @@ class FixPanel:
                 self.text.content = f"The fix cannot be applied here: {exc}"
                 return False
             self.session.type_name = type_name
+        with self._lock:
+            self._found = None  # a type change alone leaves the revision as it was
+        self.scene.show_fix((), ())
+        self.text.content = ""
         self.session.edited()
         return True
