@@ -1,11 +1,12 @@
 """`kill -9` of the studio during running jobs: no orphan, and a restart on the same port.
 
-For each job kind that runs in a forked child (a lattice assembly, a room, a gait), N times: start
+For each job kind that runs in a forked child (a lattice and a MuJoCo assembly, a room, a gait),
+N times: start
 `roombots studio --headless` on a fixed API port, start the job through the API, wait until
 its child process runs, SIGKILL the studio, then count the children still alive after 3 s and
 whether a new studio binds the same port. Loopback only.
 
-Run: .venv/bin/python bench/bench_orphans.py [--kills 20]
+Run: .venv/bin/python bench/bench_orphans.py [--kills 20] [--only KIND ...]
 """
 
 from __future__ import annotations
@@ -73,6 +74,7 @@ def _studio(port: int, db: Path) -> subprocess.Popen | None:
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--kills", type=int, default=20)
+    ap.add_argument("--only", nargs="*", default=None, help="these kinds only (default: all)")
     args = ap.parse_args()
     sys.path.insert(0, str(ROOT))
     from studio.core import service
@@ -81,14 +83,17 @@ def main() -> int:
     room = json.loads((ROOT / "web_assets" / "rooms" / "two_stools.json").read_text())
     gait = {"robot": "PER", "mode": "hybrid", "particles": 50, "iterations": 20, "duration": 10}
     kinds = {
-        "assembly": {"recipe": recipe, "strategy": "reserve"},
-        "room": {"room": room},
-        "gait": gait,
+        "assembly": ("assembly", {"recipe": recipe, "strategy": "reserve"}),
+        "mujoco": ("assembly", {"recipe": recipe, "strategy": "reserve", "world": "mujoco"}),
+        "room": ("room", {"room": room}),
+        "gait": ("gait", gait),
     }
+    if args.only:
+        kinds = {k: v for k, v in kinds.items() if k in args.only}
     port = _free_port()
     db = Path(tempfile.mkdtemp(prefix="roombots-orphans-")) / "lib.sqlite3"
     failed = 0
-    for kind, body in kinds.items():
+    for kind, (route, body) in kinds.items():
         orphans = restarts = no_child = 0
         for _ in range(args.kills):
             proc = _studio(port, db)
@@ -97,7 +102,7 @@ def main() -> int:
                 failed += 1
                 break
             restarts += 1
-            r = httpx.post(f"http://127.0.0.1:{port}/api/jobs/{kind}", json=body, timeout=30)
+            r = httpx.post(f"http://127.0.0.1:{port}/api/jobs/{route}", json=body, timeout=30)
             assert r.status_code == 202, r.text
             deadline = time.monotonic() + 30
             while not _children(proc.pid) and time.monotonic() < deadline:

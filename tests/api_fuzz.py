@@ -308,6 +308,9 @@ class Fuzzer:
             self.failures.append(what)
         elif r.status_code >= 300 and self.snapshot() != before:
             self.failures.append(f"wrote a row but answered {what}")
+        elif r.status_code == 200 and r.headers.get("content-type") == "image/png":
+            if not r.content.startswith(b"\x89PNG\r\n\x1a\n"):
+                self.failures.append(f"not a PNG: {what}")  # a design's thumbnail
         elif r.status_code != 204:
             try:
                 r.json()

@@ -208,23 +208,36 @@ def suggest_fix(
     # then added cells next to the shape, then farther; each later stage looks only for an
     # edit smaller than the best so far
     rings = [np.empty((0, 3), dtype=np.int64)] + [ring_cells(shape, r) for r in range(1, ring + 1)]
-    for r, around in enumerate(rings):
+    r, again = 0, True
+    while r < len(rings):
         most = max_edits if best is None else best.size - 1
         left = deadline - time.perf_counter()
         if left <= 0 or (most < 1 and r > 0):
             break
         # a stage may not take all that is left while a later one can still be built and
         # searched in what it leaves
-        later = [a for a in rings[r + 1 :] if _BUILD.estimate(len(shape) + len(a)) * 8 < left]
-        share = (0.35 if best is None else 0.5) if later else 1.0
+        share = (0.35 if best is None else 0.5) if _fits(shape, rings[r + 1 :], left) else 1.0
         found = _search(
-            shape, around, most, min(deadline, time.perf_counter() + share * left), name
+            shape, rings[r], most, min(deadline, time.perf_counter() + share * left), name
         )
         if found is not None:
             best = found
             if best.size == 0:
                 break
+        elif (
+            share < 1.0
+            and again
+            and not _fits(shape, rings[r + 1 :], deadline - time.perf_counter())
+        ):
+            again = False  # no later stage fits in what is left after all: this one gets it
+            continue
+        r += 1
     return best
+
+
+def _fits(shape: np.ndarray, rings: list[np.ndarray], left: float) -> bool:
+    """Whether the models of one of these stages could be built and searched in ``left``."""
+    return any(_BUILD.estimate(len(shape) + len(a)) * 4 * 2 < left for a in rings)
 
 
 class _BuildTime:
@@ -260,7 +273,7 @@ def _search(
         for t in list(live):
             if t not in models:  # built on its first turn: a model over a wide ring takes a while
                 t0 = time.perf_counter()
-                if t0 + _BUILD.estimate(len(shape) + len(around)) >= deadline:
+                if t0 + 1.5 * _BUILD.estimate(len(shape) + len(around)) >= deadline:
                     live.remove(t)  # it would not be built in time, let alone searched
                     continue
                 models[t] = _EditModel(shape, around, t, most, least)

@@ -68,9 +68,12 @@ def test_the_studios_own_page_gets_the_session(gated):
         _ws(gated.port, Origin=f"http://127.0.0.1:{gated.port}") as ws,
         _ws(gated.inner_port) as direct,
     ):
-        # viser's first message (its client's id differs), passed through as it is
+        # viser's first message, passed through as it is (compressed, and with each client's
+        # own id in it: equal up to a few bytes)
         assert ws.subprotocol == f"viser-v{viser.__version__}"
-        assert len(ws.recv(timeout=10)) == len(direct.recv(timeout=10))
+        through, own = ws.recv(timeout=10), direct.recv(timeout=10)
+        assert isinstance(through, bytes) and through[:2] == own[:2]
+        assert abs(len(through) - len(own)) <= 16
 
 
 @pytest.mark.parametrize("gated", [TOKEN], indirect=True)
