@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import importlib
 import threading
+from collections.abc import Iterable
 
 import viser
 
@@ -17,6 +18,7 @@ from studio.playback.poses import PART_KINDS
 from studio.ui.assembly_panel import AssemblyPanel
 from studio.ui.design_panel import DesignPanel
 from studio.ui.files_panel import FilesPanel
+from studio.ui.fix_panel import FixPanel
 from studio.ui.gait_panel import GaitPanel
 from studio.ui.library_panel import LibraryPanel
 from studio.ui.load_panel import LoadPanel
@@ -26,6 +28,8 @@ from studio.ui.recipe_panel import RecipePanel, StatusLine
 from studio.ui.room_panel import RoomPanel
 from studio.ui.room_view import GatedScene
 from studio.ui.upload_toasts import UploadToasts
+from studio.web.guards import LOOPBACK_HOSTS
+from studio.web.ui_gate import UiGate
 
 FIRST_LOOK_HINT = (
     "*New here?* Open the **Assemble** tab and press **Assemble** to watch this design build "
@@ -37,7 +41,9 @@ FIRST_LOOK_HINT = (
 class StudioUI:
     """The viser server with the design editor, live recipe, assembly, room, gait, files and
     library panels around one ``DesignSession``; ``first_look``: a template designed at the start,
-    with a one-line hint of what to click (None: an empty floor)."""
+    with a one-line hint of what to click (None: an empty floor). Served on ``host:port``
+    through studio.web.ui_gate.UiGate: only requests naming ``allowed_hosts``, from no other
+    site's page, and with a ``token`` only those carrying it."""
 
     def __init__(
         self,
@@ -50,8 +56,18 @@ class StudioUI:
         recipe_time_limit_s: float = 5.0,
         verbose: bool = False,
         first_look: str | None = None,
+        allowed_hosts: Iterable[str] = LOOPBACK_HOSTS,
+        token: str | None = None,
     ) -> None:
-        self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
+        # viser on a loopback port of its own, the public one ours: viser has no hook into its
+        # websocket's handshake (studio.web.ui_gate)
+        self.server = viser.ViserServer(host="127.0.0.1", port=0, verbose=verbose)
+        self.gate = UiGate(self.server.get_port(), host, port, allowed_hosts, token)
+        try:
+            self.gate.start()
+        except BaseException:
+            self.server.stop()
+            raise
         _configure(self.server, environment)
         self.library = library
         self.jobs = jobs
@@ -65,6 +81,7 @@ class StudioUI:
         session.on_change(self.status.refresh)
         session.on_change(self._draw_design)
         session.on_change(self.recipe_panel.refresh)
+        session.on_change(self.fix_panel.refresh)
         session.on_change(self.assembly_panel.on_design_change)
         session.on_change(self.load_panel.on_design_change)
         session.refresh()
@@ -85,6 +102,7 @@ class StudioUI:
         with tabs.add_tab("Recipe"):
             self.recipe_panel = RecipePanel(gui, session)
             self.load_panel = LoadPanel(gui, session, scene)
+            self.fix_panel = FixPanel(gui, session, scene)
         with tabs.add_tab("Assemble"):
             self.assembly_panel = AssemblyPanel(server, session, scene, jobs)
         with tabs.add_tab("Room"):
@@ -104,10 +122,11 @@ class StudioUI:
 
     @property
     def port(self) -> int:
-        return self.server.get_port()
+        return self.gate.port
 
     def close(self) -> None:
         self.session.close()
+        self.gate.stop()
         self.server.stop()
 
 
