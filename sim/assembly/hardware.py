@@ -5,6 +5,11 @@ metamodule on its lattice state, sets servo targets, latches and unlatches an en
 the world body with the connector's pose in ``model.eq_data``), steps the physics, and reads
 back the poses the world checks: an end against its connector, a metamodule against its
 lattice pose, the latched ends against their welds, and the contacts between metamodules.
+
+Sleep (``AssemblyPhysics.sleep``): a metamodule with a transition under way is kept awake
+(its tree's sleep policy "never"); at rest it may sleep, and MuJoCo wakes it when an awake
+tree touches it. Servo targets and welds do not wake a tree, so every change the world makes
+to a metamodule wakes it first (a write of -0.0 to a velocity: no change to the state).
 """
 
 from __future__ import annotations
@@ -71,6 +76,7 @@ class Hardware:
 
     def latch(self, i: int, end: int, pos: np.ndarray, rot: np.ndarray) -> None:
         """Weld end ``end`` of ``i`` to the world where the body poses ``pos``, ``rot`` put it."""
+        self.wake(i)
         part = END_PART[end]
         eq = self.scene.weld[i, end]
         self.model.eq_data[eq, :11] = weld_data(pos[part], rot[part])
@@ -79,10 +85,27 @@ class Hardware:
         self.weld_since[i, end] = self.data.time
 
     def unlatch(self, i: int, end: int) -> None:
+        self.wake(i)
         self.data.eq_active[self.scene.weld[i, end]] = 0
+
+    def wake(self, i: int) -> None:
+        """Wake ``i`` if it sleeps (MuJoCo wakes a tree whose velocity is written non-zero
+        bytewise; -0.0 is that, and changes nothing else)."""
+        if self.cfg.sleep and self.data.tree_asleep[self.scene.tree[i]] >= 0:
+            self.data.qvel[self.scene.free_dofadr[i]] = -0.0
+
+    def keep_awake(self, i: int, awake: bool) -> None:
+        """``awake``: ``i`` starts a transition and must not sleep until it ends; else it is
+        at rest and may sleep once still."""
+        if not self.cfg.sleep:
+            return
+        never, allowed = mujoco.mjtSleepPolicy.mjSLEEP_NEVER, mujoco.mjtSleepPolicy.mjSLEEP_ALLOWED
+        self.model.tree_sleep_policy[self.scene.tree[i]] = int(never if awake else allowed)
+        self.wake(i)
 
     def drive(self, i: int, targets: np.ndarray) -> None:
         """Servo targets (6,) of ``i`` (rad)."""
+        self.wake(i)
         self.data.ctrl[self.scene.act[i]] = targets
 
     def rest(self, i: int, targets: np.ndarray) -> None:
@@ -94,6 +117,16 @@ class Hardware:
         """``k`` physics steps."""
         t = time.perf_counter()
         mujoco.mj_step(self.model, self.data, nstep=k)
+        self.step_wall_s += time.perf_counter() - t
+
+    def step_driven(self, acts: np.ndarray, targets: np.ndarray) -> None:
+        """One physics step per row of ``targets`` (k, A), the servos ``acts`` (A,) set to
+        that row before it (the movers: awake, so the targets need no wake)."""
+        m, d = self.model, self.data
+        t = time.perf_counter()
+        for row in targets:
+            d.ctrl[acts] = row
+            mujoco.mj_step(m, d)
         self.step_wall_s += time.perf_counter() - t
 
     # ------------------------------------------------------------------ sensing

@@ -105,4 +105,45 @@ class Motion:
         self.t_end = now + s * self.duration
 
 
-__all__ = ["Motion", "Phase", "Reversal"]
+@dataclass(frozen=True)
+class Paths:
+    """The servo paths of several motions at once: ``targets(times)`` is every motion's
+    ``servo_targets`` at each time, the same arithmetic element by element."""
+
+    acts: np.ndarray
+    """(6 M,) actuator of each target column."""
+    a0: np.ndarray
+    """(M, 6)"""
+    delta: np.ndarray
+    """(M, 6)"""
+    t0: np.ndarray
+    """(M,)"""
+    duration: np.ndarray
+    """(M,) (a motion under way has a positive duration: one without ends as it starts)"""
+    s_from: np.ndarray
+    """(M,)"""
+    going: np.ndarray
+    """(M,) bool: phase "go" (else "back")"""
+
+    @classmethod
+    def of(cls, motions: list[Motion], acts: list[np.ndarray]) -> Paths:
+        """The paths of ``motions`` (none latching) whose servos are ``acts`` (each (6,))."""
+        return cls(
+            np.concatenate(acts),
+            np.array([mo.a0 for mo in motions]),
+            np.array([mo.delta for mo in motions]),
+            np.array([mo.t0 for mo in motions]),
+            np.array([mo.duration for mo in motions]),
+            np.array([mo.s_from for mo in motions]),
+            np.array([mo.phase == "go" for mo in motions]),
+        )
+
+    def targets(self, times: np.ndarray) -> np.ndarray:
+        """(k, 6 M) the targets at each of ``times`` (k,) (rad)."""
+        frac = (np.asarray(times, dtype=np.float64)[:, None] - self.t0) / self.duration
+        s = np.where(self.going, np.minimum(1.0, frac), np.maximum(0.0, self.s_from - frac))
+        out = self.a0[None, :, :] + s[:, :, None] * self.delta[None, :, :]
+        return out.reshape(len(out), -1)
+
+
+__all__ = ["Motion", "Paths", "Phase", "Reversal"]

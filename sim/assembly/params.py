@@ -44,6 +44,18 @@ class AssemblyPhysics:
     """When set: a transition's path waits while a joint lags further than this behind its
     target, so that lagging joints (torque-limited under load) stay on the planned path;
     None: the targets run at the hardware speeds whatever the joints do (rad)."""
+    sleep: bool = True
+    """Metamodules at rest (no transition under way) may sleep: MuJoCo's sleeping islands take
+    a tree whose velocities stay under ``sleep_tolerance`` out of the pipeline (no dynamics,
+    welds or contacts among sleepers) until a contact with an awake tree or the world wakes
+    it; a mover never sleeps. False: every metamodule is stepped all the time."""
+    sleep_tolerance: float = 1e-3
+    """Velocity under which a resting tree may sleep (m/s; rotations scaled by the geoms'
+    size, MuJoCo's ``opt.sleep_tolerance``)."""
+    batch_steps: bool = True
+    """Step the physics between the world's checks in one Python call, the servo targets of
+    every step computed at once (the same steps as one call per step); False: one Python
+    call per physics step (the benchmark's baseline)."""
     check_every: int = 5
     """Physics steps between checks of motions, contacts and welds."""
     latch_s: tuple[float, float] = (0.3, 1.2)

@@ -11,6 +11,10 @@ Collision geometry is the builder's ball per cube, on the cube's outer part. Par
 metamodule never collide with each other (lattice transitions are free of self-collision by
 construction, planner.geometry.clouds), so only metamodule-metamodule, metamodule-floor and
 metamodule-obstacle contacts are computed.
+
+With ``AssemblyPhysics.sleep`` the scene enables MuJoCo's sleeping islands and lets every
+metamodule's tree sleep (a tree with servos may not by default); the world keeps a mover awake
+(sim.assembly.hardware).
 """
 
 from __future__ import annotations
@@ -64,6 +68,10 @@ class Scene:
     """(N, 2) equality id of the foot and head welds."""
     geom_owner: np.ndarray
     """(ngeom,) metamodule of each geom, FLOOR_OWNER, OBSTACLE_OWNER or VISUAL_OWNER."""
+    tree: np.ndarray
+    """(N,) kinematic tree of each metamodule (its sleep unit)."""
+    free_dofadr: np.ndarray
+    """(N,) dof address of each metamodule's free joint (a write there wakes its tree)."""
 
     @property
     def n(self) -> int:
@@ -95,6 +103,9 @@ def build_scene(
     physics = AssemblyPhysics() if physics is None else physics
     params = physics.model_params()
     spec = new_spec(params)
+    if physics.sleep:
+        spec.option.enableflags |= int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+        spec.option.sleep_tolerance = physics.sleep_tolerance
     if plate_cells is not None:
         add_plates(spec, np.asarray(plate_cells).reshape(-1, 2))
     if floor_box is not None:
@@ -122,7 +133,11 @@ def _add_metamodule(
     spec: mujoco.MjSpec, i: int, type_name: str, physics: AssemblyPhysics, params: PhysicsParams
 ) -> None:
     """Metamodule ``i``, its two inactive end welds, and no collisions among its own balls."""
-    add_metamodule(spec, mm_name(i), type_name, params)
+    built = add_metamodule(spec, mm_name(i), type_name, params)
+    if physics.sleep:
+        root = spec.body(built.root_body)
+        assert root is not None
+        root.sleep = mujoco.mjtSleepPolicy.mjSLEEP_ALLOWED
     for end, part in (("foot", 0), ("head", 7)):
         eq = spec.add_equality(
             name=f"{mm_name(i)}.{end}",
@@ -147,6 +162,7 @@ def _indexed(model: mujoco.MjModel, type_name: str, n: int) -> Scene:
     )
     jids = np.array([[model.joint(j).id for j in joint_names(i)] for i in range(n)])
     free = np.array([model.joint(f"{mm_name(i)}.free").id for i in range(n)])
+    free_dof = model.jnt_dofadr[free].copy()
     return Scene(
         model,
         type_name,
@@ -157,6 +173,8 @@ def _indexed(model: mujoco.MjModel, type_name: str, n: int) -> Scene:
         np.array([[model.actuator(j).id for j in joint_names(i)] for i in range(n)]),
         np.array([[model.eq(f"{mm_name(i)}.{e}").id for e in ("foot", "head")] for i in range(n)]),
         _geom_owners(model, part_body),
+        model.dof_treeid[free_dof].copy(),
+        free_dof,
     )
 
 

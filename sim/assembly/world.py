@@ -50,7 +50,7 @@ from sim.assembly.docking import END_PART, state_body_poses
 from sim.assembly.floor import floor_box, plate_cells
 from sim.assembly.frames import Frame, FrameRecorder
 from sim.assembly.hardware import Hardware
-from sim.assembly.motion import Motion, Reversal
+from sim.assembly.motion import Motion, Paths, Reversal
 from sim.assembly.params import AssemblyPhysics
 from sim.assembly.results import MujocoAssemblyResult
 from sim.assembly.scene import OBSTACLE_OWNER, Scene, build_scene
@@ -109,6 +109,8 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         self.servo_failures = 0
         self.failure: str | None = None
         self.result: MujocoAssemblyResult | None = None
+        self._paths_key: tuple = ()
+        self._paths_now: Paths | None = None
 
     @property
     def now(self) -> float:
@@ -168,6 +170,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         delta = joint_deltas(steps[self.ctl[i].state.config], steps[move.target])
         mo = Motion.begin(move, self.hw.theta[i].copy(), delta, now, self.hw.joints(i))
         self.motions[i] = mo
+        self.hw.keep_awake(i, True)
         if mo.duration <= 0.0:  # arrived folded: nothing moves
             self._finish(i, mo, now)
 
@@ -244,6 +247,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         del self.motions[i]
         self.outcome[i] = "done"
         self.hw.rest(i, mo.target)  # the last drive was a step short
+        self.hw.keep_awake(i, False)
         self._broadcast(i, self._moved(i, move))
         self._check_pose(i)
         if not c.idle and not (self.faults and self._stopped(i)):
@@ -256,6 +260,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         assert mo.why is not None  # a motion comes back only once reversed
         self.outcome[i] = mo.why
         self.hw.drive(i, self.hw.theta[i])
+        self.hw.keep_awake(i, False)
         self._check_pose(i)
         self._bumped(i)
 
@@ -308,20 +313,65 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
             self._handle(heapq.heappop(self.queue))
 
     def _advance(self, now: float, next_frame: float, step: int) -> int:
-        """Step the physics (one step while something moves, else straight to the next event
-        or frame: same physics, no Python between the steps); the checks every check_every
-        steps. Returns the number of steps taken so far."""
-        if self.motions:
+        """Step the physics (while something moves: to the next check, event or frame, the
+        servo targets of each step computed at once; else straight to the next event or frame:
+        the same physics as one step per call, no Python between the steps); the checks every
+        check_every steps. Returns the number of steps taken so far."""
+        if self.motions and (self.cfg.batch_steps and self.cfg.path_lag_rad is None):
+            k = self._step_moving(now, next_frame, step)
+        elif self.motions:
             self._drive(now)
             k = 1
+            self.hw.step(k)
         else:
             t_next = min(self.queue[0].time if self.queue else np.inf, next_frame)
             dt = self.model.opt.timestep
             k = int(min(MAX_IDLE_STEPS, max(1.0, np.ceil((t_next - now) / dt - 1e-9))))
-        self.hw.step(k)
+            self.hw.step(k)
         if (step + k) // self.cfg.check_every > step // self.cfg.check_every:
             self._check(self.now)
         return step + k
+
+    def _step_moving(self, now: float, next_frame: float, step: int) -> int:
+        """Steps while something moves, up to the next check and short of any step at whose
+        start ``stream`` would act (an event due, a frame, a stop): the servo targets are each
+        step's ``servo_targets`` at its start time, as if driven one step per call. Returns
+        the number of steps taken."""
+        dt = self.model.opt.timestep
+        times = [now]
+        t = now
+        for _ in range(self.cfg.check_every - step % self.cfg.check_every - 1):
+            t += dt  # MuJoCo's own clock arithmetic: the times stream would see
+            if self._acts_at(t, next_frame):
+                break
+            times.append(t)
+        paths = self._paths()
+        if paths is None:
+            self.hw.step(len(times))
+        else:
+            self.hw.step_driven(paths.acts, paths.targets(np.array(times)))
+        return len(times)
+
+    def _paths(self) -> Paths | None:
+        """The servo paths of the motions under way (not latching), rebuilt only when a
+        motion starts, turns back, latches or ends; None when no servo moves."""
+        key = tuple(
+            (i, id(mo), mo.phase, mo.t0) for i, mo in self.motions.items() if mo.phase != "latch"
+        )
+        if self._paths_key != key:
+            self._paths_key = key
+            moving = [self.motions[k[0]] for k in key]
+            acts = [self.scene.act[k[0]] for k in key]
+            self._paths_now = Paths.of(moving, acts) if moving else None
+        return self._paths_now
+
+    def _acts_at(self, t: float, next_frame: float) -> bool:
+        """Whether ``stream`` does anything at the start of a step at ``t`` but step on."""
+        return (
+            bool(self.queue and self.queue[0].time <= t)
+            or t >= next_frame - 1e-9
+            or self._stop_reason(t) is not None
+        )
 
     def stream(self) -> Iterator[Frame]:
         """Run the assembly, yielding a Frame every 1 / frame_rate_hz of physics time (and a
