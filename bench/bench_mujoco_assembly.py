@@ -8,7 +8,9 @@ process, one after the other: ``baseline`` (``AssemblyPhysics(sleep=False, batch
 every metamodule stepped all the time, one Python call per physics step) and ``ours`` (the
 defaults: resting metamodules sleep, the steps between two checks taken in one call). RTF is
 physics time / wall time of the whole run (controllers included), ``RTF phys`` the same for the
-stepping alone; ``x`` is ours / baseline of RTF. Weld error (largest distance of a latched end
+stepping alone, ``RTF cpu`` physics time / this process's CPU time for the run (what a quiet
+machine's RTF would be: the shared machine's load moves wall time, much less CPU time); ``x``
+is ours / baseline of RTF and, in brackets, of RTF cpu. Weld error (largest distance of a latched end
 from its weld pose) and placement error (largest distance of a placed cube from its recipe
 cell) are printed for both. The controllers' per-seed caches are warmed first by a
 lattice-world run of the same recipe (a cold first run pays them once per process). Targets:
@@ -26,6 +28,7 @@ import argparse
 import os
 import pathlib
 import sys
+import time
 from typing import TYPE_CHECKING
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -74,7 +77,7 @@ def main(cap_s: float = CAP_S, sizes: tuple[int, ...] = SIZES, agree: int = 0) -
     print(f"physics capped at {cap_s} s; SRZ, reserve, seed 0; 2 shared cores")
     print(
         f"{'N':>3} {'case':>8} {'physics':>8} {'phys s':>7} {'wall s':>7} {'RTF':>6} "
-        f"{'RTF phys':>8} {'x':>5} {'filled':>6} {'coll':>4} {'weld mm':>7} {'place mm':>8} "
+        f"{'RTF phys':>8} {'RTF cpu':>7} {'x':>11} {'filled':>6} {'coll':>4} {'weld mm':>7} {'place mm':>8} "
         f"{'target':>6} {'load':>5}"
     )
     for n in sizes:
@@ -82,19 +85,23 @@ def main(cap_s: float = CAP_S, sizes: tuple[int, ...] = SIZES, agree: int = 0) -
         starts = default_starts(recipe, n=n)
         # the lattice run, capped alike, warms the controllers' caches
         run_assembly(recipe, "reserve", 0, starts, config=WorldConfig(max_time_s=cap_s))
-        base_rtf = None
+        base: tuple[float, float] | None = None
         for name, phys in physics.items():
+            cpu = time.process_time()
             r = run_mujoco_assembly(recipe, "reserve", 0, starts, physics=phys)
+            rtf_cpu = r.physics_time_s / max(time.process_time() - cpu, 1e-9)
             rtf_phys = r.physics_time_s / max(r.physics_wall_s, 1e-9)
-            ratio = "" if base_rtf is None else f"{r.real_time_factor / base_rtf:.2f}"
-            base_rtf = r.real_time_factor if base_rtf is None else base_rtf
+            if base is None:
+                base, ratio = (r.real_time_factor, rtf_cpu), ""
+            else:
+                ratio = f"{r.real_time_factor / base[0]:.2f} ({rtf_cpu / base[1]:.2f})"
             target = TARGET.get(n)
             ok = target is None or (r.real_time_factor >= target and r.max_weld_error_mm < 1.0)
             mark = "" if target is None else ("ok" if ok else "MISS")
             place = "-" if r.placement_error_mm is None else f"{r.placement_error_mm:.2f}"
             print(
                 f"{n:>3} {label:>8} {name:>8} {r.physics_time_s:>7.1f} {r.wall_time_s:>7.1f} "
-                f"{r.real_time_factor:>6.1f} {rtf_phys:>8.1f} {ratio:>5} "
+                f"{r.real_time_factor:>6.1f} {rtf_phys:>8.1f} {rtf_cpu:>7.1f} {ratio:>11} "
                 f"{r.seeds_filled:>3}/{len(recipe.seeds):<2} {r.collisions:>4} "
                 f"{r.max_weld_error_mm:>7.2f} {place:>8} {mark:>6} {os.getloadavg()[0]:>5.1f}",
                 flush=True,
@@ -114,7 +121,7 @@ def main(cap_s: float = CAP_S, sizes: tuple[int, ...] = SIZES, agree: int = 0) -
 
 
 if __name__ == "__main__":
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--cap", type=float, default=CAP_S, help="physics time cap per run (s)")
     ap.add_argument(
         "--sizes", type=int, nargs="+", default=list(SIZES), help="metamodule counts (4 16 64)"

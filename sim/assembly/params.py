@@ -49,7 +49,7 @@ class AssemblyPhysics:
     a tree whose velocities stay under ``sleep_tolerance`` out of the pipeline (no dynamics,
     welds or contacts among sleepers) until a contact with an awake tree or the world wakes
     it; a mover never sleeps. False: every metamodule is stepped all the time."""
-    sleep_tolerance: float = 1e-3
+    sleep_tolerance: float = 3e-5
     """Velocity under which a resting tree may sleep (m/s; rotations scaled by the geoms'
     size, MuJoCo's ``opt.sleep_tolerance``)."""
     batch_steps: bool = True

@@ -17,9 +17,10 @@ from planner.io.templates import load_template
 from planner.navigation.moves import MetamoduleState, generate_moves
 from planner.navigation.occupancy import OccupancyGrid
 from planner.recipes.solver import solve_recipe
-from planner.worlds.starts import standing_pose
+from planner.worlds.starts import default_starts, standing_pose
 from sim.assembly.docking import state_body_poses, weld_data
 from sim.assembly.frames import load_frames
+from sim.assembly.params import AssemblyPhysics
 from sim.assembly.stands import furniture_stands, furniture_welds, recipe_states
 from sim.assembly.world import MujocoWorld, run_mujoco_assembly
 
@@ -169,6 +170,48 @@ def test_every_assembly_model_compiles_and_steps_without_warnings(type_name):
         assert _part_error_mm(world, i, s) < 3.0
 
 
+@pytest.mark.parametrize("sleep", [True, False])
+def test_a_world_of_64_metamodules_compiles_and_stands_without_warnings(cube_recipe, sleep):
+    starts = default_starts(cube_recipe, n=64)
+    physics = AssemblyPhysics(sleep=sleep)
+    world = MujocoWorld(cube_recipe, starts, "reserve", np.random.default_rng(0), physics)
+    assert world.scene.n == 64 and world.model.nu == 64 * 6
+    mujoco.mj_step(world.model, world.data, nstep=250)  # 1 s standing on their welds
+    assert _warnings(world) == [0] * len(_warnings(world))
+    assert max(_part_error_mm(world, i, s) for i, s in enumerate(starts)) < 3.0
+    asleep = world.data.tree_asleep[world.scene.tree] >= 0
+    assert asleep.all() if sleep else not asleep.any()
+
+
+def test_a_sleeping_metamodule_wakes_for_its_move_and_the_others_sleep_on(cube_recipe):
+    s0, s1 = _standing((-10, 0, 0)), _standing((-10, 6, 0))
+    world = MujocoWorld(cube_recipe, [s0, s1], "reserve", np.random.default_rng(0))
+    mujoco.mj_step(world.model, world.data, nstep=250)
+    trees = world.scene.tree
+    assert (world.data.tree_asleep[trees] >= 0).all()  # both at rest, both asleep
+    move = _step(s0, world.ctl[0].view, lambda m: np.argmax(m.landing_cell[:, 0]))
+    assert world.execute(0, move) == "done"
+    assert _part_error_mm(world, 0, move.after) < 3.0
+    assert world.data.tree_asleep[trees[1]] >= 0  # nothing touched it
+    assert _part_error_mm(world, 1, s1) < 3.0
+    mujoco.mj_step(world.model, world.data, nstep=250)
+    assert world.data.tree_asleep[trees[0]] >= 0  # at rest again: asleep again
+    assert _part_error_mm(world, 0, move.after) < 3.0
+    assert _warnings(world) == [0] * len(_warnings(world))
+
+
+def test_a_sleeping_metamodule_is_hit_all_the_same(cube_recipe):
+    a, b = _standing((0, 0, 0)), _standing((3, 0, 0))
+    world = MujocoWorld(cube_recipe, [a, b], "reserve", np.random.default_rng(0))
+    mujoco.mj_step(world.model, world.data, nstep=250)
+    assert world.data.tree_asleep[world.scene.tree[1]] >= 0
+    move = _step(
+        a, world.ctl[0].view, lambda m: np.flatnonzero((m.landing_cell == (3, 0, 0)).all(1))[0]
+    )
+    assert world.execute(0, move) == "collision"  # the contact wakes b and is seen
+    assert world.collisions == 1 and world.ctl[0].state == a
+
+
 def test_weld_data_holds_the_pose_it_is_given():
     spec = mujoco.MjSpec()
     body = spec.worldbody.add_body(name="b")
@@ -212,8 +255,6 @@ def test_the_finished_cube_stands_and_an_unsupported_structure_is_caught(cube_re
 
 
 def test_frames_stream_and_file(cube_recipe, tmp_path):
-    from sim.assembly.params import AssemblyPhysics
-
     seen = []
     path = tmp_path / "frames.npz"
     r = run_mujoco_assembly(
