@@ -50,10 +50,11 @@ from sim.assembly.docking import END_PART, state_body_poses
 from sim.assembly.floor import floor_box, plate_cells
 from sim.assembly.frames import Frame, FrameRecorder
 from sim.assembly.hardware import Hardware
-from sim.assembly.motion import Motion, Paths, Reversal
+from sim.assembly.motion import Motion, Reversal
 from sim.assembly.params import AssemblyPhysics
 from sim.assembly.results import MujocoAssemblyResult
 from sim.assembly.scene import OBSTACLE_OWNER, Scene, build_scene
+from sim.assembly.stepping import MoverSteps, step_times
 
 if TYPE_CHECKING:
     from planner.recipes.solver import Recipe
@@ -109,8 +110,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         self.servo_failures = 0
         self.failure: str | None = None
         self.result: MujocoAssemblyResult | None = None
-        self._paths_key: tuple = ()
-        self._paths_now: Paths | None = None
+        self.movers = MoverSteps(self.hw)
 
     @property
     def now(self) -> float:
@@ -334,36 +334,13 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
 
     def _step_moving(self, now: float, next_frame: float, step: int) -> int:
         """Steps while something moves, up to the next check and short of any step at whose
-        start ``stream`` would act (an event due, a frame, a stop): the servo targets are each
-        step's ``servo_targets`` at its start time, as if driven one step per call. Returns
-        the number of steps taken."""
-        dt = self.model.opt.timestep
-        times = [now]
-        t = now
-        for _ in range(self.cfg.check_every - step % self.cfg.check_every - 1):
-            t += dt  # MuJoCo's own clock arithmetic: the times stream would see
-            if self._acts_at(t, next_frame):
-                break
-            times.append(t)
-        paths = self._paths()
-        if paths is None:
-            self.hw.step(len(times))
-        else:
-            self.hw.step_driven(paths.acts, paths.targets(np.array(times)))
-        return len(times)
-
-    def _paths(self) -> Paths | None:
-        """The servo paths of the motions under way (not latching), rebuilt only when a
-        motion starts, turns back, latches or ends; None when no servo moves."""
-        key = tuple(
-            (i, id(mo), mo.phase, mo.t0) for i, mo in self.motions.items() if mo.phase != "latch"
+        start ``stream`` would act; the same steps as one per call. Returns their number."""
+        most = self.cfg.check_every - step % self.cfg.check_every
+        times = step_times(
+            now, self.model.opt.timestep, most, lambda t: self._acts_at(t, next_frame)
         )
-        if self._paths_key != key:
-            self._paths_key = key
-            moving = [self.motions[k[0]] for k in key]
-            acts = [self.scene.act[k[0]] for k in key]
-            self._paths_now = Paths.of(moving, acts) if moving else None
-        return self._paths_now
+        self.movers.run(self.motions, times)
+        return len(times)
 
     def _acts_at(self, t: float, next_frame: float) -> bool:
         """Whether ``stream`` does anything at the start of a step at ``t`` but step on."""
