@@ -15,8 +15,9 @@ from planner.navigation.moves import MetamoduleState
 from planner.worlds.grid import world_grid
 from planner.worlds.lattice import LatticeWorld
 from planner.worlds.starts import standing_pose
-from sim.assembly.motion import Motion
+from sim.assembly.motion import Motion, Paths
 from sim.assembly.results import MujocoAssemblyResult
+from sim.assembly.stepping import step_times
 from sim.assembly.world import MujocoWorld
 
 GOLDEN = pathlib.Path(__file__).resolve().parents[2] / "golden" / "traces"
@@ -129,3 +130,26 @@ def test_a_held_motion_waits_for_a_lagging_joint():
     mo.hold(0.25)
     assert mo.held == 0.25 and mo.t_end == pytest.approx(2.25)
     np.testing.assert_allclose(mo.servo_targets(1.25), np.full(6, 0.5))  # as at 1.0 unheld
+
+
+def test_paths_give_each_motion_its_servo_targets_bit_for_bit():
+    going = _motion(4.0)
+    back = _motion(3.0)
+    back.reverse(11.3, "collision")
+    acts = [np.arange(6), np.arange(6, 12)]
+    paths = Paths.of([going, back], acts)
+    times = np.array([10.0, 10.004, 11.7, 13.999, 14.2])
+    got = paths.targets(times)
+    assert got.shape == (5, 12) and paths.acts.tolist() == list(range(12))
+    for k, t in enumerate(times):
+        assert got[k, :6].tolist() == going.servo_targets(float(t)).tolist()
+        assert got[k, 6:].tolist() == back.servo_targets(float(t)).tolist()
+
+
+def test_step_times_follow_the_clock_and_stop_short_of_an_event():
+    assert step_times(1.0, 0.004, 5, lambda t: False) == [1.0, 1.004, 1.008, 1.012, 1.016]
+    t = 1.0
+    for _ in range(3):
+        t += 0.004
+    assert step_times(1.0, 0.004, 5, lambda s: s >= t) == [1.0, 1.004, 1.008]
+    assert step_times(1.0, 0.004, 5, lambda s: True) == [1.0]  # at least the step under way
