@@ -47,7 +47,7 @@ class AssemblyPhysics:
     sleep: bool = True
     """Metamodules at rest (no transition under way) may sleep: MuJoCo's sleeping islands take
     a tree whose velocities stay under ``sleep_tolerance`` out of the pipeline (no dynamics,
-    welds or contacts among sleepers) until a contact with an awake tree or the world wakes
+    welds or contacts among sleepers) until a contact with an awake tree or MujocoWorld wakes
     it; a mover never sleeps. False: every metamodule is stepped all the time."""
     sleep_tolerance: float = 3e-5
     """Velocity under which a resting tree may sleep (m/s; rotations scaled by the geoms'
