@@ -54,6 +54,7 @@ from sim.assembly.motion import Motion, Reversal
 from sim.assembly.params import AssemblyPhysics
 from sim.assembly.results import MujocoAssemblyResult
 from sim.assembly.scene import OBSTACLE_OWNER, Scene, build_scene
+from sim.assembly.stepping import MoverSteps, step_times
 
 if TYPE_CHECKING:
     from planner.recipes.solver import Recipe
@@ -109,6 +110,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         self.servo_failures = 0
         self.failure: str | None = None
         self.result: MujocoAssemblyResult | None = None
+        self.movers = MoverSteps(self.hw)
 
     @property
     def now(self) -> float:
@@ -168,6 +170,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         delta = joint_deltas(steps[self.ctl[i].state.config], steps[move.target])
         mo = Motion.begin(move, self.hw.theta[i].copy(), delta, now, self.hw.joints(i))
         self.motions[i] = mo
+        self.hw.keep_awake(i, True)
         if mo.duration <= 0.0:  # arrived folded: nothing moves
             self._finish(i, mo, now)
 
@@ -244,6 +247,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         del self.motions[i]
         self.outcome[i] = "done"
         self.hw.rest(i, mo.target)  # the last drive was a step short
+        self.hw.keep_awake(i, False)
         self._broadcast(i, self._moved(i, move))
         self._check_pose(i)
         if not c.idle and not (self.faults and self._stopped(i)):
@@ -256,6 +260,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         assert mo.why is not None  # a motion comes back only once reversed
         self.outcome[i] = mo.why
         self.hw.drive(i, self.hw.theta[i])
+        self.hw.keep_awake(i, False)
         self._check_pose(i)
         self._bumped(i)
 
@@ -308,20 +313,42 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
             self._handle(heapq.heappop(self.queue))
 
     def _advance(self, now: float, next_frame: float, step: int) -> int:
-        """Step the physics (one step while something moves, else straight to the next event
-        or frame: same physics, no Python between the steps); the checks every check_every
-        steps. Returns the number of steps taken so far."""
-        if self.motions:
+        """Step the physics (while something moves: to the next check, event or frame, the
+        servo targets of each step computed at once; else straight to the next event or frame:
+        the same physics as one step per call, no Python between the steps); the checks every
+        check_every steps. Returns the number of steps taken so far."""
+        if self.motions and (self.cfg.batch_steps and self.cfg.path_lag_rad is None):
+            k = self._step_moving(now, next_frame, step)
+        elif self.motions:
             self._drive(now)
             k = 1
+            self.hw.step(k)
         else:
             t_next = min(self.queue[0].time if self.queue else np.inf, next_frame)
             dt = self.model.opt.timestep
             k = int(min(MAX_IDLE_STEPS, max(1.0, np.ceil((t_next - now) / dt - 1e-9))))
-        self.hw.step(k)
+            self.hw.step(k)
         if (step + k) // self.cfg.check_every > step // self.cfg.check_every:
             self._check(self.now)
         return step + k
+
+    def _step_moving(self, now: float, next_frame: float, step: int) -> int:
+        """Steps while something moves, up to the next check and short of any step at whose
+        start ``stream`` would act; the same steps as one per call. Returns their number."""
+        most = self.cfg.check_every - step % self.cfg.check_every
+        times = step_times(
+            now, self.model.opt.timestep, most, lambda t: self._acts_at(t, next_frame)
+        )
+        self.movers.run(self.motions, times)
+        return len(times)
+
+    def _acts_at(self, t: float, next_frame: float) -> bool:
+        """Whether ``stream`` does anything at the start of a step at ``t`` but step on."""
+        return (
+            bool(self.queue and self.queue[0].time <= t)
+            or t >= next_frame - 1e-9
+            or self._stop_reason(t) is not None
+        )
 
     def stream(self) -> Iterator[Frame]:
         """Run the assembly, yielding a Frame every 1 / frame_rate_hz of physics time (and a
