@@ -101,11 +101,15 @@ def fold_plan(
     return FoldPlan(moves=here, index=int(np.argmin(here.duration_s)), final=False)
 
 
-def structure_grid(cells: tuple, earlier: tuple, margin: int, blocked: tuple = ()) -> OccupancyGrid:
+def structure_grid(
+    cells: tuple, earlier: tuple, margin: int, blocked: tuple = (), z_top: int | None = None
+) -> OccupancyGrid:
     """A connector floor around a seed with the ``earlier`` seeds' cells in place (dockable)
-    and the ``blocked`` cells taken (not dockable: metamodules presumed dead)."""
+    and the ``blocked`` cells taken (not dockable: metamodules presumed dead). ``z_top``: the
+    highest cell the grid's height is counted from (default: the highest of these cells)."""
     every = np.array(list(cells) + list(earlier), dtype=np.int64)
-    grid = OccupancyGrid.around(every, margin=margin)
+    top = int(every[:, 2].max()) if z_top is None else z_top
+    grid = OccupancyGrid.around(every, margin=margin, height=max(12, top + margin + 1))
     lo, hi = grid.lo, grid.lo + grid.shape
     grid.set_floor(int(lo[0]), int(lo[1]), int(hi[0]), int(hi[1]))
     if earlier:
@@ -160,29 +164,60 @@ class ApproachStates(NamedTuple):
     """Pose -> the configurations kept for it (approach.PER_POSE at most)."""
 
 
+MAP_WINDOW = MAP_MARGIN + 4
+"""Cells further than this (x or y) from a seed's cells cannot touch its approach map: the map
+expands poses within MAP_MARGIN of the seed, and a step's body and cloud stay within
+clouds.LOCAL_R (4) of the fixed cell."""
+
+
+def map_surroundings(cells: tuple, earlier: tuple) -> tuple[tuple, int]:
+    """The ``earlier`` cells within MAP_WINDOW (x, y) of the seed's ``cells``, and the highest
+    cell (k) of the seed and every earlier cell: what a seed's approach map depends on (the
+    height bounds the search). Seeds of the same shape with the same surroundings (a room's
+    identical pieces, a piece far from the others) share one map."""
+    seed = np.asarray(cells, dtype=np.int64)
+    z_top = int(seed[:, 2].max())
+    if not earlier:
+        return (), z_top
+    e = np.asarray(earlier, dtype=np.int64)
+    z_top = max(z_top, int(e[:, 2].max()))
+    lo = seed.min(axis=0) - MAP_WINDOW
+    hi = seed.max(axis=0) + MAP_WINDOW
+    near = ((e[:, :2] >= lo[:2]) & (e[:, :2] <= hi[:2])).all(axis=1)
+    if near.all():
+        return tuple(earlier), z_top
+    return tuple(c for c, k in zip(earlier, near.tolist(), strict=True) if k), z_top
+
+
 @functools.cache
 def approach_states(
     type_name: str, cells: tuple, foot_face: tuple, earlier: tuple, blocked: tuple = ()
 ) -> ApproachStates:
     """search_approach_states, cached on disk beside the cloud tables (a map takes seconds to build
-    and a recipe's maps are the same every run). The floor looks the same everywhere, so a
-    map is computed with the seed and the earlier seeds moved (i, j) to the origin and moved
-    back: a piece of furniture placed elsewhere in a room, or moved, has the maps it had.
-    A map with ``blocked`` cells (metamodules presumed dead: a fault) is searched anew, in
-    about a second, and kept in memory only."""
+    and a recipe's maps are the same every run). The map is searched with the earlier cells that
+    can touch it only (map_surroundings), and the floor looks the same everywhere, so a map is
+    computed with the seed and those cells moved (i, j) to the origin and moved back: a piece of
+    furniture placed elsewhere in a room, or moved, has the maps it had, and identical pieces
+    share theirs. A map with ``blocked`` cells (metamodules presumed dead: a fault) is searched
+    anew, in about a second, and kept in memory only."""
+    near, z_top = map_surroundings(cells, earlier)
     if blocked:
-        steps, configs = search_approach_states(type_name, cells, foot_face, earlier, blocked)
+        steps, configs = search_approach_states(
+            type_name, cells, foot_face, near, blocked, z_top=z_top
+        )
         return ApproachStates(steps=steps, configs=configs)
-    every = list(cells) + list(earlier)
+    every = list(cells) + list(near)
     di = min(int(c[0]) for c in every)
     dj = min(int(c[1]) for c in every)
     if di == 0 and dj == 0:
-        return _stored_states(type_name, cells, foot_face, earlier)
+        return _stored_states(type_name, cells, foot_face, near, z_top)
 
     def back(c) -> Cell:
         return (int(c[0]) - di, int(c[1]) - dj, int(c[2]))
 
-    local = _stored_states(type_name, tuple(map(back, cells)), foot_face, tuple(map(back, earlier)))
+    local = _stored_states(
+        type_name, tuple(map(back, cells)), foot_face, tuple(map(back, near)), z_top
+    )
     steps = {(e, r, (c[0] + di, c[1] + dj, c[2])): d for (e, r, c), d in local.steps.items()}
     configs = {(e, r, (c[0] + di, c[1] + dj, c[2])): v for (e, r, c), v in local.configs.items()}
     return ApproachStates(steps=steps, configs=configs)
@@ -190,34 +225,42 @@ def approach_states(
 
 @functools.cache
 def _stored_states(
-    type_name: str, cells: tuple, foot_face: tuple, earlier: tuple
+    type_name: str, cells: tuple, foot_face: tuple, earlier: tuple, z_top: int
 ) -> ApproachStates:
     from planner.geometry.clouds import cache_dir, cached_pickle, kinematics_key
     from planner.navigation.approach import PER_POSE
 
-    blob = repr(
-        (
-            MAP_VERSION,
-            MAP_MARGIN,
-            MAP_HEADROOM,
-            PER_POSE,
-            kinematics_key(type_name),
-            type_name,
-            cells,
-            foot_face,
-            tuple(sorted(earlier)),
-        )
+    key: tuple = (
+        MAP_VERSION,
+        MAP_MARGIN,
+        MAP_HEADROOM,
+        PER_POSE,
+        kinematics_key(type_name),
+        type_name,
+        cells,
+        foot_face,
+        tuple(sorted(earlier)),
     )
+    own = max(int(c[2]) for c in list(cells) + list(earlier))
+    if z_top != own:
+        # taller structure out of the window raises the search's ceiling (a map of its own)
+        key += (("z_top", z_top),)
+    blob = repr(key)
     path = cache_dir() / "approach" / (hashlib.sha256(blob.encode()).hexdigest()[:24] + ".pkl")
     # the disk cache holds plain tuples
     steps, configs = cached_pickle(
-        path, lambda: search_approach_states(type_name, cells, foot_face, earlier)
+        path, lambda: search_approach_states(type_name, cells, foot_face, earlier, z_top=z_top)
     )
     return ApproachStates(steps=steps, configs=configs)
 
 
 def search_approach_states(
-    type_name: str, cells: tuple, foot_face: tuple, earlier: tuple, blocked: tuple = ()
+    type_name: str,
+    cells: tuple,
+    foot_face: tuple,
+    earlier: tuple,
+    blocked: tuple = (),
+    z_top: int | None = None,
 ) -> tuple[dict[Pose, int], dict[Pose, tuple[int, ...]]]:
     """(distances, configurations). Distances: fewest caterpillar steps from a fixed-end pose (end, rotation, cell) to an arrival pose on
     the seed's connector, with the ``earlier`` seeds in place and nothing else around.
@@ -229,14 +272,16 @@ def search_approach_states(
     a step to a pose one closer is free). It covers every pose reachable within MAP_MARGIN cells of the seed
     (poses found just outside are kept, not expanded). Computed once per seed and cached; a
     recipe may carry it, a controller only reads it. Arrival poses map to 0. ``blocked``:
-    cells taken besides (not dockable).
+    cells taken besides (not dockable). ``z_top``: the highest cell of the structure (default:
+    of ``cells`` and ``earlier``), MAP_HEADROOM below the search's ceiling.
     """
     every = np.array(list(cells) + list(earlier), dtype=np.int64)
-    grid = structure_grid(cells, earlier, margin=MAP_MARGIN + 4, blocked=blocked)
+    z_top = int(every[:, 2].max()) if z_top is None else z_top
+    grid = structure_grid(cells, earlier, MAP_WINDOW, blocked, z_top=z_top)
     seed = np.asarray(cells, dtype=np.int64)
     lo = seed.min(axis=0) - MAP_MARGIN
     hi = seed.max(axis=0) + MAP_MARGIN
-    top = int(every[:, 2].max()) + MAP_HEADROOM
+    top = z_top + MAP_HEADROOM
     foot = (int(cells[0][0]), int(cells[0][1]), int(cells[0][2]))
     poses = foldable_poses(type_name, cells, foot_face, earlier, blocked)
     dist: dict[Pose, int] = {(e, r, foot): 0 for (e, r) in poses}

@@ -57,3 +57,30 @@ def test_floor_table_turns_with_the_pose():
         by_end.setdefault(end, []).append(steps)
     for group in by_end.values():
         assert sorted(np.rot90(group[0], 1).ravel().tolist()) == sorted(group[1].ravel().tolist())
+
+
+def test_map_window_drops_only_cells_that_cannot_touch_the_map(cube_recipe):
+    # the oracle of the shared maps: a map searched with every earlier cell of a room (a taller
+    # structure out of the window, a block inside it) equals the one approach_states keeps,
+    # searched with the window's cells only, moved to the origin and back
+    from planner.navigation.seeds import (
+        MAP_WINDOW,
+        approach_states,
+        map_surroundings,
+        search_approach_states,
+    )
+
+    seed = cube_recipe.seeds[1]
+    own = tuple(c for s in cube_recipe.seeds[:1] for c in s.cells)
+    c = np.asarray(seed.cells)
+    x_far = int(c[:, 0].max()) + MAP_WINDOW + 1
+    x_near = int(c[:, 0].max()) + MAP_WINDOW
+    y = int(c[:, 1].min())
+    tower = tuple((x, y + j, k) for x in (x_far, x_far + 1) for j in range(2) for k in range(7))
+    block = tuple((x_near, y, k) for k in range(2))
+    earlier = (*own, *tower, *block)
+    near, z_top = map_surroundings(seed.cells, earlier)
+    assert set(near) == set(own) | set(block) and z_top == 6
+    full = search_approach_states(cube_recipe.type_name, seed.cells, seed.foot_face, earlier)
+    kept = approach_states(cube_recipe.type_name, seed.cells, seed.foot_face, earlier)
+    assert kept.steps == full[0] and kept.configs == full[1]
