@@ -1,7 +1,7 @@
 """Lattice world at scale (issue 22): rooms of 64, 256 and 1,024 metamodules building every piece
 at once from storage (planner.adaptive.run_room), wall time with preparation (recipes and approach
-maps; `--empty-cache`: from an empty ROOMBOTS_CACHE), CPU time per simulated second and its
-growth exponent in N.
+maps, from an empty ROOMBOTS_CACHE unless `--warm`), CPU time per simulated second and its growth
+exponent in N; each size also as a ``FIG`` line for bench/run_all.py's summary.
 
 A room holds pieces of templates (table, chair, stool, cube16 in turn) in rows, MIN_GAP + 2
 cells apart, in front of a storage area with a slot for every metamodule. Rooms of up to 16
@@ -9,7 +9,7 @@ pieces are written as roombots-room files (`--out`, default /tmp/roombots-scale)
 through planner.io.room_format; a bigger room (1,024 metamodules take more pieces than the format's
 16) is built the same way in memory.
 
-    .venv/bin/python bench/bench_scale.py [--sizes 64,256,1024] [--seeds 0] [--empty-cache]
+    .venv/bin/python bench/bench_scale.py [--sizes 64,256,1024] [--seeds 0,1,2,3,4] [--warm]
 """
 
 from __future__ import annotations
@@ -175,10 +175,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--sizes", default="64,256,1024")
     ap.add_argument("--seeds", default="0", help="comma separated")
-    ap.add_argument("--empty-cache", action="store_true", help="start from an empty cache")
+    ap.add_argument("--warm", action="store_true", help="use ROOMBOTS_CACHE as it is")
     ap.add_argument("--out", default="/tmp/roombots-scale", help="room files and rows.json")
     a = ap.parse_args(argv)
-    if a.empty_cache:
+    if not a.warm:
         os.environ["ROOMBOTS_CACHE"] = tempfile.mkdtemp(prefix="rb-scale-cache-")
     out = pathlib.Path(a.out)
     rows = []
@@ -198,12 +198,18 @@ def main(argv=None) -> int:
                 f"{r['moves']:>7} {r['filled']:>4}/{r['seeds']:<4} {r['collisions']:>4}",
                 flush=True,
             )
+            print(
+                f"FIG lattice {n} seed {s:<10} {'warm' if a.warm else 'cold'} {r['wall_s']:8.1f} s "
+                f"wall (prep {r['prep_s']:.1f} s), {r['filled']}/{r['seeds']} seeds filled"
+                + (" (target 1,024: < 600 s, >= 99 %)" if n == 1024 else ""),
+                flush=True,
+            )
     out.mkdir(parents=True, exist_ok=True)
     (out / "rows.json").write_text(json.dumps(rows, indent=1))
     if len({r["n"] for r in rows}) >= 2:
         print(
-            f"run CPU per simulated second grows as N^{growth_exponent(rows):.2f} "
-            f"(N log N over 64..1024 ~ N^1.15)"
+            f"FIG lattice growth exponent  run CPU per simulated second ~ "
+            f"N^{growth_exponent(rows):.2f} (N log N over 64..1024 ~ N^1.15)"
         )
     return 0
 

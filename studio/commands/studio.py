@@ -43,11 +43,17 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help=f"open with an empty design (default: the {FIRST_LOOK} template, designed)",
     )
+    p.add_argument(
+        "--no-warmup",
+        action="store_true",
+        help="do not fill the caches of a first assembly in the background at start",
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from studio.cli import UsageError
+    from studio.core.warmup import start_warmup
     from studio.web.guards import is_loopback
     from studio.web.server import start_studio
 
@@ -74,6 +80,7 @@ def run(args: argparse.Namespace) -> int:
         )
     except OSError as exc:
         raise UsageError(str(exc)) from exc
+    warm = None if args.no_warmup else start_warmup()
     if studio.ui is not None:
         print(f"Studio UI:  http://{args.host}:{studio.ui.port}/", flush=True)  # type: ignore[attr-defined]
     print(f"REST API:   http://{args.host}:{studio.api.port}/docs", flush=True)
@@ -86,5 +93,7 @@ def run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         pass
     finally:
+        if warm is not None and warm.poll() is None:
+            warm.kill()
         studio.stop()
     return 0

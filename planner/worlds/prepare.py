@@ -1,0 +1,86 @@
+"""What a first assembly computes before its first move, computed ahead into the disk cache: a
+type's cloud table and open-floor step table, then each template's recipe in a buildable order
+with its seeds' approach maps. The studio runs it in a low-priority process when it starts
+(studio.core.warmup), so that a newcomer's first Assemble finds the caches filled; every step
+is skipped where the cache already holds it.
+
+    python -m planner.worlds.prepare [TYPE] [TEMPLATE ...]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable, Sequence
+
+FIRST_TEMPLATES = ("chair", "table", "stool", "cube16", "bench", "shelf", "sofa")
+"""The order templates are prepared in: the studio's first look (the chair) first, the sofa
+(the longest) last."""
+
+Step = tuple[str, Callable[[], object]]
+
+
+def prepare_steps(type_name: str = "SRZ", templates: Sequence[str] = FIRST_TEMPLATES) -> list[Step]:
+    """(name, call) of each step, in order: cloud table, floor steps, then per template its
+    recipe (solve_recipe, as the studio's editor solves a design) made buildable
+    (buildable_recipe, as the assembly job does), which fills its approach maps."""
+    from planner.geometry.clouds import cloud_table
+    from planner.navigation.floor_steps import floor_table
+
+    def recipe(name: str) -> Callable[[], object]:
+        def run() -> object:
+            from planner.io.templates import load_template
+            from planner.recipes.for_assembly import buildable_recipe
+            from planner.recipes.solver import solve_recipe
+
+            _, cells = load_template(name)
+            # a generous limit: the machine may be busy, and the default 5 s run out
+            return buildable_recipe(solve_recipe(cells, type_name, time_limit_s=60.0))[0]
+
+        return run
+
+    steps: list[Step] = [
+        (f"{type_name} clouds", lambda: cloud_table(type_name)),
+        (f"{type_name} floor steps", lambda: floor_table(type_name)),
+    ]
+    return steps + [(f"{type_name} {n}", recipe(n)) for n in templates]
+
+
+def prepare(
+    type_name: str = "SRZ",
+    templates: Sequence[str] = FIRST_TEMPLATES,
+    progress: Callable[[str, int, int, float], None] | None = None,
+) -> dict[str, float]:
+    """Every step of prepare_steps; its wall time (s) per step. ``progress(name, done, total,
+    seconds)`` after each. A step that fails (a template the type cannot build) is left out:
+    the user's own run reports it."""
+    from planner.recipes.errors import RecipeError
+
+    steps = prepare_steps(type_name, templates)
+    times: dict[str, float] = {}
+    for k, (name, call) in enumerate(steps):
+        t0 = time.perf_counter()
+        try:
+            call()
+        except RecipeError:
+            continue
+        times[name] = time.perf_counter() - t0
+        if progress is not None:
+            progress(name, k + 1, len(steps), times[name])
+    return times
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = list(sys.argv[1:] if argv is None else argv)
+    type_name = args[0] if args else "SRZ"
+    templates = tuple(args[1:]) or FIRST_TEMPLATES
+
+    def say(name: str, done: int, total: int, seconds: float) -> None:
+        print(f"prepared {name} ({done}/{total}, {seconds:.1f} s)", flush=True)
+
+    prepare(type_name, templates, say)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

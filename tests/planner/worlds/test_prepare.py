@@ -1,0 +1,29 @@
+"""The warm-up of a first assembly (planner.worlds.prepare)."""
+
+from __future__ import annotations
+
+import pytest
+
+pytestmark = pytest.mark.usefixtures("cloud_tables")
+
+
+def test_prepare_fills_each_step_in_order_and_reports_it():
+    from planner.worlds.prepare import FIRST_TEMPLATES, prepare, prepare_steps
+
+    assert FIRST_TEMPLATES[0] == "chair" and FIRST_TEMPLATES[-1] == "sofa"
+    names = [n for n, _ in prepare_steps("SRZ", ("cube16",))]
+    assert names == ["SRZ clouds", "SRZ floor steps", "SRZ cube16"]
+    seen = []
+    times = prepare(
+        "SRZ", ("cube16",), lambda name, done, total, s: seen.append((name, done, total))
+    )
+    assert seen == [(n, k + 1, 3) for k, n in enumerate(names)]
+    assert set(times) == set(names) and all(t >= 0 for t in times.values())
+
+
+def test_prepare_raises_on_an_unknown_template():
+    from planner.worlds.prepare import prepare
+
+    # a template name that does not exist is an error of the caller, not a skipped step
+    with pytest.raises(Exception, match="nosuch"):
+        prepare("SRZ", ("nosuch",))
