@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
+import time
+from collections.abc import Callable, Iterator
 from typing import NamedTuple
 
 import numpy as np
@@ -164,6 +167,28 @@ class ApproachStates(NamedTuple):
     """Pose -> the configurations kept for it (approach.PER_POSE at most)."""
 
 
+_WATCHERS: list[Callable[[float], None]] = []
+
+
+@contextlib.contextmanager
+def watch_map_searches(on_search: Callable[[float], None]) -> Iterator[None]:
+    """While inside, ``on_search(seconds)`` after each approach map this process searches (a
+    map read from the disk cache is not a search): what a long first run reports as progress."""
+    _WATCHERS.append(on_search)
+    try:
+        yield
+    finally:
+        _WATCHERS.remove(on_search)
+
+
+def _searched(type_name: str, cells: tuple, foot_face: tuple, earlier: tuple, **kw):
+    t0 = time.perf_counter()
+    out = search_approach_states(type_name, cells, foot_face, earlier, **kw)
+    for fn in list(_WATCHERS):
+        fn(time.perf_counter() - t0)
+    return out
+
+
 MAP_WINDOW = MAP_MARGIN + 4
 """Cells further than this (x or y) from a seed's cells cannot touch its approach map: the map
 expands poses within MAP_MARGIN of the seed, and a step's body and cloud stay within
@@ -202,9 +227,7 @@ def approach_states(
     anew, in about a second, and kept in memory only."""
     near, z_top = map_surroundings(cells, earlier)
     if blocked:
-        steps, configs = search_approach_states(
-            type_name, cells, foot_face, near, blocked, z_top=z_top
-        )
+        steps, configs = _searched(type_name, cells, foot_face, near, blocked=blocked, z_top=z_top)
         return ApproachStates(steps=steps, configs=configs)
     every = list(cells) + list(near)
     di = min(int(c[0]) for c in every)
@@ -249,7 +272,7 @@ def _stored_states(
     path = cache_dir() / "approach" / (hashlib.sha256(blob.encode()).hexdigest()[:24] + ".pkl")
     # the disk cache holds plain tuples
     steps, configs = cached_pickle(
-        path, lambda: search_approach_states(type_name, cells, foot_face, earlier, z_top=z_top)
+        path, lambda: _searched(type_name, cells, foot_face, earlier, z_top=z_top)
     )
     return ApproachStates(steps=steps, configs=configs)
 

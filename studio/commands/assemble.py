@@ -141,12 +141,14 @@ def _buildable(recipe, path: str):
     none, another cover of its cells (planner.recipes.for_assembly, said on stderr)."""
     from planner.recipes.errors import RecipeError
     from planner.recipes.for_assembly import buildable_recipe
+    from studio.commands.map_bar import map_bar
 
     def note(cover: int, message: str) -> None:
         print(f"{path}: no order in which every seed can be reached; {message}", file=sys.stderr)
 
     try:
-        built, changed = buildable_recipe(recipe, progress=note)
+        with map_bar(len(recipe.seeds), "build order: approach maps"):
+            built, changed = buildable_recipe(recipe, progress=note)
     except RecipeError as exc:
         raise UsageError(f"{path}: no buildable recipe: {exc}") from exc
     if changed:

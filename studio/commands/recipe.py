@@ -139,13 +139,15 @@ def run(args: argparse.Namespace) -> int:
     try:
         if args.for_assembly:
             from planner.recipes.for_assembly import assembly_recipe
+            from studio.commands.map_bar import map_bar
 
             def note(cover: int, message: str) -> None:
                 if not args.json:
                     print(message, file=sys.stderr, flush=True)
 
             limit = 1800.0 if args.time_limit is None else args.time_limit
-            recipe = assembly_recipe(cells, args.type, limit, name, progress=note)
+            with map_bar(len(cells) // 4, "approach maps"):
+                recipe = assembly_recipe(cells, args.type, limit, name, progress=note)
         else:
             limit = 10.0 if args.time_limit is None else args.time_limit
             recipe = solve_recipe(cells, args.type, limit, name)

@@ -215,15 +215,43 @@ def _buildable(recipe: Any, ctx: JobContext) -> tuple[Any, bool]:
     cover of the same cells when it has none (planner.recipes.for_assembly; minutes for a sofa with
     an empty map cache, reported as progress)."""
     rec = service.optional_module("planner.recipes.for_assembly", "assembly recipes")
+    from planner.navigation.seeds import watch_map_searches
+
     ctx.progress(0.0, "finding a build order (approach maps)")
+    watch = MapProgress(len(recipe.seeds), ctx)
 
     def note(cover: int, message: str) -> None:
-        ctx.progress(0.0, f"the recipe's seeds cannot all be reached: {message}")
+        watch.phase = f"the recipe's seeds cannot all be reached: {message}"
+        ctx.progress(0.0, watch.phase)
 
     try:
-        return rec.buildable_recipe(recipe, progress=note)
+        with watch_map_searches(watch.searched):
+            return rec.buildable_recipe(recipe, progress=note)
     except rec.RecipeError as exc:
         raise service.BadInput(f"no buildable recipe: {exc}") from exc
+
+
+class MapProgress:
+    """The build-order search's progress while it searches approach maps (a cold cache): maps
+    searched of about one per seed, and the time left at the mean time per map so far (a
+    reorder or another cover searches more: the estimate is a lower bound)."""
+
+    def __init__(self, seeds: int, ctx: JobContext) -> None:
+        self.seeds = max(seeds, 1)
+        self.ctx = ctx
+        self.phase = "finding a build order"
+        self.count = 0
+        self.seconds = 0.0
+
+    def searched(self, seconds: float) -> None:
+        self.count += 1
+        self.seconds += seconds
+        left = max(self.seeds - self.count, 0) * self.seconds / self.count
+        self.ctx.progress(
+            min(self.count / self.seeds, 1.0),
+            f"{self.phase}: {self.count} approach maps searched in {self.seconds:.0f} s, "
+            f"about {left:.0f} s left",
+        )
 
 
 def gait_job(params: dict[str, Any], ctx: JobContext) -> dict[str, Any]:

@@ -84,3 +84,17 @@ def test_map_window_drops_only_cells_that_cannot_touch_the_map(cube_recipe):
     full = search_approach_states(cube_recipe.type_name, seed.cells, seed.foot_face, earlier)
     kept = approach_states(cube_recipe.type_name, seed.cells, seed.foot_face, earlier)
     assert kept.steps == full[0] and kept.configs == full[1]
+
+
+def test_watch_map_searches_counts_searches_not_cache_reads(cube_recipe):
+    from planner.navigation.seeds import approach_states, watch_map_searches
+
+    seed = cube_recipe.seeds[0]
+    times: list[float] = []
+    with watch_map_searches(times.append):
+        approach_states(cube_recipe.type_name, seed.cells, seed.foot_face, ())
+        read = len(times)
+        # a map round a dead metamodule's cells is always searched (kept in memory only)
+        approach_states(cube_recipe.type_name, seed.cells, seed.foot_face, (), ((9, 9, 0),))
+    approach_states(cube_recipe.type_name, seed.cells, seed.foot_face, (), ((9, 8, 0),))
+    assert len(times) == read + 1 and times[-1] > 0
