@@ -19,6 +19,7 @@ import functools
 import json
 import os
 import pathlib
+import resource
 import sys
 import tempfile
 import time
@@ -131,10 +132,13 @@ def load_scale_room(n: int, out: pathlib.Path):
 
 def run_size(n: int, seed: int, out: pathlib.Path) -> dict:
     from planner.adaptive import piece_recipes, run_room
+    from planner.worlds.prepare import prepare_room
 
     t0 = time.perf_counter()
     c0 = time.process_time()
     room, where = load_scale_room(n, out)
+    # the distinct designs' maps on both cores, then the pieces' recipes read them
+    prepare_room(room, workers=2)
     recipes = piece_recipes(room)
     prep = time.perf_counter() - t0
     t1 = time.perf_counter()
@@ -145,8 +149,10 @@ def run_size(n: int, seed: int, out: pathlib.Path) -> dict:
     res = r.result
     filled = sum(p["seeds_filled"] for p in r.fields["pieces"].values())
     seeds = sum(p["seeds"] for p in r.fields["pieces"].values())
+    cpu_children = resource.getrusage(resource.RUSAGE_CHILDREN)
     return {
         "n": n,
+        "prep_pool_cpu_s": cpu_children.ru_utime + cpu_children.ru_stime,
         "seed": seed,
         "room": where,
         "pieces": len(room.pieces),

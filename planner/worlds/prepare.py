@@ -12,6 +12,10 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from planner.adaptive.room import Room
 
 FIRST_TEMPLATES = ("chair", "table", "stool", "cube16", "bench", "shelf", "sofa")
 """The order templates are prepared in: the studio's first look (the chair) first, the sofa
@@ -68,6 +72,45 @@ def prepare(
         if progress is not None:
             progress(name, k + 1, len(steps), times[name])
     return times
+
+
+def _shape_job(args: tuple[tuple, str, float]) -> bool:
+    from planner.recipes.errors import RecipeError
+    from planner.recipes.for_assembly import assembly_recipe
+
+    cells, type_name, limit = args
+    try:
+        assembly_recipe(list(cells), type_name, limit)
+    except RecipeError:
+        return False
+    return True
+
+
+def prepare_room(room: Room, workers: int = 2, time_limit_s: float = 60.0) -> int:
+    """The approach maps of every distinct design of ``room`` (its shape designs, at the
+    origin, as piece_recipes solves them) into the disk cache, the designs shared out over
+    ``workers`` processes: a room's preparation is a few designs' map searches, on every core.
+    Returns how many distinct designs it prepared; piece_recipes then reads their maps."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from planner.adaptive.room import place_cells
+
+    shapes = sorted(
+        {tuple(place_cells(p.cells, (0, 0), 0)) for p in room.pieces if p.recipe is None},
+        key=len,
+        reverse=True,
+    )
+    jobs = [(s, room.type_name, time_limit_s) for s in shapes]
+    if workers > 1 and len(jobs) > 1:
+        # the type's clouds and floor steps first, once, not by every process at once
+        for _, call in prepare_steps(room.type_name, ())[:2]:
+            call()
+        with ProcessPoolExecutor(min(workers, len(jobs))) as pool:
+            list(pool.map(_shape_job, jobs))
+    else:
+        for j in jobs:
+            _shape_job(j)
+    return len(jobs)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

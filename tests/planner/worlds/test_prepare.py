@@ -27,3 +27,27 @@ def test_prepare_raises_on_an_unknown_template():
     # a template name that does not exist is an error of the caller, not a skipped step
     with pytest.raises(Exception, match="nosuch"):
         prepare("SRZ", ("nosuch",))
+
+
+def test_prepare_room_prepares_each_distinct_design_once():
+    from planner.io.room_format import room_from_json
+    from planner.worlds.prepare import prepare_room
+
+    piece = {"design": {"template": "cube16"}, "yaw": 0}
+    room = room_from_json(
+        {
+            "format": "roombots-room",
+            "version": 1,
+            "name": "two cubes",
+            "type": "SRZ",
+            "floor": {"min": [0, 0], "max": [24, 20]},
+            "storage": {"min": [0, 0], "max": [24, 9]},
+            "pieces": [
+                {**piece, "name": "a", "at": [2, 12]},
+                {**piece, "name": "b", "at": [12, 12]},
+            ],
+        }
+    )
+    # the same design at two places: one design, prepared in this process
+    assert room.pieces[0].cells != room.pieces[1].cells
+    assert prepare_room(room, workers=1) == 1
