@@ -412,5 +412,11 @@ def cloud_table(type_name: str) -> CloudTable:
         raise ValueError(f"unknown metamodule type {type_name!r}; valid: {', '.join(TYPE_NAMES)}")
     path = table_path(type_name)
     if not (path / "done").exists():
-        build_tables((type_name,))
+        from planner.geometry.shipped import cloud_parts
+
+        shipped = cloud_parts(path.name)
+        if shipped is not None:
+            _save(type_name, shipped)
+        else:
+            build_tables((type_name,))
     return _load(type_name, path)

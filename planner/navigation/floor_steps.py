@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import pathlib
 
 import numpy as np
 
@@ -70,20 +71,30 @@ def _search(type_name: str, end: int, rot: int) -> np.ndarray:
     return steps
 
 
-def _path(type_name: str) -> str:
+def floor_path(type_name: str) -> str:
+    """The disk cache file of a type's table (its name holds the kinematics key)."""
     key = hashlib.sha256(f"floor-steps-v1-{RADIUS}-{kinematics_key(type_name)}".encode())
     return str(cache_dir() / f"floor-steps-{type_name}-{key.hexdigest()[:16]}.npy")
+
+
+def floor_base(type_name: str) -> np.ndarray:
+    """(2, 2R+1, 2R+1) the searched table of each fixed end (its first floor orientation)."""
+    return np.stack([_search(type_name, e, _down_rots(e)[0]) for e in (FOOT, HEAD)])
 
 
 @functools.cache
 def floor_table(type_name: str) -> dict[tuple[int, int], np.ndarray]:
     """(end, rot) -> (2R+1, 2R+1) int16 steps to each floor offset (-1: unreachable), for the
-    eight poses that stand on the floor."""
-    path = _path(type_name)
+    eight poses that stand on the floor. From the disk cache, else the table shipped in
+    web_assets/tables/ (planner.geometry.shipped), else searched (and cached)."""
+    from planner.geometry.shipped import load
+
+    path = floor_path(type_name)
     try:
         base = np.load(path)
     except (OSError, ValueError):
-        base = np.stack([_search(type_name, e, _down_rots(e)[0]) for e in (FOOT, HEAD)])
+        shipped = load(pathlib.Path(path).stem)
+        base = shipped["steps"] if shipped is not None else floor_base(type_name)
         try:
             cache_dir().mkdir(parents=True, exist_ok=True)
             tmp = path + f".{np.random.default_rng().integers(1 << 30)}.tmp.npy"
