@@ -38,7 +38,7 @@ from planner.worlds.assemble import default_starts, run_assembly
 
 name = sys.argv[1]
 _, cells = load_template(name)
-recipe = solve_recipe(cells, "SRZ")
+recipe = solve_recipe(cells, "SRZ", time_limit_s=60.0)
 class First(Exception):
     pass
 def first(rec):
@@ -69,7 +69,9 @@ def _timed(cmd: list[str], env: dict) -> tuple[float, float, str]:
     """Wall and CPU time (user + system of the command and its children) and its stdout."""
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    out = subprocess.run(cmd, env=env, cwd=ROOT, capture_output=True, text=True, check=True)
+    out = subprocess.run(cmd, env=env, cwd=ROOT, capture_output=True, text=True)
+    if out.returncode:
+        raise RuntimeError(f"{' '.join(cmd[:4])}... failed:\n{out.stderr[-2000:]}")
     wall = time.perf_counter() - t0
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
