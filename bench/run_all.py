@@ -12,6 +12,12 @@ import subprocess
 import sys
 
 HERE = pathlib.Path(__file__).parent
+
+EXTRA_ARGS: dict[str, tuple[str, ...]] = {}
+"""Arguments of a script run here (the physics work adds bench_mujoco_assembly.py's sizes and
+cap: its 4, 16 and 64 metamodules)."""
+ALSO_ROWS = {"bench_mujoco_assembly.py": "RTF"}
+"""Scripts whose figure lines are not FIG lines yet: lines holding this text are summary rows."""
 FIGURE_SOURCES = {
     "bench_coldstart.py": "table1, first studio assemblies, recipes: cold and warm",
     "bench_scale.py": "lattice world wall time for 64, 256, 1,024 metamodules, growth exponent",
@@ -21,8 +27,9 @@ FIGURE_SOURCES = {
 
 def run(script: pathlib.Path) -> tuple[int, list[str]]:
     """Run one script, its output passed through; its return code and its FIG lines."""
+    also = ALSO_ROWS.get(script.name)
     proc = subprocess.Popen(
-        [sys.executable, "-u", str(script)],
+        [sys.executable, "-u", str(script), *EXTRA_ARGS.get(script.name, ())],
         cwd=HERE.parent,
         stdout=subprocess.PIPE,
         text=True,
@@ -32,7 +39,7 @@ def run(script: pathlib.Path) -> tuple[int, list[str]]:
     for line in proc.stdout:
         sys.stdout.write(line)
         sys.stdout.flush()
-        if line.startswith("FIG "):
+        if line.startswith("FIG ") or (also is not None and also in line):
             figs.append(line.rstrip())
     return proc.wait(), figs
 
