@@ -110,20 +110,22 @@ def bench_first(templates: list[str]) -> None:
         fig(f"first {name}", first_c, first_w, note=f"process CPU cold {cc:.0f} s; {_load()}")
 
 
-def bench_recipes() -> None:
+def bench_recipes(names: list[str] | None = None) -> None:
+    """`roombots recipe --template NAME --type SRZ` (a generous solver limit: on a busy machine
+    the default 10 s runs out, and the row would time the give-up)."""
     from planner.io.templates import list_templates
 
-    for name in list_templates():
-        (cw, _, _), (ww, _, _) = cold_warm(
-            [PY, "-m", "studio.cli", "recipe", "--template", name, "--type", "SRZ"]
-        )
-        fig(f"recipe {name}", cw, ww, note=_load())
+    for name in names or list_templates():
+        cmd = [PY, "-m", "studio.cli", "recipe", "--template", name, "--type", "SRZ"]
+        (cw, cc, _), (ww, wc, _) = cold_warm([*cmd, "--time-limit", "120"])
+        fig(f"recipe {name}", cw, ww, note=f"CPU cold {cc:.1f} s, warm {wc:.1f} s; {_load()}")
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--only", default="table1,first,recipe")
     ap.add_argument("--templates", default="chair,sofa", help="first assemblies")
+    ap.add_argument("--recipes", default="", help="templates of the recipe rows (default all)")
     a = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))
     parts = set(a.only.split(","))
@@ -132,7 +134,7 @@ def main(argv=None) -> int:
     if "first" in parts:
         bench_first([v for v in a.templates.split(",") if v])
     if "recipe" in parts:
-        bench_recipes()
+        bench_recipes([v for v in a.recipes.split(",") if v])
     return 0
 
 
