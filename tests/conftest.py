@@ -27,7 +27,13 @@ def cloud_tables():
     test asks (a fresh clone has no cache; building them takes ~20 s on two cores). Requested
     (``pytestmark = pytest.mark.usefixtures("cloud_tables")``) by the modules whose tests
     build recipes, moves, clouds, approach maps or assemblies, so that none of them times a
-    table build; a module that does not ask builds a table it needs on first use, one process."""
-    from planner.geometry.clouds import build_tables
+    table build; a module that does not ask builds a table it needs on first use, one process.
+    A table shipped in web_assets/tables/ that checks is taken instead of built."""
+    from planner.geometry import shipped
+    from planner.geometry.clouds import build_tables, cloud_table, table_path
+    from planner.geometry.metamodule import TYPE_NAMES
 
+    for t in TYPE_NAMES:
+        if shipped.cloud_parts(table_path(t).name) is not None:
+            cloud_table(t)
     build_tables(workers=2)
