@@ -9,15 +9,20 @@ import os
 import subprocess
 import sys
 
+from studio.core.forked import die_with
+
 NICE = 10
 """The warm-up's priority below the studio's (it must not slow the user's own jobs much)."""
 
 
 def start_warmup(type_name: str = "SRZ") -> subprocess.Popen | None:
-    """Start `python -m planner.worlds.prepare TYPE` at low priority, its output discarded;
-    None where it cannot start (the studio works without it)."""
+    """Start `python -m planner.worlds.prepare TYPE` at low priority, its output discarded,
+    killed by the kernel if the studio dies (a `kill -9` of the studio leaves no warm-up
+    running on); None where it cannot start (the studio works without it)."""
+    parent = os.getpid()
 
     def lower() -> None:
+        die_with(parent)
         os.nice(NICE)
 
     try:

@@ -100,3 +100,34 @@ def test_kill_9_leaves_no_orphan_and_the_port_comes_back(tmp_path):
         assert again == port
     os.kill(server.pid, signal.SIGKILL)
     server.wait(10)
+
+
+WARMER = """
+import sys, time
+from studio.core.warmup import start_warmup
+proc = start_warmup()
+print(proc.pid, flush=True)
+time.sleep(600)
+"""
+
+
+def test_the_warm_up_dies_with_a_killed_studio(tmp_path):
+    env = {**os.environ, "ROOMBOTS_CACHE": str(tmp_path), "PYTHONPATH": str(ROOT)}
+    studio = subprocess.Popen(
+        [sys.executable, "-c", WARMER], stdout=subprocess.PIPE, text=True, env=env, cwd=ROOT
+    )
+    warm = None
+    try:
+        assert studio.stdout is not None
+        warm = int(studio.stdout.readline())
+        assert not _gone(warm)
+        os.kill(studio.pid, signal.SIGKILL)  # the studio alone, not its group
+        studio.wait(10)
+        deadline = time.monotonic() + 10
+        while not _gone(warm) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert _gone(warm), "the warm-up outlived the studio"
+    finally:
+        studio.kill()
+        if warm is not None and not _gone(warm):
+            os.kill(warm, signal.SIGKILL)
