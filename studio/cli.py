@@ -23,6 +23,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "studio.commands.loadtest",
     "studio.commands.gait",
     "studio.commands.replay",
+    "studio.commands.navigate",
     "studio.commands.fig10",
     "studio.commands.export",
 )

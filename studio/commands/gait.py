@@ -30,6 +30,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--threads", type=int, default=2, help="physics threads")
     p.add_argument("-o", "--output", required=True, help="gait file to write (JSON)")
     p.add_argument("--json", action="store_true", help="print the validated result as JSON")
+    p.add_argument(
+        "--steerable",
+        action="store_true",
+        help="a steerable gait for `roombots navigate`: oscillation on 24 s episodes, then the "
+        "steering directions and the measured steering map (docs/locomotion.md)",
+    )
+    p.add_argument("--generations", type=int, default=6, help="steering search generations")
     p.set_defaults(func=run)
 
 
@@ -54,6 +61,8 @@ def run(args: argparse.Namespace) -> int:
         bar.update(1)
         bar.set_postfix(best=f"{best * 100:.2f} cm/s")
 
+    if args.steerable:
+        return _steerable(args, output, bar)
     try:
         record = run_gait(
             args.robot,
@@ -90,5 +99,49 @@ def run(args: argparse.Namespace) -> int:
             f"{val['mean_cm_s']:.2f} +- {val['spread_cm_s']:.2f} cm/s over 10 perturbed starts "
             f"(best during search {record['best_fitness_cm_s']:.2f} cm/s{chosen}; modes {modes}; "
             f"{record['diverged_episodes']} diverged episodes) -> {args.output}"
+        )
+    return 0
+
+
+def _steerable(args: argparse.Namespace, output, bar: tqdm) -> int:  # noqa: ANN001 - a Path
+    from sim.locomotion.steering.optimize import steerable_gait
+    from studio.cli import UsageError
+
+    if args.mode != "oscillation":
+        raise UsageError("--steerable gaits use --mode oscillation")
+    if not 1 <= args.generations <= 1000:
+        raise UsageError(f"--generations must be 1..1000, got {args.generations}")
+
+    def progress(stage: str, it: int, best: float) -> None:
+        if stage == "base":
+            bar.update(1)
+        else:
+            bar.set_postfix(steering=f"{it}/{args.generations} {best:.3f} rad/s")
+
+    try:
+        record = steerable_gait(
+            args.robot,
+            args.particles,
+            args.iterations,
+            args.seed,
+            generations=args.generations,
+            nthread=args.threads,
+            progress=progress,
+        )
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    finally:
+        bar.close()
+    write_text(output, json.dumps(record, indent=1), "-o")
+    st = record["steering"]
+    if args.json:
+        print(json.dumps({"output": args.output, "steering": st["map"]}))
+    else:
+        rates = ", ".join(
+            f"{e['turn']:+g}: {e['turn_rate_rad_s']:+.3f}" for e in st["map"] if e["speed"] == 1
+        )
+        print(
+            f"{args.robot} steerable: straight {st['fit']['speed_m_s'] * 100:.2f} cm/s; turn "
+            f"rate (rad/s) by turn input {rates} -> {args.output}"
         )
     return 0

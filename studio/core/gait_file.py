@@ -70,8 +70,10 @@ KEYS = {
     "diverged_episodes": False,
     "optimisation_s": False,
     "validated": False,
+    "steering": False,
 }
-"""The record's keys (run_gait's), True where required."""
+"""The record's keys (run_gait's, and a steerable gait's ``steering``: checked by
+sim.locomotion.steering.record), True where required."""
 
 
 def _kind(v: Any) -> str:

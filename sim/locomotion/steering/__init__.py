@@ -1,0 +1,8 @@
+"""Steerable gaits and navigation on the CPG (docs/locomotion.md, "Steering and navigation").
+
+- ``inputs``: the steering inputs (turn, speed) on a base gait's CPG parameters;
+- ``world``: closed-loop batched episodes on a floor with obstacles;
+- ``measure``: course, speed and turn rate of constant inputs (the steering map);
+- ``optimize``: base gait, steering directions, map -> the steerable gait file;
+- ``navigate``: path planning (planner.floor_nav) and the heading feedback law.
+"""
