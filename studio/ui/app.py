@@ -20,6 +20,7 @@ from studio.ui.files_panel import FilesPanel
 from studio.ui.gait_panel import GaitPanel
 from studio.ui.library_panel import LibraryPanel
 from studio.ui.metamodules import STREAM_SEGMENTS, part_mesh
+from studio.ui.navigate_panel import NavigatePanel, floor_middle
 from studio.ui.page_fixes import fix_page
 from studio.ui.recipe_panel import RecipePanel, StatusLine
 from studio.ui.room_panel import RoomPanel
@@ -88,6 +89,7 @@ class StudioUI:
             self.room_panel = RoomPanel(server, session, scene, jobs, self.library)
         with tabs.add_tab("Gait"):
             self.gait_panel = GaitPanel(server, session, scene, jobs, toasts)
+            self.navigate_panel = NavigatePanel(server, scene, floor_middle(session.bounds))
         with tabs.add_tab("Files"):
             self.files_panel = FilesPanel(gui, session, toasts)
         with tabs.add_tab("Library"):

@@ -33,6 +33,11 @@ class NavParams:
     gain: float = 0.6
     """Wanted turn rate per radian of heading error (1/s)."""
     replan_s: float = 2.0
+    near_m: float = 0.0
+    behind_deg: float = 75.0
+    """Within ``near_m`` of the target with the target more than this far off the heading,
+    the robot walks straight instead of turning (it would orbit the target); 0: off (on, at
+    0.6 m, it reached fewer of the bench's targets: 3 of 6 against 5 of 6 for SRZ)."""
     deadband_deg: float = 0.0
     """> 0: bang-bang steering (Navigator._turn) with this dead band."""
     hold_s: float = 1.0
@@ -40,8 +45,11 @@ class NavParams:
     """Weight of the lag correction (0: the chord's direction as it is)."""
     heading_window_s: float = 1.0
     """The body axis's yaw is averaged over this long (s)."""
-    stop_m: float = 0.08
-    """Distance (m) at which the gait is stopped."""
+    stop_m: float = 0.06
+    """The gait is stopped when its predicted resting place is this close (m), or when that
+    is within 0.8 x tolerance and getting farther."""
+    coast_s: float = 0.7
+    """How far a stopped gait coasts, in seconds of its velocity over the last second."""
     tolerance_m: float = 0.15
     """Reached: at rest within this distance (m) of the target."""
     slow_m: float = 0.35
@@ -145,8 +153,15 @@ class Navigator:
                 speed[p] = 0.0
                 done[p] = t - self.stop_at[p] >= pr.settle_s
                 continue
-            near = d < pr.stop_m or (d < 0.9 * pr.tolerance_m and d > self.prev_d[p])
-            self.prev_d[p] = d
+            # where it would come to rest if stopped now: the gait coasts on as its
+            # amplitudes decay, about ``coast_s`` of its current velocity
+            k = len(self.hist) - 1
+            back = min(k, max(1, int(round(1.0 / self.segment))))
+            vel = (self.hist[k][p] - self.hist[k - back][p]) / max(back * self.segment, 1e-9)
+            rest = np.asarray(xy[p]) + pr.coast_s * vel
+            dr = float(np.linalg.norm(rest - self.targets[p]))
+            near = dr < pr.stop_m or (dr < 0.8 * pr.tolerance_m and dr > self.prev_d[p])
+            self.prev_d[p] = dr
             if near or t >= pr.max_time_s - pr.settle_s:
                 self.stop_at[p] = t
                 speed[p] = 0.0
@@ -167,6 +182,10 @@ class Navigator:
             have = self.heading(p)
             if have is not None:
                 err = (want - have + math.pi) % (2 * math.pi) - math.pi
+                if d < pr.near_m and abs(err) > math.radians(pr.behind_deg):
+                    # inside its turning circle a robot only orbits the target: walk on
+                    # straight until it can turn onto it
+                    err = 0.0
                 turn[p] = self._turn(p, t, err)
             speed[p] = pr.min_speed + (1 - pr.min_speed) * min(1.0, d / pr.slow_m)
         self.inputs.append(np.clip(turn, -1.0, 1.0))

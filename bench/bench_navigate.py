@@ -1,0 +1,190 @@
+"""Navigation benchmark (issue 21's figures): steerable gaits walking to targets.
+
+For each walker (default PER and Quad6, their web_assets/gaits/<ROBOT>.json):
+- open floor: ``--targets`` targets 2 m away, their directions drawn by ``--seed``, one start
+  each (perturbed by the same seed); a target counts when the robot comes to rest within
+  0.15 m of it at an average speed (2 m / time) of at least half its straight gait's speed
+  (the steering map's turn 0, speed 1 entry);
+- a wall between: the same targets, each with a 1.2 m x 0.1 m wall across the straight line at
+  its middle; the same test.
+Then the stool template's current-design robot (its recipe's metamodules in their design
+configurations, studio.core.design_robot): a small steerable-gait search and one 1 m target.
+
+    nice -n 10 python bench/bench_navigate.py [--robots PER Quad6] [--targets 10] [--seed 0]
+        [--no-stool] [--out FILE.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from planner.floor_nav import Box, Obstacles
+from sim.locomotion.robots import get_robot
+from sim.locomotion.steering.navigate import NavParams, navigate
+from sim.locomotion.steering.optimize import law_from_record, steerable_gait
+from sim.locomotion.steering.world import WalkWorld
+from sim.model_builder import PhysicsParams
+
+ROOT = Path(__file__).resolve().parents[1]
+GAITS = ROOT / "web_assets" / "gaits"
+DIST_M = 2.0
+TOLERANCE_M = 0.15
+
+
+def targets(n: int, seed: int, dist: float = DIST_M) -> np.ndarray:
+    ang = np.random.default_rng(np.random.SeedSequence([seed, 21])).uniform(0, 2 * np.pi, n)
+    return np.stack([dist * np.cos(ang), dist * np.sin(ang)], axis=1)
+
+
+def wall_across(t: np.ndarray, half: float = 3.5) -> Obstacles:
+    """A 1.2 m x 0.1 m wall across the line from the origin to ``t`` at its middle (a box
+    rotated to the nearest axis-aligned box that still crosses the line: the map holds only
+    axis-aligned boxes, so the wall is the one of the line's dominant axis)."""
+    mx, my = t / 2
+    if abs(t[0]) >= abs(t[1]):
+        box = Box((mx - 0.05, my - 0.6), (mx + 0.05, my + 0.6))
+    else:
+        box = Box((mx - 0.6, my - 0.05), (mx + 0.6, my + 0.05))
+    return Obstacles((-half, -half, half, half), (box,), "wall")
+
+
+def open_map(half: float = 3.5) -> Obstacles:
+    return Obstacles((-half, -half, half, half), (), "open")
+
+
+def score(res, straight: float) -> dict:
+    avg = DIST_M / res.time_s if res.time_s > 0 else 0.0
+    ok = res.reached and res.final_error_m <= TOLERANCE_M and avg >= 0.5 * straight
+    return {**res.as_json(), "avg_speed_m_s": avg, "counts": bool(ok)}
+
+
+def run_walker(name: str, n: int, seed: int, max_time: float) -> dict:
+    rec = json.loads((GAITS / f"{name}.json").read_text())
+    robot = get_robot(str(rec["robot"]))
+    law = law_from_record(rec, robot)
+    params = PhysicsParams(**rec.get("physics", {}))
+    straight = next(
+        e["speed_m_s"] for e in rec["steering"]["map"] if e["turn"] == 0 and e["speed"] == 1
+    )
+    tg = targets(n, seed)
+    out: dict = {"walker": name, "straight_m_s": straight}
+    t0 = time.process_time()
+    with WalkWorld(robot, params, open_map(), nthread=1) as w:
+        res = navigate(
+            w,
+            law,
+            rec["steering"],
+            open_map(),
+            tg,
+            np.random.default_rng(seed),
+            NavParams(max_time_s=max_time),
+        )
+    out["open"] = [score(r, straight) for r in res]
+    walls = []
+    for k, t in enumerate(tg):
+        obs = wall_across(t)
+        with WalkWorld(robot, params, obs, nthread=1) as w:
+            r = navigate(
+                w,
+                law,
+                rec["steering"],
+                obs,
+                t[None],
+                np.random.default_rng([seed, k]),
+                NavParams(max_time_s=max_time),
+            )[0]
+        walls.append(score(r, straight))
+    out["wall"] = walls
+    out["cpu_s"] = time.process_time() - t0
+    return out
+
+
+def stool(seed: int, max_time: float) -> dict:
+    from planner.io.templates import load_template
+    from planner.recipes.solver import solve_recipe
+    from studio.core.design_robot import design_structure
+
+    shape = load_template("stool")
+    recipe = solve_recipe(list(shape.cells), "SRZ", 20.0, "stool")
+    ds = design_structure(recipe, "stool")
+    path = Path(tempfile.mkdtemp()) / "stool.structure.json"
+    path.write_text(json.dumps(ds.structure))
+    t0 = time.process_time()
+    rec = steerable_gait(str(path), particles=8, iterations=6, seed=seed, popsize=6, generations=3)
+    robot = get_robot(str(path))
+    st = rec["steering"]
+    straight = next(e["speed_m_s"] for e in st["map"] if e["turn"] == 0 and e["speed"] == 1)
+    out = {
+        "modules": ds.modules,
+        "turned_modules": ds.turned,
+        "validated_cm_s": rec["validated"]["mean_cm_s"],
+        "collided_starts": rec["validated"]["collided"],
+        "straight_m_s": straight,
+        "map": st["map"],
+    }
+    target = np.array([[1.0, 0.0]])
+    obs = Obstacles((-3, -3, 3, 3), (), "open")
+    with WalkWorld(robot, PhysicsParams(**rec.get("physics", {})), obs, nthread=1) as w:
+        r = navigate(
+            w,
+            law_from_record(rec, robot),
+            st,
+            obs,
+            target,
+            np.random.default_rng(seed),
+            NavParams(max_time_s=max_time),
+        )[0]
+    out["navigate_1m"] = r.as_json()
+    out["cpu_s"] = time.process_time() - t0
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--robots", nargs="+", default=["PER", "Quad6"])
+    ap.add_argument("--targets", type=int, default=10)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--max-time", type=float, default=120.0)
+    ap.add_argument("--no-stool", action="store_true")
+    ap.add_argument("--out", help="write the figures as JSON")
+    args = ap.parse_args(argv)
+    figures: dict = {"seed": args.seed, "targets": args.targets, "walkers": []}
+    for name in args.robots:
+        f = run_walker(name, args.targets, args.seed, args.max_time)
+        figures["walkers"].append(f)
+        for what in ("open", "wall"):
+            rs = f[what]
+            print(
+                f"{name} {what}: {sum(r['counts'] for r in rs)}/{len(rs)} within "
+                f"{TOLERANCE_M} m at >= half the straight speed ({f['straight_m_s'] * 100:.1f} "
+                f"cm/s); reached {sum(r['reached'] for r in rs)}; median error "
+                f"{np.median([r['final_error_m'] for r in rs]):.2f} m; collisions "
+                f"{sum(r['collisions'] for r in rs)}; cpu {f['cpu_s']:.0f} s",
+                flush=True,
+            )
+    if not args.no_stool:
+        s = stool(args.seed, args.max_time)
+        figures["stool"] = s
+        n = s["navigate_1m"]
+        print(
+            f"stool design robot: {s['modules']} modules ({s['turned_modules']} turned), "
+            f"straight {s['straight_m_s'] * 100:.2f} cm/s (validated {s['validated_cm_s']:.2f}, "
+            f"{s['collided_starts']} collided starts); 1 m target: reached {n['reached']}, "
+            f"error {n['final_error_m']:.2f} m, {n['time_s']:.0f} s",
+            flush=True,
+        )
+    if args.out:
+        Path(args.out).write_text(json.dumps(figures, indent=1))
+
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

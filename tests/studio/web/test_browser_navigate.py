@@ -1,0 +1,105 @@
+"""End-to-end: the Gait tab's Navigate folder in Debian's headless chromium, driven by
+Playwright: a target clicked on the real canvas behind a wall, the planned path drawn round
+it, the robot's poses streamed while the physics runs, and Stop brings the design back."""
+
+from __future__ import annotations
+
+import math
+import random
+import shutil
+import time
+
+import pytest
+
+from planner.geometry.lattice import PITCH_M
+from studio.ui.navigate_panel import GAITS, WALL_FLOOR
+from studio.ui.room_geometry import top_view
+from studio.ui.view_geometry import FOV_DEG
+from studio.web.browser_flags import CHROMIUM
+
+pytestmark = [pytest.mark.browser]
+
+CANVAS = 'canvas[data-engine^="three.js"]'
+TARGET_M = (1.0, 0.1)
+"""Behind the demo floor's wall (x 0.45..0.55 m, y -0.55..0.55 m)."""
+
+if shutil.which(CHROMIUM) is None:
+    pytest.skip(
+        f"{CHROMIUM} is missing: run scripts/install-system-deps.sh", allow_module_level=True
+    )
+if not (GAITS / "PER.json").is_file():
+    pytest.skip("web_assets/gaits/PER.json is not in this checkout", allow_module_level=True)
+
+
+@pytest.fixture(scope="module")
+def ui():
+    from studio.ui.app import StudioUI
+
+    app = StudioUI(port=random.randint(20000, 40000), environment=False)
+    yield app
+    app.close()
+
+
+@pytest.fixture(scope="module")
+def page(ui, browser):
+    pg = browser.new_page(viewport={"width": 960, "height": 640})
+    pg.goto(f"http://127.0.0.1:{ui.port}/")
+    pg.wait_for_selector(CANVAS, timeout=60_000)
+    pg.get_by_text("Connected").wait_for(timeout=60_000)
+    yield pg
+    pg.close()
+
+
+def _wait(predicate, timeout=20.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _point_on_canvas(page, rect, x: float, y: float) -> dict[str, float]:
+    """Where floor point (x, y) (cells) is on the canvas under top_view(rect)."""
+    box = page.locator(CANVAS).bounding_box()
+    assert box is not None
+    pose = top_view(rect, 1.0)
+    h = pose.position[2]
+    t = math.tan(math.radians(FOV_DEG) / 2)
+    u = (x - pose.look_at[0]) / (h * t * box["width"] / box["height"])
+    v = (y - pose.look_at[1]) / (h * t)
+    return {"x": (0.5 + u / 2) * box["width"], "y": (0.5 - v / 2) * box["height"]}
+
+
+def test_click_a_target_behind_a_wall_and_watch_the_walk(ui, page):
+    nav = ui.navigate_panel
+    ui.session.load_cells("probe", [(1, 1, 0), (2, 1, 0)])
+    design = set(ui.session.editor.cells)
+    page.get_by_role("tab", name="Gait").click()
+    page.get_by_role("button", name="Pick target").click()
+    assert _wait(lambda: nav.armed)
+    time.sleep(1.0)  # the camera reaches the browser
+    sx, sy = nav.start
+    x0, y0, x1, y1 = (v / PITCH_M for v in WALL_FLOOR["bounds_m"])
+    rect = (sx + x0, sy + y0, sx + x1, sy + y1)
+    at = _point_on_canvas(page, rect, sx + TARGET_M[0] / PITCH_M, sy + TARGET_M[1] / PITCH_M)
+    page.locator(CANVAS).click(position=at)
+    assert _wait(lambda: nav.paths_drawn >= 1), nav.message.content
+    goal = nav.path[-1]
+    assert abs(goal[0] - TARGET_M[0]) < 0.1 and abs(goal[1] - TARGET_M[1]) < 0.1
+    assert max(abs(p[1]) for p in nav.path) > 0.55, "the path does not go round the wall"
+    page.get_by_text("Walking to").first.wait_for(timeout=10_000)
+    assert _wait(lambda: nav.frames is not None and len(nav.frames.times) > 25, 120)
+    shown = nav.frames_shown
+    assert _wait(lambda: nav.frames_shown > shown + 10, 20), "the view does not play the walk"
+    page.get_by_role("button", name="Stop walking").click()
+    assert _wait(lambda: nav.view is None and ui.scene.editing)
+    assert ui.session.editor.cells == design  # the click on the floor did not edit the design
+
+
+def test_a_target_inside_the_wall_is_refused(ui):
+    nav = ui.navigate_panel
+    nav.arm()
+    assert not nav.go((0.5, 0.0))
+    assert "inside obstacle" in nav.message.content and nav.armed
+    nav.stop()
