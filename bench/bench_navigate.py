@@ -147,7 +147,7 @@ def stool(seed: int, max_time: float) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(description="Navigation benchmark (issue 21)")
     ap.add_argument("--robots", nargs="+", default=["PER", "Quad6"])
     ap.add_argument("--targets", type=int, default=10)
     ap.add_argument("--seed", type=int, default=0)

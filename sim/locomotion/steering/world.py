@@ -234,29 +234,12 @@ class WalkWorld:
         for k in range(nseg):
             t = k * self.segment
             turn, speed, done = controller.decide(t, xy[:, k], yaw[:, k])
-            newly = np.asarray(done, bool) & ~finished
-            end_time[newly] = t
-            finished |= np.asarray(done, bool)
+            _finish(done, t, finished, end_time)
             alive = np.flatnonzero(~finished & ~diverged)
             if not len(alive) or (should_stop is not None and should_stop()):
                 k_done = k
                 break
-            modes, amp, off, psi = law.cpg_parameters(turn[alive], speed[alive], alive)
-            prog = cpg_program(self.net, modes, amp, off, psi)
-            sub_state = CPGState(cpg.phi[alive], cpg.r[alive])
-            lim, nxt, cur_a = run_segment(
-                prog, sub_state, self.cdt, self.seg_control, (cur[alive], self.robot.joint_speed)
-            )
-            cpg.phi[alive], cpg.r[alive], cur[alive] = nxt.phi, nxt.r, cur_a
-            ctrl = np.repeat(lim, self.sub, axis=1)
-            st, sens = self.pool.rollout(
-                self.model,
-                self.datas,
-                states[alive],
-                ctrl,
-                nstep=ctrl.shape[1],
-                initial_warmstart=np.zeros((len(alive), self.model.nv)),
-            )
+            st, sens = self._segment(law, turn, speed, alive, states, cpg, cur)
             if on_frames is not None and len(alive) and alive[0] == 0:
                 pick = np.arange(frame_every - 1, st.shape[1], frame_every)
                 on_frames(st[0, pick, 0] - t_start[0], st[0, pick])
@@ -275,10 +258,8 @@ class WalkWorld:
             y = self._yaw(states[alive])
             yaw[alive, k + 1] = yaw[alive, k] + (y - yaw[alive, k] + np.pi) % (2 * np.pi) - np.pi
         else:
-            turn, speed, done = controller.decide(nseg * self.segment, xy[:, nseg], yaw[:, nseg])
-            newly = np.asarray(done, bool) & ~finished
-            end_time[newly] = nseg * self.segment
-            finished |= np.asarray(done, bool)
+            done = controller.decide(nseg * self.segment, xy[:, nseg], yaw[:, nseg])[2]
+            _finish(done, nseg * self.segment, finished, end_time)
         if k_done < nseg:
             xy[:, k_done + 1 :] = xy[:, k_done : k_done + 1]
             yaw[:, k_done + 1 :] = yaw[:, k_done : k_done + 1]
@@ -292,6 +273,35 @@ class WalkWorld:
             self_contact,
             diverged,
             Running(states, cpg, cur),
+        )
+
+    def _segment(
+        self,
+        law: SteeringLaw,
+        turn: np.ndarray,
+        speed: np.ndarray,
+        alive: np.ndarray,
+        states: np.ndarray,
+        cpg: CPGState,
+        cur: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """One segment of the ``alive`` episodes: their CPG (``cpg`` and ``cur`` advanced in
+        place) under the inputs, then the physics; (states (A, T, nstate), sensors (A, T, 6))."""
+        modes, amp, off, psi = law.cpg_parameters(turn[alive], speed[alive], alive)
+        prog = cpg_program(self.net, modes, amp, off, psi)
+        sub_state = CPGState(cpg.phi[alive], cpg.r[alive])
+        lim, nxt, cur_a = run_segment(
+            prog, sub_state, self.cdt, self.seg_control, (cur[alive], self.robot.joint_speed)
+        )
+        cpg.phi[alive], cpg.r[alive], cur[alive] = nxt.phi, nxt.r, cur_a
+        ctrl = np.repeat(lim, self.sub, axis=1)
+        return self.pool.rollout(
+            self.model,
+            self.datas,
+            states[alive],
+            ctrl,
+            nstep=ctrl.shape[1],
+            initial_warmstart=np.zeros((len(alive), self.model.nv)),
         )
 
     def _axis_parts(self) -> tuple[int, int]:
@@ -323,3 +333,10 @@ class WalkWorld:
             mujoco.mj_comPos(self.model, d)
             out[i] = d.subtree_com[self.root][:2]
         return out
+
+
+def _finish(done: np.ndarray, t: float, finished: np.ndarray, end_time: np.ndarray) -> None:
+    """Mark the episodes the controller finished at ``t`` (in place)."""
+    done = np.asarray(done, bool)
+    end_time[done & ~finished] = t
+    finished |= done

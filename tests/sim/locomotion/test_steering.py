@@ -116,13 +116,15 @@ def test_a_target_inside_an_obstacle_is_refused_before_anything_runs():
     rec = _gait("SRZ")
     robot = get_robot(rec["robot"])
     wall = obstacles_from_json(WALL)
-    with WalkWorld(robot, obstacles=wall, nthread=1) as w:
-        with pytest.raises(NavError, match=r"inside obstacle boxes\[0\]"):
-            navigate(
-                w,
-                law_from_record(rec, robot),
-                rec["steering"],
-                wall,
-                np.array([[0.75, 0.0]]),
-                None,
-            )
+    with (
+        WalkWorld(robot, obstacles=wall, nthread=1) as w,
+        pytest.raises(NavError, match=r"inside obstacle boxes\[0\]"),
+    ):
+        navigate(
+            w,
+            law_from_record(rec, robot),
+            rec["steering"],
+            wall,
+            np.array([[0.75, 0.0]]),
+            None,
+        )
