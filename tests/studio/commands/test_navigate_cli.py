@@ -77,3 +77,19 @@ def test_bad_files_are_refused_by_name(capsys, tmp_path):
     broken["steering"]["map"][0]["turn"] = 3
     g.write_text(json.dumps(broken))
     assert "steering.map[0].turn" in _refused(capsys, ["navigate", str(g), "--to", "1,0"])
+
+
+def test_a_short_walk_prints_its_figures_and_writes_the_pose_stream(capsys, tmp_path):
+    from sim.assembly.frames import load_frames
+
+    frames = tmp_path / "walk.npz"
+    argv = ["navigate", str(GAIT), "--to", "1,0", "--max-time", "2", "--json"]
+    assert main([*argv, "--frames", str(frames)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) >= {"reached", "final_error_m", "time_s", "path_length_m", "collisions"}
+    assert out["reached"] is False and 2.0 <= out["time_s"] < 2.5  # whole 0.24 s segments
+    f = load_frames(frames)
+    assert (
+        len(f) == round(out["time_s"] * 25) and f.pos.shape[1] == len(f.part_names) == 24
+    )  # Quad6: 6 modules, 4 parts each
+    assert f.meta["target_m"] == [1.0, 0.0]
