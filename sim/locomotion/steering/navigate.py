@@ -43,6 +43,8 @@ class NavParams:
     hold_s: float = 1.0
     predict: float = 1.0
     """Weight of the lag correction (0: the chord's direction as it is)."""
+    online_offset: bool = False
+    """Measure the course offset from the last period's walk instead of taking the map's."""
     heading_window_s: float = 1.0
     """The body axis's yaw is averaged over this long (s)."""
     stop_m: float = 0.06
@@ -134,6 +136,14 @@ class Navigator:
         past = np.array([self.inputs[i][p] for i in range(k - n, k)])
         rate = float(np.interp(past, self.turns, self.rates).mean())
         off = float(np.interp(0.0, self.turns, self.offsets))
+        w = self.w
+        if self.params.online_offset and k >= w:
+            # the offset the gait walks at now: its course over the last period (where it
+            # moved) against the body's mean yaw over the same period
+            d = self.hist[k][p] - self.hist[k - w][p]
+            if float(np.hypot(*d)) > 0.1:
+                mean_yaw = float(np.mean([self.yaws[i][p] for i in range(k - w, k + 1)]))
+                off = math.atan2(d[1], d[0]) - mean_yaw
         return yaw + off + self.params.predict * rate * 0.5 * n * self.segment
 
     def decide(
