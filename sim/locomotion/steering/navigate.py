@@ -50,8 +50,10 @@ class NavParams:
     stop_m: float = 0.06
     """The gait is stopped when its predicted resting place is this close (m), or when that
     is within 0.8 x tolerance and getting farther."""
-    coast_s: float = 0.7
-    """How far a stopped gait coasts, in seconds of its velocity over the last second."""
+    coast_s: float = 0.0
+    """How far a stopped gait coasts, in seconds of its velocity over the last second (0: the
+    stop is decided on where it is; 0.7 stopped SRS short of its targets, 1 of 10 reached
+    against 5 of 6, and changed neither PER's nor SRZ's)."""
     tolerance_m: float = 0.15
     """Reached: at rest within this distance (m) of the target."""
     slow_m: float = 0.35
