@@ -19,11 +19,29 @@ from typing import Any
 import numpy as np
 
 from sim.locomotion.evaluate import EpisodeSpec
+from sim.locomotion.fig10_report import PAPER_CM_S, significance, write_outputs
 from sim.locomotion.gait import SETTINGS
 from sim.locomotion.optimize import GaitRecord, run_gait
 
+__all__ = [
+    "BASELINES",
+    "PAPER_BUDGET",
+    "ROBOTS",
+    "RunSpec",
+    "campaign",
+    "load_record",
+    "run_campaign",
+    "summarise",
+    "write_outputs",
+]
+
 ROBOTS: tuple[str, ...] = ("PAR", "PER", "SRS", "SRZ", "quad6")
-BASELINES: tuple[str, ...] = ("cmaes", "random")
+BASELINES: tuple[str, ...] = ("pso-paper", "cmaes", "random")
+"""Optimisers run beside ours in the hybrid setting: the paper's two-layer PSO
+(``sim.locomotion.pso_paper``; in a one-mode setting it is ours exactly, so it is run only where
+modes are searched), CMA-ES and random search."""
+PAPER_BUDGET: dict[str, int] = {"particles": 50, "iterations": 100, "runs": 10}
+"""The paper's budget: 50 particles x 100 iterations, 10 runs per cell."""
 BASELINE_SETTING = "hybrid"
 
 
@@ -58,8 +76,10 @@ def campaign(
     settings: Iterable[str] = tuple(SETTINGS),
     baselines: Iterable[str] = BASELINES,
     seed0: int = 0,
+    optimizer: str = "pso",
 ) -> list[RunSpec]:
-    """Every run: PSO for each setting, and each baseline in the hybrid setting, seeds seed0+r."""
+    """Every run: ``optimizer`` for each setting, and each baseline in the hybrid setting,
+    seeds seed0+r."""
     out = []
     robots, settings, baselines = tuple(robots), tuple(settings), tuple(baselines)
     for r in range(runs):  # run-major: a stopped campaign has every cell at the same depth
@@ -69,7 +89,7 @@ def campaign(
                     RunSpec(
                         robot=robot,
                         setting=s,
-                        optimizer="pso",
+                        optimizer=optimizer,
                         seed=seed0 + r,
                         particles=particles,
                         iterations=iterations,
@@ -77,6 +97,8 @@ def campaign(
                     )
                 )
             for b in baselines:
+                if b == optimizer and BASELINE_SETTING in settings:
+                    continue  # already one of the settings' runs
                 out.append(
                     RunSpec(
                         robot=robot,
@@ -105,6 +127,29 @@ def execute(spec: RunSpec, nthread: int = 2) -> GaitRecord:
     )
 
 
+def load_record(path: pathlib.Path, spec: RunSpec) -> GaitRecord:
+    """A kept run's record; refused (naming the file and field) if it is not this run's, e.g. a
+    campaign directory of another budget resumed with this one."""
+    rec = json.loads(path.read_text())
+    want = {
+        "robot": spec.robot,
+        "mode": spec.setting,
+        "optimizer": spec.optimizer,
+        "seed": spec.seed,
+        "particles": spec.particles,
+        "iterations": spec.iterations,
+    }
+    for field, value in want.items():
+        if rec.get(field) != value:
+            raise ValueError(f"{path}: {field} is {rec.get(field)!r}, this campaign's is {value!r}")
+    duration = rec.get("episode", {}).get("duration")
+    if duration != spec.duration:
+        raise ValueError(
+            f"{path}: episode.duration is {duration!r}, this campaign's is {spec.duration!r}"
+        )
+    return rec
+
+
 def _save(path: pathlib.Path, record: GaitRecord) -> None:
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(record, indent=1))
@@ -127,7 +172,7 @@ def run_campaign(
     for spec in specs:
         path = runs_dir / f"{spec.key}.json"
         if path.is_file():
-            records[spec.key] = json.loads(path.read_text())
+            records[spec.key] = load_record(path, spec)
             if on_done:
                 on_done(spec, records[spec.key], True)
         else:
@@ -142,7 +187,11 @@ def run_campaign(
         import ray
 
         if not ray.is_initialized():
-            ray.init(address=address, log_to_driver=False)
+            # a local cluster (no address) needs no dashboard: its processes take CPU from the runs
+            if address:
+                ray.init(address=address, log_to_driver=False)
+            else:
+                ray.init(include_dashboard=False, log_to_driver=False)
         task = ray.remote(num_cpus=1)(execute)
         # ray types a remote function by its required parameters only (nthread has a default)
         pending = {task.remote(spec, 1): spec for spec in todo}  # pyright: ignore[reportCallIssue]
@@ -159,13 +208,28 @@ def run_campaign(
 
 
 def summarise(specs: list[RunSpec], records: dict[str, GaitRecord]) -> dict[str, Any]:
-    """Per robot and column: validated means of the runs, their mean and spread (cm/s); the
-    JSON object of fig10.json."""
+    """Per robot and column: validated means of the runs, their mean and spread (cm/s), the
+    Mann-Whitney test of hybrid against each other column and the paper's figures; the JSON
+    object of fig10.json. Runs of ``specs`` without a record (a campaign still running) are left
+    out: each cell counts the runs it has."""
     cells: dict[str, dict[str, dict]] = {}
-    for spec in specs:
+    done = [spec for spec in specs if spec.key in records]
+    for spec in done:
         rec = records[spec.key]
-        cell = cells.setdefault(spec.robot, {}).setdefault(spec.column, {"runs": []})
-        cell["runs"].append(
+        cell = cells.setdefault(spec.robot, {}).setdefault(
+            spec.column,
+            {
+                "robot": spec.robot,
+                "setting": spec.setting,
+                "optimizer": spec.optimizer,
+                "particles": spec.particles,
+                "iterations": spec.iterations,
+                "runs": 0,
+                "run_records": [],
+            },
+        )
+        cell["runs"] += 1
+        cell["run_records"].append(
             {
                 "seed": spec.seed,
                 "validated_mean_cm_s": rec["validated"]["mean_cm_s"],
@@ -178,18 +242,23 @@ def summarise(specs: list[RunSpec], records: dict[str, GaitRecord]) -> dict[str,
         )
     for robot in cells.values():
         for cell in robot.values():
-            v = np.array([r["validated_mean_cm_s"] for r in cell["runs"]])
+            v = np.array([r["validated_mean_cm_s"] for r in cell["run_records"]])
             cell["mean_cm_s"] = float(v.mean())
             cell["spread_cm_s"] = float(v.std())
             cell["max_cm_s"] = float(v.max())
     first = specs[0] if specs else None
+    records = {s.key: records[s.key] for s in done}
     return {
         "budget": {
             "particles": first.particles if first else 0,
             "iterations": first.iterations if first else 0,
             "duration_s": first.duration if first else 0.0,
             "runs": len({s.seed for s in specs}),
+            "runs_planned": len(specs),
+            "runs_done": len(done),
         },
+        "paper": PAPER_CM_S,
+        "significance": significance(cells),
         "episode": dataclasses.asdict(EpisodeSpec(duration=first.duration if first else 10.0)),
         "cells": cells,
         "diverged_episodes": int(sum(r["diverged_episodes"] for r in records.values())),
@@ -199,71 +268,3 @@ def summarise(specs: list[RunSpec], records: dict[str, GaitRecord]) -> dict[str,
         ),
         "optimisation_s": float(sum(r["optimisation_s"] for r in records.values())),
     }
-
-
-def write_outputs(out_dir: pathlib.Path, summary: dict[str, Any]) -> None:
-    """fig10.json, fig10.md (table) and fig10.png (bars with spread) in ``out_dir``."""
-    (out_dir / "fig10.json").write_text(json.dumps(summary, indent=1))
-    robots = list(summary["cells"])
-    columns: list[str] = []
-    for r in robots:
-        for c in summary["cells"][r]:
-            if c not in columns:
-                columns.append(c)
-    b = summary["budget"]
-    lines = [
-        "# Fig. 10 regenerated",
-        "",
-        f"{b['runs']} runs per cell, {b['particles']} particles x {b['iterations']} iterations, "
-        f"{b['duration_s']} s episodes; validated speed (mean of 10 perturbed starts of each run's "
-        "gait, chosen among its 10 best by re-scoring from 5 other starts), mean +- spread "
-        "over runs, cm/s.",
-        "",
-        "| robot | " + " | ".join(columns) + " |",
-        "| --- |" + " --- |" * len(columns),
-    ]
-    for r in robots:
-        row = []
-        for c in columns:
-            cell = summary["cells"][r].get(c)
-            row.append(
-                "" if cell is None else f"{cell['mean_cm_s']:.2f} +- {cell['spread_cm_s']:.2f}"
-            )
-        lines.append(f"| {r} | " + " | ".join(row) + " |")
-    lines += [
-        "",
-        f"Evaluations: {summary['evaluations']} in the searches, "
-        f"{summary.get('selection_evaluations', 0)} re-scoring the runs' best candidates, "
-        f"10 per run validating; diverged episodes (scored 0): "
-        f"{summary['diverged_episodes']}, optimisation time {summary['optimisation_s']:.0f} s.",
-    ]
-    (out_dir / "fig10.md").write_text("\n".join(lines) + "\n")
-
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(10, 4.5))
-    width = 0.8 / max(len(columns), 1)
-    xs = np.arange(len(robots))
-    for k, c in enumerate(columns):
-        means = [summary["cells"][r].get(c, {}).get("mean_cm_s", 0.0) for r in robots]
-        spreads = [summary["cells"][r].get(c, {}).get("spread_cm_s", 0.0) for r in robots]
-        hatch = "//" if "(" in c else None
-        ax.bar(
-            xs + (k - (len(columns) - 1) / 2) * width,
-            means,
-            width,
-            yerr=spreads,
-            capsize=3,
-            label=c,
-            hatch=hatch,
-        )
-    ax.set_xticks(xs, robots)
-    ax.set_ylabel("speed (cm/s)")
-    ax.set_title(f"Fig. 10: {b['runs']} runs, {b['particles']} x {b['iterations']} per run")
-    ax.legend(fontsize=8, ncols=3)
-    fig.tight_layout()
-    fig.savefig(out_dir / "fig10.png", dpi=120)
-    plt.close(fig)

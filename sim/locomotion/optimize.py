@@ -24,14 +24,16 @@ from sim.locomotion.baselines import cmaes, random_search
 from sim.locomotion.evaluate import EpisodeSpec, Evaluator
 from sim.locomotion.gait import SETTINGS, gait_from_json, gait_to_json
 from sim.locomotion.pso import OptResult, two_layer_pso
+from sim.locomotion.pso_paper import paper_pso
 from sim.locomotion.robots import get_robot
 from sim.model_builder import PhysicsParams
 
 Optimizer = Callable[..., OptResult]
 """optimizer(fitness, n_joints, periodic, allowed, particles, iterations, rng, progress=...)."""
-OptimizerName = Literal["pso", "cmaes", "random"]
+OptimizerName = Literal["pso", "pso-paper", "cmaes", "random"]
 OPTIMIZERS: dict[OptimizerName, Optimizer] = {
     "pso": two_layer_pso,
+    "pso-paper": paper_pso,
     "cmaes": cmaes,
     "random": random_search,
 }
