@@ -9,7 +9,8 @@ validated from 10 perturbed starts. ``optimise``: both hand structures (modes an
 fixed) and the three kinds of Fig. 12 assignment (locked and rotating leg at the same end, the
 same side, diagonal) optimised within their structure. ``physics``: the best gait of each
 structure re-validated with one physics change at a time (friction, masses, torque limits,
-foot ball radius, timestep), and optionally re-optimised under a change (``--reoptimise``).
+foot ball radius, timestep); ``optimise --change NAME --only STRUCTURE`` re-optimises a
+structure under one change.
 """
 
 from __future__ import annotations
@@ -79,7 +80,12 @@ def optimise(args: argparse.Namespace) -> dict:
     for s in structures:
         if args.only and s.name not in args.only:
             continue
-        rec = optimise_within(s, args.particles, args.iterations, args.seed)
+        fields, torque = CHANGES[args.change]
+        params = dataclasses.replace(PhysicsParams(), **fields)
+        rec = optimise_within(
+            s, args.particles, args.iterations, args.seed, params, torque_scale=torque
+        )
+        rec["change"] = args.change
         v = rec["validated"]
         print(
             f"{s.name}: {v['mean_cm_s']:.2f} +- {v['spread_cm_s']:.2f} cm/s ({rec['optimisation_s']:.0f} s)",
@@ -119,6 +125,12 @@ def main() -> None:
     p.add_argument("--iterations", type=int, default=50)
     p.add_argument("--only", nargs="*", default=None, help="structures to optimise (default all)")
     p.add_argument("--gaits", help="optimise's output (physics stage)")
+    p.add_argument(
+        "--change",
+        default="baseline",
+        choices=tuple(CHANGES),
+        help="optimise under one physics change",
+    )
     args = p.parse_args()
     res = {"hand": hand, "optimise": optimise, "physics": physics}[args.stage](args)
     pathlib.Path(args.out).write_text(json.dumps(res, indent=1))

@@ -207,6 +207,16 @@ def run_campaign(
     return records
 
 
+def _planned(specs: list[RunSpec]) -> dict[str, list[str]]:
+    """Robot -> its columns, in campaign order (a cell with no finished run yet included)."""
+    out: dict[str, list[str]] = {}
+    for spec in specs:
+        cols = out.setdefault(spec.robot, [])
+        if spec.column not in cols:
+            cols.append(spec.column)
+    return out
+
+
 def summarise(specs: list[RunSpec], records: dict[str, GaitRecord]) -> dict[str, Any]:
     """Per robot and column: validated means of the runs, their mean and spread (cm/s), the
     Mann-Whitney test of hybrid against each other column and the paper's figures; the JSON
@@ -257,6 +267,7 @@ def summarise(specs: list[RunSpec], records: dict[str, GaitRecord]) -> dict[str,
             "runs_planned": len(specs),
             "runs_done": len(done),
         },
+        "planned": _planned(specs),
         "paper": PAPER_CM_S,
         "significance": significance(cells),
         "episode": dataclasses.asdict(EpisodeSpec(duration=first.duration if first else 10.0)),

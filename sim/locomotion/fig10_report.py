@@ -14,10 +14,9 @@ HYBRID = "hybrid"
 
 PAPER_CM_S: dict[str, Any] = {
     "source": (
-        "the paper's text: the PER metamodule reaches about 11 cm/s (hybrid); Quad6 33 cm/s with "
-        "the optimised hybrid gait of Fig. 12 against 21 cm/s for the hand-designed walking gait. "
-        "The other cells of the paper's Fig. 10 are bars without printed values and were not "
-        "read here"
+        "its text says the PER metamodule reaches about 11 cm/s (hybrid); Quad6 33 cm/s with "
+        "the optimised hybrid gait of Fig. 12 against 21 cm/s for the hand-designed walking gait; "
+        "the other cells of its Fig. 10 are bars without printed values and were not read here"
     ),
     "cells": {"PER": {"hybrid": 11.0}, "quad6": {"hybrid": 33.0, "hand-designed walk": 21.0}},
 }
@@ -57,14 +56,20 @@ def _p(test: dict[str, Any] | None) -> str:
     return f"p = {test['p']:.3g} (n {test['n_hybrid']} / {test['n_other']})"
 
 
-def report_lines(summary: dict[str, Any]) -> list[str]:
-    """fig10.md: the table with n per cell, the paper's figures and the tests."""
-    robots = list(summary["cells"])
+def _layout(summary: dict[str, Any]) -> tuple[list[str], list[str]]:
+    """(robots, columns) of the table and figure: every planned cell, finished or not."""
+    planned = summary.get("planned") or {r: list(c) for r, c in summary["cells"].items()}
     columns: list[str] = []
-    for r in robots:
-        for c in summary["cells"][r]:
+    for cols in planned.values():
+        for c in cols:
             if c not in columns:
                 columns.append(c)
+    return list(planned), columns
+
+
+def report_lines(summary: dict[str, Any]) -> list[str]:
+    """fig10.md: the table with n per cell, the paper's figures and the tests."""
+    robots, columns = _layout(summary)
     b = summary["budget"]
     paper = summary.get("paper", PAPER_CM_S)
     done = b.get("runs_done")
@@ -84,9 +89,9 @@ def report_lines(summary: dict[str, Any]) -> list[str]:
     for r in robots:
         row = []
         for c in columns:
-            cell = summary["cells"][r].get(c)
+            cell = summary["cells"].get(r, {}).get(c)
             row.append(
-                ""
+                "(n 0)"
                 if cell is None
                 else f"{cell['mean_cm_s']:.2f} +- {cell['spread_cm_s']:.2f} (n {cell['runs']})"
             )
@@ -134,18 +139,13 @@ def write_outputs(out_dir: pathlib.Path, summary: dict[str, Any]) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    robots = list(summary["cells"])
-    columns: list[str] = []
-    for r in robots:
-        for c in summary["cells"][r]:
-            if c not in columns:
-                columns.append(c)
+    robots, columns = _layout(summary)
     b = summary["budget"]
     fig, ax = plt.subplots(figsize=(11, 4.8))
     width = 0.8 / max(len(columns), 1)
     xs = np.arange(len(robots))
     for k, c in enumerate(columns):
-        cells = [summary["cells"][r].get(c, {}) for r in robots]
+        cells = [summary["cells"].get(r, {}).get(c, {}) for r in robots]
         means = [cell.get("mean_cm_s", 0.0) for cell in cells]
         spreads = [cell.get("spread_cm_s", 0.0) for cell in cells]
         pos = xs + (k - (len(columns) - 1) / 2) * width
