@@ -6,14 +6,18 @@ The same small campaign (PER and SRZ, oscillation, ``--runs`` / 2 seeds each) ru
 backends in a fresh directory each time, interleaved ``--repeats`` times: local (one run after
 the other, 2 physics threads) and a local Ray cluster of 2 CPUs (two runs at a time, one thread
 each; started and its workers warmed before the clock, as a campaign of hours amortises them).
-Episodes per second = every episode simulated (searches, re-scoring, validation) / wall time;
-the ratio Ray / local is printed per repeat and as the median. Results are identical on both
-backends (tests/sim/locomotion/test_ray.py), so only the time differs.
+Episodes per second = every episode simulated (searches, re-scoring, validation) / wall time,
+and per CPU second = the same / the CPU time of this process and all its descendants (Ray's
+GCS, raylet and workers included; read from /proc), which other jobs' load does not inflate
+the way it does wall time; the ratios Ray / local are printed per repeat and as medians.
+Results are identical on both backends (tests/sim/locomotion/test_ray.py), so only the time
+differs.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import pathlib
 import statistics
 import sys
@@ -31,6 +35,31 @@ def _episodes(records: dict) -> int:
         r["evaluations"] + r["selection"]["evaluations"] + VALIDATION_STARTS
         for r in records.values()
     )
+
+
+def _tree_cpu() -> float:
+    """CPU seconds (user + system) of this process and every live descendant (Linux /proc)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    parent: dict[int, int] = {}
+    cpu: dict[int, float] = {}
+    for stat in pathlib.Path("/proc").glob("[0-9]*/stat"):
+        try:
+            text = stat.read_text()
+        except OSError:  # gone meanwhile
+            continue
+        fields = text[text.rindex(")") + 2 :].split()
+        pid = int(stat.parent.name)
+        parent[pid] = int(fields[1])
+        cpu[pid] = (int(fields[11]) + int(fields[12])) / tick
+    me = os.getpid()
+    total = 0.0
+    for pid in cpu:
+        p = pid
+        while p not in (0, 1, me) and p in parent:
+            p = parent[p]
+        if p == me:
+            total += cpu[pid]
+    return total
 
 
 def _warm(ray) -> None:
@@ -65,29 +94,36 @@ def main() -> None:
     )
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     _warm(ray)
-    ratios = []
+    ratios: list[float] = []
+    cpu_ratios: list[float] = []
     try:
         for rep in range(args.repeats):
-            rate = {}
+            rate, cpu_rate = {}, {}
             for backend in ("local", "ray"):
                 with tempfile.TemporaryDirectory() as tmp:
-                    t0 = time.perf_counter()
+                    c0, t0 = _tree_cpu(), time.perf_counter()
                     recs = run_campaign(pathlib.Path(tmp), specs, backend)
-                    wall = time.perf_counter() - t0
-                rate[backend] = _episodes(recs) / wall
+                    wall, cpu = time.perf_counter() - t0, _tree_cpu() - c0
+                n = _episodes(recs)
+                rate[backend], cpu_rate[backend] = n / wall, n / cpu
                 print(
-                    f"repeat {rep} {backend}: {_episodes(recs)} episodes, {wall:.1f} s, "
-                    f"{rate[backend]:.1f} episodes/s",
+                    f"repeat {rep} {backend}: {n} episodes, {wall:.1f} s wall, {cpu:.1f} s CPU, "
+                    f"{rate[backend]:.2f} episodes/s, {cpu_rate[backend]:.2f} per CPU s",
                     flush=True,
                 )
             ratios.append(rate["ray"] / rate["local"])
-            print(f"repeat {rep}: ray / local = {ratios[-1]:.3f}", flush=True)
+            cpu_ratios.append(cpu_rate["ray"] / cpu_rate["local"])
+            print(
+                f"repeat {rep}: ray / local = {ratios[-1]:.3f} wall, {cpu_ratios[-1]:.3f} CPU",
+                flush=True,
+            )
     finally:
         ray.shutdown()
-    print(
-        f"median ray / local throughput: {statistics.median(ratios):.3f} "
-        f"(repeats: {', '.join(f'{r:.3f}' for r in ratios)})"
-    )
+    for name, rs in (("wall-time", ratios), ("CPU-time", cpu_ratios)):
+        print(
+            f"median ray / local {name} throughput: {statistics.median(rs):.3f} "
+            f"(repeats: {', '.join(f'{r:.3f}' for r in rs)})"
+        )
 
 
 if __name__ == "__main__":
