@@ -259,6 +259,29 @@ def test_another_sites_page_changes_nothing(tmp_path):
     assert db.execute("SELECT count(*) FROM designs").fetchone()[0] == 0
 
 
+def _read_response(s: socket.socket) -> bytes:
+    """One whole HTTP response (head and Content-Length body): the head and the body may come
+    in separate segments, and a leftover body would be read as the next response."""
+    data = b""
+    while b"\r\n\r\n" not in data:
+        chunk = s.recv(4096)
+        if not chunk:
+            return data
+        data += chunk
+    head, _, body = data.partition(b"\r\n\r\n")
+    length = 0
+    for line in head.split(b"\r\n")[1:]:
+        name, _, value = line.partition(b":")
+        if name.strip().lower() == b"content-length":
+            length = int(value)
+    while len(body) < length:
+        chunk = s.recv(4096)
+        if not chunk:
+            break
+        body += chunk
+    return head + b"\r\n\r\n" + body
+
+
 def test_a_half_sent_request_head_is_dropped_within_the_header_timeout(tmp_path, monkeypatch):
     from studio.web.header_timeout import HeaderTimeoutH11
 
@@ -285,7 +308,7 @@ def test_a_half_sent_request_head_is_dropped_within_the_header_timeout(tmp_path,
         with socket.create_connection(("127.0.0.1", api.port), timeout=10) as s:
             for _ in range(2):  # keep-alive: each request's head in time is answered
                 s.sendall(b"GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")
-                assert s.recv(4096).startswith(b"HTTP/1.1 200")
+                assert _read_response(s).startswith(b"HTTP/1.1 200")
                 time.sleep(0.6)
     finally:
         api.stop()
