@@ -17,134 +17,32 @@ from typing import Any, NamedTuple
 from planner.geometry.lattice import PITCH_M
 from planner.geometry.metamodule import TYPE_NAMES
 from planner.geometry.shapes import SHAPES
-from planner.recipes.errors import MAX_CELLS, MAX_COORD
+from planner.io.fields import (
+    VERSION,
+    FormatError,
+)
+from planner.io.fields import kind_of as _kind
+from planner.io.fields import read_cell as _cell
+from planner.io.fields import read_header as _header
+from planner.io.fields import read_int as _int
+from planner.io.fields import read_list as _list
+from planner.io.fields import read_object as _obj
+from planner.io.fields import read_text as _str
+from planner.io.fields import short_repr as _short
+from planner.recipes.errors import MAX_CELLS
 from planner.recipes.solver import Cell, Recipe, Seed
 from planner.recipes.verify import verify_seeds
 
 SHAPE_FORMAT = "roombots-shape"
 RECIPE_FORMAT = "roombots-recipe"
-VERSION = 1
 MAX_FILE_BYTES = 4_000_000
 """Largest file read: a full MAX_CELLS recipe is about 0.5 MB."""
-MAX_NAME = 200
 N_CONFIGS = 1296
 N_ROTATIONS = 24
 
 SHAPE_KEYS = {"format", "version", "name", "cells", "description"}
 RECIPE_KEYS = {"format", "version", "name", "pitch_m", "type", "seeds", "solve_time_s", "solver"}
 SEED_KEYS = {"order", "shape", "cells", "foot_face", "config", "foot_rot", "support", "arrival"}
-
-
-class FormatError(ValueError):
-    """A file that is not a valid shape or recipe; nothing of it was loaded."""
-
-    def __init__(self, field: str, message: str, seed: int | None = None) -> None:
-        where = f"{field}: " if field else ""
-        which = f"seed {seed}: " if seed is not None else ""
-        super().__init__(f"{which}{where}{message}")
-        self.field = field
-        self.seed = seed
-        self.message = message
-
-
-# ---------------------------------------------------------------- small typed readers
-
-
-def _is_int(v) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool)
-
-
-def _int(v, field: str, lo: int, hi: int, seed: int | None = None) -> int:
-    if not _is_int(v):
-        raise FormatError(field, f"must be an integer, got {_kind(v)}", seed)
-    if not lo <= v <= hi:
-        raise FormatError(field, f"must be between {lo} and {hi}, got {_short(v)}", seed)
-    return v
-
-
-def _str(
-    v, field: str, max_len: int = MAX_NAME, seed: int | None = None, lines: bool = False
-) -> str:
-    """A name: printable text only (no control characters, terminal escapes, right-to-left
-    overrides or lone surrogates, which the terminal and UTF-8 files cannot take); ``lines``
-    also lets a description have line breaks and tabs."""
-    if not isinstance(v, str):
-        raise FormatError(field, f"must be a string, got {_kind(v)}", seed)
-    if not 0 < len(v) <= max_len:
-        raise FormatError(field, f"must be 1 to {max_len} characters", seed)
-    for n, ch in enumerate(v):
-        if not ch.isprintable() and not (lines and ch in "\n\t"):
-            raise FormatError(
-                field, f"must be printable text: character {n} (U+{ord(ch):04X}) is not", seed
-            )
-    return v
-
-
-def _list(v, field: str, lo: int, hi: int, seed: int | None = None) -> list[Any]:
-    if not isinstance(v, list):
-        raise FormatError(field, f"must be a list, got {_kind(v)}", seed)
-    if not lo <= len(v) <= hi:
-        raise FormatError(
-            field,
-            f"must have {lo}" + (f" to {hi}" if hi != lo else "") + f" entries, got {len(v)}",
-            seed,
-        )
-    return v
-
-
-def _obj(
-    v, field: str, keys: set[str], required: set[str], seed: int | None = None
-) -> dict[str, Any]:
-    if not isinstance(v, dict):
-        raise FormatError(field, f"must be an object, got {_kind(v)}", seed)
-    for k in sorted(required - v.keys()):
-        raise FormatError(_join(field, k), "is missing", seed)
-    for k in sorted(v.keys() - keys, key=str):
-        raise FormatError(_join(field, str(k)[:40]), "is not a known field", seed)
-    return v
-
-
-def _cell(v, field: str, seed: int | None = None) -> Cell:
-    _list(v, field, 3, 3, seed)
-    i = _int(v[0], f"{field}[0]", -MAX_COORD, MAX_COORD, seed)
-    j = _int(v[1], f"{field}[1]", -MAX_COORD, MAX_COORD, seed)
-    k = _int(v[2], f"{field}[2]", 0, MAX_COORD, seed)
-    return (i, j, k)
-
-
-def _join(field: str, key: str) -> str:
-    return f"{field}.{key}" if field else key
-
-
-def _kind(v) -> str:
-    return {
-        bool: "a boolean",
-        int: "an integer",
-        float: "a number",
-        str: "a string",
-        list: "a list",
-        dict: "an object",
-        type(None): "null",
-    }.get(type(v), type(v).__name__)
-
-
-def _short(v) -> str:
-    s = repr(v)
-    return s if len(s) <= 30 else s[:27] + "..."
-
-
-def _header(obj, fmt: str, keys: set[str], required: set[str]) -> dict[str, Any]:
-    if not isinstance(obj, dict):
-        raise FormatError("", f"a {fmt} file is a JSON object, got {_kind(obj)}")
-    if obj.get("format") != fmt:
-        raise FormatError("format", f"must be {fmt!r}, got {_short(obj.get('format'))}")
-    if not _is_int(obj.get("version")) or obj["version"] != VERSION:
-        raise FormatError(
-            "version",
-            f"version {_short(obj.get('version'))} is not supported "
-            f"(this program reads version {VERSION})",
-        )
-    return _obj(obj, "", keys, required)
 
 
 # ---------------------------------------------------------------- shapes

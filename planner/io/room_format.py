@@ -25,19 +25,17 @@ from planner.adaptive.room import (
     place_recipe,
 )
 from planner.geometry.metamodule import TYPE_NAMES
+from planner.io.fields import MAX_NAME, VERSION, FormatError
+from planner.io.fields import is_int as _is_int
+from planner.io.fields import kind_of as _kind
+from planner.io.fields import read_int as _int
+from planner.io.fields import read_list as _list
+from planner.io.fields import read_object as _obj
+from planner.io.fields import read_text as _str
+from planner.io.fields import short_repr as _short
 from planner.io.formats import (
-    MAX_NAME,
     RECIPE_FORMAT,
     SHAPE_FORMAT,
-    VERSION,
-    FormatError,
-    _int,
-    _is_int,
-    _kind,
-    _list,
-    _obj,
-    _short,
-    _str,
     load_json_file,
     recipe_from_json,
     shape_from_json,

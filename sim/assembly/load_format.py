@@ -12,17 +12,14 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from planner.io.formats import (
-    VERSION,
-    FormatError,
-    _cell,
-    _header,
-    _kind,
-    _list,
-    _obj,
-    _str,
-    load_json_file,
-)
+from planner.io.fields import VERSION, FormatError
+from planner.io.fields import kind_of as _kind
+from planner.io.fields import read_cell as _cell
+from planner.io.fields import read_header as _header
+from planner.io.fields import read_list as _list
+from planner.io.fields import read_object as _obj
+from planner.io.fields import read_text as _str
+from planner.io.formats import load_json_file
 from sim.assembly.loads import CellForce, LoadCase, PushedPlate, RestingBody
 
 LOAD_FORMAT = "roombots-load"

@@ -199,32 +199,33 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _strength(args: argparse.Namespace, name: str, cells) -> int:
+def _strength_load(args: argparse.Namespace):
+    """The load case of ``--strength`` (a built-in name or a load file), or a usage message."""
     from sim.assembly.load_format import load_load_file
     from sim.assembly.loads import BUILTIN_LOADS
+
+    if args.for_assembly:
+        return None, "--strength and --for-assembly do not go together"
+    if not 1 <= args.max_candidates <= 200:
+        return None, f"--max-candidates must be 1 to 200, not {args.max_candidates}"
+    if not 0 < args.holding_factor < float("inf"):
+        return None, f"--holding-factor must be a positive number, not {args.holding_factor}"
+    if args.load in BUILTIN_LOADS:
+        return args.load, ""
+    try:
+        return load_load_file(args.load), ""
+    except FormatError as exc:
+        return None, f"--load {args.load}: {exc}"
+
+
+def _strength(args: argparse.Namespace, name: str, cells) -> int:
     from sim.assembly.loadtest import Ratings
     from sim.assembly.strong import Candidate, strong_recipe
     from studio.commands.loadtest import result_json
 
-    if args.for_assembly:
-        return _fail(args, "usage", "--strength and --for-assembly do not go together", {})
-    if not 1 <= args.max_candidates <= 200:
-        return _fail(
-            args, "usage", f"--max-candidates must be 1 to 200, not {args.max_candidates}", {}
-        )
-    if not 0 < args.holding_factor < float("inf"):
-        return _fail(
-            args,
-            "usage",
-            f"--holding-factor must be a positive number, not {args.holding_factor}",
-            {},
-        )
-    load = args.load
-    if load not in BUILTIN_LOADS:
-        try:
-            load = load_load_file(args.load)
-        except FormatError as exc:
-            return _fail(args, "usage", f"--load {args.load}: {exc}", {})
+    load, usage = _strength_load(args)
+    if load is None:
+        return _fail(args, "usage", usage, {})
 
     def note(k: int, c: Candidate) -> None:
         if not args.json:
@@ -281,14 +282,19 @@ def _strength(args: argparse.Namespace, name: str, cells) -> int:
                 "tried": tried,
             },
         )
-    recipe = found.recipe
+    assert found.result is not None
+    return _strong_found(args, found.recipe, result_json(found.result), tried, len(found.tried))
+
+
+def _strong_found(
+    args: argparse.Namespace, recipe, res: dict, tried: list[dict], covers: int
+) -> int:
+    """Write and print the recipe that held the load."""
     if args.output:
         try:
             write_text(args.output, dump_json(recipe_to_json(recipe)), "-o")
         except UsageError as exc:
             return _fail(args, "usage", str(exc), {})
-    assert found.result is not None
-    res = result_json(found.result)
     if args.json:
         print(
             json.dumps(
@@ -303,7 +309,7 @@ def _strength(args: argparse.Namespace, name: str, cells) -> int:
     else:
         print(
             f"{recipe.name}: {len(recipe.seeds)} {recipe.type_name} seeds hold the {res['load']} "
-            f"load (cover {len(found.tried)}): torque x{res['max_torque_ratio']}, connector "
+            f"load (cover {covers}): torque x{res['max_torque_ratio']}, connector "
             f"x{res['max_connector_ratio']}, {res['max_deflection_mm']} mm"
             + (f" -> {args.output}" if args.output else "")
         )

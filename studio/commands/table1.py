@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--workers must be 1..64, got {args.workers}")
     # the folder and an earlier table1.json are checked before the heavy imports (matplotlib)
     out = writable_folder(args.out, "--out")
-    kept = _kept_runs(out / "table1.json", tuple(args.mode or MODE_NAMES))
+    kept = kept_runs(out / "table1.json", tuple(args.mode or MODE_NAMES))
 
     from tqdm import tqdm
 
@@ -86,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _kept_runs(path, modes: tuple[str, ...]) -> list[dict]:
+def kept_runs(path, modes: tuple[str, ...]) -> list[dict]:
     """The runs of the other modes in an earlier table1.json in the folder (none if absent or
     from before the modes)."""
     if not path.exists():
