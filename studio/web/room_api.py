@@ -11,23 +11,20 @@ from typing import Annotated, Any
 
 from fastapi import APIRouter, HTTPException, Path
 from fastapi.responses import JSONResponse
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, Field
 
 from studio.core import room_jobs, rooms, service, strict_json
 from studio.core.job_kinds import WorldName
 from studio.core.jobs import JobError, JobManager
 from studio.core.library import Library, LibraryError, NotFound
 from studio.core.strict_json import printable
+from studio.web.bodies import Strict as _Strict
 
 Name = Annotated[
     str, Field(min_length=1, max_length=120), AfterValidator(lambda v: printable(v, "name"))
 ]
 RoomId = Annotated[int, Path(ge=1, le=2**62)]
 Yawed = Annotated[list[int], Field(min_length=3, max_length=3)]
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 class RoomIn(_Strict):
