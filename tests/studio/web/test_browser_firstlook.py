@@ -4,7 +4,6 @@ line saying what to click (issue 18, "First look"), in Debian's headless chromiu
 from __future__ import annotations
 
 import argparse
-import random
 import shutil
 
 import pytest
@@ -12,10 +11,10 @@ import pytest
 from studio.commands import studio as studio_command
 from studio.core import service
 from studio.web.browser_flags import CHROMIUM
+from tests.studio.web.browser_studio import CANVAS, studio_ui
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
-CANVAS = 'canvas[data-engine^="three.js"]'
 
 if shutil.which(CHROMIUM) is None:
     pytest.skip(
@@ -37,23 +36,8 @@ def test_the_studio_command_opens_on_the_chair_unless_told_empty():
 
 @pytest.fixture(scope="module")
 def ui(tmp_path_factory):
-    from studio.core.job_kinds import register_default_kinds
-    from studio.core.jobs import JobManager
-    from studio.core.library import Library
-    from studio.ui.app import StudioUI
-
-    lib = Library(tmp_path_factory.mktemp("lib") / "designs.sqlite3")
-    jobs = register_default_kinds(JobManager(max_running=2))
-    app = StudioUI(
-        port=random.randint(20000, 40000),
-        library=lib,
-        jobs=jobs,
-        environment=False,
-        first_look=studio_command.FIRST_LOOK,
-    )
-    yield app
-    app.close()
-    jobs.shutdown()
+    with studio_ui(tmp_path_factory.mktemp("lib"), first_look=studio_command.FIRST_LOOK) as app:
+        yield app
 
 
 def test_a_fresh_studio_shows_the_chair_with_its_recipe_and_a_hint(ui, browser_page):

@@ -5,21 +5,18 @@ In Debian's headless chromium."""
 
 from __future__ import annotations
 
-import random
 import shutil
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from studio.core.library import Library
 from studio.core.palette import seed_colour
 from studio.web.browser_flags import CHROMIUM
+from tests.studio.web.browser_studio import CANVAS, open_page, studio_ui, wait_until
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
-CANVAS = 'canvas[data-engine^="three.js"]'
 SHOTS = Path("/tmp/studio2-shots")
 BAR5 = [(6 + i, 8, 0) for i in range(5)]
 """No type builds a bar of 5: one cell too many."""
@@ -29,15 +26,6 @@ if shutil.which(CHROMIUM) is None:
     pytest.skip(f"{CHROMIUM} is missing", allow_module_level=True)
 
 
-def _wait(predicate, timeout=20.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
-
-
 def _shot(page, name: str) -> None:
     SHOTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(SHOTS / f"{name}.png"))
@@ -45,24 +33,13 @@ def _shot(page, name: str) -> None:
 
 @pytest.fixture(scope="module")
 def ui(tmp_path_factory):
-    from studio.core.job_kinds import register_default_kinds
-    from studio.core.jobs import JobManager
-    from studio.ui.app import StudioUI
-
-    lib = Library(tmp_path_factory.mktemp("lib") / "designs.sqlite3")
-    jobs = register_default_kinds(JobManager(max_running=2))
-    app = StudioUI(port=random.randint(20000, 40000), library=lib, jobs=jobs, environment=False)
-    yield app
-    app.close()
-    jobs.shutdown()
+    with studio_ui(tmp_path_factory.mktemp("lib")) as app:
+        yield app
 
 
 @pytest.fixture(scope="module")
 def page(ui, browser):
-    pg = browser.new_page(viewport={"width": 1280, "height": 800})
-    pg.goto(f"http://127.0.0.1:{ui.port}/")
-    pg.wait_for_selector(CANVAS, timeout=60_000)
-    pg.get_by_text("Connected").wait_for(timeout=60_000)
+    pg = open_page(browser, ui.port)
     yield pg
     pg.close()
 
@@ -80,7 +57,7 @@ def test_an_unbuildable_design_gets_a_fix_in_ghost_cells_applied_in_one_click(ui
     page.get_by_role("tab", name="Recipe").click()
     suggest = page.get_by_role("button", name="Suggest a fix")
     suggest.wait_for(timeout=10_000)
-    assert _wait(lambda: not ui.fix_panel.suggest_button.disabled, 20)
+    assert wait_until(lambda: not ui.fix_panel.suggest_button.disabled, 20)
     suggest.click()
     page.get_by_text("Fix:").first.wait_for(timeout=30_000)
     text = ui.fix_panel.text.content
@@ -94,7 +71,7 @@ def test_an_unbuildable_design_gets_a_fix_in_ghost_cells_applied_in_one_click(ui
         assert (colours == want).all()
     _shot(page, "fix-suggested")
     page.get_by_role("button", name="Apply fix").click()
-    assert _wait(lambda: ui.session.editor.count in (4, 8), 10)
+    assert wait_until(lambda: ui.session.editor.count in (4, 8), 10)
     assert ui.session.worker.wait_idle(60)
     page.get_by_text("Recipe:").first.wait_for(timeout=30_000)
     assert ui.session.current_outcome().ok
@@ -128,7 +105,7 @@ def test_an_assembly_shows_each_metamodule_in_its_seeds_colour(ui, page):
     page.get_by_text("Recipe:").first.wait_for(timeout=30_000)
     page.get_by_role("tab", name="Assemble").click()
     page.get_by_role("button", name="Assemble", exact=True).click()
-    assert _wait(lambda: ui.assembly_panel.timeline is not None, 240)
+    assert wait_until(lambda: ui.assembly_panel.timeline is not None, 240)
     view = ui.assembly_panel.assembly_view
     colours = np.asarray(view.parts.handle.batched_colors)
     seed_of = ui.assembly_panel._seed_of

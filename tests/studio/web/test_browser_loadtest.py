@@ -4,9 +4,7 @@ Debian's headless chromium. Screenshots in /tmp/strength-shots."""
 
 from __future__ import annotations
 
-import random
 import shutil
-import time
 from pathlib import Path
 
 import numpy as np
@@ -15,10 +13,10 @@ import pytest
 from studio.core import service
 from studio.core.load_view import OVER
 from studio.web.browser_flags import CHROMIUM
+from tests.studio.web.browser_studio import open_page, studio_ui, wait_until
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
-CANVAS = 'canvas[data-engine^="three.js"]'
 SHOTS = Path("/tmp/strength-shots")
 
 if shutil.which(CHROMIUM) is None:
@@ -29,25 +27,13 @@ if shutil.which(CHROMIUM) is None:
 
 @pytest.fixture(scope="module")
 def ui(tmp_path_factory):
-    from studio.core.job_kinds import register_default_kinds
-    from studio.core.jobs import JobManager
-    from studio.core.library import Library
-    from studio.ui.app import StudioUI
-
-    lib = Library(tmp_path_factory.mktemp("lib") / "designs.sqlite3")
-    jobs = register_default_kinds(JobManager(max_running=2))
-    app = StudioUI(port=random.randint(20000, 40000), library=lib, jobs=jobs, environment=False)
-    yield app
-    app.close()
-    jobs.shutdown()
+    with studio_ui(tmp_path_factory.mktemp("lib")) as app:
+        yield app
 
 
 @pytest.fixture(scope="module")
 def page(browser, ui):
-    pg = browser.new_page(viewport={"width": 1280, "height": 800})
-    pg.goto(f"http://127.0.0.1:{ui.port}/")
-    pg.wait_for_selector(CANVAS, timeout=60_000)
-    pg.get_by_text("Connected").wait_for(timeout=60_000)
+    pg = open_page(browser, ui.port)
     yield pg
     pg.close()
 
@@ -57,21 +43,12 @@ def _shot(page, name: str) -> None:
     page.screenshot(path=str(SHOTS / f"{name}.png"))
 
 
-def _wait(predicate, timeout=20.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
-
-
 def _design(ui, page, name: str) -> None:
     page.get_by_role("tab", name="Design").click()
     page.get_by_label("Template").click()
     page.get_by_role("option", name=name).click()
     page.get_by_role("button", name="Load template").click()
-    assert _wait(lambda: ui.session.design_name == name)
+    assert wait_until(lambda: ui.session.design_name == name)
     assert ui.session.worker.wait_idle(60)
     page.get_by_role("tab", name="Recipe").click()
     page.get_by_text("Recipe:").first.wait_for(timeout=30_000)
@@ -102,15 +79,15 @@ def test_load_test_colours_the_chair_and_the_strong_recipe_holds(ui, page):
     assert _red_rows(ui) >= 4
     _shot(page, "stool-load-test")
     page.get_by_role("button", name="Find a strong recipe").click()
-    assert _wait(lambda: lp.button.disabled)  # gated while the search runs
+    assert wait_until(lambda: lp.button.disabled)  # gated while the search runs
     page.get_by_text("A strong recipe holds").first.wait_for(timeout=150_000)
     assert not lp.button.disabled
     page.get_by_role("button", name="Use the strong recipe").click()
     page.get_by_text("Holds").first.wait_for(timeout=20_000)
     assert ui.session.current_outcome().recipe is lp.strong.recipe
     page.get_by_role("button", name="Load test").click()  # a fresh run on the taken recipe
-    assert _wait(lambda: lp.button.disabled, 5)
-    assert _wait(lambda: not lp.button.disabled, 60)
+    assert wait_until(lambda: lp.button.disabled, 5)
+    assert wait_until(lambda: not lp.button.disabled, 60)
     page.get_by_text("Holds").first.wait_for(timeout=5_000)
     assert lp.result is not None and lp.result.verdict == "holds"
     assert _red_rows(ui) == 0

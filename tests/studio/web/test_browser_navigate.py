@@ -5,7 +5,6 @@ it, the robot's poses streamed while the physics runs, and Stop brings the desig
 from __future__ import annotations
 
 import math
-import random
 import shutil
 import time
 
@@ -16,10 +15,10 @@ from studio.ui.navigate_panel import GAITS, WALL_FLOOR
 from studio.ui.room_geometry import top_view
 from studio.ui.view_geometry import FOV_DEG
 from studio.web.browser_flags import CHROMIUM
+from tests.studio.web.browser_studio import CANVAS, open_page, studio_ui, wait_until
 
 pytestmark = [pytest.mark.browser]
 
-CANVAS = 'canvas[data-engine^="three.js"]'
 TARGET_M = (1.0, 0.1)
 """Behind the demo floor's wall (x 0.45..0.55 m, y -0.55..0.55 m)."""
 
@@ -33,30 +32,15 @@ if not (GAITS / "PER.json").is_file():
 
 @pytest.fixture(scope="module")
 def ui():
-    from studio.ui.app import StudioUI
-
-    app = StudioUI(port=random.randint(20000, 40000), environment=False)
-    yield app
-    app.close()
+    with studio_ui(None) as app:
+        yield app
 
 
 @pytest.fixture(scope="module")
 def page(ui, browser):
-    pg = browser.new_page(viewport={"width": 960, "height": 640})
-    pg.goto(f"http://127.0.0.1:{ui.port}/")
-    pg.wait_for_selector(CANVAS, timeout=60_000)
-    pg.get_by_text("Connected").wait_for(timeout=60_000)
+    pg = open_page(browser, ui.port, (960, 640))
     yield pg
     pg.close()
-
-
-def _wait(predicate, timeout=20.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 def _point_on_canvas(page, rect, x: float, y: float) -> dict[str, float]:
@@ -77,23 +61,23 @@ def test_click_a_target_behind_a_wall_and_watch_the_walk(ui, page):
     design = set(ui.session.editor.cells)
     page.get_by_role("tab", name="Gait").click()
     page.get_by_role("button", name="Pick target").click()
-    assert _wait(lambda: nav.armed)
+    assert wait_until(lambda: nav.armed)
     time.sleep(1.0)  # the camera reaches the browser
     sx, sy = nav.start
     x0, y0, x1, y1 = (v / PITCH_M for v in WALL_FLOOR["bounds_m"])
     rect = (sx + x0, sy + y0, sx + x1, sy + y1)
     at = _point_on_canvas(page, rect, sx + TARGET_M[0] / PITCH_M, sy + TARGET_M[1] / PITCH_M)
     page.locator(CANVAS).click(position=at)
-    assert _wait(lambda: nav.paths_drawn >= 1), nav.message.content
+    assert wait_until(lambda: nav.paths_drawn >= 1), nav.message.content
     goal = nav.path[-1]
     assert abs(goal[0] - TARGET_M[0]) < 0.1 and abs(goal[1] - TARGET_M[1]) < 0.1
     assert max(abs(p[1]) for p in nav.path) > 0.55, "the path does not go round the wall"
     page.get_by_text("Walking to").first.wait_for(timeout=10_000)
-    assert _wait(lambda: nav.frames is not None and len(nav.frames.times) > 25, 120)
+    assert wait_until(lambda: nav.frames is not None and len(nav.frames.times) > 25, 120)
     shown = nav.frames_shown
-    assert _wait(lambda: nav.frames_shown > shown + 10, 20), "the view does not play the walk"
+    assert wait_until(lambda: nav.frames_shown > shown + 10, 20), "the view does not play the walk"
     page.get_by_role("button", name="Stop walking").click()
-    assert _wait(lambda: nav.view is None and ui.scene.editing)
+    assert wait_until(lambda: nav.view is None and ui.scene.editing)
     assert ui.session.editor.cells == design  # the click on the floor did not edit the design
 
 

@@ -7,7 +7,6 @@ file, a design reopened as another type, a recipe file named "design", /docs bla
 from __future__ import annotations
 
 import json
-import random
 import re
 import shutil
 import time
@@ -18,10 +17,10 @@ import pytest
 from studio.core import service
 from studio.core.library import Library
 from studio.web.browser_flags import CHROMIUM
+from tests.studio.web.browser_studio import open_page, studio_ui, wait_until
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
-CANVAS = 'canvas[data-engine^="three.js"]'
 SHOTS = Path("/tmp/ux-shots")
 LINE = [(8, 8, 0), (9, 8, 0), (10, 8, 0), (11, 8, 0)]
 """One metamodule of any type: a quick recipe and a quick assembly."""
@@ -34,24 +33,13 @@ if shutil.which(CHROMIUM) is None:
 
 @pytest.fixture(scope="module")
 def ui(tmp_path_factory):
-    from studio.core.job_kinds import register_default_kinds
-    from studio.core.jobs import JobManager
-    from studio.ui.app import StudioUI
-
-    lib = Library(tmp_path_factory.mktemp("lib") / "designs.sqlite3")
-    jobs = register_default_kinds(JobManager(max_running=2))
-    app = StudioUI(port=random.randint(20000, 40000), library=lib, jobs=jobs, environment=False)
-    yield app
-    app.close()
-    jobs.shutdown()
+    with studio_ui(tmp_path_factory.mktemp("lib")) as app:
+        yield app
 
 
 @pytest.fixture(scope="module")
 def shared_page(ui, browser):
-    pg = browser.new_page(viewport={"width": 1280, "height": 800}, accept_downloads=True)
-    pg.goto(f"http://127.0.0.1:{ui.port}/")
-    pg.wait_for_selector(CANVAS, timeout=60_000)
-    pg.get_by_text("Connected").wait_for(timeout=60_000)
+    pg = open_page(browser, ui.port, accept_downloads=True)
     yield pg
     pg.close()
 
@@ -66,15 +54,6 @@ def page(ui, shared_page):
     shared_page.get_by_role("tab", name="Design").click()
     shared_page.get_by_text("0 cells").first.wait_for(timeout=20_000)
     return shared_page
-
-
-def _wait(predicate, timeout=20.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 def _shot(page, name: str) -> None:
@@ -105,7 +84,7 @@ def test_a_double_click_on_assemble_starts_one_job(ui, page):
     page.get_by_role("tab", name="Assemble").click()
     before = _assembly_jobs(ui)
     _assemble_button(page).dblclick()
-    assert _wait(lambda: ui.assembly_panel.job_id is not None, 10)
+    assert wait_until(lambda: ui.assembly_panel.job_id is not None, 10)
     # disabled in the page while its job runs, so a third click cannot start one either
     page.wait_for_function(
         "() => [...document.querySelectorAll('button')]"
@@ -129,14 +108,14 @@ def test_close_and_another_design_clear_the_last_run(ui, page):
     page.get_by_role("tab", name="Assemble").click()
     _assemble_button(page).click()
     page.get_by_text("filled;").first.wait_for(timeout=240_000)
-    assert _wait(lambda: ap.timeline is not None)
+    assert wait_until(lambda: ap.timeline is not None)
     # the outline of where the piece stands is drawn with the run
     assert "/assembly/goal" in [n.name for n in ap.assembly_view._floor]
     _shot(page, "assemble-done-with-outline")
     page.get_by_role("button", name="Close").click()
-    assert _wait(lambda: ap.view is None and ap.timeline is None and ap.source is None)
+    assert wait_until(lambda: ap.view is None and ap.timeline is None and ap.source is None)
     assert ap.assembly_view._floor == []
-    assert _wait(lambda: page.get_by_text("filled;").count() == 0, 10)
+    assert wait_until(lambda: page.get_by_text("filled;").count() == 0, 10)
     assert ap.time.disabled
     page.get_by_role("button", name="Play").click()  # nothing to play: said so, nothing drawn
     page.get_by_text("Nothing to replay").first.wait_for(timeout=10_000)
@@ -144,15 +123,15 @@ def test_close_and_another_design_clear_the_last_run(ui, page):
 
     _assemble_button(page).click()
     page.get_by_text("filled;").first.wait_for(timeout=240_000)
-    assert _wait(lambda: ap.timeline is not None)
+    assert wait_until(lambda: ap.timeline is not None)
     page.get_by_role("tab", name="Design").click()
     page.get_by_label("Template").click()
     page.get_by_role("option", name="stool").click()
     page.get_by_role("button", name="Load template").click()
-    assert _wait(lambda: ui.session.design_name == "stool")
-    assert _wait(lambda: ap.view is None and ap.timeline is None and ap.result is None)
+    assert wait_until(lambda: ui.session.design_name == "stool")
+    assert wait_until(lambda: ap.view is None and ap.timeline is None and ap.result is None)
     page.get_by_role("tab", name="Assemble").click()
-    assert _wait(lambda: page.get_by_text("filled;").count() == 0, 10)
+    assert wait_until(lambda: page.get_by_text("filled;").count() == 0, 10)
     _shot(page, "assemble-cleared-after-new-design")
 
 
@@ -235,14 +214,14 @@ def test_a_refused_file_gets_no_green_toast(ui, page, tmp_path):
     good.write_text(json.dumps(service.shape_to_json("tiny", [(1, 1, 0)])))
     page.locator(f"#file_upload_{ui.files_panel.up_shape._impl.uuid}").set_input_files(str(good))
     page.get_by_text("File uploaded successfully").first.wait_for(timeout=10_000)
-    assert _wait(lambda: ui.session.editor.cells == {(1, 1, 0)})
+    assert wait_until(lambda: ui.session.editor.cells == {(1, 1, 0)})
 
 
 def test_a_refused_gait_file_gets_no_green_toast(ui, page, tmp_path):
     bad = tmp_path / "broken.gait.json"
     bad.write_text('{"robot": "PER"}')
     # a good file's green toast of an earlier test closes on its own first
-    assert _wait(lambda: page.get_by_text("File uploaded successfully").count() == 0, 15)
+    assert wait_until(lambda: page.get_by_text("File uploaded successfully").count() == 0, 15)
     page.get_by_role("tab", name="Gait").click()
     page.locator(f"#file_upload_{ui.gait_panel.upload._impl.uuid}").set_input_files(str(bad))
     page.get_by_text("Gait file refused:").first.wait_for(timeout=20_000)
@@ -256,7 +235,7 @@ def test_the_library_keeps_the_type_and_a_recipe_file_its_name(ui, page):
     page.get_by_role("tab", name="Recipe").click()
     page.get_by_role("combobox", name="Metamodule type").click()
     page.get_by_role("option", name="SRS").click()
-    assert _wait(lambda: session.type_name == "SRS")
+    assert wait_until(lambda: session.type_name == "SRS")
     _load(ui, page, "bench", LINE)
     assert session.current_outcome().type_name == "SRS"
     page.get_by_role("tab", name="Library").click()
@@ -268,7 +247,7 @@ def test_the_library_keeps_the_type_and_a_recipe_file_its_name(ui, page):
     assert session.worker.wait_idle(30)
     page.get_by_role("button", name="Open").click()
     page.get_by_text("Opened my srs bench").first.wait_for(timeout=10_000)
-    assert _wait(lambda: session.type_name == "SRS" and session.editor.count == 4)
+    assert wait_until(lambda: session.type_name == "SRS" and session.editor.count == 4)
     assert session.worker.wait_idle(30)
     page.get_by_text("Recipe: 1 SRS").first.wait_for(timeout=30_000)
     assert page.get_by_text("Recipe: 1 SRS").first.inner_text() == "Recipe: 1 SRS metamodule"
@@ -336,16 +315,16 @@ def test_a_mujoco_assembly_moves_on_the_floor_while_it_computes(ui, page):
     page.get_by_role("tab", name="Assemble").click()
     page.get_by_role("combobox", name="World").click()
     page.get_by_role("option", name="mujoco").click()
-    assert _wait(lambda: ap.world.value == "mujoco")
+    assert wait_until(lambda: ap.world.value == "mujoco")
     try:
         pressed = time.monotonic()
         _assemble_button(page).click()
-        assert _wait(lambda: ap.job_id is not None and ap.view is not None, 30)
+        assert wait_until(lambda: ap.job_id is not None and ap.view is not None, 30)
         job = ui.jobs.get(ap.job_id)
         first = np.array(ap.view.handle.batched_positions, dtype=float)
         # the parts of each metamodule on its start cells: on the floor, not one blob
         assert first[:, 2].min() > 0.3 and np.ptp(first, axis=0).max() > 1.5, first
-        assert _wait(lambda: ap.streamed > 10 or job.state != "running", 120)
+        assert wait_until(lambda: ap.streamed > 10 or job.state != "running", 120)
         a = np.array(ap.view.handle.batched_positions, dtype=float)
         first_frame_s = time.monotonic() - pressed
         page.screenshot(path=str(SHOTS / "mujoco-while-computing-1.png"))
@@ -359,7 +338,7 @@ def test_a_mujoco_assembly_moves_on_the_floor_while_it_computes(ui, page):
                 later.append(pos)
             return bool(later) or job.state != "running"
 
-        assert _wait(moved, 30)
+        assert wait_until(moved, 30)
         page.screenshot(path=str(SHOTS / "mujoco-while-computing-2.png"))
         page.get_by_text("filled;").first.wait_for(timeout=300_000)
     finally:

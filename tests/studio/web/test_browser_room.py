@@ -5,22 +5,20 @@ run streamed and finished."""
 from __future__ import annotations
 
 import math
-import random
 import shutil
 import time
 
 import pytest
 
 from studio.core import service
-from studio.core.library import Library
 from studio.core.rooms import RoomStore
 from studio.ui.room_geometry import top_view
 from studio.ui.view_geometry import FOV_DEG
 from studio.web.browser_flags import CHROMIUM
+from tests.studio.web.browser_studio import CANVAS, open_page, studio_ui, wait_until
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
-CANVAS = 'canvas[data-engine^="three.js"]'
 EMPTY = {
     "format": "roombots-room",
     "version": 1,
@@ -44,36 +42,17 @@ if shutil.which(CHROMIUM) is None:
 
 @pytest.fixture(scope="module")
 def ui(tmp_path_factory):
-    from studio.core.job_kinds import register_default_kinds
-    from studio.core.jobs import JobManager
-    from studio.ui.app import StudioUI
-
-    lib = Library(tmp_path_factory.mktemp("lib") / "designs.sqlite3")
-    RoomStore(lib).save(EMPTY)
-    jobs = register_default_kinds(JobManager(max_running=1))
-    app = StudioUI(port=random.randint(20000, 40000), library=lib, jobs=jobs, environment=False)
-    yield app
-    app.close()
-    jobs.shutdown()
+    with studio_ui(
+        tmp_path_factory.mktemp("lib"), max_running=1, before=lambda lib: RoomStore(lib).save(EMPTY)
+    ) as app:
+        yield app
 
 
 @pytest.fixture(scope="module")
 def page(ui, browser):
-    pg = browser.new_page(viewport={"width": 960, "height": 640})
-    pg.goto(f"http://127.0.0.1:{ui.port}/")
-    pg.wait_for_selector(CANVAS, timeout=60_000)
-    pg.get_by_text("Connected").wait_for(timeout=60_000)
+    pg = open_page(browser, ui.port, (960, 640))
     yield pg
     pg.close()
-
-
-def _wait(predicate, timeout=20.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 def _choose(page, label: str, option: str) -> None:
@@ -107,15 +86,15 @@ def test_lay_out_two_pieces_by_clicks_and_assemble_the_room(ui, page):
     page.get_by_text("Loaded room").first.wait_for(timeout=20_000)
     page.get_by_role("button", name="From above").click()
     _choose(page, "Design", "template: cube16")
-    assert _wait(lambda: rp.design.value == "template: cube16")
+    assert wait_until(lambda: rp.design.value == "template: cube16")
     time.sleep(1.0)  # the camera reaches the browser
     for n, (i, j) in enumerate(PLACES):
         page.locator(CANVAS).click(position=_cell_on_canvas(page, i, j))
-        assert _wait(lambda n=n: len(rp.doc["pieces"]) == n + 1), rp.message.content
+        assert wait_until(lambda n=n: len(rp.doc["pieces"]) == n + 1), rp.message.content
     assert [p["at"] for p in rp.doc["pieces"]] == [list(c) for c in PLACES]
     assert ui.session.editor.cells == design  # clicks on the room did not edit the design
     page.get_by_role("button", name="Assemble room").click()
-    assert _wait(lambda: rp.build.job_id is not None, 10)
+    assert wait_until(lambda: rp.build.job_id is not None, 10)
     job = ui.jobs.get(rp.build.job_id)
     page.locator(".mantine-Progress-root").first.wait_for(timeout=30_000)
     assert page.get_by_role("button", name="Assemble room").is_disabled()
@@ -124,4 +103,4 @@ def test_lay_out_two_pieces_by_clicks_and_assemble_the_room(ui, page):
     assert rp.build.run.streamed == len(job.result["trace"])
     assert rp.build.run.frames_while_computing > 0, "nothing was drawn while the run streamed"
     page.get_by_role("cell", name="cube16 2", exact=True).wait_for(timeout=10_000)  # per piece
-    assert _wait(lambda: not page.get_by_role("button", name="Assemble room").is_disabled())
+    assert wait_until(lambda: not page.get_by_role("button", name="Assemble room").is_disabled())

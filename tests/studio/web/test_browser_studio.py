@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import io
 import os
-import random
 import shutil
 import time
 from pathlib import Path
@@ -13,12 +12,11 @@ import numpy as np
 import pytest
 
 from studio.core import service
-from studio.core.library import Library
 from studio.web.browser_flags import CHROMIUM
+from tests.studio.web.browser_studio import CANVAS, open_page, studio_ui, wait_until
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
-CANVAS = 'canvas[data-engine^="three.js"]'
 # counts animation frames in which WebGL drew something (viser renders on demand)
 COUNTERS = """
 window.__draws = 0; window.__frames = 0;
@@ -42,25 +40,13 @@ if shutil.which(CHROMIUM) is None:  # `make test` installs it (scripts/install-s
 
 @pytest.fixture(scope="module")
 def ui(tmp_path_factory):
-    from studio.core.job_kinds import register_default_kinds
-    from studio.core.jobs import JobManager
-    from studio.ui.app import StudioUI
-
-    lib = Library(tmp_path_factory.mktemp("lib") / "designs.sqlite3")
-    jobs = register_default_kinds(JobManager(max_running=1))
-    app = StudioUI(port=random.randint(20000, 40000), library=lib, jobs=jobs, environment=False)
-    yield app
-    app.close()
-    jobs.shutdown()
+    with studio_ui(tmp_path_factory.mktemp("lib"), max_running=1) as app:
+        yield app
 
 
 @pytest.fixture(scope="module")
 def shared_page(ui, browser):
-    pg = browser.new_page(viewport={"width": 960, "height": 640})
-    pg.add_init_script(COUNTERS)
-    pg.goto(f"http://127.0.0.1:{ui.port}/")
-    pg.wait_for_selector(CANVAS, timeout=60_000)
-    pg.get_by_text("Connected").wait_for(timeout=60_000)
+    pg = open_page(browser, ui.port, (960, 640), init_script=COUNTERS)
     yield pg
     pg.close()
 
@@ -81,15 +67,6 @@ def _reset(ui) -> None:
     ui.session.worker.wait_idle(30)
 
 
-def _wait(predicate, timeout=20.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
-
-
 def _canvas_click(page, fx: float, fy: float, modifiers=None) -> None:
     canvas = page.locator(CANVAS)
     box = canvas.bounding_box()
@@ -103,17 +80,19 @@ def test_click_adds_and_shift_click_removes(ui, page):
     _reset(ui)
     page.get_by_text("0 cells").first.wait_for(timeout=10_000)
     _canvas_click(page, 0.4, 0.6)
-    assert _wait(lambda: ui.session.editor.count == 1), "a click on the floor did not add a voxel"
+    assert wait_until(lambda: ui.session.editor.count == 1), (
+        "a click on the floor did not add a voxel"
+    )
     page.get_by_text("1 cell, 11 x 11 x 11 cm").first.wait_for(timeout=10_000)
     (first,) = ui.session.editor.cells
     _canvas_click(page, 0.4, 0.6)  # the same ray now hits a face of that voxel
-    assert _wait(lambda: ui.session.editor.count == 2)
+    assert wait_until(lambda: ui.session.editor.count == 2)
     (second,) = ui.session.editor.cells - {first}
     assert sum(abs(a - b) for a, b in zip(first, second, strict=True)) == 1  # face neighbour
     _canvas_click(page, 0.4, 0.6, modifiers=["Shift"])
-    assert _wait(lambda: ui.session.editor.count == 1)
+    assert wait_until(lambda: ui.session.editor.count == 1)
     page.get_by_role("button", name="Undo").click()
-    assert _wait(lambda: ui.session.editor.count == 2)
+    assert wait_until(lambda: ui.session.editor.count == 2)
     page.get_by_text("2 cells").first.wait_for(timeout=10_000)
 
 
@@ -124,7 +103,7 @@ def test_chair_template_shows_recipe(ui, page):
     page.get_by_label("Template").click()
     page.get_by_role("option", name="chair").click()
     page.get_by_role("button", name="Load template").click()
-    assert _wait(lambda: ui.session.editor.count > 0)
+    assert wait_until(lambda: ui.session.editor.count > 0)
     n = ui.session.editor.count
     page.get_by_text(f"{n} cells").first.wait_for(timeout=10_000)
     page.get_by_text("Recipe:").first.wait_for(timeout=30_000)
@@ -143,12 +122,12 @@ def test_assemble_streams_while_computing_then_shows_result(ui, page):
     page.get_by_role("tab", name="Assemble").click()
     page.get_by_role("button", name="Assemble").click()
     ap = ui.assembly_panel
-    assert _wait(lambda: ap.job_id is not None and ap.view is not None, 30)
+    assert wait_until(lambda: ap.job_id is not None and ap.view is not None, 30)
     job = ui.jobs.get(ap.job_id)
     page.evaluate("() => { window.__frames = 0; }")
     # while the run is computed: the progress bar shows and streamed poses are drawn
     page.locator(".mantine-Progress-root").first.wait_for(timeout=10_000)
-    computing = _wait(lambda: ap.frames_while_computing > 10 or job.state != "running", 120)
+    computing = wait_until(lambda: ap.frames_while_computing > 10 or job.state != "running", 120)
     drawn = page.evaluate("() => window.__frames")
     page.get_by_text("seeds filled;").first.wait_for(timeout=240_000)
     assert job.state == "done"
@@ -159,7 +138,7 @@ def test_assemble_streams_while_computing_then_shows_result(ui, page):
     assert f"{job.result['moves_total']} moves" in text
     assert ap.timeline.n == len(job.result["starts"])
     page.get_by_role("button", name="Close").click()
-    assert _wait(lambda: ap.view is None)
+    assert wait_until(lambda: ap.view is None)
 
 
 def test_world_option(ui, page):
@@ -168,14 +147,14 @@ def test_world_option(ui, page):
     page.get_by_role("tab", name="Assemble").click()
     page.get_by_role("combobox", name="World").click()
     page.get_by_role("option", name="mujoco").click()
-    assert _wait(lambda: ui.assembly_panel.world.value == "mujoco")
+    assert wait_until(lambda: ui.assembly_panel.world.value == "mujoco")
     if mujoco_world_available():
         assert page.get_by_text("not available in this build").count() == 0
     else:  # visible but refused, with a note saying why
         page.get_by_text("not available in this build").first.wait_for(timeout=10_000)
     page.get_by_role("combobox", name="World").click()
     page.get_by_role("option", name="lattice").click()
-    assert _wait(lambda: ui.assembly_panel.world.value == "lattice")
+    assert wait_until(lambda: ui.assembly_panel.world.value == "lattice")
 
 
 def test_current_design_as_gait_robot(ui, page, tmp_path, monkeypatch):
@@ -184,7 +163,7 @@ def test_current_design_as_gait_robot(ui, page, tmp_path, monkeypatch):
     page.get_by_role("tab", name="Gait").click()
     page.get_by_role("combobox", name="Robot").click()
     page.get_by_role("option", name="current design").click()
-    assert _wait(lambda: gp.robot.value == "current design")
+    assert wait_until(lambda: gp.robot.value == "current design")
     page.get_by_role("button", name="Start").click()  # the design is empty: refused in words
     page.get_by_text("cannot be a gait robot").first.wait_for(timeout=10_000)
     assert gp.job_id is None
@@ -194,15 +173,15 @@ def test_current_design_as_gait_robot(ui, page, tmp_path, monkeypatch):
     assert ui.session.worker.wait_idle(30) and ui.session.recipe_is_current()
     gp.particles.value, gp.iterations.value = 2, 1
     page.get_by_role("button", name="Start").click()
-    assert _wait(lambda: gp.job_id is not None, 10)
+    assert wait_until(lambda: gp.job_id is not None, 10)
     job = ui.jobs.wait(gp.job_id, 240)
     assert job.state == "done", job.error
     page.get_by_text("validated from 10 perturbed starts").first.wait_for(timeout=20_000)
     page.get_by_role("button", name="Play").click()
-    assert _wait(lambda: gp.view is not None and gp.frames is not None, 60)
+    assert wait_until(lambda: gp.view is not None and gp.frames is not None, 60)
     assert len(gp.frames.kinds) == 8  # the design's one metamodule: 2 modules, 8 parts
     page.get_by_role("button", name="Stop").click()
-    assert _wait(lambda: gp.view is None)  # the robot leaves the scene, the design shows again
+    assert wait_until(lambda: gp.view is None)  # the robot leaves the scene, the design shows again
     gp.robot.value = "PER"
 
 
