@@ -23,7 +23,7 @@ from planner.geometry.lattice import PITCH_M
 from studio.playback.player import Player, Tick
 from studio.playback.pose_stream import SampledFrames
 from studio.ui.metamodules import BodyView
-from studio.ui.room_geometry import top_view
+from studio.ui.room_geometry import floor_point, top_view
 from studio.ui.room_view import GatedScene
 
 GAITS = Path(__file__).resolve().parents[2] / "web_assets" / "gaits"
@@ -39,18 +39,6 @@ WALL_FLOOR = {
 """The demo floor: a 1.1 m wall 0.5 m in front of the start (+x), 3 m x 3 m of floor."""
 FPS = 25.0
 PATH_COLOUR = (230, 120, 20)
-
-
-def floor_point(origin: Any, direction: Any) -> tuple[float, float] | None:
-    """Where the ray meets the floor plane z = 0 (cells), None if it never does."""
-    o = np.asarray(origin, dtype=np.float64)
-    d = np.asarray(direction, dtype=np.float64)
-    if not (np.all(np.isfinite(o)) and np.all(np.isfinite(d))) or abs(d[2]) < 1e-12:
-        return None
-    s = -o[2] / d[2]
-    if s <= 0:
-        return None
-    return float(o[0] + s * d[0]), float(o[1] + s * d[1])
 
 
 class NavigatePanel:

@@ -16,9 +16,9 @@ TOP_MARGIN = 1.08
 """How much more than the floor the picture from above shows (the floor's edges in view)."""
 
 
-def floor_cell(origin: Sequence[float], direction: Sequence[float]) -> tuple[int, int] | None:
-    """The floor cell (i, j) where the ray ``origin`` + s ``direction`` (s > 0) meets the floor
-    plane z = 0; None when it never does (it points up or along the floor)."""
+def floor_point(origin: Sequence[float], direction: Sequence[float]) -> tuple[float, float] | None:
+    """Where the ray ``origin`` + s ``direction`` (s > 0) meets the floor plane z = 0, in the
+    ray's units; None when it never does (it points up or along the floor)."""
     o = np.asarray(origin, dtype=np.float64)
     d = np.asarray(direction, dtype=np.float64)
     if not (np.all(np.isfinite(o)) and np.all(np.isfinite(d))) or abs(d[2]) < 1e-12:
@@ -26,8 +26,13 @@ def floor_cell(origin: Sequence[float], direction: Sequence[float]) -> tuple[int
     s = -o[2] / d[2]
     if s <= 0:
         return None
-    p = o + s * d
-    return int(np.floor(p[0])), int(np.floor(p[1]))
+    return float(o[0] + s * d[0]), float(o[1] + s * d[1])
+
+
+def floor_cell(origin: Sequence[float], direction: Sequence[float]) -> tuple[int, int] | None:
+    """The floor cell (i, j) the ray meets (rays in cells), None when it meets no floor."""
+    p = floor_point(origin, direction)
+    return None if p is None else (int(np.floor(p[0])), int(np.floor(p[1])))
 
 
 def ray_hits(
