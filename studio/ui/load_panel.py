@@ -213,9 +213,12 @@ class LoadPanel:
             self.gate.release()
 
     def on_design_change(self, scene: bool) -> None:
-        """A changed design loses the load view (the session redraws the seed colours)."""
+        """A changed design loses the load view and its verdict (the session redraws the seed
+        colours)."""
         if self._tested is not None and self._recipe() is not self._tested:
             self._tested = None
+            self.result = None
             self.legend.content = ""
+            self.message.content = ""
             self.strong_button.visible = False
             self.use_button.visible = False

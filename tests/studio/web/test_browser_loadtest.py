@@ -74,6 +74,8 @@ def test_load_test_colours_the_chair_and_the_strong_recipe_holds(ui, page):
     # the stool: the strong search finds a cover that holds; take it, test it again
     _design(ui, page, "stool")
     assert lp.legend.content == "" and "/design/deflected" not in ui.scene._nodes
+    assert wait_until(lambda: lp.message.content == "" and lp.result is None)  # no stale verdict
+    page.get_by_text("Overloaded").first.wait_for(state="hidden", timeout=10_000)
     page.get_by_role("button", name="Load test").click()
     page.get_by_text("Overloaded").first.wait_for(timeout=60_000)
     assert _red_rows(ui) >= 4

@@ -180,7 +180,7 @@ def test_current_design_as_gait_robot(ui, page, tmp_path, monkeypatch):
     page.get_by_role("button", name="Play").click()
     assert wait_until(lambda: gp.view is not None and gp.frames is not None, 60)
     assert len(gp.frames.kinds) == 8  # the design's one metamodule: 2 modules, 8 parts
-    page.get_by_role("button", name="Stop").click()
+    page.get_by_role("button", name="Stop", exact=True).click()
     assert wait_until(lambda: gp.view is None)  # the robot leaves the scene, the design shows again
     gp.robot.value = "PER"
 
