@@ -61,8 +61,10 @@ def test_a_mujoco_assembly_stops_within_a_second_of_its_cancel():
 
     if not mujoco_world_available():
         pytest.skip("no MuJoCo assembly world")
-    box = [(i, j, k) for i in range(4) for j in range(2) for k in range(2)]
-    recipe = recipe_to_json(solve_recipe(box, "SRZ", 10.0))
+    from studio.core import service
+
+    # the chair: about 9 s of job here (a 4-seed box is done in under 2 s, faster than a cancel)
+    recipe = recipe_to_json(solve_recipe(list(service.load_template("chair")[1]), "SRZ", 30.0))
     jobs = register_default_kinds(JobManager(max_running=1))
     try:
         params = {"recipe": recipe, "world": "mujoco", "strategy": "reserve", "seed": 0}
@@ -72,7 +74,7 @@ def test_a_mujoco_assembly_stops_within_a_second_of_its_cancel():
             assert time.monotonic() < deadline, job.state
             time.sleep(0.05)
         children = _children()
-        time.sleep(1.0)  # finding its build order, or building: no report comes in between
+        time.sleep(0.5)  # finding its build order, or building: no report comes in between
         t0 = time.monotonic()
         jobs.cancel(job.id)
         jobs.wait(job.id, 10)
