@@ -398,3 +398,41 @@ def test_the_files_tab_downloads_the_mesh_and_the_build_plan(ui, page):
     jsonschema.validate(plan, json.loads((schema / "plan.schema.json").read_text()))
     assert replay_plan(plan) == sorted(c for s in recipe["seeds"] for c in s["cells"])
     _shot(page, "files-export")
+
+
+SEEN_TEXT = """
+window.__seen = [];
+new MutationObserver(() => {
+  const t = document.body.innerText;
+  for (const line of t.split("\\n")) {
+    if (line.includes("approach maps searched") && !window.__seen.includes(line)) {
+      window.__seen.push(line);
+    }
+  }
+}).observe(document.body, { childList: true, subtree: true, characterData: true });
+"""
+
+
+def test_a_cold_first_assembly_shows_its_progress_and_the_time_left(
+    ui, page, tmp_path, monkeypatch
+):
+    """With no approach map on disk the build order's search is most of the wait: the page says
+    how many maps are searched and about how long is left while it runs, and the result counts
+    the seconds from Assemble, the search included."""
+    monkeypatch.setenv("ROOMBOTS_CACHE", str(tmp_path / "cold-cache"))  # the job's child reads it
+    # cells no other test assembles, so no map of them is in this process's memory either
+    cells = [(i, 3, 0) for i in range(3, 11)] + [(3, 3, 1), (3, 3, 2), (3, 3, 3), (3, 3, 4)]
+    _load(ui, page, "cold", cells)
+    page.get_by_text("Recipe: 3").first.wait_for(timeout=30_000)
+    page.evaluate(SEEN_TEXT)
+    page.get_by_role("tab", name="Assemble").click()
+    pressed = time.monotonic()
+    _assemble_button(page).click()
+    page.get_by_text("filled;").first.wait_for(timeout=300_000)
+    waited = time.monotonic() - pressed
+    seen = page.evaluate("() => window.__seen")
+    assert any(re.search(r"approach maps searched in \d+ s, about \d+ s left", s) for s in seen)
+    text = page.get_by_text("filled;").first.inner_text()
+    shown = float(re.search(r"; ([\d.]+) s from Assemble to this result", text).group(1))
+    assert 0.5 * waited <= shown <= waited + 1.0, (shown, waited)
+    _shot(page, "cold-assembly-result")
