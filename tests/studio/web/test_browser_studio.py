@@ -177,6 +177,13 @@ def test_current_design_as_gait_robot(ui, page, tmp_path, monkeypatch):
     job = ui.jobs.wait(gp.job_id, 240)
     assert job.state == "done", job.error
     page.get_by_text("validated from 10 perturbed starts").first.wait_for(timeout=20_000)
+    # the fitness plot is drawn at its panel's width the first time, not squeezed
+    page.locator(".uplot").first.wait_for(timeout=10_000)
+    widths = page.evaluate(
+        "() => [...document.querySelectorAll('.uplot')].filter(u => u.offsetParent)"
+        ".map(u => [u.getBoundingClientRect().width, u.parentElement.getBoundingClientRect().width])"
+    )
+    assert widths and all(w >= 0.9 * pw and w > 200 for w, pw in widths), widths
     page.get_by_role("button", name="Play").click()
     assert wait_until(lambda: gp.view is not None and gp.frames is not None, 60)
     assert len(gp.frames.kinds) == 8  # the design's one metamodule: 2 modules, 8 parts
