@@ -48,11 +48,11 @@ def _write(name: str, arrays: dict[str, np.ndarray]) -> str:
     np.savez(buf, **{k: arrays[k] for k in sorted(arrays)})  # type: ignore[arg-type]
     path = SHIPPED_DIR / f"{name}.npz.gz"
     with open(path, "wb") as raw, gzip.GzipFile(fileobj=raw, mode="wb", mtime=0) as f:
-        f.write(_stable_zip(buf.getvalue()))
+        f.write(stable_zip(buf.getvalue()))
     return arrays_hash(arrays)
 
 
-def _stable_zip(blob: bytes) -> bytes:
+def stable_zip(blob: bytes) -> bytes:
     """The .npz zip with every member's timestamp set to 1980-01-01 (numpy writes the time)."""
     import zipfile
 

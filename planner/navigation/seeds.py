@@ -214,6 +214,13 @@ def map_surroundings(cells: tuple, earlier: tuple) -> tuple[tuple, int]:
     return tuple(c for c, k in zip(earlier, near.tolist(), strict=True) if k), z_top
 
 
+def forget_maps() -> None:
+    """Drop the approach maps this process holds in memory (the disk cache keeps its own): the
+    next look-up reads the disk cache, or the shipped maps, or searches, as a fresh process."""
+    approach_states.cache_clear()
+    _stored_states.cache_clear()
+
+
 @functools.cache
 def approach_states(
     type_name: str, cells: tuple, foot_face: tuple, earlier: tuple, blocked: tuple = ()
@@ -270,10 +277,15 @@ def _stored_states(
         key += (("z_top", z_top),)
     blob = repr(key)
     path = cache_dir() / "approach" / (hashlib.sha256(blob.encode()).hexdigest()[:24] + ".pkl")
+
     # the disk cache holds plain tuples
-    steps, configs = cached_pickle(
-        path, lambda: _searched(type_name, cells, foot_face, earlier, z_top=z_top)
-    )
+    def found() -> tuple:
+        from planner.navigation.shipped_maps import shipped_map
+
+        shipped = shipped_map(type_name, path.stem)
+        return shipped or _searched(type_name, cells, foot_face, earlier, z_top=z_top)
+
+    steps, configs = cached_pickle(path, found)
     return ApproachStates(steps=steps, configs=configs)
 
 
