@@ -25,9 +25,8 @@ from planner.adaptive.room import (
     place_recipe,
 )
 from planner.geometry.metamodule import TYPE_NAMES
-from planner.io.fields import MAX_NAME, VERSION, FormatError
+from planner.io.fields import MAX_NAME, VERSION, FormatError, read_header
 from planner.io.fields import is_int as _is_int
-from planner.io.fields import kind_of as _kind
 from planner.io.fields import read_int as _int
 from planner.io.fields import read_list as _list
 from planner.io.fields import read_object as _obj
@@ -80,20 +79,6 @@ LookupError, when there is none)."""
 def _room_error(exc: FormatError, prefix: str = "", piece: str | None = None) -> RoomError:
     field = f"{prefix}.{exc.field}" if prefix and exc.field else prefix or exc.field
     return RoomError(field, exc.message, piece)
-
-
-def _header(obj) -> dict[str, Any]:
-    if not isinstance(obj, dict):
-        raise RoomError("", f"a {ROOM_FORMAT} file is a JSON object, got {_kind(obj)}")
-    if obj.get("format") != ROOM_FORMAT:
-        raise RoomError("format", f"must be {ROOM_FORMAT!r}, got {_short(obj.get('format'))}")
-    if not _is_int(obj.get("version")) or obj["version"] != VERSION:
-        raise RoomError(
-            "version",
-            f"version {_short(obj.get('version'))} is not supported "
-            f"(this program reads version {VERSION})",
-        )
-    return _obj(obj, "", ROOM_KEYS, ROOM_REQUIRED)
 
 
 def _pair(v, field: str) -> tuple[int, int]:
@@ -229,7 +214,7 @@ def room_from_json(obj, resolve: Resolve | None = None) -> Room:
     ``resolve(name)`` gives the shape or recipe file object of a library design (the studio
     library); without it, pieces with ``{"library": name}`` designs are refused."""
     try:
-        obj = _header(obj)
+        obj = read_header(obj, ROOM_FORMAT, ROOM_KEYS, ROOM_REQUIRED)
         name = _str(obj["name"], "name")
         type_name = obj["type"]
         if type_name not in TYPE_NAMES:
