@@ -48,10 +48,14 @@ def case_recipe(n: int) -> tuple[str, Recipe]:
     """The recipe of the case with ``n`` metamodules (4, 16 or 64) and its label."""
     from planner.adaptive.pieces import joined, translated
     from planner.io.templates import load_template
+    from planner.recipes.for_assembly import buildable_recipe
     from planner.recipes.solver import solve_recipe
 
     def solved(name: str) -> Recipe:
-        return solve_recipe(load_template(name).cells, "SRZ", time_limit_s=30.0)
+        # in the order the studio's assembly job builds it (every seed reachable in its turn)
+        return buildable_recipe(solve_recipe(load_template(name).cells, "SRZ", time_limit_s=30.0))[
+            0
+        ]
 
     if n == 4:
         return "cube16", solved("cube16")
