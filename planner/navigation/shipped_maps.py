@@ -104,13 +104,18 @@ def _arrays(maps: dict[str, tuple[dict, dict]]) -> dict[str, np.ndarray]:
     steps, configs = [], []
     for n in names:
         s, c = maps[n]
-        steps.append(np.array(sorted([e, r, *p, d] for (e, r, p), d in s.items()), np.int16))
+        steps.append(np.array(sorted([e, r, *p, d] for (e, r, p), d in s.items()), np.int64))
         rows = sorted([e, r, *p, *v] for (e, r, p), v in c.items())
-        configs.append(np.array([row + [-1] * (WIDTH - len(row)) for row in rows], np.int16))
+        configs.append(np.array([row + [-1] * (WIDTH - len(row)) for row in rows], np.int64))
+    for rows in (steps, configs):
+        if any(
+            len(a) and (np.abs(a.astype(np.int64)).max() > np.iinfo(np.int16).max) for a in rows
+        ):
+            raise ValueError("a map value does not fit the shipped file's int16 rows")
     return {
         "names": np.array(names),
-        "steps": np.concatenate([a.reshape(-1, 6) for a in steps]),
-        "configs": np.concatenate([a.reshape(-1, WIDTH) for a in configs]),
+        "steps": np.concatenate([a.reshape(-1, 6) for a in steps]).astype(np.int16),
+        "configs": np.concatenate([a.reshape(-1, WIDTH) for a in configs]).astype(np.int16),
         "steps_at": np.cumsum([0] + [len(a) for a in steps]),
         "configs_at": np.cumsum([0] + [len(a) for a in configs]),
     }
