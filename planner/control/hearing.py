@@ -63,6 +63,13 @@ class Hearing:
         self._seeds = recipe.seeds
         self._orders = sorted(s.order for s in recipe.seeds)
         self._groups = recipe.groups
+        pieces: dict[int, list[int]] = {}
+        for seed in recipe.seeds:  # in the recipe's order, per piece
+            pieces.setdefault(self._groups[seed.order] if self._groups else 0, []).append(
+                seed.order
+            )
+        self._by_piece = list(pieces.values())
+        self._unfilled_from = [0] * len(self._by_piece)
         self.role = Role() if plan is None else plan.roles[mm_id]
         self.claims: dict[int, int] = {} if plan is None else plan.claims
         """Seed order -> the metamodule the plan gives it to (dropped when that one is dead)."""
@@ -261,14 +268,22 @@ class Hearing:
         return sum(1 for o in set(self.taken) | self.filled if groups and groups[o] == group)
 
     def heads(self) -> list[int]:
-        """Each piece's lowest-order seed that nobody has taken nor is given to another."""
-        out: dict[int, int] = {}
-        for s in self._seeds:
-            g = self._groups[s.order] if self._groups else 0
-            free = s.order not in self.taken and s.order not in self.filled
-            if g not in out and free and not self._claimed(s.order):
-                out[g] = s.order
-        return sorted(out.values())
+        """Each piece's lowest-order seed that nobody has taken nor is given to another.
+
+        Asked at every status of a room (O(pieces) here, not O(seeds): a room of 1,024 seeds
+        spent most of its time in a scan of every seed). ``filled`` only grows, so each piece
+        keeps where its first unfilled seed is, and the walk starts there."""
+        out = []
+        for g, orders in enumerate(self._by_piece):
+            k = self._unfilled_from[g]
+            while k < len(orders) and orders[k] in self.filled:
+                k += 1
+            self._unfilled_from[g] = k
+            for o in orders[k:]:
+                if o not in self.taken and o not in self.filled and not self._claimed(o):
+                    out.append(o)
+                    break
+        return sorted(out)
 
     def _choose(self) -> int | None:
         """Its own claim; else its home piece's next seed; else the nearest next seed of a
