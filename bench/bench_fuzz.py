@@ -135,19 +135,28 @@ def _cross_site(client, openapi: dict, seed: int) -> dict[int, int]:
 
 def _slow_heads(port: int, n: int) -> list[float]:
     """Seconds each of ``n`` concurrent slow-header connections was held open by the server."""
+    import select
     import socket
     import threading
 
     held: list[float] = []
 
     def one() -> None:
+        # a header line every 0.5 s; the close is seen when the socket reads end of file
+        # (polled every 0.05 s: a send after the close still succeeds once, so waiting for a
+        # send to fail would count up to a second too much)
         with socket.create_connection(("127.0.0.1", port), timeout=30) as s:
             t0 = time.monotonic()
             s.sendall(b"GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\n")
+            next_line = t0 + 0.5
             try:
-                for _ in range(120):
-                    time.sleep(0.5)
-                    s.sendall(b"X-Slow: 1\r\n")
+                while time.monotonic() - t0 < 60.0:
+                    readable, _, _ = select.select([s], [], [], 0.05)
+                    if readable and s.recv(4096) == b"":
+                        break
+                    if time.monotonic() >= next_line:
+                        s.sendall(b"X-Slow: 1\r\n")
+                        next_line += 0.5
             except OSError:
                 pass
             held.append(time.monotonic() - t0)
