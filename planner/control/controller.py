@@ -14,7 +14,7 @@ strategies (planner/control/paper.py) and ours (planner/control/ours/) differ it
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -213,19 +213,30 @@ class Controller:
         neighbours = self.neighbours(now)
         self.last_decide = now
         out: list[Message] = [self.status(now), *(Freed(k.id, now, s) for s in freed)]
-        k.blocking = self._blocking(neighbours, now)
-        k.view.add(k.blocking, dockable=False)
+        decision = self._decided_around(
+            self._blocking(neighbours, now), lambda: self._decide(now, neighbours, out)
+        )
+        out.extend(self.strategy.announce(decision, now))
+        return Decided(decision, out)
+
+    def _decided_around(
+        self, blocking: np.ndarray, decide: Callable[[], Move | Wait]
+    ) -> Move | Wait:
+        """``decide()`` with the neighbours' ``blocking`` cells in view as obstacles for the
+        decision only, and ``last_reason`` set from what it decided."""
+        k = self.knowledge
+        k.blocking = blocking
+        k.view.add(blocking, dockable=False)
         try:
-            decision = self._decide(now, neighbours, out)
+            decision = decide()
         finally:
-            k.view.remove(k.blocking, dockable=False)
+            k.view.remove(blocking, dockable=False)
         if isinstance(decision, Wait):
             self.last_reason = decision.reason
         else:
             target = self.hearing.active_seed()
             self.last_reason = f"moving ({decision.kind}s) without reaching seed {target}"
-        out.extend(self.strategy.announce(decision, now))
-        return Decided(decision, out)
+        return decision
 
     def _blocking(self, neighbours: list[Status], now: float) -> np.ndarray:
         """Cells of the neighbours and of the reservations heard, its own aside, in view."""

@@ -64,17 +64,9 @@ class PaperController(Controller):
         feet = np.array(
             [n.foot for n in neighbours if not n.done and n.foot not in own], dtype=np.int64
         ).reshape(-1, 3)
-        k.blocking = feet[k.view.inside(feet)]
-        k.view.add(k.blocking, dockable=False)
-        try:
-            decision = self._paper_decide(neighbours, now, out)
-        finally:
-            k.view.remove(k.blocking, dockable=False)
-        if isinstance(decision, Wait):
-            self.last_reason = decision.reason
-        else:
-            target = self.hearing.active_seed()
-            self.last_reason = f"moving ({decision.kind}s) without reaching seed {target}"
+        decision = self._decided_around(
+            feet[k.view.inside(feet)], lambda: self._paper_decide(neighbours, now, out)
+        )
         return Decided(decision, out)
 
     def _paper_decide(
