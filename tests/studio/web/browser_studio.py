@@ -4,14 +4,28 @@ chromium page connected to it, and waiting on the studio's state."""
 from __future__ import annotations
 
 import random
+import shutil
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+import pytest
+
+from studio.web.browser_flags import CHROMIUM
+
 CANVAS = 'canvas[data-engine^="three.js"]'
 """viser's three.js canvas: on the page once the client has loaded."""
+
+
+def skip_without_chromium() -> None:
+    """Skip the calling test module (before its studio starts) when Debian's chromium is not
+    installed."""
+    if shutil.which(CHROMIUM) is None:
+        pytest.skip(
+            f"{CHROMIUM} is missing: run scripts/install-system-deps.sh", allow_module_level=True
+        )
 
 
 @contextmanager

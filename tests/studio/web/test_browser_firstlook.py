@@ -4,22 +4,17 @@ line saying what to click (issue 18, "First look"), in Debian's headless chromiu
 from __future__ import annotations
 
 import argparse
-import shutil
 
 import pytest
 
 from studio.commands import studio as studio_command
 from studio.core import service
-from studio.web.browser_flags import CHROMIUM
-from tests.studio.web.browser_studio import CANVAS, studio_ui
+from tests.studio.web.browser_studio import CANVAS, skip_without_chromium, studio_ui
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
 
-if shutil.which(CHROMIUM) is None:
-    pytest.skip(
-        f"{CHROMIUM} is missing: run scripts/install-system-deps.sh", allow_module_level=True
-    )
+skip_without_chromium()
 
 
 def _studio_args(*argv: str) -> argparse.Namespace:

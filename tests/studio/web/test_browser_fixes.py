@@ -5,15 +5,19 @@ In Debian's headless chromium."""
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from studio.core.palette import seed_colour
-from studio.web.browser_flags import CHROMIUM
-from tests.studio.web.browser_studio import CANVAS, open_page, studio_ui, wait_until
+from tests.studio.web.browser_studio import (
+    CANVAS,
+    open_page,
+    skip_without_chromium,
+    studio_ui,
+    wait_until,
+)
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
@@ -22,8 +26,7 @@ BAR5 = [(6 + i, 8, 0) for i in range(5)]
 """No type builds a bar of 5: one cell too many."""
 LINE = [(8, 8, 0), (9, 8, 0), (10, 8, 0), (11, 8, 0)]
 
-if shutil.which(CHROMIUM) is None:
-    pytest.skip(f"{CHROMIUM} is missing", allow_module_level=True)
+skip_without_chromium()
 
 
 def _shot(page, name: str) -> None:

@@ -4,7 +4,6 @@ Debian's headless chromium. Screenshots in /tmp/strength-shots."""
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -12,17 +11,13 @@ import pytest
 
 from studio.core import service
 from studio.core.load_view import OVER
-from studio.web.browser_flags import CHROMIUM
-from tests.studio.web.browser_studio import open_page, studio_ui, wait_until
+from tests.studio.web.browser_studio import open_page, skip_without_chromium, studio_ui, wait_until
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
 SHOTS = Path("/tmp/strength-shots")
 
-if shutil.which(CHROMIUM) is None:
-    pytest.skip(
-        f"{CHROMIUM} is missing: run scripts/install-system-deps.sh", allow_module_level=True
-    )
+skip_without_chromium()
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,6 @@ it, the robot's poses streamed while the physics runs, and Stop brings the desig
 from __future__ import annotations
 
 import math
-import shutil
 import time
 
 import pytest
@@ -14,18 +13,20 @@ from planner.geometry.lattice import PITCH_M
 from studio.ui.navigate_panel import GAITS, WALL_FLOOR
 from studio.ui.room_geometry import top_view
 from studio.ui.view_geometry import FOV_DEG
-from studio.web.browser_flags import CHROMIUM
-from tests.studio.web.browser_studio import CANVAS, open_page, studio_ui, wait_until
+from tests.studio.web.browser_studio import (
+    CANVAS,
+    open_page,
+    skip_without_chromium,
+    studio_ui,
+    wait_until,
+)
 
 pytestmark = [pytest.mark.browser]
 
 TARGET_M = (1.0, 0.1)
 """Behind the demo floor's wall (x 0.45..0.55 m, y -0.55..0.55 m)."""
 
-if shutil.which(CHROMIUM) is None:
-    pytest.skip(
-        f"{CHROMIUM} is missing: run scripts/install-system-deps.sh", allow_module_level=True
-    )
+skip_without_chromium()
 if not (GAITS / "PER.json").is_file():
     pytest.skip("web_assets/gaits/PER.json is not in this checkout", allow_module_level=True)
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
 import time
 from pathlib import Path
 
@@ -16,8 +15,7 @@ import pytest
 
 from studio.core import service
 from studio.core.library import Library
-from studio.web.browser_flags import CHROMIUM
-from tests.studio.web.browser_studio import open_page, studio_ui, wait_until
+from tests.studio.web.browser_studio import open_page, skip_without_chromium, studio_ui, wait_until
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
@@ -25,10 +23,7 @@ SHOTS = Path("/tmp/ux-shots")
 LINE = [(8, 8, 0), (9, 8, 0), (10, 8, 0), (11, 8, 0)]
 """One metamodule of any type: a quick recipe and a quick assembly."""
 
-if shutil.which(CHROMIUM) is None:
-    pytest.skip(
-        f"{CHROMIUM} is missing: run scripts/install-system-deps.sh", allow_module_level=True
-    )
+skip_without_chromium()
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,6 @@ run streamed and finished."""
 from __future__ import annotations
 
 import math
-import shutil
 import time
 
 import pytest
@@ -14,8 +13,13 @@ from studio.core import service
 from studio.core.rooms import RoomStore
 from studio.ui.room_geometry import top_view
 from studio.ui.view_geometry import FOV_DEG
-from studio.web.browser_flags import CHROMIUM
-from tests.studio.web.browser_studio import CANVAS, open_page, studio_ui, wait_until
+from tests.studio.web.browser_studio import (
+    CANVAS,
+    open_page,
+    skip_without_chromium,
+    studio_ui,
+    wait_until,
+)
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
@@ -34,10 +38,7 @@ FLOOR = (0, 0, 16, 18)
 PLACES = [(2, 12), (9, 12)]
 """Where the test clicks (floor cells): two cube stools, 3 free cells apart."""
 
-if shutil.which(CHROMIUM) is None:
-    pytest.skip(
-        f"{CHROMIUM} is missing: run scripts/install-system-deps.sh", allow_module_level=True
-    )
+skip_without_chromium()
 
 
 @pytest.fixture(scope="module")

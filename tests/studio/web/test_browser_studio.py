@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import io
 import os
-import shutil
 import time
 from pathlib import Path
 
@@ -12,8 +11,13 @@ import numpy as np
 import pytest
 
 from studio.core import service
-from studio.web.browser_flags import CHROMIUM
-from tests.studio.web.browser_studio import CANVAS, open_page, studio_ui, wait_until
+from tests.studio.web.browser_studio import (
+    CANVAS,
+    open_page,
+    skip_without_chromium,
+    studio_ui,
+    wait_until,
+)
 
 pytestmark = [pytest.mark.browser, pytest.mark.usefixtures("cloud_tables")]
 
@@ -32,10 +36,7 @@ for (const name of ["drawElements", "drawArrays", "drawElementsInstanced", "draw
 """
 DOCS = Path(__file__).resolve().parents[3] / "docs"
 
-if shutil.which(CHROMIUM) is None:  # `make test` installs it (scripts/install-system-deps.sh)
-    pytest.skip(
-        f"{CHROMIUM} is missing: run scripts/install-system-deps.sh", allow_module_level=True
-    )
+skip_without_chromium()
 
 
 @pytest.fixture(scope="module")
