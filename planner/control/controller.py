@@ -150,7 +150,7 @@ class Controller:
         last = self.hearing.take_in(msg, now)
         if isinstance(msg, Freed) and msg.seed == self.seed and not self.done:
             # presumed dead but folding into it: say so again, the seed is not free
-            self.hearing.taken[msg.seed] = self.id
+            self.hearing.take(msg.seed, self.id)
             return [SeedTaken(self.id, now, msg.seed, self.fold_clear)]
         if last is not None and self.strategy.greets(now - last) and not self.done:
             return [self.status(now)]
@@ -324,7 +324,7 @@ class Controller:
         assert order is not None
         k.dead.add((order, *pose_config(k.state)))
         self.seed, self.fold_clear = None, frozenset()
-        self.hearing.taken.pop(order, None)
+        self.hearing.untake(order)
         out.append(Freed(k.id, now, order))
         return Wait(self.params.retry_s, f"fold into seed {order} blocked for good: freed it")
 
@@ -377,7 +377,7 @@ class Controller:
             return None
         if self.hearing.seed_ready(target) and target == self.hearing.active_seed():
             self.seed = target
-            self.hearing.taken[target] = k.id
+            self.hearing.take(target, k.id)
             self.fold_clear = frozenset(self.folding.fold_cells(target))
             out.append(SeedTaken(k.id, now, target, self.fold_clear))
             return self.folding.fold(target, self.strategy.confirms)
@@ -483,7 +483,7 @@ class Controller:
         if move.fold and self.seed is not None:
             self.done = True
             out.append(SeedFilled(k.id, now, self.seed, cell_tuples(k.state.cells())))
-            self.hearing.filled.add(self.seed)
+            self.hearing.fill(self.seed)
         out.extend(self.strategy.moved(move, now))
         out.append(self.status(now))
         return out

@@ -54,14 +54,14 @@ class Hearing:
         self.reserved: dict[int, Reserve] = {}
         """Ours: the last reservation of each sender not yet released."""
         self.taken: dict[int, int] = {}
-        """Seed order -> the metamodule folding into it."""
+        """Seed order -> the metamodule folding into it (changed through take and untake)."""
         self.filled: set[int] = set()
+        """The seeds heard filled (grown through fill)."""
         self.clear: dict[int, set[Cell]] = {}
         """Cells seed takers asked to be kept free for their fold, by seed."""
         self.make_way: dict[int, MakeWay] = {}
         """Ours: the last MakeWay heard from each sender."""
         self._seeds = recipe.seeds
-        self._orders = sorted(s.order for s in recipe.seeds)
         self._groups = recipe.groups
         pieces: dict[int, list[int]] = {}
         for seed in recipe.seeds:  # in the recipe's order, per piece
@@ -70,6 +70,16 @@ class Hearing:
             )
         self._by_piece = list(pieces.values())
         self._unfilled_from = [0] * len(self._by_piece)
+        self._piece_of = {o: g for g, orders in enumerate(self._by_piece) for o in orders}
+        self._ascending = [sorted(orders) for orders in self._by_piece]
+        self._ready_below = [0] * len(self._by_piece)
+        """Per piece: how many of its seeds, lowest orders first, are filled (seed_ready)."""
+        self._head: list[int | None] = [None] * len(self._by_piece)
+        self._stale = set(range(len(self._by_piece)))
+        """Pieces whose head must be found again: one of their seeds was taken, freed or
+        filled since (``heads`` is asked at every status; the news that changes it is rare)."""
+        self._heads: list[int] = []
+        self._claims_seen = -1
         self.role = Role() if plan is None else plan.roles[mm_id]
         self.claims: dict[int, int] = {} if plan is None else plan.claims
         """Seed order -> the metamodule the plan gives it to (dropped when that one is dead)."""
@@ -100,8 +110,8 @@ class Hearing:
         if plan is not None:
             self._prebuilt = set(plan.built)
             for order, who in plan.built.items():
-                self.taken[order] = who
-                self.filled.add(order)
+                self.take(order, who)
+                self.fill(order)
                 view.add(np.array(recipe.seeds[order].cells), dockable=True)
             for role in plan.roles:
                 if role.leave:  # part of the structure until it starts to leave
@@ -119,7 +129,7 @@ class Hearing:
                 self.last_heard[msg.sender] = (now, msg)
                 return -np.inf if known is None else known[0]
         elif isinstance(msg, SeedTaken):
-            self.taken[msg.seed] = msg.sender
+            self.take(msg.seed, msg.sender)
             self.taken_at[msg.seed] = now
             self.clear[msg.seed] = set(msg.clear)
         elif isinstance(msg, SeedFilled):
@@ -127,7 +137,7 @@ class Hearing:
             self.clear.pop(msg.seed, None)
             self.taken_at.pop(msg.seed, None)
             if msg.seed not in self.filled:
-                self.filled.add(msg.seed)
+                self.fill(msg.seed)
                 self.view.add(np.array(msg.cells), dockable=True)
             self.heard.pop(msg.sender, None)
         elif isinstance(msg, Reserve):
@@ -224,8 +234,23 @@ class Hearing:
                 return sender
         return None
 
-    def _free(self, order: int) -> None:
+    def take(self, order: int, who: int) -> None:
+        """Seed ``order`` is taken by ``who`` (the only way ``taken`` gains a seed)."""
+        self.taken[order] = who
+        self._stale.add(self._piece_of[order])
+
+    def untake(self, order: int) -> None:
+        """Seed ``order`` is no longer taken (the only way ``taken`` loses a seed)."""
         self.taken.pop(order, None)
+        self._stale.add(self._piece_of[order])
+
+    def fill(self, order: int) -> None:
+        """Seed ``order`` is filled (the only way ``filled`` grows)."""
+        self.filled.add(order)
+        self._stale.add(self._piece_of[order])
+
+    def _free(self, order: int) -> None:
+        self.untake(order)
         self.taken_at.pop(order, None)
         self.clear.pop(order, None)
         self.claims.pop(order, None)
@@ -270,20 +295,31 @@ class Hearing:
     def heads(self) -> list[int]:
         """Each piece's lowest-order seed that nobody has taken nor is given to another.
 
-        Asked at every status of a room (O(pieces) here, not O(seeds): a room of 1,024 seeds
-        spent most of its time in a scan of every seed). ``filled`` only grows, so each piece
-        keeps where its first unfilled seed is, and the walk starts there."""
-        out = []
-        for g, orders in enumerate(self._by_piece):
-            k = self._unfilled_from[g]
-            while k < len(orders) and orders[k] in self.filled:
-                k += 1
-            self._unfilled_from[g] = k
-            for o in orders[k:]:
-                if o not in self.taken and o not in self.filled and not self._claimed(o):
-                    out.append(o)
-                    break
-        return sorted(out)
+        Asked at every status of a room, so kept per piece and found again only for a piece
+        whose seeds' news changed (``take``, ``untake``, ``fill``) or, for every piece, when
+        the plan's claims changed (they only shrink: a claim of a dead one is dropped, by
+        whichever metamodule finds it). ``filled`` only grows, so each piece keeps where its
+        first unfilled seed is, and the walk starts there."""
+        if len(self.claims) != self._claims_seen:
+            self._claims_seen = len(self.claims)
+            self._stale.update(range(len(self._by_piece)))
+        if self._stale:
+            for g in self._stale:
+                self._head[g] = self._piece_head(g)
+            self._stale.clear()
+            self._heads = sorted(h for h in self._head if h is not None)
+        return list(self._heads)
+
+    def _piece_head(self, g: int) -> int | None:
+        orders = self._by_piece[g]
+        k = self._unfilled_from[g]
+        while k < len(orders) and orders[k] in self.filled:
+            k += 1
+        self._unfilled_from[g] = k
+        for o in orders[k:]:
+            if o not in self.taken and o not in self.filled and not self._claimed(o):
+                return o
+        return None
 
     def _choose(self) -> int | None:
         """Its own claim; else its home piece's next seed; else the nearest next seed of a
@@ -310,10 +346,10 @@ class Hearing:
         piece, in a room); after a reshape's leavers have all left."""
         if self.gate and len(self.left) < self.gate and order not in self._prebuilt:
             return False
-        group = self._groups[order] if self._groups else None
-        for o in self._orders:
-            if o >= order:
-                return True
-            if o not in self.filled and (group is None or self._groups[o] == group):
-                return False
-        return True
+        g = self._piece_of[order]
+        ascending = self._ascending[g]
+        k = self._ready_below[g]
+        while k < len(ascending) and ascending[k] in self.filled:
+            k += 1
+        self._ready_below[g] = k
+        return k == len(ascending) or ascending[k] >= order

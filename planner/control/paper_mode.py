@@ -83,7 +83,7 @@ class PaperController(Controller):
         here = seed is not None and tuple(k.state.cell) == tuple(seed.foot)
         if here and target is not None and self._can_fold(k.state, poses):
             self.seed = target
-            self.hearing.taken[target] = k.id
+            self.hearing.take(target, k.id)
             out.append(SeedTaken(k.id, now, target))
             return self.folding.fold(target, False)
         paused = self.strategy.pause(neighbours)

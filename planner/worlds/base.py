@@ -119,6 +119,7 @@ class EventWorld(ABC, Generic[Timing]):
         self.collisions = 0
         self.collision_log: list[dict] = []
         self.moves = [0] * len(starts)
+        self._feet_now: np.ndarray | None = None
         self.trace: list[TransitionRecord] = []
         self.on_transition: Callable[[TransitionRecord], None] | None = None
         """Called with each TransitionRecord as soon as it is known (for streaming)."""
@@ -226,8 +227,12 @@ class EventWorld(ABC, Generic[Timing]):
             raise ValueError(f"{type(self).__name__} cannot handle a {ev.kind!r} event")
 
     def _feet(self) -> np.ndarray:
-        """(N, 3) fixed-end cells of every metamodule, as they stand now."""
-        return np.array([c.state.cell for c in self.ctl], dtype=np.int64)
+        """(N, 3) fixed-end cells of every metamodule, as they stand now: built once, then
+        kept by ``_moved`` (a metamodule's state changes only when a move of it ends), since
+        every broadcast asks for it."""
+        if self._feet_now is None:
+            self._feet_now = np.array([c.state.cell for c in self.ctl], dtype=np.int64)
+        return self._feet_now
 
     def _broadcast(self, sender: int, msgs: list[Message]) -> None:
         """Each message reaches the others within its reach after the latency."""
@@ -313,6 +318,8 @@ class EventWorld(ABC, Generic[Timing]):
         Returns what the controller broadcasts."""
         c = self.ctl[i]
         msgs = c.moved(move, self.now)
+        if self._feet_now is not None:
+            self._feet_now[i] = c.state.cell
         self.moves[i] += 1
         if move.fold:
             assert c.seed is not None  # a metamodule folds into the seed it has taken

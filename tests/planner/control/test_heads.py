@@ -1,5 +1,6 @@
-"""Hearing.heads, which keeps where each piece's first unfilled seed is, against the obvious
-scan of every seed (its former code), over random histories of a room's seed news."""
+"""Hearing.heads and Hearing.seed_ready, which keep each piece's head and where its first
+unfilled seed is, against the obvious scans of every seed (their former code), over random
+histories of a room's seed news."""
 
 from __future__ import annotations
 
@@ -33,6 +34,16 @@ def _scan(h: Hearing, recipe) -> list[int]:
     return sorted(out.values())
 
 
+def _ready_scan(h: Hearing, recipe, order: int) -> bool:
+    group = recipe.groups[order]
+    for o in sorted(s.order for s in recipe.seeds):
+        if o >= order:
+            return True
+        if o not in h.filled and recipe.groups[o] == group:
+            return False
+    return True
+
+
 EVENTS = st.lists(
     st.tuples(st.sampled_from(["take", "fill", "free", "claim", "unclaim"]), st.integers(0, 40)),
     max_size=60,
@@ -47,14 +58,15 @@ def test_heads_equals_the_scan_of_every_seed(room, events):
     for kind, k in events:
         order = k % n
         if kind == "take":
-            h.taken[order] = 1 + k % 3
+            h.take(order, 1 + k % 3)
         elif kind == "fill":
-            h.taken[order] = 1
-            h.filled.add(order)
+            h.take(order, 1)
+            h.fill(order)
         elif kind == "free" and order not in h.filled:
-            h.taken.pop(order, None)
+            h.untake(order)
         elif kind == "claim":
             h.claims[order] = k % 3
         elif kind == "unclaim":
             h.claims.pop(order, None)
         assert h.heads() == _scan(h, room)
+        assert [h.seed_ready(o) for o in range(n)] == [_ready_scan(h, room, o) for o in range(n)]
