@@ -3,13 +3,23 @@ at once from storage (planner.adaptive.run_room), wall time with preparation (re
 maps, from an empty ROOMBOTS_CACHE unless `--warm`), CPU time per simulated second and its growth
 exponent in N; each size also as a ``FIG`` line for bench/run_all.py's summary.
 
-A room holds pieces of templates (table, chair, stool, cube16 in turn) in rows, MIN_GAP + 2
-cells apart, in front of a storage area with a slot for every metamodule. Rooms of up to 16
-pieces are written as roombots-room files (`--out`, default /tmp/roombots-scale) and read back
-through planner.io.room_format; a bigger room (1,024 metamodules take more pieces than the format's
-16) is built the same way in memory.
+A room holds pieces of templates (table, chair, stool, cube16 in turn), MIN_GAP + 2 cells
+apart, and a storage area with a slot for every metamodule, laid out one of two ways:
+
+- ``strip`` (the default): a storage strip along the room's length with a row of pieces on
+  each side of it. The room grows in length with N, so the walk from a slot to its piece and
+  the crowd on the way stay as they are: a home's rooms each have their furniture near where
+  the modules are kept.
+- ``grid``: the pieces in a square grid behind a storage block in front of it. The walk and
+  the queue out of storage grow with the square root of N (the farthest pieces of the 1,024
+  room lie some 180 cells from the back of the storage).
+
+Rooms of up to 16 pieces on a floor the format allows are written as roombots-room files
+(`--out`, default /tmp/roombots-scale) and read back through planner.io.room_format; a bigger
+room (1,024 metamodules take more pieces than the format's 16) is built the same way in memory.
 
     .venv/bin/python bench/bench_scale.py [--sizes 64,256,1024] [--seeds 0,1,2,3,4] [--warm]
+        [--layout strip|grid]
 """
 
 from __future__ import annotations
@@ -44,9 +54,9 @@ def _footprint(name: str) -> tuple[int, int, int]:
     return int(np.ptp(c[:, 0])) + 1, int(np.ptp(c[:, 1])) + 1, len(c) // 4
 
 
-def room_json(n: int, type_name: str = "SRZ") -> dict:
-    """A roombots-room object whose pieces take exactly ``n`` metamodules (a multiple of 4:
-    CYCLE in turn, then tables and cube16 stools) and whose storage has a slot for each."""
+def _piece_names(n: int) -> list[str]:
+    """Pieces that take exactly ``n`` metamodules (a multiple of 4): CYCLE in turn, then
+    tables and cube16 stools."""
     if n <= 0 or n % 4:
         raise ValueError(f"--sizes: {n} is not a positive multiple of 4")
     names: list[str] = []
@@ -54,8 +64,53 @@ def room_json(n: int, type_name: str = "SRZ") -> dict:
     while left >= 48:
         names += CYCLE
         left -= 48
-    names += ["table"] * (left // 16) + ["cube16"] * (left % 16 // 4)
-    pieces = [(name, *_footprint(name)[:2]) for name in names]
+    return names + ["table"] * (left // 16) + ["cube16"] * (left % 16 // 4)
+
+
+def _room(n: int, type_name: str, floor, storage, placed) -> dict:
+    return {
+        "format": "roombots-room",
+        "version": 1,
+        "name": f"scale {n}",
+        "type": type_name,
+        "floor": {"min": [0, 0], "max": list(floor)},
+        "walls": [],
+        "obstacles": [],
+        "storage": {"min": list(storage[:2]), "max": list(storage[2:])},
+        "pieces": [
+            {"name": f"{name}{q}", "design": {"template": name}, "at": [i, j], "yaw": 0}
+            for q, (name, i, j) in enumerate(placed)
+        ],
+    }
+
+
+def strip_room_json(n: int, type_name: str = "SRZ") -> dict:
+    """The ``strip`` layout: a storage strip with a slot for each of ``n`` metamodules along the
+    room, half the pieces in a row on one side of it, half on the other."""
+    pieces = [(name, *_footprint(name)[:2]) for name in _piece_names(n)]
+    rows = [pieces[0::2], pieces[1::2]]
+    width = max(24, max(sum(w + GAP for _, w, _ in row) + 1 for row in rows))
+    slots_per_row = width // 3
+    storage_depth = -(-n // slots_per_row) * 3
+    near_depth = max((d for _, _, d in rows[1]), default=0)
+    far_depth = max(d for _, _, d in rows[0])
+    storage_j = GAP + near_depth + GAP  # a lane behind each row as in front of it
+    pieces_j = storage_j + storage_depth + GAP
+    placed = []
+    for row, j_of in ((rows[1], lambda d: storage_j - GAP - d), (rows[0], lambda d: pieces_j)):
+        i = 1
+        for name, w, d in row:
+            placed.append((name, i, j_of(d)))
+            i += w + GAP
+    floor = (width, pieces_j + far_depth + GAP)
+    storage = (0, storage_j, slots_per_row * 3, storage_j + storage_depth)
+    return _room(n, type_name, floor, storage, placed)
+
+
+def room_json(n: int, type_name: str = "SRZ") -> dict:
+    """The ``grid`` layout: a roombots-room object whose pieces take exactly ``n`` metamodules
+    in a square grid of rows behind a storage block with a slot for each."""
+    pieces = [(name, *_footprint(name)[:2]) for name in _piece_names(n)]
     row = max(8, int(np.ceil(np.sqrt(len(pieces)))))
     width = 0
     placed = []
@@ -72,71 +127,56 @@ def room_json(n: int, type_name: str = "SRZ") -> dict:
     storage_rows = -(-n // slots_per_row)
     storage_j = storage_rows * 3
     pieces_j0 = storage_j + GAP
-    floor_j = pieces_j0 + j
-    out = {
-        "format": "roombots-room",
-        "version": 1,
-        "name": f"scale {n}",
-        "type": type_name,
-        "floor": {"min": [0, 0], "max": [max(width, 24), floor_j]},
-        "walls": [],
-        "obstacles": [],
-        "storage": {"min": [0, 0], "max": [slots_per_row * 3, storage_j]},
-        "pieces": [
-            {
-                "name": f"{name}{q}",
-                "design": {"template": name},
-                "at": [i, pieces_j0 + jj],
-                "yaw": 0,
-            }
-            for q, (name, i, jj, _) in enumerate(placed)
-        ],
-    }
-    return out
+    floor = (max(width, 24), pieces_j0 + j)
+    storage = (0, 0, slots_per_row * 3, storage_j)
+    return _room(n, type_name, floor, storage, [(m, i, pieces_j0 + jj) for m, i, jj, _ in placed])
 
 
-def load_scale_room(n: int, out: pathlib.Path):
+LAYOUTS = {"strip": strip_room_json, "grid": room_json}
+
+
+def load_scale_room(n: int, out: pathlib.Path, layout: str = "strip"):
     """The room of ``n`` metamodules, through a room file where the format allows."""
-    from planner.io.room_format import load_room, room_from_json
+    from planner.io.room_format import MAX_FLOOR, MAX_PIECES, load_room
 
-    obj = room_json(n)
-    if len(obj["pieces"]) <= 16:
+    obj = LAYOUTS[layout](n)
+    if len(obj["pieces"]) <= MAX_PIECES and max(obj["floor"]["max"]) <= MAX_FLOOR:
         out.mkdir(parents=True, exist_ok=True)
         path = out / f"scale_{n}.json"
         path.write_text(json.dumps(obj, indent=1))
         return load_room(path), str(path)
-    pieces = obj["pieces"]
-    obj["pieces"] = pieces[:16]
-    small = room_from_json(obj)
-    import dataclasses
-
-    from planner.adaptive.room import PlacedPiece, place_cells
+    # beyond the format's limits: the same room in memory, checked as a loaded one is
+    from planner.adaptive.room import PlacedPiece, Room, check_room, place_cells
     from planner.io.templates import load_template
 
-    more = []
-    for p in pieces[16:]:
+    pieces = []
+    for p in obj["pieces"]:
         _, cells = load_template(p["design"]["template"])
-        placed = tuple(sorted(place_cells(cells, tuple(p["at"]), 0)))
-        more.append(
+        pieces.append(
             PlacedPiece(
                 name=p["name"],
                 source=f"template:{p['design']['template']}",
                 design=p["design"],
                 at=tuple(p["at"]),
                 yaw=0,
-                cells=placed,
+                cells=tuple(sorted(place_cells(cells, tuple(p["at"]), 0))),
             )
         )
-    return dataclasses.replace(small, pieces=small.pieces + tuple(more)), "(in memory)"
+    rect = lambda r: (*r["min"], *r["max"])  # noqa: E731
+    room = Room(
+        obj["name"], obj["type"], rect(obj["floor"]), (), (), rect(obj["storage"]), tuple(pieces)
+    )
+    check_room(room)
+    return room, "(in memory)"
 
 
-def run_size(n: int, seed: int, out: pathlib.Path) -> dict:
+def run_size(n: int, seed: int, out: pathlib.Path, layout: str = "strip") -> dict:
     from planner.adaptive import piece_recipes, run_room
     from planner.worlds.prepare import prepare_room
 
     t0 = time.perf_counter()
     c0 = time.process_time()
-    room, where = load_scale_room(n, out)
+    room, where = load_scale_room(n, out, layout)
     # the distinct designs' maps on both cores, then the pieces' recipes read them
     prepare_room(room, workers=2)
     recipes = piece_recipes(room)
@@ -155,6 +195,8 @@ def run_size(n: int, seed: int, out: pathlib.Path) -> dict:
         "prep_pool_cpu_s": cpu_children.ru_utime + cpu_children.ru_stime,
         "seed": seed,
         "room": where,
+        "layout": layout,
+        "floor": list(room.floor),
         "pieces": len(room.pieces),
         "prep_s": prep,
         "wall_s": time.perf_counter() - t0,
@@ -167,6 +209,8 @@ def run_size(n: int, seed: int, out: pathlib.Path) -> dict:
         "seeds": seeds,
         "success": bool(res.success),
         "collisions": res.collisions,
+        "deadlock": res.deadlock,
+        "unfinished": [name for name, p in r.fields["pieces"].items() if not p["success"]],
     }
 
 
@@ -183,6 +227,7 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", default="0", help="comma separated")
     ap.add_argument("--warm", action="store_true", help="use ROOMBOTS_CACHE as it is")
     ap.add_argument("--out", default="/tmp/roombots-scale", help="room files and rows.json")
+    ap.add_argument("--layout", choices=sorted(LAYOUTS), default="strip", help="(strip)")
     a = ap.parse_args(argv)
     if not a.warm:
         os.environ["ROOMBOTS_CACHE"] = tempfile.mkdtemp(prefix="rb-scale-cache-")
@@ -196,16 +241,17 @@ def main(argv=None) -> int:
     )
     for n in [int(v) for v in a.sizes.split(",") if v]:
         for s in [int(v) for v in a.seeds.split(",") if v]:
-            r = run_size(n, s, out)
+            r = run_size(n, s, out, a.layout)
             rows.append(r)
             print(
                 f"{n:>5} {s:>4} {r['pieces']:>6} {r['prep_s']:>7.1f} {r['wall_s']:>8.1f} "
                 f"{r['run_cpu_s'] / max(r['sim_s'], 1e-9):>9.4f} {r['sim_s']:>7.0f} "
-                f"{r['moves']:>7} {r['filled']:>4}/{r['seeds']:<4} {r['collisions']:>4}",
+                f"{r['moves']:>7} {r['filled']:>4}/{r['seeds']:<4} {r['collisions']:>4}"
+                + (f"  {r['deadlock']} ({', '.join(r['unfinished'])})" if r["deadlock"] else ""),
                 flush=True,
             )
             print(
-                f"FIG lattice {n} seed {s:<10} {'warm' if a.warm else 'cold'} {r['wall_s']:8.1f} s "
+                f"FIG lattice {a.layout} {n} seed {s:<4} {'warm' if a.warm else 'cold'} {r['wall_s']:8.1f} s "
                 f"wall (prep {r['prep_s']:.1f} s), {r['filled']}/{r['seeds']} seeds filled"
                 + (" (target 1,024: < 600 s, >= 99 %)" if n == 1024 else ""),
                 flush=True,

@@ -57,6 +57,8 @@ class Hearing:
         """Seed order -> the metamodule folding into it (changed through take and untake)."""
         self.filled: set[int] = set()
         """The seeds heard filled (grown through fill)."""
+        self.filled_mask = np.zeros(len(recipe.seeds), dtype=bool)
+        """``filled`` as a mask over seed orders."""
         self.clear: dict[int, set[Cell]] = {}
         """Cells seed takers asked to be kept free for their fold, by seed."""
         self.make_way: dict[int, MakeWay] = {}
@@ -247,6 +249,7 @@ class Hearing:
     def fill(self, order: int) -> None:
         """Seed ``order`` is filled (the only way ``filled`` grows)."""
         self.filled.add(order)
+        self.filled_mask[order] = True
         self._stale.add(self._piece_of[order])
 
     def _free(self, order: int) -> None:

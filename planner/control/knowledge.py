@@ -5,6 +5,7 @@ updates this one object (docs/assembly.md, "What the controller does")."""
 from __future__ import annotations
 
 import contextlib
+import functools
 from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
@@ -23,6 +24,20 @@ if TYPE_CHECKING:
     from planner.recipes.solver import Recipe, Seed
 
 
+@functools.lru_cache(maxsize=16)
+def seed_cells(recipe: Recipe) -> tuple[np.ndarray, np.ndarray]:
+    """The cells of every seed of ``recipe`` and the order of the seed each belongs to (read
+    only, shared by every metamodule of a run)."""
+    cells = np.array([c for s in recipe.seeds for c in s.cells], dtype=np.int64).reshape(-1, 3)
+    owner = np.repeat(
+        np.array([s.order for s in recipe.seeds], dtype=np.int64),
+        [len(s.cells) for s in recipe.seeds],
+    )
+    cells.setflags(write=False)
+    owner.setflags(write=False)
+    return cells, owner
+
+
 class SeedMaps:
     """The recipe's seeds and what is computed from them alone, per seed order: the cells of
     the seeds before it, its approach map, and the arrival poses it can be folded from. With the
@@ -37,6 +52,8 @@ class SeedMaps:
         felt: dict[Cell, float] | None = None,
     ) -> None:
         self.recipe = recipe
+        self.cells, self.owner = seed_cells(recipe)
+        """(M, 3) int64: every seed's cells, seed after seed; (M,): the seed order of each."""
         self._earlier: dict[int, tuple[Cell, ...]] = {}
         self._dead = {} if dead is None else dead
         self._felt = {} if felt is None else felt

@@ -158,9 +158,11 @@ class OccupancyGrid:
         if not inside.all():
             bad = np.asarray(cells).reshape(-1, 3)[~inside][0].tolist()
             raise ValueError(f"cell {bad} is outside the world grid")
-        np.add.at(self.count, tuple(loc.T), sign)
+        # ufunc.at on the contiguous padded arrays: a third faster than on the inner view
+        flat = (loc + PAD) @ self._strides
+        np.add.at(self._count_flat, flat, sign)
         if dockable:
-            np.add.at(self.dockable, tuple(loc.T), sign)
+            np.add.at(self._dock_flat, flat, sign)
 
     def remove(self, cells: np.ndarray, dockable: bool = True) -> None:
         """Undo add(cells, dockable)."""

@@ -13,6 +13,7 @@ from planner.control.folding import fold_cloud
 from planner.control.knowledge import Knowledge
 from planner.control.messages import Move, Status, Wait
 from planner.control.ours.open_floor import OpenFloor
+from planner.geometry.clouds import LOCAL_R
 
 
 class StandOff:
@@ -42,17 +43,25 @@ class StandOff:
 
     def keepout(self) -> np.ndarray:
         """Cells of seeds not yet filled stay free, and so does the fold-in cloud of the
-        active seed, which another metamodule is to take."""
+        active seed, which another metamodule is to take: those within LOCAL_R of the fixed
+        end, all that a move generation looks at (a room's thousands of seed cells, blocked and
+        freed again at every decision, had cost more than the rest of it)."""
         k = self.k
-        filled = k.hearing.filled
-        cells = [c for s in k.seeds.recipe.seeds if s.order not in filled for c in s.cells]
+        foot = np.asarray(k.state.cell, dtype=np.int64)
+        cells, owner = k.seeds.cells, k.seeds.owner
+        near = np.abs(cells - foot).max(axis=1) <= LOCAL_R
+        near[near] = ~k.hearing.filled_mask[owner[near]]
+        parts = [cells[near]]
         active = k.hearing.active_seed()
         if active is not None:
             # keep out of the active seed's fold-in cloud too, or one steps out of it
             # (evacuate) and back in (the stand-off's farthest step) for ever
-            cells.extend(cell_tuples(fold_cloud(k.type_name, k.seeds.seed(active))))
+            cloud = fold_cloud(k.type_name, k.seeds.seed(active))
+            parts.append(cloud[np.abs(cloud - foot).max(axis=1) <= LOCAL_R])
         own = k.own_cells()
-        arr = np.array([c for c in cells if c not in own], dtype=np.int64).reshape(-1, 3)
+        local = np.concatenate(parts)
+        arr = np.array([c for c in cell_tuples(local) if c not in own], dtype=np.int64)
+        arr = arr.reshape(-1, 3)
         return arr[k.view.inside(arr)]
 
     def seen_before(
