@@ -89,7 +89,7 @@ def strip_room_json(n: int, type_name: str = "SRZ") -> dict:
     room, half the pieces in a row on one side of it, half on the other."""
     pieces = [(name, *_footprint(name)[:2]) for name in _piece_names(n)]
     rows = [pieces[0::2], pieces[1::2]]
-    width = max(24, max(sum(w + GAP for _, w, _ in row) + 1 for row in rows))
+    width = max(24, max(sum(w + GAP for _, w, _ in row) + GAP for row in rows))
     slots_per_row = width // 3
     storage_depth = -(-n // slots_per_row) * 3
     near_depth = max((d for _, _, d in rows[1]), default=0)
@@ -98,7 +98,7 @@ def strip_room_json(n: int, type_name: str = "SRZ") -> dict:
     pieces_j = storage_j + storage_depth + GAP
     placed = []
     for row, j_of in ((rows[1], lambda d: storage_j - GAP - d), (rows[0], lambda d: pieces_j)):
-        i = 1
+        i = GAP  # a lane at each end of the room too
         for name, w, d in row:
             placed.append((name, i, j_of(d)))
             i += w + GAP
