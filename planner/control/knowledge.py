@@ -55,6 +55,7 @@ class SeedMaps:
         self.cells, self.owner = seed_cells(recipe)
         """(M, 3) int64: every seed's cells, seed after seed; (M,): the seed order of each."""
         self._earlier: dict[int, tuple[Cell, ...]] = {}
+        self._others: dict[int, np.ndarray] = {}
         self._dead = {} if dead is None else dead
         self._felt = {} if felt is None else felt
         self._blocked: dict[tuple, tuple[Cell, ...]] = {}
@@ -93,6 +94,17 @@ class SeedMaps:
                 for c in s.cells
             )
         return self._earlier[order]
+
+    def other_pieces_cells(self, order: int) -> np.ndarray:
+        """(M, 3) cells of every seed of the other pieces of a room than seed ``order``'s
+        (empty for one piece): the furniture the walk to the seed goes round, built or not."""
+        groups = self.recipe.groups
+        if not groups:
+            return np.zeros((0, 3), dtype=np.int64)
+        group = groups[order]
+        if group not in self._others:
+            self._others[group] = self.cells[np.asarray(groups)[self.owner] != group]
+        return self._others[group]
 
     def approach_map(self, order: int) -> dict[Pose, int]:
         """Pose -> fewest feasible steps to an arrival on seed ``order`` (0: an arrival)."""

@@ -68,12 +68,15 @@ class OpenFloor:
 
     def _floor_field(self, order: int) -> tuple[np.ndarray, np.ndarray]:
         """(blocked floor, steps field) around the structure for seed ``order`` (the earlier
-        seeds and the obstacles; planner.navigation.floor_paths)."""
+        seeds, the obstacles, and in a room the other pieces, whose legs the walk must not
+        wander in between: a metamodule led under a neighbour's seat swung there for good;
+        planner.navigation.floor_paths)."""
         if order not in self._fields:
             k = self.k
             lo = k.view.lo
             earlier = np.array(k.seeds.earlier_cells(order), dtype=np.int64).reshape(-1, 3) - lo
-            cells = np.concatenate([self._static_cells, earlier])
+            others = k.seeds.other_pieces_cells(order) - lo
+            cells = np.concatenate([self._static_cells, earlier, others])
             shape = (int(k.view.shape[0]), int(k.view.shape[1]))
             mask = blocked_floor(shape, cells)
             goals = tuple((int(c[0] - lo[0]), int(c[1] - lo[1])) for c in k.seeds.seed(order).cells)
