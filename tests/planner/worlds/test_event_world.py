@@ -100,3 +100,26 @@ def test_squared_distances_decide_as_norms_for_every_integer_square(reach):
     by_norm = np.sqrt(d2.astype(np.float64)) <= reach
     assert (by_norm == (d2.astype(np.float64) <= reach * reach)).all()
     assert reach == int(reach)
+
+
+def test_the_kept_feet_are_the_feet_the_metamodules_stand_on(monkeypatch, cloud_tables):
+    """EventWorld._feet, kept up to date by _moved, against the array rebuilt from every
+    controller, at every broadcast of a whole assembly."""
+    from planner.io.templates import load_template
+    from planner.recipes.solver import solve_recipe
+    from planner.worlds.assemble import run_assembly
+    from planner.worlds.base import EventWorld
+
+    kept = EventWorld._feet
+    checked = [0]
+
+    def checking(self):
+        feet = kept(self)
+        assert (feet == np.array([c.state.cell for c in self.ctl], dtype=np.int64)).all()
+        checked[0] += 1
+        return feet
+
+    monkeypatch.setattr(EventWorld, "_feet", checking)
+    recipe = solve_recipe(load_template("cube16").cells, "SRZ", time_limit_s=30.0)
+    result = run_assembly(recipe, "reserve", seed=3)
+    assert result.success and checked[0] > 100
