@@ -56,21 +56,24 @@ def joined(recipes: Sequence[Recipe], name: str = "room") -> Recipe:
 
 
 def home_pieces(recipes: Sequence[Recipe], starts: Sequence[MetamoduleState]) -> list[int | None]:
-    """Each start's home piece: piece after piece, nearest to the starts first, takes its seeds'
-    count of the nearest starts not yet given one (the rest, spares, get None). A metamodule
-    builds its home piece first, so that the pieces go up at the same time."""
-    feet = np.array([s.cell for s in starts], dtype=float)
-    centre = feet.mean(axis=0)
-    middles = [np.mean([c for s in r.seeds for c in s.cells], axis=0) for r in recipes]
-    order = sorted(
-        range(len(recipes)), key=lambda g: (float(np.linalg.norm(middles[g] - centre)), g)
-    )
+    """Each start's home piece: every piece gets its seeds' count of starts, so that the sum
+    of the squared distances from the starts to their pieces' middles is least (an assignment
+    problem; the rest, spares, get None). A metamodule builds its home piece first, so that
+    the pieces go up at the same time. The least sum of squares, not a greedy choice piece by
+    piece: in a long room the pieces served last took what the others had left, up to 590
+    cells away (the 1,024 room of bench_scale), and the room waited for those walks."""
+    from scipy.optimize import linear_sum_assignment
+
+    feet = np.array([s.cell for s in starts], dtype=float).reshape(-1, 3)
+    middles = np.array([np.mean([c for s in r.seeds for c in s.cells], axis=0) for r in recipes])
+    piece_of_column = np.repeat(np.arange(len(recipes)), [len(r.seeds) for r in recipes])
+    if len(piece_of_column) > len(starts):
+        raise ValueError(f"{len(piece_of_column)} seeds, only {len(starts)} starts")
+    cost = ((feet[:, None, :] - middles[piece_of_column][None, :, :]) ** 2).sum(axis=2)
+    rows, cols = linear_sum_assignment(cost)
     home: list[int | None] = [None] * len(starts)
-    for g in order:
-        free = [i for i in range(len(starts)) if home[i] is None]
-        d = np.linalg.norm(feet[free] - middles[g], axis=1)
-        for k in np.argsort(d, kind="stable")[: len(recipes[g].seeds)].tolist():
-            home[free[k]] = g
+    for i, c in zip(rows.tolist(), cols.tolist(), strict=True):
+        home[i] = int(piece_of_column[c])
     return home
 
 

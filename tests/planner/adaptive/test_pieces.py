@@ -41,6 +41,35 @@ def test_every_piece_gets_its_seed_count_of_homes_and_spares_none(cube):
     assert homes.count(0) == 4 and homes.count(1) == 4 and homes.count(None) == 2
 
 
+def test_homes_are_the_least_sum_of_squared_walks(cube):
+    """Oracle: the assignment against every way of giving 4 of 10 starts to each of two
+    cubes (10 choose 4 times 6 choose 4)."""
+    import itertools
+
+    import numpy as np
+
+    far = translated(cube, (9, 5, 0))
+    pieces = [cube, far]
+    starts = default_starts(joined(pieces), 10)
+    feet = np.array([s.cell for s in starts], dtype=float)
+    mid = [np.mean([c for s in p.seeds for c in s.cells], axis=0) for p in pieces]
+
+    def cost(homes) -> float:
+        return sum(
+            float(((feet[i] - mid[h]) ** 2).sum()) for i, h in enumerate(homes) if h is not None
+        )
+
+    best = np.inf
+    for a in itertools.combinations(range(10), 4):
+        rest = [i for i in range(10) if i not in a]
+        for b in itertools.combinations(rest, 4):
+            homes = [0 if i in a else 1 if i in b else None for i in range(10)]
+            best = min(best, cost(homes))
+    homes = home_pieces(pieces, starts)
+    assert homes.count(0) == 4 and homes.count(1) == 4
+    assert cost(homes) == pytest.approx(best)
+
+
 def test_an_approach_map_moves_with_its_seed(cube):
     """Oracle: the map of a seed moved by (di, dj) is the map of the seed, moved."""
     s = cube.seeds[1]
