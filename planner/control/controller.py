@@ -278,7 +278,8 @@ class Controller:
         # those waiting for later ones, and they heard only requests for their own seed)
         ready = self.hearing.seed_ready(target)
         idle = not self.hearing.plain and not ready
-        clear = self.hearing.clear_cells() | rules.asked_to_clear(None if idle else target, now)
+        foot = as_cell(int(v) for v in k.state.cell)
+        clear = self.hearing.clear_cells(foot) | rules.asked_to_clear(None if idle else target, now)
         if k.own_cells() & clear:
             return evacuate(k, clear, target, rules.looks_ahead_evacuating, rules.confirms)
         if not ready:
@@ -346,7 +347,9 @@ class Controller:
         asked for: standing idle there it closed the last seed for good."""
         k, h, rules = self.knowledge, self.hearing, self.strategy
         own = k.own_cells()
-        clear = h.clear_cells() | rules.asked_to_clear(None, now)
+        clear = h.clear_cells(as_cell(int(v) for v in k.state.cell)) | rules.asked_to_clear(
+            None, now
+        )
         if not own & clear:
             return None
         asked = [*h.clear.items(), *((m.seed, m.cells) for m in h.make_way.values())]

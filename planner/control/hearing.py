@@ -25,6 +25,7 @@ from planner.control.messages import (
     Status,
 )
 from planner.control.roles import Plan, Role
+from planner.geometry.clouds import LOCAL_R
 from planner.navigation.occupancy import OccupancyGrid
 
 if TYPE_CHECKING:
@@ -33,6 +34,9 @@ if TYPE_CHECKING:
 
 STEP_CELLS = 4
 """The fault watch's margin: the farthest a step carries a metamodule's fixed end (cells)."""
+CLEAR_REACH = 2 * STEP_CELLS + LOCAL_R
+"""The farthest cell from a fixed end that a decision's use of the cells to keep clear can
+read: the body after two steps (an evacuation's look-ahead; cells)."""
 
 
 class Hearing:
@@ -266,9 +270,21 @@ class Hearing:
         fresh = [m for (_, m) in self.heard.values()]
         return [m for m in fresh if cell_distance(m.foot, foot) <= RANGE_CELLS]
 
-    def clear_cells(self) -> set[Cell]:
-        """Every cell a seed taker asked to be kept free."""
-        return set().union(*self.clear.values()) if self.clear else set()
+    def clear_cells(self, foot: Cell) -> set[Cell]:
+        """The cells seed takers asked to be kept free within CLEAR_REACH of ``foot`` (a
+        room's takers all over it ask for hundreds, and every decision asked for them)."""
+        if not self.clear:
+            return set()
+        x, y, z = foot
+        out: set[Cell] = set()
+        for order, cells in self.clear.items():
+            fx, fy, fz = self._seeds[order].foot
+            if max(abs(fx - x), abs(fy - y), abs(fz - z)) > CLEAR_REACH + LOCAL_R:
+                continue  # a fold's cells lie within LOCAL_R of its seed's foot
+            out.update(
+                c for c in cells if max(abs(c[0] - x), abs(c[1] - y), abs(c[2] - z)) <= CLEAR_REACH
+            )
+        return out
 
     def active_seed(self) -> int | None:
         """The lowest-order seed nobody has taken; in a room or a reshape, the seed chosen

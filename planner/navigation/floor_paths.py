@@ -15,7 +15,6 @@ filled).
 from __future__ import annotations
 
 import functools
-from collections import deque
 
 import numpy as np
 
@@ -47,22 +46,37 @@ def blocked_floor(shape: tuple[int, int], cells_local: np.ndarray, grow: int = 1
 def floor_field(blocked: bytes, shape: tuple[int, int], goals: tuple) -> np.ndarray:
     """(X, Y) int32 4-connected steps over free floor cells to the nearest of ``goals``
     ((x, y) grid coordinates, free or not), -1 where unreachable. ``blocked``: the bytes of a
-    bool (X, Y) array (hashable, so that the metamodules share one field)."""
+    bool (X, Y) array (hashable, so that the metamodules share one field).
+
+    A breadth-first search from the goals in compiled code (scipy's csgraph on the grid's
+    steps into free cells): a room's floor is tens of thousands of cells, and a search in
+    Python took 50 ms a seed."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
     mask = np.frombuffer(blocked, dtype=bool).reshape(shape)
     field = np.full(shape, -1, dtype=np.int32)
-    todo: deque = deque()
-    for g in goals:
-        if 0 <= g[0] < shape[0] and 0 <= g[1] < shape[1] and field[g] < 0:
-            field[g] = 0
-            todo.append(g)
-    while todo:
-        x, y = todo.popleft()
-        d = field[x, y] + 1
-        for dx, dy in STEPS_4:
-            q = (x + dx, y + dy)
-            if 0 <= q[0] < shape[0] and 0 <= q[1] < shape[1] and field[q] < 0 and not mask[q]:
-                field[q] = d
-                todo.append(q)
+    nx, ny = shape
+    start = sorted({(int(x), int(y)) for x, y in goals if 0 <= x < nx and 0 <= y < ny})
+    if not start:
+        return field
+    ids = np.arange(nx * ny).reshape(shape)
+    leaves = ~mask  # a step leaves a free cell or a goal, and goes into a free cell
+    leaves[tuple(np.array(start).T)] = True
+    src, dst = [], []
+    for dx, dy in STEPS_4:
+        a = ids[max(-dx, 0) : nx - max(dx, 0), max(-dy, 0) : ny - max(dy, 0)]
+        b = ids[max(dx, 0) : nx + min(dx, 0), max(dy, 0) : ny + min(dy, 0)]
+        ok = leaves.reshape(-1)[a] & ~mask.reshape(-1)[b]
+        src.append(a[ok])
+        dst.append(b[ok])
+    i, j = np.concatenate(src), np.concatenate(dst)
+    graph = coo_matrix((np.ones(len(i)), (i, j)), shape=(nx * ny, nx * ny)).tocsr()
+    d = dijkstra(
+        graph, directed=True, unweighted=True, indices=[x * ny + y for x, y in start], min_only=True
+    )
+    reached = np.isfinite(d)
+    field.reshape(-1)[reached] = d[reached].astype(np.int32)
     return field
 
 
