@@ -39,6 +39,14 @@ CLEAR_REACH = 2 * STEP_CELLS + LOCAL_R
 read: the body after two steps (an evacuation's look-ahead; cells)."""
 
 
+def _box(cells) -> tuple[Cell, Cell]:
+    """The inclusive bounding box (lo, hi) of ``cells`` ((0, 0, 0) twice when empty)."""
+    if not cells:
+        return (0, 0, 0), (0, 0, 0)
+    xs, ys, zs = zip(*cells, strict=True)
+    return (min(xs), min(ys), min(zs)), (max(xs), max(ys), max(zs))
+
+
 class Hearing:
     """The messages one metamodule has taken in, kept as what they say."""
 
@@ -64,6 +72,8 @@ class Hearing:
         self.filled_mask = np.zeros(len(recipe.seeds), dtype=bool)
         """``filled`` as a mask over seed orders."""
         self.clear: dict[int, set[Cell]] = {}
+        self._clear_box: dict[int, tuple[Cell, Cell]] = {}
+        """Each seed's cells to keep clear: their bounding box (lo, hi), inclusive."""
         """Cells seed takers asked to be kept free for their fold, by seed."""
         self.make_way: dict[int, MakeWay] = {}
         """Ours: the last MakeWay heard from each sender."""
@@ -138,9 +148,11 @@ class Hearing:
             self.take(msg.seed, msg.sender)
             self.taken_at[msg.seed] = now
             self.clear[msg.seed] = set(msg.clear)
+            self._clear_box[msg.seed] = _box(msg.clear)
         elif isinstance(msg, SeedFilled):
             self.finished.add(msg.sender)
             self.clear.pop(msg.seed, None)
+            self._clear_box.pop(msg.seed, None)
             self.taken_at.pop(msg.seed, None)
             if msg.seed not in self.filled:
                 self.fill(msg.seed)
@@ -260,6 +272,7 @@ class Hearing:
         self.untake(order)
         self.taken_at.pop(order, None)
         self.clear.pop(order, None)
+        self._clear_box.pop(order, None)
         self.claims.pop(order, None)
         self.released += 1
 
@@ -276,14 +289,13 @@ class Hearing:
         if not self.clear:
             return set()
         x, y, z = foot
+        r = CLEAR_REACH
         out: set[Cell] = set()
         for order, cells in self.clear.items():
-            fx, fy, fz = self._seeds[order].foot
-            if max(abs(fx - x), abs(fy - y), abs(fz - z)) > CLEAR_REACH + LOCAL_R:
-                continue  # a fold's cells lie within LOCAL_R of its seed's foot
-            out.update(
-                c for c in cells if max(abs(c[0] - x), abs(c[1] - y), abs(c[2] - z)) <= CLEAR_REACH
-            )
+            lo, hi = self._clear_box[order]
+            if x + r < lo[0] or x - r > hi[0] or y + r < lo[1] or y - r > hi[1] or z - r > hi[2]:
+                continue
+            out.update(c for c in cells if max(abs(c[0] - x), abs(c[1] - y), abs(c[2] - z)) <= r)
         return out
 
     def active_seed(self) -> int | None:

@@ -44,7 +44,8 @@ def test_seed_messages_activate_the_next_seed(cube_recipe):
     assert ours.hearing.active_seed() == 0
     ours.receive(SeedTaken(3, 1.0, 0, frozenset({(0, 0, 5)})), 1.0)
     assert ours.hearing.active_seed() == 1 and not ours.hearing.seed_ready(1)
-    assert ours.hearing.clear_cells() == {(0, 0, 5)}
+    assert ours.hearing.clear_cells((0, 0, 0)) == {(0, 0, 5)}
+    assert ours.hearing.clear_cells((0, 20, 0)) == set()  # beyond what a decision reads
     ours.receive(SeedFilled(3, 2.0, 0, first.cells), 2.0)
-    assert ours.hearing.seed_ready(1) and ours.hearing.clear_cells() == set()
+    assert ours.hearing.seed_ready(1) and ours.hearing.clear_cells((0, 0, 0)) == set()
     assert ours.view.blocked(np.array(first.cells)).all()
