@@ -72,30 +72,14 @@ class Hearing:
         self.filled_mask = np.zeros(len(recipe.seeds), dtype=bool)
         """``filled`` as a mask over seed orders."""
         self.clear: dict[int, set[Cell]] = {}
+        """Cells seed takers asked to be kept free for their fold, by seed."""
         self._clear_box: dict[int, tuple[Cell, Cell]] = {}
         """Each seed's cells to keep clear: their bounding box (lo, hi), inclusive."""
-        """Cells seed takers asked to be kept free for their fold, by seed."""
         self.make_way: dict[int, MakeWay] = {}
         """Ours: the last MakeWay heard from each sender."""
         self._seeds = recipe.seeds
         self._groups = recipe.groups
-        pieces: dict[int, list[int]] = {}
-        for seed in recipe.seeds:  # in the recipe's order, per piece
-            pieces.setdefault(self._groups[seed.order] if self._groups else 0, []).append(
-                seed.order
-            )
-        self._by_piece = list(pieces.values())
-        self._unfilled_from = [0] * len(self._by_piece)
-        self._piece_of = {o: g for g, orders in enumerate(self._by_piece) for o in orders}
-        self._ascending = [sorted(orders) for orders in self._by_piece]
-        self._ready_below = [0] * len(self._by_piece)
-        """Per piece: how many of its seeds, lowest orders first, are filled (seed_ready)."""
-        self._head: list[int | None] = [None] * len(self._by_piece)
-        self._stale = set(range(len(self._by_piece)))
-        """Pieces whose head must be found again: one of their seeds was taken, freed or
-        filled since (``heads`` is asked at every status; the news that changes it is rare)."""
-        self._heads: list[int] = []
-        self._claims_seen = -1
+        self._index_pieces()
         self.role = Role() if plan is None else plan.roles[mm_id]
         self.claims: dict[int, int] = {} if plan is None else plan.claims
         """Seed order -> the metamodule the plan gives it to (dropped when that one is dead)."""
@@ -132,6 +116,27 @@ class Hearing:
             for role in plan.roles:
                 if role.leave:  # part of the structure until it starts to leave
                     view.add(role.leave[0].cells(), dockable=True)
+
+    def _index_pieces(self) -> None:
+        """Each piece's seeds in the recipe's order and lowest first, and what ``heads`` and
+        ``seed_ready`` keep per piece."""
+        pieces: dict[int, list[int]] = {}
+        for seed in self._seeds:  # in the recipe's order, per piece
+            pieces.setdefault(self._groups[seed.order] if self._groups else 0, []).append(
+                seed.order
+            )
+        self._by_piece = list(pieces.values())
+        self._unfilled_from = [0] * len(self._by_piece)
+        self._piece_of = {o: g for g, orders in enumerate(self._by_piece) for o in orders}
+        self._ascending = [sorted(orders) for orders in self._by_piece]
+        self._ready_below = [0] * len(self._by_piece)
+        """Per piece: how many of its seeds, lowest orders first, are filled (seed_ready)."""
+        self._head: list[int | None] = [None] * len(self._by_piece)
+        self._stale = set(range(len(self._by_piece)))
+        """Pieces whose head must be found again: one of their seeds was taken, freed or
+        filled since (``heads`` is asked at every status; the news that changes it is rare)."""
+        self._heads: list[int] = []
+        self._claims_seen = -1
 
     def take_in(self, msg: Message, now: float) -> float | None:
         """Keep what ``msg`` says. For another metamodule's status: when that one was heard
