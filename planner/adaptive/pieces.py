@@ -60,8 +60,8 @@ def home_pieces(recipes: Sequence[Recipe], starts: Sequence[MetamoduleState]) ->
     of the squared distances from the starts to their pieces' middles is least (an assignment
     problem; the rest, spares, get None). A metamodule builds its home piece first, so that
     the pieces go up at the same time. The least sum of squares, not a greedy choice piece by
-    piece: in a long room the pieces served last took what the others had left, up to 590
-    cells away (the 1,024 room of bench_scale), and the room waited for those walks."""
+    piece, which in a long room leaves the pieces served last the starts far away, and the
+    room waits for those walks."""
     from scipy.optimize import linear_sum_assignment
 
     feet = np.array([s.cell for s in starts], dtype=float).reshape(-1, 3)

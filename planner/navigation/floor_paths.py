@@ -49,8 +49,8 @@ def floor_field(blocked: bytes, shape: tuple[int, int], goals: tuple) -> np.ndar
     bool (X, Y) array (hashable, so that the metamodules share one field).
 
     A breadth-first search from the goals in compiled code (scipy's csgraph on the grid's
-    steps into free cells): a room's floor is tens of thousands of cells, and a search in
-    Python took 50 ms a seed."""
+    steps into free cells): a room's floor is tens of thousands of cells, searched once per
+    seed."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra
 

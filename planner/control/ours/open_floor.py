@@ -68,8 +68,8 @@ class OpenFloor:
 
     def _floor_field(self, order: int) -> tuple[np.ndarray, np.ndarray]:
         """(blocked floor, steps field) around the structure for seed ``order`` (the earlier
-        seeds, the obstacles, and in a room the other pieces, whose legs the walk must not
-        wander in between: a metamodule led under a neighbour's seat swung there for good;
+        seeds, the obstacles, and in a room the other pieces, built or not: a straight way under
+        a neighbour's seat, between its legs, is one a metamodule can swing in for good;
         planner.navigation.floor_paths)."""
         if order not in self._fields:
             k = self.k

@@ -44,8 +44,8 @@ class StandOff:
     def keepout(self) -> np.ndarray:
         """Cells of seeds not yet filled stay free, and so does the fold-in cloud of the
         active seed, which another metamodule is to take: those within LOCAL_R of the fixed
-        end, all that a move generation looks at (a room's thousands of seed cells, blocked and
-        freed again at every decision, had cost more than the rest of it)."""
+        end, all that a move generation looks at (a room holds thousands of seed cells: blocking
+        and freeing them all at every decision costs more than the decision)."""
         k = self.k
         foot = np.asarray(k.state.cell, dtype=np.int64)
         cells, owner = k.seeds.cells, k.seeds.owner
