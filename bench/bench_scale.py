@@ -221,6 +221,11 @@ def growth_exponent(rows: list[dict]) -> float:
     return float(np.polyfit(np.log(n), np.log(cost), 1)[0])
 
 
+def n_log_n(lo: int, hi: int) -> float:
+    """The exponent that N log N grows with from N = lo to hi."""
+    return float(np.log(hi * np.log(hi) / (lo * np.log(lo))) / np.log(hi / lo))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--sizes", default="64,256,1024")
@@ -259,9 +264,10 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / "rows.json").write_text(json.dumps(rows, indent=1))
     if len({r["n"] for r in rows}) >= 2:
+        lo, hi = min(r["n"] for r in rows), max(r["n"] for r in rows)
         print(
             f"FIG lattice growth exponent  run CPU per simulated second ~ "
-            f"N^{growth_exponent(rows):.2f} (N log N over 64..1024 ~ N^1.15)"
+            f"N^{growth_exponent(rows):.2f} (N log N over {lo}..{hi} ~ N^{n_log_n(lo, hi):.2f})"
         )
     return 0
 
