@@ -118,8 +118,8 @@ class Hearing:
                     view.add(role.leave[0].cells(), dockable=True)
 
     def _index_pieces(self) -> None:
-        """Each piece's seeds in the recipe's order and lowest first, and what ``heads`` and
-        ``seed_ready`` keep per piece."""
+        """Each piece's seeds in the recipe's order (lowest first: a recipe's seeds stand at
+        their orders), and what ``heads`` and ``seed_ready`` keep per piece."""
         pieces: dict[int, list[int]] = {}
         for seed in self._seeds:  # in the recipe's order, per piece
             pieces.setdefault(self._groups[seed.order] if self._groups else 0, []).append(
@@ -127,10 +127,8 @@ class Hearing:
             )
         self._by_piece = list(pieces.values())
         self._unfilled_from = [0] * len(self._by_piece)
+        """Per piece: how many of its seeds, lowest first, are filled (``_first_unfilled``)."""
         self._piece_of = {o: g for g, orders in enumerate(self._by_piece) for o in orders}
-        self._ascending = [sorted(orders) for orders in self._by_piece]
-        self._ready_below = [0] * len(self._by_piece)
-        """Per piece: how many of its seeds, lowest orders first, are filled (seed_ready)."""
         self._head: list[int | None] = [None] * len(self._by_piece)
         self._stale = set(range(len(self._by_piece)))
         """Pieces whose head must be found again: one of their seeds was taken, freed or
@@ -298,7 +296,7 @@ class Hearing:
         out: set[Cell] = set()
         for order, cells in self.clear.items():
             lo, hi = self._clear_box[order]
-            if x + r < lo[0] or x - r > hi[0] or y + r < lo[1] or y - r > hi[1] or z - r > hi[2]:
+            if any(v + r < a or v - r > b for v, a, b in zip(foot, lo, hi, strict=True)):
                 continue
             out.update(c for c in cells if max(abs(c[0] - x), abs(c[1] - y), abs(c[2] - z)) <= r)
         return out
@@ -334,8 +332,7 @@ class Hearing:
         Asked at every status of a room, so kept per piece and found again only for a piece
         whose seeds' news changed (``take``, ``untake``, ``fill``) or, for every piece, when
         the plan's claims changed (they only shrink: a claim of a dead one is dropped, by
-        whichever metamodule finds it). ``filled`` only grows, so each piece keeps where its
-        first unfilled seed is, and the walk starts there."""
+        whichever metamodule finds it)."""
         if len(self.claims) != self._claims_seen:
             self._claims_seen = len(self.claims)
             self._stale.update(range(len(self._by_piece)))
@@ -346,13 +343,18 @@ class Hearing:
             self._heads = sorted(h for h in self._head if h is not None)
         return list(self._heads)
 
-    def _piece_head(self, g: int) -> int | None:
+    def _first_unfilled(self, g: int) -> int:
+        """Where piece ``g``'s first unfilled seed is in its list (``filled`` only grows, so
+        the walk starts where the last one stopped)."""
         orders = self._by_piece[g]
         k = self._unfilled_from[g]
         while k < len(orders) and orders[k] in self.filled:
             k += 1
         self._unfilled_from[g] = k
-        for o in orders[k:]:
+        return k
+
+    def _piece_head(self, g: int) -> int | None:
+        for o in self._by_piece[g][self._first_unfilled(g) :]:
             if o not in self.taken and o not in self.filled and not self._claimed(o):
                 return o
         return None
@@ -383,9 +385,5 @@ class Hearing:
         if self.gate and len(self.left) < self.gate and order not in self._prebuilt:
             return False
         g = self._piece_of[order]
-        ascending = self._ascending[g]
-        k = self._ready_below[g]
-        while k < len(ascending) and ascending[k] in self.filled:
-            k += 1
-        self._ready_below[g] = k
-        return k == len(ascending) or ascending[k] >= order
+        orders, k = self._by_piece[g], self._first_unfilled(g)
+        return k == len(orders) or orders[k] >= order

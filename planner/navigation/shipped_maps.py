@@ -108,9 +108,7 @@ def _arrays(maps: dict[str, tuple[dict, dict]]) -> dict[str, np.ndarray]:
         rows = sorted([e, r, *p, *v] for (e, r, p), v in c.items())
         configs.append(np.array([row + [-1] * (WIDTH - len(row)) for row in rows], np.int64))
     for rows in (steps, configs):
-        if any(
-            len(a) and (np.abs(a.astype(np.int64)).max() > np.iinfo(np.int16).max) for a in rows
-        ):
+        if any(len(a) and np.abs(a).max() > np.iinfo(np.int16).max for a in rows):
             raise ValueError("a map value does not fit the shipped file's int16 rows")
     return {
         "names": np.array(names),
