@@ -59,10 +59,11 @@ class Motion:
         delta: np.ndarray,
         now: float,
         joints: np.ndarray | None = None,
+        time_scale: float = 1.0,
     ) -> Motion:
         """The motion of ``move`` from targets ``a0`` by ``delta`` (6,) (rad), the joints at
-        ``joints`` (6,) (rad; for ``lag``)."""
-        mo = cls(move, now, float(move.duration_s), a0, delta)
+        ``joints`` (6,) (rad; for ``lag``), its path ``time_scale`` times the move's duration."""
+        mo = cls(move, now, float(move.duration_s) * time_scale, a0, delta)
         mo.t_end = now + mo.duration
         mo.t_start = now
         if joints is not None:

@@ -40,6 +40,15 @@ class AssemblyPhysics:
     """A standing metamodule whose part is this far from its lattice pose has toppled (m)."""
     contact_depth_m: float = 0.0005
     """Penetration (m) from which a contact between two metamodules is a collision."""
+    path_time_scale: float = 1.3
+    """Each transition's path takes this many times the planner's duration (the joints at
+    1 / scale of their rated speed): at the rated speed the loaded servos of a cantilevered
+    arm lag up to 1.5 deg behind their path (torque-limited), enough to graze a neighbour
+    passed one cell away (docs/mujoco_assembly.md, "Path speed"); 1: the rated speed."""
+    placement_settle_s: float = 1.0
+    """After a run the physics goes on this long, every servo holding, before the placement
+    error is measured: the last metamodule's joints are still arriving as its seed fills
+    (within servo_tol_rad; 2.5 mm off at the end, 0.5 mm a second later) (s)."""
     path_lag_rad: float | None = None
     """When set: a transition's path waits while a joint lags further than this behind its
     target, so that lagging joints (torque-limited under load) stay on the planned path;
@@ -66,6 +75,12 @@ class AssemblyPhysics:
     """No seed taken or filled for this long (physics time) is a dead-lock (s)."""
     max_time_s: float = 3000.0
     """Physics time limit of one run (s)."""
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.path_time_scale) and self.path_time_scale > 0):
+            raise ValueError(f"path_time_scale: must be > 0, got {self.path_time_scale}")
+        if not (np.isfinite(self.placement_settle_s) and self.placement_settle_s >= 0):
+            raise ValueError(f"placement_settle_s: must be >= 0, got {self.placement_settle_s}")
 
     def model_params(self) -> PhysicsParams:
         """The model builder's parameters with this world's timestep and servo gains."""

@@ -168,7 +168,14 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         now = self.now
         steps = all_steps()
         delta = joint_deltas(steps[self.ctl[i].state.config], steps[move.target])
-        mo = Motion.begin(move, self.hw.theta[i].copy(), delta, now, self.hw.joints(i))
+        mo = Motion.begin(
+            move,
+            self.hw.theta[i].copy(),
+            delta,
+            now,
+            self.hw.joints(i),
+            self.cfg.path_time_scale,
+        )
         self.motions[i] = mo
         self.hw.keep_awake(i, True)
         if mo.duration <= 0.0:  # arrived folded: nothing moves
@@ -378,6 +385,8 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
     def _result(self, wall: float, stop: str | None) -> MujocoAssemblyResult:
         success = self.finished and self.failure is None
         t = self.now
+        weld = self.hw.max_weld_error
+        self.hw.step(int(round(self.cfg.placement_settle_s / self.model.opt.timestep)))
         return MujocoAssemblyResult(
             success=success,
             moves_total=sum(self.moves),
@@ -389,7 +398,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
             seeds_filled=len(self.filled),
             physics_time_s=t,
             real_time_factor=t / max(wall, 1e-9),
-            max_weld_error_mm=1e3 * self.hw.max_weld_error,
+            max_weld_error_mm=1e3 * weld,
             failed_latches=self.failed_latches,
             servo_failures=self.servo_failures,
             failure=self.failure,

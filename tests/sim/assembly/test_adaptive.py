@@ -144,9 +144,7 @@ def test_a_cube_reshaped_into_itself_keeps_everything_and_nothing_moves():
 
 @pytest.mark.slow
 def test_a_chair_reshaped_into_a_stool_in_physics():
-    # seed 2: seeds 0 and 1 graze the chair's leg on the back's first step down (1-2
-    # collisions, docs/mujoco_assembly.md, "Rooms and reshape")
-    r = _reshape("chair", "stool", 2)
+    r = _reshape("chair", "stool", 0)
     res = r.result
     assert isinstance(res, MujocoAssemblyResult)
     assert r.success and res.collisions == 0 and res.failure is None, res.deadlock
