@@ -168,14 +168,8 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
         now = self.now
         steps = all_steps()
         delta = joint_deltas(steps[self.ctl[i].state.config], steps[move.target])
-        mo = Motion.begin(
-            move,
-            self.hw.theta[i].copy(),
-            delta,
-            now,
-            self.hw.joints(i),
-            self.cfg.path_time_scale,
-        )
+        theta, scale = self.hw.theta[i].copy(), self.cfg.path_time_scale
+        mo = Motion.begin(move, theta, delta, now, self.hw.joints(i), scale)
         self.motions[i] = mo
         self.hw.keep_awake(i, True)
         if mo.duration <= 0.0:  # arrived folded: nothing moves
