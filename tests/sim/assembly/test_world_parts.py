@@ -16,6 +16,7 @@ from planner.worlds.grid import world_grid
 from planner.worlds.lattice import LatticeWorld
 from planner.worlds.starts import standing_pose
 from sim.assembly.motion import Motion, Paths
+from sim.assembly.params import AssemblyPhysics
 from sim.assembly.results import MujocoAssemblyResult
 from sim.assembly.stepping import step_times
 from sim.assembly.world import MujocoWorld
@@ -76,6 +77,19 @@ def test_a_motion_goes_and_comes_back_along_its_path():
     np.testing.assert_allclose(mo.servo_targets(13.0), 0.5)
     np.testing.assert_allclose(mo.servo_targets(15.0), 0.0)
     np.testing.assert_allclose(mo.target, 2.0)
+
+
+def test_a_slower_path_scales_the_motion_and_bad_scales_are_refused():
+    s = _standing((0, 0, 0))
+    move = Move(0, "turn", np.zeros((0, 3)), 4.0, s, np.zeros(3))
+    mo = Motion.begin(move, np.zeros(6), np.full(6, 2.0), now=10.0, time_scale=1.5)
+    assert mo.t_end == 16.0
+    np.testing.assert_allclose(mo.servo_targets(13.0), 1.0)
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="path_time_scale"):
+            AssemblyPhysics(path_time_scale=bad)
+    with pytest.raises(ValueError, match="placement_settle_s"):
+        AssemblyPhysics(placement_settle_s=-0.1)
 
 
 def test_the_mujoco_result_is_the_lattice_result_and_the_physics_figures():
