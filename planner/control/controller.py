@@ -337,7 +337,7 @@ class Controller:
             self.wait = None
             return None
         assert self.wait is not None
-        step = park_step(self.knowledge, self.wait, self.strategy.confirms)
+        step = park_step(self.knowledge, self.wait, self.strategy.confirms, stand=False)
         if step is None:
             self.wait = None
         return step

@@ -1,6 +1,10 @@
 """A metamodule with no seed left for it walks to its storage slot (docs/adaptive.md): the
 open-floor step table (planner.navigation.floor_steps) scores each step by the steps left to
-the slot, a step back to a pose visited before costs ControllerParams.revisit_cost."""
+the slot, a step back to a pose visited before costs ControllerParams.revisit_cost. On its
+slot it stands up (a turn, foot kept, into a pose whose cells are all over the slot) where
+that turn is free: slots are START_SPACING (3) cells apart, and a metamodule lying on the floor
+reaches 3 cells from its fixed end, across the next slot, where the next parker then swings
+short of its slot for good."""
 
 from __future__ import annotations
 
@@ -8,16 +12,18 @@ import numpy as np
 
 from planner.control.knowledge import Knowledge
 from planner.control.messages import Cell, Move, Wait
-from planner.control.transitions import step_move
+from planner.control.transitions import foot_move, step_move
 from planner.navigation.floor_steps import floor_steps
-from planner.navigation.moves import generate_moves
+from planner.navigation.moves import MetamoduleState, generate_moves, turned
 
 
-def park_step(k: Knowledge, slot: Cell, confirm: bool) -> Move | Wait | None:
-    """The next step towards ``slot`` (its fixed end's cell); None once it stands there."""
+def park_step(k: Knowledge, slot: Cell, confirm: bool, stand: bool = True) -> Move | Wait | None:
+    """The next step towards ``slot`` (its fixed end's cell), or with ``stand`` the turn that
+    stands it up there; None once it stands there (up, or as it is where no turn up is free;
+    a leaver only waiting there for its seed stays as it arrives: ``stand`` False)."""
     s = k.state
     if tuple(int(v) for v in s.cell) == tuple(slot):
-        return None
+        return None if not stand or _over_slot(s) else _stand_up(k, s, confirm)
     moves = generate_moves(s, k.view)
     if not len(moves):
         return Wait(k.params.retry_s, "no step towards its storage slot")
@@ -34,3 +40,17 @@ def park_step(k: Knowledge, slot: Cell, confirm: bool) -> Move | Wait | None:
     revisit = np.array([k.visits.get((a.fixed_end, a.rot, a.cell), 0) for a in after], dtype=float)
     score = score - k.params.revisit_cost * revisit + 1e-3 * k.rng.random(len(moves))
     return step_move(moves, int(np.argmax(score)), np.zeros(3), confirm)
+
+
+def _over_slot(s: MetamoduleState) -> bool:
+    return bool((s.cells()[:, :2] == np.asarray(s.cell[:2])).all())
+
+
+def _stand_up(k: Knowledge, s: MetamoduleState, confirm: bool) -> Move | None:
+    """The free turn (foot kept) from ``s`` into a pose over its fixed end's cell, if any."""
+    moves = generate_moves(s, k.view, require_landing=False)
+    for i in range(len(moves)):
+        t = int(moves.target[i])
+        if t != s.config and _over_slot(turned(s, t)):
+            return foot_move(s, moves, i, False, confirm)
+    return None

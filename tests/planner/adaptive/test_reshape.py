@@ -106,3 +106,22 @@ def test_same_seed_same_reshape():
     a = run_reshape(cube, moved, _pool(cube, moved), seed=3, baseline=False)
     b = run_reshape(cube, moved, _pool(cube, moved), seed=3, baseline=False)
     assert [t.as_json() for t in a.result.trace] == [t.as_json() for t in b.result.trace]
+
+
+@pytest.mark.parametrize("seed", [6, 17])
+def test_leavers_stand_up_in_their_slots_so_the_next_one_gets_in(seed):
+    # chair -> stool sends three leavers to three slots in a row, 3 cells apart: lying on its
+    # slot the first reached across the next one, and that parker swung short of it for good
+    chair = _recipe("chair")
+    stool = list(load_template("stool").cells)
+    pool = _pool(chair, stool, 8)
+    r = run_reshape(chair, stool, pool, seed=seed, baseline=False)
+    assert r.success and r.result.collisions == 0
+    assert r.fields["parked"] == r.fields["to_storage"] == 3
+    slots = {tuple(s.cell[:2]) for s in pool}
+    last = {t.metamodule: t for t in r.result.trace if not t.collided}
+    parked = [t.cells_after for t in last.values() if tuple(t.cells_after[0][:2]) in slots]
+    assert len(parked) == 3
+    for cells in parked:  # a column over the slot
+        assert sorted(c[2] for c in cells) == [0, 1, 2, 3]
+        assert {tuple(c[:2]) for c in cells} == {tuple(cells[0][:2])}
