@@ -145,14 +145,14 @@ class Controller:
 
     # ---------------------------------------------------------------- hearing
     def receive(self, msg: Message, now: float) -> list[Message]:
-        """Take in a broadcast; returns what to broadcast in reply (ours: a status to a
-        neighbour not heard within memory_s, so that it knows us before its next move)."""
+        """Take in a broadcast; what to broadcast in reply (Strategy.greets: our status)."""
+        gap = self.hearing.unheard_moved(msg, now)
         last = self.hearing.take_in(msg, now)
         if isinstance(msg, Freed) and msg.seed == self.seed and not self.done:
             # presumed dead but folding into it: say so again, the seed is not free
             self.hearing.take(msg.seed, self.id)
             return [SeedTaken(self.id, now, msg.seed, self.fold_clear)]
-        if last is not None and self.strategy.greets(now - last) and not self.done:
+        if last is not None and self.strategy.greets(now - last, gap) and not self.done:
             return [self.status(now)]
         return []
 

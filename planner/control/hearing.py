@@ -136,6 +136,16 @@ class Hearing:
         self._heads: list[int] = []
         self._claims_seen = -1
 
+    def unheard_moved(self, msg: Message, now: float) -> float:
+        """For another metamodule's status with cells other than the last heard from it: how
+        long it was unheard (s; inf: never heard); 0 for every other message."""
+        if not isinstance(msg, Status) or msg.sender == self.id:
+            return 0.0
+        prev = self.last_heard.get(msg.sender)
+        if prev is None:
+            return float("inf")
+        return 0.0 if prev[1].cells == msg.cells else now - prev[0]
+
     def take_in(self, msg: Message, now: float) -> float | None:
         """Keep what ``msg`` says. For another metamodule's status: when that one was heard
         before (-inf if never); None for every other message."""

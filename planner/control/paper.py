@@ -40,7 +40,7 @@ class PaperStrategy(Strategy):
     def memory_start(self, now: float, last_decide: float) -> float:
         return last_decide  # one-step memory: only what was heard since the previous decision
 
-    def greets(self, unheard_s: float) -> bool:
+    def greets(self, unheard_s: float, moved_unheard_s: float) -> bool:
         return False  # the paper's strategies only listen
 
     def status_key(self) -> float:

@@ -20,6 +20,9 @@ class ControllerParams:
     """How long to wait before trying again when blocked (s)."""
     memory_s: float = 5.0
     """Ours: how long a neighbour's last status is kept (s); retries come every ~1 s."""
+    greet_gap_s: float = 2.0
+    """Ours: a neighbour whose status comes with new cells after this long unheard (s) was out
+    of range while it moved, and is answered with our status at once (it may not know us)."""
     max_turns: int = 2
     """Turns (foot kept) in a row while looking for a way closer to a seed (count)."""
     unjam_s: float = 40.0

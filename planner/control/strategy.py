@@ -46,9 +46,10 @@ class Strategy(ABC):
         decision)."""
 
     @abstractmethod
-    def greets(self, unheard_s: float) -> bool:
+    def greets(self, unheard_s: float, moved_unheard_s: float) -> bool:
         """Whether to answer the status of a neighbour not heard for ``unheard_s`` (s; inf:
-        never) with its own."""
+        never) with its own; ``moved_unheard_s``: how long it was unheard if its cells changed
+        since (s; 0: unchanged, inf: never heard; Hearing.unheard_moved)."""
 
     @abstractmethod
     def status_key(self) -> float:

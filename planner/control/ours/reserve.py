@@ -46,10 +46,12 @@ class ReserveStrategy(Strategy):
         # in between caused collisions
         return now - self.k.params.memory_s
 
-    def greets(self, unheard_s: float) -> bool:
+    def greets(self, unheard_s: float, moved_unheard_s: float) -> bool:
         # so that a new neighbour knows us before its next move even while we stand still and
-        # look only every standoff_wait_s
-        return unheard_s > self.k.params.memory_s
+        # look only every standoff_wait_s; one that moved while out of range (unheard for a
+        # while) missed what we said then, though it may have heard us less than memory_s ago
+        p = self.k.params
+        return unheard_s > p.memory_s or moved_unheard_s > p.greet_gap_s
 
     def status_key(self) -> float:
         return self.priority.key()

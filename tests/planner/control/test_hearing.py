@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from planner.control import Controller, SeedFilled, SeedTaken, Status, cell_tuples
@@ -24,6 +26,22 @@ def test_a_new_neighbour_gets_a_status_in_reply(cube_recipe):
     assert ours.receive(hello, 1.0) == []  # known now: no second reply
     assert ours.receive(hello, 1.0 + 6.0) != []  # forgotten after memory_s: a reply again
     assert paper.receive(hello, 0.0) == []  # the paper's strategies only listen
+
+
+def test_a_neighbour_that_moved_unheard_gets_a_status_in_reply(cube_recipe):
+    # heard 1 s ago, well within memory_s: no reply while it stands still or moved just now,
+    # one when it comes back with new cells after more than greet_gap_s unheard
+    ours, paper, hello = _pair(cube_recipe)
+    ours.receive(hello, 0.0)
+    assert ours.receive(hello, 3.0) == []  # the same cells
+    cells = tuple((c[0] + 1, c[1], c[2]) for c in hello.cells)
+    moved = replace(hello, time=3.5, foot=cells[0], cells=cells)
+    assert ours.receive(moved, 4.0) == []  # heard 1 s before: it knew us
+    back = replace(hello, time=7.0)
+    reply = ours.receive(back, 7.0)
+    assert len(reply) == 1 and reply[0].sender == 0
+    paper.receive(hello, 0.0)
+    assert paper.receive(back, 7.0) == []
 
 
 def test_ours_remembers_a_neighbour_for_memory_s_the_paper_for_one_decision(cube_recipe):
