@@ -379,7 +379,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
     def _result(self, wall: float, stop: str | None) -> MujocoAssemblyResult:
         success = self.finished and self.failure is None
         t = self.now
-        weld = self.hw.max_weld_error
+        # after t: the settling is for the placement error alone (the welds are not tracked)
         self.hw.step(int(round(self.cfg.placement_settle_s / self.model.opt.timestep)))
         return MujocoAssemblyResult(
             success=success,
@@ -392,7 +392,7 @@ class MujocoWorld(EventWorld[AssemblyPhysics]):
             seeds_filled=len(self.filled),
             physics_time_s=t,
             real_time_factor=t / max(wall, 1e-9),
-            max_weld_error_mm=1e3 * weld,
+            max_weld_error_mm=1e3 * self.hw.max_weld_error,
             failed_latches=self.failed_latches,
             servo_failures=self.servo_failures,
             failure=self.failure,

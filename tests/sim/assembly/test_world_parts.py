@@ -61,10 +61,10 @@ def test_both_worlds_refuse_the_same_starts_alike(recipe, starts, why):
     assert lat == muj
 
 
-def _motion(duration: float) -> Motion:
+def _motion(duration: float, time_scale: float = 1.0) -> Motion:
     s = _standing((0, 0, 0))
     move = Move(0, "turn", np.zeros((0, 3)), duration, s, np.zeros(3))
-    return Motion.begin(move, np.zeros(6), np.full(6, 2.0), now=10.0)
+    return Motion.begin(move, np.zeros(6), np.full(6, 2.0), now=10.0, time_scale=time_scale)
 
 
 def test_a_motion_goes_and_comes_back_along_its_path():
@@ -80,9 +80,7 @@ def test_a_motion_goes_and_comes_back_along_its_path():
 
 
 def test_a_slower_path_scales_the_motion_and_bad_scales_are_refused():
-    s = _standing((0, 0, 0))
-    move = Move(0, "turn", np.zeros((0, 3)), 4.0, s, np.zeros(3))
-    mo = Motion.begin(move, np.zeros(6), np.full(6, 2.0), now=10.0, time_scale=1.5)
+    mo = _motion(4.0, time_scale=1.5)
     assert mo.t_end == 16.0
     np.testing.assert_allclose(mo.servo_targets(13.0), 1.0)
     for bad in (0.0, -1.0, float("nan")):
