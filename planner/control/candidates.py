@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.control.cells import Pose, pose_config, pose_of
+from planner.control.cells import Pose, pose_of
 from planner.control.force import StrategyName, force_vector
 from planner.control.knowledge import Knowledge
 from planner.control.messages import Status
@@ -113,7 +113,7 @@ def score_on_map(k: Knowledge, c: Candidates, target: int, poses: dict, cache: d
     arrivals = []
     for i in np.flatnonzero(c.dist >= 0):
         d = int(c.dist[i])
-        if (target, *pose_config(c.after[i])) in k.dead:
+        if k.dead_end(target, c.after[i]):
             if d == 0:
                 score[i] -= LEVEL_SCORE * (top + 1)
             continue

@@ -427,7 +427,7 @@ class Controller:
             # the map counts poses, not configurations: landed here in one from which no way
             # in exists, it would swing between map distances for ever
             if no_plan.dead:
-                k.dead.add((target, *pose_config(k.state)))
+                k.no_way_in(target)
         closer = c.dist >= 0
         if here_d is not None:
             closer &= c.dist < here_d

@@ -11,7 +11,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from planner.control.cells import DeadEnd, Pose, as_cell, cell_distance, cell_tuples
+from planner.control.cells import (
+    DeadEnd,
+    Pose,
+    as_cell,
+    cell_distance,
+    cell_tuples,
+    pose_config,
+    pose_of,
+)
 from planner.control.hearing import Hearing
 from planner.control.messages import Cell
 from planner.control.params import ControllerParams
@@ -182,6 +190,23 @@ class Knowledge:
         self.dead: set[DeadEnd] = set()
         """(seed, end, rot, cell, config) close to an arrival by the map from which the exact
         plan found no way in: landing there again is worth nothing on the map."""
+        self.dead_configs: dict[tuple[int, Pose], int] = {}
+        """(seed, pose) -> configurations found dead ends there by the exact plan (count)."""
+
+    def no_way_in(self, target: int) -> None:
+        """The exact plan found no way into seed ``target`` from here, even without the
+        neighbours: a dead end."""
+        self.dead.add((target, *pose_config(self.state)))
+        key = (target, pose_of(self.state))
+        self.dead_configs[key] = self.dead_configs.get(key, 0) + 1
+
+    def dead_end(self, target: int, state: MetamoduleState) -> bool:
+        """Whether landing in ``state`` is a dead end for seed ``target``: that configuration,
+        or the pose in ControllerParams.dead_pose_configs configurations."""
+        if (target, *pose_config(state)) in self.dead:
+            return True
+        found = self.dead_configs.get((target, pose_of(state)), 0)
+        return found >= self.params.dead_pose_configs
 
     @property
     def type_name(self) -> str:

@@ -43,6 +43,10 @@ class ControllerParams:
     """Move generations one exact plan may use (count)."""
     local_turns: int = 12
     """Turns (foot kept) tried before the exact plan, besides those the map holds (count)."""
+    dead_pose_configs: int = 3
+    """A pose from which the exact plan found no way in, in this many configurations, is a dead
+    end in every configuration (count): the map counts poses, and a metamodule flipping
+    between two poses tried one configuration after another there."""
     chain_bonus: float = 30.0
     """Score of landing in a configuration the approach map holds at that pose (score points;
     one step closer is 20): the map's chain of configurations down to the seed is free step by

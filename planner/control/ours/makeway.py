@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from planner.control.cells import cell_tuples, pose_config
+from planner.control.cells import cell_tuples
 from planner.control.knowledge import Knowledge
 from planner.control.local_plan import LocalPlanner, closer
 from planner.control.messages import Cell, MakeWay, Message, Wait
@@ -109,7 +109,7 @@ class MakeWayRequests:
             moves = generate_moves(k.state, k.view)
             for i in closer(moves, steps, here_d):
                 a = moves.state(i)
-                if (target, *pose_config(a)) in k.dead:
+                if k.dead_end(target, a):
                     continue
                 if steps[(a.fixed_end, a.rot, a.cell)] == 0 and (
                     fold_plan(a, k.view, poses[(a.fixed_end, a.rot)]) is None
