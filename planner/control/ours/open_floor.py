@@ -51,9 +51,17 @@ class OpenFloor:
             offsets = way - np.array([c.after[i].cell[:2] for i in idx])
             h[idx] = floor_steps(k.type_name, end, rot, offsets)
         if not np.isfinite(h).any():
-            return c.score
+            # up on a structure, off the map: the force alone can hold it flipping between
+            # two poses of the same cells (the chair -> table's last seed, seed 73); a pose
+            # landed on again and again loses, as on the map
+            visits = np.array([k.visits.get((a.fixed_end, a.rot, a.cell), 0) for a in c.after])
+            return c.score - k.params.revisit_cost * visits
         ref = here_h if np.isfinite(here_h) else float(np.min(h))
-        return np.where(np.isfinite(h), ref - h, -50.0) + 0.25 * c.score
+        # the waypoint moves on with the metamodule, so the steps to it can go round a loop
+        # of poses (table -> shelf, seed 70: four poses for 300 s); each landing again costs
+        visits = np.array([k.visits.get((a.fixed_end, a.rot, a.cell), 0) for a in c.after])
+        score = np.where(np.isfinite(h), ref - h, -50.0) + 0.25 * c.score
+        return score - k.params.floor_revisit_cost * visits
 
     def _waypoint(self, target: int) -> np.ndarray:
         """(x, y) at most ControllerParams.waypoint_cells on towards the seed, the same for
