@@ -11,6 +11,7 @@ target the gait is stopped (speed 0) and the robot settles.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -63,6 +64,12 @@ class NavParams:
     settle_s: float = 1.5
     """Time (s) the stopped robot takes to come to rest."""
     max_time_s: float = 120.0
+    proportional_gain: float = 0.0
+    """> 0: the turn input is clip(gain x heading error, -1, 1), the law of a gait whose
+    directions were searched in closed loop (steering.law, sim.locomotion.steering.closed_loop),
+    instead of the map's inverse; 0: through the map."""
+    heading_offset_rad: float | None = None
+    """The course's offset from the body axis (rad); None: the map's at turn 0."""
 
 
 @dataclass
@@ -106,6 +113,8 @@ class Navigator:
         map's fastest turn of the right sense outside it, each held ``hold_s`` at least (a
         chaotic gait walks its characterised regimes, not the transitions between them)."""
         pr = self.params
+        if pr.proportional_gain > 0:
+            return float(np.clip(pr.proportional_gain * err, -1.0, 1.0))
         if pr.deadband_deg <= 0:
             return turn_for(self.turns, self.rates, pr.gain * err)
         if t - self.held_at[p] < pr.hold_s:
@@ -138,6 +147,8 @@ class Navigator:
         past = np.array([self.inputs[i][p] for i in range(k - n, k)])
         rate = float(np.interp(past, self.turns, self.rates).mean())
         off = float(np.interp(0.0, self.turns, self.offsets))
+        if self.params.heading_offset_rad is not None:
+            off = self.params.heading_offset_rad
         w = self.w
         if self.params.online_offset and k >= w:
             # the offset the gait walks at now: its course over the last period (where it
@@ -205,6 +216,21 @@ class Navigator:
 
 
 TURN_GRID = np.linspace(-1.0, 1.0, 81)
+
+
+def gait_law(params: NavParams, steering: dict[str, Any]) -> NavParams:
+    """``params`` with the gait's own heading law (``steering.law``) when it has one and the
+    caller set no gain: the law its directions were searched for, without the map's lag
+    correction (the search had none)."""
+    law = steering.get("law")
+    if law is None or params.proportional_gain > 0:
+        return params
+    return dataclasses.replace(
+        params,
+        proportional_gain=float(law["gain"]),
+        heading_offset_rad=float(law["heading_offset_rad"]),
+        predict=0.0,
+    )
 
 
 def turn_for(turns: np.ndarray, rates: np.ndarray, want: float) -> float:
@@ -317,7 +343,7 @@ def navigate(
     frame_every: int = 6,
 ) -> list[NavResult]:
     """Walk one episode per target (P, 2) from the start (perturbed by ``rng``)."""
-    params = params or NavParams()
+    params = gait_law(params or NavParams(), steering)
     targets = np.atleast_2d(np.asarray(targets, dtype=np.float64))
     fmap = FloorMap.build(obstacles, float(steering["radius_m"]))
     if headings is not None:

@@ -20,7 +20,8 @@ MAP_FIELDS = (
 )
 FIT_FIELDS = ("rate_at_zero_rad_s", "rate_per_turn_rad_s", "speed_m_s")
 REQUIRED = ("version", "offset_bias_rad", "amplitude_asymmetry", "radius_m", "map", "fit")
-OPTIONAL = ("segment_s", "search", "steering_s")
+OPTIONAL = ("segment_s", "search", "steering_s", "law")
+LAW_FIELDS = ("kind", "gain", "heading_offset_rad")
 
 
 def _num(v: Any, field: str, lo: float, hi: float) -> float:
@@ -69,9 +70,29 @@ def check_steering(record: Any, n_joints: int) -> dict[str, Any]:
         for k in (*MAP_FIELDS[2:6], *MAP_FIELDS[7:]):
             _num(e[k], f"steering.map[{i}].{k}", -100.0, 100.0)
         _num(e["self_contact"], f"steering.map[{i}].self_contact", 0, 1e6)
+    if "law" in st:
+        _check_law(st["law"])
     fit = st["fit"]
     if not isinstance(fit, dict) or set(fit) != set(FIT_FIELDS):
         raise ValueError(f"steering.fit: must have exactly {', '.join(FIT_FIELDS)}")
     for k in FIT_FIELDS:
         _num(fit[k], f"steering.fit.{k}", -100.0, 100.0)
     return st
+
+
+def _check_law(law: Any) -> None:
+    """steering.law: the heading law the directions were searched for (closed_loop)."""
+    if not isinstance(law, dict):
+        raise ValueError("steering.law: must be an object")
+    unknown = sorted(str(k) for k in law if k not in (*LAW_FIELDS, "search"))
+    if unknown:
+        raise ValueError(f"steering.law: unknown key {unknown[0][:40]!r}")
+    for k in LAW_FIELDS:
+        if k not in law:
+            raise ValueError(f"steering.law: missing {k!r}")
+    if law["kind"] != "proportional":
+        raise ValueError("steering.law.kind: this reader knows 'proportional'")
+    _num(law["gain"], "steering.law.gain", 1e-3, 100.0)
+    _num(law["heading_offset_rad"], "steering.law.heading_offset_rad", -10.0, 10.0)
+    if "search" in law and not isinstance(law["search"], dict):
+        raise ValueError("steering.law.search: must be an object")

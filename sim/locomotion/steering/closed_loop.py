@@ -1,0 +1,310 @@
+"""Steering directions found by walking to targets: the closed-loop search (issue 21).
+
+The directions of ``optimize`` are scored by the turn rate that constant inputs reach from
+warmed-up states; navigation then needs that rate in every state the gait passes through,
+which a chaotic gait does not give. Here every candidate instead *navigates*: from rest, to
+TARGETS points DIST_M away in every direction, under the law the navigator then uses,
+
+    turn = clip(gain x heading error, -1, 1),
+    heading = the body axis's yaw averaged over the last second + heading_offset,
+
+and is scored by the targets it reaches at rest within TOLERANCE_M before the issue's speed
+limit (the distance at half the straight speed), sooner scoring higher, and by how much closer
+it came otherwise (``target_score``). CMA-ES searches the directions, the gain and the offset
+together; every generation walks from new starts (the same for every candidate of the
+generation), and the answer is the search's mean, not its luckiest candidate. The gait file
+gets ``steering.law`` (docs/formats.md, "Steerable gait") and a steering map re-measured for
+the new directions.
+
+    python -m sim.locomotion.steering.closed_loop web_assets/gaits/PER.json -o PER.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import cma
+import numpy as np
+
+from sim.locomotion.robots import get_robot
+from sim.locomotion.steering.inputs import SteeringLaw
+from sim.locomotion.steering.measure import SETTLE_S
+from sim.locomotion.steering.optimize import (
+    ASYM_MAX,
+    BIAS_MAX,
+    law_from_record,
+    steering_map,
+    steering_rng,
+)
+from sim.locomotion.steering.record import check_steering
+from sim.locomotion.steering.world import WalkWorld
+from sim.model_builder import PhysicsParams
+
+DIST_M = 2.0
+"""Distance of the training targets (m): the issue's."""
+TARGETS = 12
+"""Training targets per candidate, evenly round the start (count)."""
+TOLERANCE_M = 0.15
+"""Reached: at rest within this distance (m)."""
+STOP_M = 0.07
+"""The gait is stopped this close to the target (m) ..."""
+REST_S = 1.5
+"""... and given this long to come to rest (s)."""
+WINDOW_S = 1.0
+"""The body axis's yaw is averaged over this long (s): the gait sways it within a cycle."""
+GAIN_DECADES = 0.7
+"""The search's gain is 10 ** (x x GAIN_DECADES), x in [-1, 1]: 0.2 to 5 per radian."""
+
+
+@dataclass(frozen=True)
+class HeadingLaw:
+    """The navigator's proportional law (the one the search tunes)."""
+
+    gain: float
+    """Turn input per radian of heading error (1/rad)."""
+    heading_offset_rad: float
+    """Direction of travel minus the body axis's yaw (rad)."""
+
+    def as_json(self) -> dict[str, Any]:
+        return {
+            "kind": "proportional",
+            "gain": self.gain,
+            "heading_offset_rad": self.heading_offset_rad,
+        }
+
+
+def heading_turn(
+    want: np.ndarray, mean_yaw: np.ndarray, gain: np.ndarray, offset: np.ndarray
+) -> np.ndarray:
+    """(P,) turn inputs for wanted directions ``want`` (rad) of robots whose mean body-axis yaw
+    is ``mean_yaw`` (rad): clip(gain x error, -1, 1), the error wrapped to [-pi, pi)."""
+    err = (want - (mean_yaw + offset) + np.pi) % (2 * np.pi) - np.pi
+    return np.clip(gain * err, -1.0, 1.0)
+
+
+def target_score(
+    reached: np.ndarray, end_time: np.ndarray, error: np.ndarray, bad: np.ndarray, limit_s: float
+) -> np.ndarray:
+    """(P,) score of episodes: reached ones 1 to 1.5 (sooner higher), the others up to 0.5
+    by the share of the distance DIST_M they closed (negative when they walked away), -1 for
+    a self-colliding or diverged one."""
+    closed = 0.5 * np.clip(1.0 - error / DIST_M, -1.0, 1.0)
+    score = np.where(reached, 1.0 + 0.5 * (1.0 - end_time / limit_s), closed)
+    return np.where(bad, -1.0, score)
+
+
+class _ToTargets:
+    """WalkWorld controller: each episode walks to its target under its own HeadingLaw."""
+
+    def __init__(self, targets: np.ndarray, gain: np.ndarray, offset: np.ndarray, segment: float):
+        self.targets, self.gain, self.offset = targets, gain, offset
+        self.n = max(1, int(round(WINDOW_S / segment)))
+        self.yaws: list[np.ndarray] = []
+        self.stop_at = np.full(len(targets), np.inf)
+
+    def decide(
+        self, t: float, xy: np.ndarray, yaw: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        self.yaws.append(np.array(yaw, dtype=np.float64))
+        d = self.targets - xy
+        want = np.arctan2(d[:, 1], d[:, 0])
+        turn = heading_turn(want, np.mean(self.yaws[-self.n :], axis=0), self.gain, self.offset)
+        if t < SETTLE_S:
+            turn[:] = 0.0
+        close = (np.linalg.norm(d, axis=1) < STOP_M) & ~np.isfinite(self.stop_at)
+        self.stop_at[close] = t
+        stopped = np.isfinite(self.stop_at)
+        turn[stopped] = 0.0
+        speed = np.where(stopped, 0.0, 1.0)
+        return turn, speed, stopped & (t - self.stop_at >= REST_S)
+
+
+def training_targets(n: int = TARGETS, dist: float = DIST_M) -> np.ndarray:
+    """(n, 2) targets evenly round the start, the first 7 degrees off the x axis (m)."""
+    ang = np.deg2rad(np.arange(n) * 360.0 / n + 7.0)
+    return dist * np.stack([np.cos(ang), np.sin(ang)], axis=1)
+
+
+def decode(x: np.ndarray, j: int, offset0: float) -> tuple[np.ndarray, np.ndarray, HeadingLaw]:
+    """A search vector (2J + 2 values in [-1, 1]) as (offset bias (J,) rad, amplitude
+    asymmetry (J,), law); ``offset0``: the straight gait's course offset (rad)."""
+    law = HeadingLaw(
+        float(10 ** (x[2 * j] * GAIN_DECADES)), float(offset0 + x[2 * j + 1] * math.pi)
+    )
+    return x[:j] * BIAS_MAX, x[j : 2 * j] * ASYM_MAX, law
+
+
+def walk_to_targets(
+    world: WalkWorld,
+    law: SteeringLaw,
+    candidates: list[tuple[np.ndarray, np.ndarray, HeadingLaw]],
+    targets: np.ndarray,
+    limit_s: float,
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every candidate (bias, asymmetry, law) walks to every target from the same perturbed
+    starts, one batch; ((C,) mean scores, (C, K) reached)."""
+    c, k = len(candidates), len(targets)
+    batch = law.with_directions(
+        np.repeat([x[0] for x in candidates], k, axis=0),
+        np.repeat([x[1] for x in candidates], k, axis=0),
+    )
+    tg = np.tile(targets, (c, 1))
+    ctl = _ToTargets(
+        tg,
+        np.repeat([x[2].gain for x in candidates], k),
+        np.repeat([x[2].heading_offset_rad for x in candidates], k),
+        world.segment,
+    )
+    starts = np.tile(world.start_states(k, rng), (c, 1))
+    walk = world.run(batch, ctl, starts, limit_s)
+    last = np.minimum(len(walk.times) - 1, np.round(walk.end_time / world.segment).astype(int))
+    error = np.linalg.norm(walk.xy[np.arange(c * k), last] - tg, axis=1)
+    reached = walk.finished & (error <= TOLERANCE_M)
+    bad = walk.self_contact | walk.diverged
+    score = target_score(reached, walk.end_time, error, bad, limit_s)
+    return score.reshape(c, k).mean(axis=1), reached.reshape(c, k)
+
+
+def closed_loop_search(
+    world: WalkWorld,
+    law: SteeringLaw,
+    steering: dict[str, Any],
+    seed: int = 0,
+    popsize: int = 16,
+    generations: int = 60,
+    sigma: float = 0.3,
+    progress: Callable[[int, float, float], None] | None = None,
+) -> tuple[SteeringLaw, HeadingLaw, dict[str, Any]]:
+    """The directions and heading law of ``law`` (a steerable gait's, ``steering`` its object:
+    the search starts from its directions) that walk to targets best."""
+    j = world.robot.n_joints
+    straight = next(e for e in steering["map"] if e["turn"] == 0 and e["speed"] == 1)
+    offset0 = float(straight["course_offset_rad"])
+    limit_s = DIST_M / (0.5 * float(straight["speed_m_s"]))
+    x0 = np.concatenate(
+        [
+            np.asarray(steering["offset_bias_rad"]) / BIAS_MAX,
+            np.asarray(steering["amplitude_asymmetry"]) / ASYM_MAX,
+            [0.0, 0.0],
+        ]
+    )
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 2121]))
+    es = cma.CMAEvolutionStrategy(
+        np.clip(x0, -0.99, 0.99),
+        sigma,
+        {
+            "bounds": [-1.0, 1.0],
+            "popsize": popsize,
+            "seed": int(rng.integers(1, 2**31 - 1)),
+            "verbose": -9,
+        },
+    )
+    targets = training_targets()
+    history = []
+    for g in range(generations):
+        xs = np.array(es.ask())
+        score, _ = walk_to_targets(
+            world, law, [decode(x, j, offset0) for x in xs], targets, limit_s, rng
+        )
+        es.tell(list(xs), list(-score))
+        history.append([float(score.max()), float(score.mean())])
+        if progress is not None:
+            progress(g + 1, float(score.max()), float(score.mean()))
+    bias, asym, heading = decode(np.asarray(es.result.xfavorite), j, offset0)
+    check, reached = walk_to_targets(world, law, [(bias, asym, heading)] * 2, targets, limit_s, rng)
+    info = {
+        "objective": "targets 2 m away reached at rest within 0.15 m before 2 m / (0.5 x straight "
+        "speed), 1 to 1.5 (sooner higher), else 0.5 x the distance closed; -1 self contact",
+        "optimizer": "cmaes",
+        "popsize": popsize,
+        "generations": generations,
+        "targets": len(targets),
+        "limit_s": limit_s,
+        "history": history,
+        "check_score": float(check.mean()),
+        "check_reached": int(reached.sum()),
+        "check_runs": int(reached.size),
+    }
+    return law.with_directions(bias, asym), heading, info
+
+
+def closed_loop_gait(
+    record: dict[str, Any],
+    seed: int = 0,
+    popsize: int = 16,
+    generations: int = 60,
+    sigma: float = 0.3,
+    nthread: int = 1,
+    progress: Callable[[int, float, float], None] | None = None,
+) -> dict[str, Any]:
+    """A steerable gait file with directions and ``steering.law`` from the closed-loop search,
+    and its steering map measured anew for them."""
+    t0 = time.perf_counter()
+    robot = get_robot(str(record["robot"]))
+    steering = check_steering(record, robot.n_joints)
+    params = PhysicsParams(**record.get("physics", {}))
+    with WalkWorld(robot, params, nthread=nthread) as world:
+        law, heading, info = closed_loop_search(
+            world,
+            law_from_record(record, robot),
+            steering,
+            seed,
+            popsize,
+            generations,
+            sigma,
+            progress=progress,
+        )
+        smap = steering_map(world, law, steering_rng(seed))
+    out = dict(record)
+    out["steering"] = {
+        **steering,
+        "offset_bias_rad": [float(v) for v in law.offset_bias],
+        "amplitude_asymmetry": [float(v) for v in law.amplitude_asymmetry],
+        **smap,
+        "law": {**heading.as_json(), "search": info},
+        "steering_s": float(steering.get("steering_s", 0.0)) + time.perf_counter() - t0,
+    }
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description="closed-loop steering directions for a steerable gait")
+    ap.add_argument("gait", help="a steerable gait file (web_assets/gaits/<ROBOT>.json)")
+    ap.add_argument("-o", "--output", required=True)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--popsize", type=int, default=16)
+    ap.add_argument("--generations", type=int, default=60)
+    ap.add_argument("--sigma", type=float, default=0.3)
+    args = ap.parse_args(argv)
+    from tqdm import tqdm
+
+    record = json.loads(Path(args.gait).read_text())
+    bar = tqdm(total=args.generations, desc="closed-loop steering", unit="gen")
+
+    def step(g: int, best: float, mean: float) -> None:
+        bar.update(1)
+        bar.set_postfix(best=f"{best:.3f}", mean=f"{mean:.3f}")
+
+    out = closed_loop_gait(
+        record, args.seed, args.popsize, args.generations, args.sigma, progress=step
+    )
+    bar.close()
+    Path(args.output).write_text(json.dumps(out, indent=1) + "\n")
+    s = out["steering"]["law"]["search"]
+    print(
+        f"check: {s['check_reached']} of {s['check_runs']} targets reached, score {s['check_score']:.3f}"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,92 @@
+"""The closed-loop steering search (sim.locomotion.steering.closed_loop) and its heading law."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import jsonschema
+import numpy as np
+import pytest
+
+from sim.locomotion.robots import get_robot
+from sim.locomotion.steering.closed_loop import (
+    HeadingLaw,
+    closed_loop_search,
+    heading_turn,
+    target_score,
+    training_targets,
+)
+from sim.locomotion.steering.navigate import NavParams, gait_law
+from sim.locomotion.steering.optimize import law_from_record
+from sim.locomotion.steering.record import check_steering
+from sim.locomotion.steering.world import WalkWorld
+
+ROOT = Path(__file__).resolve().parents[3]
+SCHEMA = json.loads((ROOT / "planner" / "io" / "schemas" / "steering.schema.json").read_text())
+
+
+def _gait(name: str) -> dict:
+    return json.loads((ROOT / "web_assets" / "gaits" / f"{name}.json").read_text())
+
+
+def test_the_heading_law_turns_towards_the_target_and_saturates():
+    want = np.array([0.5, -0.5, 3.0, np.pi - 0.1])
+    yaw = np.zeros(4)
+    turn = heading_turn(want, yaw, np.full(4, 1.0), np.array([0.0, 0.0, 0.0, -0.2]))
+    assert turn[0] == pytest.approx(0.5) and turn[1] == pytest.approx(-0.5)
+    assert turn[2] == 1.0
+    # error pi - 0.1 + 0.2 wraps to -(pi - 0.1): the short way round is clockwise
+    assert turn[3] == -1.0
+
+
+def test_the_score_ranks_reached_sooner_above_later_above_closer_above_away():
+    reached = np.array([True, True, False, False, False])
+    end = np.array([20.0, 60.0, 66.0, 66.0, 66.0])
+    err = np.array([0.05, 0.1, 0.5, 3.0, 0.5])
+    bad = np.array([False, False, False, False, True])
+    s = target_score(reached, end, err, bad, 66.0)
+    assert s[0] > s[1] > 1.0 > s[2] > 0 > s[3] > s[4] == -1.0
+
+
+def test_training_targets_are_evenly_round_the_start():
+    t = training_targets(12, 2.0)
+    assert np.allclose(np.linalg.norm(t, axis=1), 2.0)
+    ang = np.sort(np.arctan2(t[:, 1], t[:, 0]) % (2 * np.pi))
+    assert np.allclose(np.diff(ang), np.pi / 6)
+
+
+def test_the_gait_law_is_checked_and_taken_by_the_navigator():
+    rec = _gait("PER")
+    st = copy.deepcopy(rec["steering"])
+    st["law"] = HeadingLaw(1.5, -2.6).as_json()
+    jsonschema.validate(st, SCHEMA)
+    assert check_steering({"steering": st}, 6)["law"]["gain"] == 1.5
+    params = gait_law(NavParams(), st)
+    assert params.proportional_gain == 1.5 and params.heading_offset_rad == -2.6
+    assert params.predict == 0.0
+    assert gait_law(NavParams(proportional_gain=0.5), st).proportional_gain == 0.5
+    assert gait_law(NavParams(), rec["steering"]) == NavParams()
+    for bad, field in (
+        ({**st["law"], "kind": "bang-bang"}, "kind"),
+        ({**st["law"], "gain": 0}, "gain"),
+        ({**st["law"], "extra": 1}, "unknown key"),
+    ):
+        with pytest.raises(ValueError, match=field):
+            check_steering({"steering": {**st, "law": bad}}, 6)
+
+
+@pytest.mark.slow
+def test_the_search_is_the_same_for_the_same_seed():
+    rec = _gait("PER")
+    robot = get_robot(rec["robot"])
+    law = law_from_record(rec, robot)
+    out = []
+    for _ in range(2):
+        with WalkWorld(robot, nthread=1) as w:
+            found, heading, info = closed_loop_search(
+                w, law, rec["steering"], seed=3, popsize=4, generations=1
+            )
+        out.append((found.offset_bias.tolist(), heading, info["history"], info["check_score"]))
+    assert out[0] == out[1]
