@@ -60,6 +60,11 @@ REST_S = 1.5
 """... and given this long to come to rest (s)."""
 WINDOW_S = 1.0
 """The body axis's yaw is averaged over this long (s): the gait sways it within a cycle."""
+COURSE_S = 2.0
+"""With the course as heading: the centre of mass's displacement over this long (s) ..."""
+MOVED_M = 0.02
+"""... once it has moved at least this far (m); until then the robot walks straight."""
+SOURCES = ("body", "course")
 GAIN_DECADES = 0.7
 """The search's gain is 10 ** (x x GAIN_DECADES), x in [-1, 1]: 0.2 to 5 per radian."""
 
@@ -71,14 +76,30 @@ class HeadingLaw:
     gain: float
     """Turn input per radian of heading error (1/rad)."""
     heading_offset_rad: float
-    """Direction of travel minus the body axis's yaw (rad)."""
+    """Direction of travel minus the heading signal (rad)."""
+    source: str = "body"
+    """The heading signal: "body", the body axis's yaw averaged over WINDOW_S (a robot that
+    walks at a fixed offset from its body), or "course", the direction of the centre of
+    mass's displacement over COURSE_S (one whose turning inputs change where it walks
+    relative to its body: Quad6)."""
 
     def as_json(self) -> dict[str, Any]:
         return {
             "kind": "proportional",
             "gain": self.gain,
             "heading_offset_rad": self.heading_offset_rad,
+            "source": self.source,
         }
+
+
+def course_heading(track: np.ndarray, n: int) -> np.ndarray:
+    """(P,) direction of the displacement over the last ``n`` samples of ``track`` (K, P, 2)
+    (rad), NaN where it moved less than MOVED_M or the track is shorter."""
+    if len(track) <= n:
+        return np.full(track.shape[1], np.nan)
+    d = track[-1] - track[-1 - n]
+    out = np.arctan2(d[:, 1], d[:, 0])
+    return np.where(np.linalg.norm(d, axis=1) >= MOVED_M, out, np.nan)
 
 
 def heading_turn(
@@ -87,7 +108,7 @@ def heading_turn(
     """(P,) turn inputs for wanted directions ``want`` (rad) of robots whose mean body-axis yaw
     is ``mean_yaw`` (rad): clip(gain x error, -1, 1), the error wrapped to [-pi, pi)."""
     err = (want - (mean_yaw + offset) + np.pi) % (2 * np.pi) - np.pi
-    return np.clip(gain * err, -1.0, 1.0)
+    return np.where(np.isfinite(err), np.clip(gain * err, -1.0, 1.0), 0.0)
 
 
 def target_score(
@@ -104,19 +125,33 @@ def target_score(
 class _ToTargets:
     """WalkWorld controller: each episode walks to its target under its own HeadingLaw."""
 
-    def __init__(self, targets: np.ndarray, gain: np.ndarray, offset: np.ndarray, segment: float):
-        self.targets, self.gain, self.offset = targets, gain, offset
+    def __init__(
+        self,
+        targets: np.ndarray,
+        gain: np.ndarray,
+        offset: np.ndarray,
+        segment: float,
+        source: str = "body",
+    ):
+        self.targets, self.gain, self.offset, self.source = targets, gain, offset, source
         self.n = max(1, int(round(WINDOW_S / segment)))
+        self.n_course = max(1, int(round(COURSE_S / segment)))
         self.yaws: list[np.ndarray] = []
+        self.track: list[np.ndarray] = []
         self.stop_at = np.full(len(targets), np.inf)
 
     def decide(
         self, t: float, xy: np.ndarray, yaw: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         self.yaws.append(np.array(yaw, dtype=np.float64))
+        self.track.append(np.array(xy, dtype=np.float64))
         d = self.targets - xy
         want = np.arctan2(d[:, 1], d[:, 0])
-        turn = heading_turn(want, np.mean(self.yaws[-self.n :], axis=0), self.gain, self.offset)
+        if self.source == "course":
+            have = course_heading(np.array(self.track), self.n_course)
+        else:
+            have = np.mean(self.yaws[-self.n :], axis=0)
+        turn = heading_turn(want, have, self.gain, self.offset)
         if t < SETTLE_S:
             turn[:] = 0.0
         close = (np.linalg.norm(d, axis=1) < STOP_M) & ~np.isfinite(self.stop_at)
@@ -133,12 +168,13 @@ def training_targets(n: int = TARGETS, dist: float = DIST_M) -> np.ndarray:
     return dist * np.stack([np.cos(ang), np.sin(ang)], axis=1)
 
 
-def decode(x: np.ndarray, j: int, offset0: float) -> tuple[np.ndarray, np.ndarray, HeadingLaw]:
+def decode(
+    x: np.ndarray, j: int, offset0: float, source: str = "body"
+) -> tuple[np.ndarray, np.ndarray, HeadingLaw]:
     """A search vector (2J + 2 values in [-1, 1]) as (offset bias (J,) rad, amplitude
-    asymmetry (J,), law); ``offset0``: the straight gait's course offset (rad)."""
-    law = HeadingLaw(
-        float(10 ** (x[2 * j] * GAIN_DECADES)), float(offset0 + x[2 * j + 1] * math.pi)
-    )
+    asymmetry (J,), law); ``offset0``: the heading offset the search starts from (rad)."""
+    gain = float(10 ** (x[2 * j] * GAIN_DECADES))
+    law = HeadingLaw(gain, float(offset0 + x[2 * j + 1] * math.pi), source)
     return x[:j] * BIAS_MAX, x[j : 2 * j] * ASYM_MAX, law
 
 
@@ -163,6 +199,7 @@ def walk_to_targets(
         np.repeat([x[2].gain for x in candidates], k),
         np.repeat([x[2].heading_offset_rad for x in candidates], k),
         world.segment,
+        candidates[0][2].source,
     )
     starts = np.tile(world.start_states(k, rng), (c, 1))
     walk = world.run(batch, ctl, starts, limit_s)
@@ -183,12 +220,15 @@ def closed_loop_search(
     generations: int = 60,
     sigma: float = 0.3,
     progress: Callable[[int, float, float], None] | None = None,
+    source: str = "body",
 ) -> tuple[SteeringLaw, HeadingLaw, dict[str, Any]]:
     """The directions and heading law of ``law`` (a steerable gait's, ``steering`` its object:
     the search starts from its directions) that walk to targets best."""
     j = world.robot.n_joints
     straight = next(e for e in steering["map"] if e["turn"] == 0 and e["speed"] == 1)
-    offset0 = float(straight["course_offset_rad"])
+    if source not in SOURCES:
+        raise ValueError(f"source: must be one of {', '.join(SOURCES)}, got {source!r}")
+    offset0 = float(straight["course_offset_rad"]) if source == "body" else 0.0
     limit_s = DIST_M / (0.5 * float(straight["speed_m_s"]))
     x0 = np.concatenate(
         [
@@ -213,13 +253,13 @@ def closed_loop_search(
     for g in range(generations):
         xs = np.array(es.ask())
         score, _ = walk_to_targets(
-            world, law, [decode(x, j, offset0) for x in xs], targets, limit_s, rng
+            world, law, [decode(x, j, offset0, source) for x in xs], targets, limit_s, rng
         )
         es.tell(list(xs), list(-score))
         history.append([float(score.max()), float(score.mean())])
         if progress is not None:
             progress(g + 1, float(score.max()), float(score.mean()))
-    bias, asym, heading = decode(np.asarray(es.result.xfavorite), j, offset0)
+    bias, asym, heading = decode(np.asarray(es.result.xfavorite), j, offset0, source)
     check, reached = walk_to_targets(world, law, [(bias, asym, heading)] * 2, targets, limit_s, rng)
     info = {
         "objective": "targets 2 m away reached at rest within 0.15 m before 2 m / (0.5 x straight "
@@ -245,6 +285,7 @@ def closed_loop_gait(
     sigma: float = 0.3,
     nthread: int = 1,
     progress: Callable[[int, float, float], None] | None = None,
+    source: str = "body",
 ) -> dict[str, Any]:
     """A steerable gait file with directions and ``steering.law`` from the closed-loop search,
     and its steering map measured anew for them."""
@@ -262,6 +303,7 @@ def closed_loop_gait(
             generations,
             sigma,
             progress=progress,
+            source=source,
         )
         smap = steering_map(world, law, steering_rng(seed))
     out = dict(record)
@@ -284,6 +326,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--popsize", type=int, default=16)
     ap.add_argument("--generations", type=int, default=60)
     ap.add_argument("--sigma", type=float, default=0.3)
+    ap.add_argument("--source", choices=SOURCES, default="body", help="the heading signal")
     args = ap.parse_args(argv)
     from tqdm import tqdm
 
@@ -295,7 +338,13 @@ def main(argv: list[str] | None = None) -> int:
         bar.set_postfix(best=f"{best:.3f}", mean=f"{mean:.3f}")
 
     out = closed_loop_gait(
-        record, args.seed, args.popsize, args.generations, args.sigma, progress=step
+        record,
+        args.seed,
+        args.popsize,
+        args.generations,
+        args.sigma,
+        progress=step,
+        source=args.source,
     )
     bar.close()
     Path(args.output).write_text(json.dumps(out, indent=1) + "\n")

@@ -21,6 +21,7 @@ import numpy as np
 
 from planner.floor_nav import FloorMap, NavError, Obstacles, lookahead_point, plan_path
 from planner.floor_nav.follow import path_length
+from sim.locomotion.steering.closed_loop import COURSE_S, MOVED_M
 from sim.locomotion.steering.inputs import SteeringLaw
 from sim.locomotion.steering.measure import SETTLE_S, window_samples
 from sim.locomotion.steering.world import WalkWorld
@@ -69,7 +70,12 @@ class NavParams:
     directions were searched in closed loop (steering.law, sim.locomotion.steering.closed_loop),
     instead of the map's inverse; 0: through the map."""
     heading_offset_rad: float | None = None
-    """The course's offset from the body axis (rad); None: the map's at turn 0."""
+    """The course's offset from the heading signal (rad); None: the map's at turn 0."""
+    heading_source: str = "body"
+    """"body": the body axis's yaw (averaged over ``heading_window_s``) plus the offset;
+    "course": the direction of the centre of mass's displacement over ``course_window_s``."""
+    course_window_s: float = COURSE_S
+    """(s) the closed-loop search's."""
 
 
 @dataclass
@@ -142,6 +148,14 @@ class Navigator:
         k = len(self.hist) - 1
         if k * self.segment < SETTLE_S:
             return None
+        if self.params.heading_source == "course":
+            m = max(1, int(round(self.params.course_window_s / self.segment)))
+            if k < m:
+                return None
+            d = self.hist[k][p] - self.hist[k - m][p]
+            if float(np.hypot(*d)) < MOVED_M:
+                return None
+            return math.atan2(d[1], d[0]) + (self.params.heading_offset_rad or 0.0)
         n = max(1, min(k, int(round(self.params.heading_window_s / self.segment))))
         yaw = float(np.mean([self.yaws[i][p] for i in range(k - n + 1, k + 1)]))
         past = np.array([self.inputs[i][p] for i in range(k - n, k)])
@@ -229,6 +243,7 @@ def gait_law(params: NavParams, steering: dict[str, Any]) -> NavParams:
         params,
         proportional_gain=float(law["gain"]),
         heading_offset_rad=float(law["heading_offset_rad"]),
+        heading_source=str(law.get("source", "body")),
         predict=0.0,
     )
 

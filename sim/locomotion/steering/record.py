@@ -84,7 +84,7 @@ def _check_law(law: Any) -> None:
     """steering.law: the heading law the directions were searched for (closed_loop)."""
     if not isinstance(law, dict):
         raise ValueError("steering.law: must be an object")
-    unknown = sorted(str(k) for k in law if k not in (*LAW_FIELDS, "search"))
+    unknown = sorted(str(k) for k in law if k not in (*LAW_FIELDS, "search", "source"))
     if unknown:
         raise ValueError(f"steering.law: unknown key {unknown[0][:40]!r}")
     for k in LAW_FIELDS:
@@ -94,5 +94,7 @@ def _check_law(law: Any) -> None:
         raise ValueError("steering.law.kind: this reader knows 'proportional'")
     _num(law["gain"], "steering.law.gain", 1e-3, 100.0)
     _num(law["heading_offset_rad"], "steering.law.heading_offset_rad", -10.0, 10.0)
+    if law.get("source", "body") not in ("body", "course"):
+        raise ValueError("steering.law.source: must be 'body' or 'course'")
     if "search" in law and not isinstance(law["search"], dict):
         raise ValueError("steering.law.search: must be an object")
