@@ -60,13 +60,22 @@ def open_map(half: float = 3.5) -> Obstacles:
 
 
 def score(res, straight: float) -> dict:
+    """The run's figures: ``counts`` with the average speed over the straight 2 m, and
+    ``counts_on_path`` over the first planned path (round a wall it is 2.6 to 2.8 m)."""
     avg = DIST_M / res.time_s if res.time_s > 0 else 0.0
-    ok = res.reached and res.final_error_m <= TOLERANCE_M and avg >= 0.5 * straight
-    return {**res.as_json(), "avg_speed_m_s": avg, "counts": bool(ok)}
+    avg_path = res.planned_length_m / res.time_s if res.time_s > 0 else 0.0
+    near = res.reached and res.final_error_m <= TOLERANCE_M
+    return {
+        **res.as_json(),
+        "avg_speed_m_s": avg,
+        "avg_speed_on_path_m_s": avg_path,
+        "counts": bool(near and avg >= 0.5 * straight),
+        "counts_on_path": bool(near and avg_path >= 0.5 * straight),
+    }
 
 
-def run_walker(name: str, n: int, seed: int, max_time: float) -> dict:
-    rec = json.loads((GAITS / f"{name}.json").read_text())
+def run_walker(name: str, n: int, seed: int, max_time: float, gaits: Path = GAITS) -> dict:
+    rec = json.loads((gaits / f"{name}.json").read_text())
     robot = get_robot(str(rec["robot"]))
     law = law_from_record(rec, robot)
     params = PhysicsParams(**rec.get("physics", {}))
@@ -153,16 +162,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--max-time", type=float, default=120.0)
     ap.add_argument("--no-stool", action="store_true")
+    ap.add_argument(
+        "--gaits", type=Path, default=GAITS, help="folder of <ROBOT>.json steerable gait files"
+    )
     ap.add_argument("--out", help="write the figures as JSON")
     args = ap.parse_args(argv)
     figures: dict = {"seed": args.seed, "targets": args.targets, "walkers": []}
     for name in args.robots:
-        f = run_walker(name, args.targets, args.seed, args.max_time)
+        f = run_walker(name, args.targets, args.seed, args.max_time, args.gaits)
         figures["walkers"].append(f)
         for what in ("open", "wall"):
             rs = f[what]
             print(
-                f"{name} {what}: {sum(r['counts'] for r in rs)}/{len(rs)} within "
+                f"{name} {what}: {sum(r['counts'] for r in rs)}/{len(rs)} "
+                f"({sum(r['counts_on_path'] for r in rs)} by the speed along the planned path) within "
                 f"{TOLERANCE_M} m at >= half the straight speed ({f['straight_m_s'] * 100:.1f} "
                 f"cm/s); reached {sum(r['reached'] for r in rs)}; median error "
                 f"{np.median([r['final_error_m'] for r in rs]):.2f} m; collisions "

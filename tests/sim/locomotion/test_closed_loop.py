@@ -14,6 +14,7 @@ from sim.locomotion.robots import get_robot
 from sim.locomotion.steering.closed_loop import (
     HeadingLaw,
     closed_loop_search,
+    course_heading,
     heading_turn,
     target_score,
     training_targets,
@@ -29,6 +30,21 @@ SCHEMA = json.loads((ROOT / "planner" / "io" / "schemas" / "steering.schema.json
 
 def _gait(name: str) -> dict:
     return json.loads((ROOT / "web_assets" / "gaits" / f"{name}.json").read_text())
+
+
+def test_the_shipped_per_gait_carries_the_law_its_directions_were_searched_for():
+    st = _gait("PER")["steering"]
+    jsonschema.validate(st, SCHEMA)
+    law = check_steering({"steering": st}, 6)["law"]
+    assert law["kind"] == "proportional" and law["search"]["check_reached"] >= 20
+
+
+def test_course_heading_waits_until_the_robot_has_moved():
+    track = np.zeros((10, 2, 2))
+    track[:, 1, 0] = np.linspace(0, 0.2, 10)  # the second walks along +x
+    h = course_heading(track, 8)
+    assert np.isnan(h[0]) and h[1] == pytest.approx(0.0)
+    assert np.isnan(course_heading(track[:5], 8)).all()
 
 
 def test_the_heading_law_turns_towards_the_target_and_saturates():
@@ -58,11 +74,12 @@ def test_training_targets_are_evenly_round_the_start():
 
 
 def test_the_gait_law_is_checked_and_taken_by_the_navigator():
-    rec = _gait("PER")
+    rec = _gait("SRZ")
+    assert "law" not in rec["steering"]
     st = copy.deepcopy(rec["steering"])
     st["law"] = HeadingLaw(1.5, -2.6).as_json()
     jsonschema.validate(st, SCHEMA)
-    assert check_steering({"steering": st}, 6)["law"]["gain"] == 1.5
+    assert check_steering({"steering": st}, len(st["offset_bias_rad"]))["law"]["gain"] == 1.5
     params = gait_law(NavParams(), st)
     assert params.proportional_gain == 1.5 and params.heading_offset_rad == -2.6
     assert params.predict == 0.0
@@ -72,9 +89,10 @@ def test_the_gait_law_is_checked_and_taken_by_the_navigator():
         ({**st["law"], "kind": "bang-bang"}, "kind"),
         ({**st["law"], "gain": 0}, "gain"),
         ({**st["law"], "extra": 1}, "unknown key"),
+        ({**st["law"], "source": "gps"}, "source"),
     ):
         with pytest.raises(ValueError, match=field):
-            check_steering({"steering": {**st, "law": bad}}, 6)
+            check_steering({"steering": {**st, "law": bad}}, len(st["offset_bias_rad"]))
 
 
 @pytest.mark.slow
