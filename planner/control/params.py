@@ -36,9 +36,6 @@ class ControllerParams:
     revisit_cost: float = 6.0
     """On the approach map, and up on a structure off it, score lost per earlier step onto
     the same pose (score points; one map level is 20)."""
-    floor_revisit_cost: float = 1.0
-    """Ours, on the open floor: score lost per earlier step onto the same pose (score points:
-    one caterpillar step closer to the waypoint is 1)."""
     local_steps: int = 3
     """Within this many steps of an arrival (by the approach map) the controller plans exactly
     (steps)."""

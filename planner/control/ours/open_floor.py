@@ -57,11 +57,7 @@ class OpenFloor:
             visits = np.array([k.visits.get((a.fixed_end, a.rot, a.cell), 0) for a in c.after])
             return c.score - k.params.revisit_cost * visits
         ref = here_h if np.isfinite(here_h) else float(np.min(h))
-        # the waypoint moves on with the metamodule, so the steps to it can go round a loop
-        # of poses (table -> shelf, seed 70: four poses for 300 s); each landing again costs
-        visits = np.array([k.visits.get((a.fixed_end, a.rot, a.cell), 0) for a in c.after])
-        score = np.where(np.isfinite(h), ref - h, -50.0) + 0.25 * c.score
-        return score - k.params.floor_revisit_cost * visits
+        return np.where(np.isfinite(h), ref - h, -50.0) + 0.25 * c.score
 
     def _waypoint(self, target: int) -> np.ndarray:
         """(x, y) at most ControllerParams.waypoint_cells on towards the seed, the same for
