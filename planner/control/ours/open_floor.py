@@ -52,8 +52,8 @@ class OpenFloor:
             h[idx] = floor_steps(k.type_name, end, rot, offsets)
         if not np.isfinite(h).any():
             # up on a structure, off the map: the force alone can hold it flipping between
-            # two poses of the same cells (the chair -> table's last seed, seed 73); a pose
-            # landed on again and again loses, as on the map
+            # two poses of the same cells (on a table top's edge, 11 cells from the last
+            # seed); a pose landed on again and again loses, as on the map
             visits = np.array([k.visits.get((a.fixed_end, a.rot, a.cell), 0) for a in c.after])
             return c.score - k.params.revisit_cost * visits
         ref = here_h if np.isfinite(here_h) else float(np.min(h))
