@@ -260,7 +260,13 @@ def closed_loop_search(
         if progress is not None:
             progress(g + 1, float(score.max()), float(score.mean()))
     bias, asym, heading = decode(np.asarray(es.result.xfavorite), j, offset0, source)
-    check, reached = walk_to_targets(world, law, [(bias, asym, heading)] * 2, targets, limit_s, rng)
+    # two rounds of new starts: one batch holds one set of starts for every candidate
+    rounds = [
+        walk_to_targets(world, law, [(bias, asym, heading)], targets, limit_s, rng)
+        for _ in range(2)
+    ]
+    check = np.concatenate([r[0] for r in rounds])
+    reached = np.concatenate([r[1] for r in rounds])
     info = {
         "objective": "targets 2 m away reached at rest within 0.15 m before 2 m / (0.5 x straight "
         "speed), 1 to 1.5 (sooner higher), else 0.5 x the distance closed; -1 self contact",
@@ -330,7 +336,12 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     from tqdm import tqdm
 
-    record = json.loads(Path(args.gait).read_text())
+    try:
+        record = json.loads(Path(args.gait).read_text())
+        check_steering(record, get_robot(str(record["robot"])).n_joints)
+    except (OSError, ValueError, KeyError) as exc:  # nothing is written
+        print(f"{args.gait}: {exc}", file=sys.stderr)
+        return 2
     bar = tqdm(total=args.generations, desc="closed-loop steering", unit="gen")
 
     def step(g: int, best: float, mean: float) -> None:

@@ -21,7 +21,7 @@ import numpy as np
 
 from planner.floor_nav import FloorMap, NavError, Obstacles, lookahead_point, plan_path
 from planner.floor_nav.follow import path_length
-from sim.locomotion.steering.closed_loop import COURSE_S, MOVED_M
+from sim.locomotion.steering.closed_loop import COURSE_S, course_heading
 from sim.locomotion.steering.inputs import SteeringLaw
 from sim.locomotion.steering.measure import SETTLE_S, window_samples
 from sim.locomotion.steering.world import WalkWorld
@@ -152,10 +152,10 @@ class Navigator:
             m = max(1, int(round(self.params.course_window_s / self.segment)))
             if k < m:
                 return None
-            d = self.hist[k][p] - self.hist[k - m][p]
-            if float(np.hypot(*d)) < MOVED_M:
+            course = float(course_heading(np.array(self.hist[k - m : k + 1])[:, p : p + 1], m)[0])
+            if not math.isfinite(course):
                 return None
-            return math.atan2(d[1], d[0]) + (self.params.heading_offset_rad or 0.0)
+            return course + (self.params.heading_offset_rad or 0.0)
         n = max(1, min(k, int(round(self.params.heading_window_s / self.segment))))
         yaw = float(np.mean([self.yaws[i][p] for i in range(k - n + 1, k + 1)]))
         past = np.array([self.inputs[i][p] for i in range(k - n, k)])
