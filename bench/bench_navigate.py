@@ -4,7 +4,8 @@ For each walker (default PER and Quad6, their web_assets/gaits/<ROBOT>.json):
 - open floor: ``--targets`` targets 2 m away, their directions drawn by ``--seed``, one start
   each (perturbed by the same seed); a target counts when the robot comes to rest within
   0.15 m of it at an average speed (2 m / time) of at least half its straight gait's speed
-  (the steering map's turn 0, speed 1 entry);
+  (the steering map's turn 0, speed 1 entry, or the base gait's before a closed-loop search
+  changed it, whichever is faster: sim.locomotion.steering.record.straight_speed);
 - a wall between: the same targets, each with a 1.2 m x 0.1 m wall across the straight line at
   its middle; the same test.
 Then the stool template's current-design robot (its recipe's metamodules in their design
@@ -29,6 +30,7 @@ from planner.floor_nav import Box, Obstacles
 from sim.locomotion.robots import get_robot
 from sim.locomotion.steering.navigate import NavParams, navigate
 from sim.locomotion.steering.optimize import law_from_record, steerable_gait
+from sim.locomotion.steering.record import straight_speed
 from sim.locomotion.steering.world import WalkWorld
 from sim.model_builder import PhysicsParams
 
@@ -79,9 +81,7 @@ def run_walker(name: str, n: int, seed: int, max_time: float, gaits: Path = GAIT
     robot = get_robot(str(rec["robot"]))
     law = law_from_record(rec, robot)
     params = PhysicsParams(**rec.get("physics", {}))
-    straight = next(
-        e["speed_m_s"] for e in rec["steering"]["map"] if e["turn"] == 0 and e["speed"] == 1
-    )
+    straight = straight_speed(rec["steering"])
     tg = targets(n, seed)
     out: dict = {"walker": name, "straight_m_s": straight}
     t0 = time.process_time()

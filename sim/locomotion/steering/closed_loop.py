@@ -34,6 +34,7 @@ from typing import Any
 import cma
 import numpy as np
 
+from sim.locomotion.gait import R_MAX, Layout, gait_to_json
 from sim.locomotion.robots import get_robot
 from sim.locomotion.steering.inputs import SteeringLaw
 from sim.locomotion.steering.measure import SETTLE_S
@@ -44,7 +45,7 @@ from sim.locomotion.steering.optimize import (
     steering_map,
     steering_rng,
 )
-from sim.locomotion.steering.record import check_steering
+from sim.locomotion.steering.record import check_steering, straight_speed
 from sim.locomotion.steering.world import WalkWorld
 from sim.model_builder import PhysicsParams
 
@@ -67,6 +68,28 @@ MOVED_M = 0.02
 SOURCES = ("body", "course")
 GAIN_DECADES = 0.7
 """The search's gain is 10 ** (x x GAIN_DECADES), x in [-1, 1]: 0.2 to 5 per radian."""
+AMP_STEP = 0.6
+"""With the base gait searched too: its amplitudes move by up to this much (rad) ..."""
+OFF_STEP = 0.6
+"""... its offsets by up to this much (rad) ..."""
+PSI_STEP = math.pi / 2
+"""... and its phase lags by up to this much (rad), about the gait file's."""
+
+Base = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""A base gait: amplitudes (J,) rad, offsets (J,) rad, phase lags (E,) rad."""
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One point of the search: directions, heading law and (optionally) a base gait."""
+
+    bias: np.ndarray
+    """(J,) offset change at turn = +1 (rad)."""
+    asym: np.ndarray
+    """(J,) relative amplitude change at turn = +1."""
+    heading: HeadingLaw
+    base: Base | None = None
+    """The base gait walked instead of the law's; None: the law's."""
 
 
 @dataclass(frozen=True)
@@ -169,37 +192,51 @@ def training_targets(n: int = TARGETS, dist: float = DIST_M) -> np.ndarray:
 
 
 def decode(
-    x: np.ndarray, j: int, offset0: float, source: str = "body"
-) -> tuple[np.ndarray, np.ndarray, HeadingLaw]:
-    """A search vector (2J + 2 values in [-1, 1]) as (offset bias (J,) rad, amplitude
-    asymmetry (J,), law); ``offset0``: the heading offset the search starts from (rad)."""
+    x: np.ndarray,
+    j: int,
+    offset0: float,
+    source: str = "body",
+    base0: Base | None = None,
+) -> Candidate:
+    """A search vector as a Candidate: 2J + 2 values in [-1, 1] (offset bias, amplitude
+    asymmetry, gain, heading offset; ``offset0``: the heading offset the search starts from,
+    rad), then, with ``base0`` (the base gait the search starts from), 2J + E more that move
+    its amplitudes, offsets and phase lags by up to AMP_STEP, OFF_STEP, PSI_STEP."""
     gain = float(10 ** (x[2 * j] * GAIN_DECADES))
     law = HeadingLaw(gain, float(offset0 + x[2 * j + 1] * math.pi), source)
-    return x[:j] * BIAS_MAX, x[j : 2 * j] * ASYM_MAX, law
+    base = None
+    if base0 is not None:
+        d = x[2 * j + 2 :]
+        amp = np.clip(base0[0] + d[:j] * AMP_STEP, 0.0, R_MAX)
+        base = (amp, base0[1] + d[j : 2 * j] * OFF_STEP, base0[2] + d[2 * j :] * PSI_STEP)
+    return Candidate(x[:j] * BIAS_MAX, x[j : 2 * j] * ASYM_MAX, law, base)
 
 
 def walk_to_targets(
     world: WalkWorld,
     law: SteeringLaw,
-    candidates: list[tuple[np.ndarray, np.ndarray, HeadingLaw]],
+    candidates: list[Candidate],
     targets: np.ndarray,
     limit_s: float,
     rng: np.random.Generator,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Every candidate (bias, asymmetry, law) walks to every target from the same perturbed
-    starts, one batch; ((C,) mean scores, (C, K) reached)."""
+    """Every candidate walks to every target from the same perturbed starts, one batch;
+    ((C,) mean scores, (C, K) reached)."""
     c, k = len(candidates), len(targets)
     batch = law.with_directions(
-        np.repeat([x[0] for x in candidates], k, axis=0),
-        np.repeat([x[1] for x in candidates], k, axis=0),
+        np.repeat([x.bias for x in candidates], k, axis=0),
+        np.repeat([x.asym for x in candidates], k, axis=0),
     )
+    if candidates[0].base is not None:
+        bases = [x.base for x in candidates if x.base is not None]
+        batch = batch.with_base(*(np.repeat([b[i] for b in bases], k, axis=0) for i in range(3)))
     tg = np.tile(targets, (c, 1))
     ctl = _ToTargets(
         tg,
-        np.repeat([x[2].gain for x in candidates], k),
-        np.repeat([x[2].heading_offset_rad for x in candidates], k),
+        np.repeat([x.heading.gain for x in candidates], k),
+        np.repeat([x.heading.heading_offset_rad for x in candidates], k),
         world.segment,
-        candidates[0][2].source,
+        candidates[0].heading.source,
     )
     starts = np.tile(world.start_states(k, rng), (c, 1))
     walk = world.run(batch, ctl, starts, limit_s)
@@ -211,108 +248,118 @@ def walk_to_targets(
     return score.reshape(c, k).mean(axis=1), reached.reshape(c, k)
 
 
+@dataclass(frozen=True)
+class SearchOptions:
+    """How the closed-loop search runs."""
+
+    seed: int = 0
+    popsize: int = 16
+    """Candidates per generation (count)."""
+    generations: int = 60
+    sigma: float = 0.3
+    """CMA-ES's initial step in the search's [-1, 1] coordinates."""
+    source: str = "body"
+    """The heading signal (HeadingLaw.source)."""
+    base: bool = False
+    """Search the base gait's amplitudes, offsets and phase lags too (about the file's)."""
+
+
 def closed_loop_search(
     world: WalkWorld,
     law: SteeringLaw,
     steering: dict[str, Any],
-    seed: int = 0,
-    popsize: int = 16,
-    generations: int = 60,
-    sigma: float = 0.3,
+    opts: SearchOptions = SearchOptions(),
     progress: Callable[[int, float, float], None] | None = None,
-    source: str = "body",
 ) -> tuple[SteeringLaw, HeadingLaw, dict[str, Any]]:
     """The directions and heading law of ``law`` (a steerable gait's, ``steering`` its object:
-    the search starts from its directions) that walk to targets best."""
-    j = world.robot.n_joints
-    straight = next(e for e in steering["map"] if e["turn"] == 0 and e["speed"] == 1)
-    if source not in SOURCES:
-        raise ValueError(f"source: must be one of {', '.join(SOURCES)}, got {source!r}")
-    offset0 = float(straight["course_offset_rad"]) if source == "body" else 0.0
-    limit_s = DIST_M / (0.5 * float(straight["speed_m_s"]))
+    the search starts from its directions), and with ``opts.base`` its base gait, that walk to
+    targets best."""
+    j, e = world.robot.n_joints, len(world.robot.edges)
+    straight = next(m for m in steering["map"] if m["turn"] == 0 and m["speed"] == 1)
+    if opts.source not in SOURCES:
+        raise ValueError(f"source: must be one of {', '.join(SOURCES)}, got {opts.source!r}")
+    offset0 = float(straight["course_offset_rad"]) if opts.source == "body" else 0.0
+    # the limit stays the best straight speed the file knows even when the base gait changes
+    best_straight = straight_speed(steering)
+    limit_s = DIST_M / (0.5 * best_straight)
+    base0: Base | None = (law.amplitude, law.offset, law.psi) if opts.base else None
     x0 = np.concatenate(
         [
             np.asarray(steering["offset_bias_rad"]) / BIAS_MAX,
             np.asarray(steering["amplitude_asymmetry"]) / ASYM_MAX,
             [0.0, 0.0],
+            np.zeros(2 * j + e if opts.base else 0),
         ]
     )
-    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 2121]))
+    rng = np.random.default_rng(np.random.SeedSequence([int(opts.seed), 2121]))
     es = cma.CMAEvolutionStrategy(
         np.clip(x0, -0.99, 0.99),
-        sigma,
+        opts.sigma,
         {
             "bounds": [-1.0, 1.0],
-            "popsize": popsize,
+            "popsize": opts.popsize,
             "seed": int(rng.integers(1, 2**31 - 1)),
             "verbose": -9,
         },
     )
     targets = training_targets()
     history = []
-    for g in range(generations):
+    for g in range(opts.generations):
         xs = np.array(es.ask())
-        score, _ = walk_to_targets(
-            world, law, [decode(x, j, offset0, source) for x in xs], targets, limit_s, rng
-        )
+        cands = [decode(x, j, offset0, opts.source, base0) for x in xs]
+        score, _ = walk_to_targets(world, law, cands, targets, limit_s, rng)
         es.tell(list(xs), list(-score))
         history.append([float(score.max()), float(score.mean())])
         if progress is not None:
             progress(g + 1, float(score.max()), float(score.mean()))
-    bias, asym, heading = decode(np.asarray(es.result.xfavorite), j, offset0, source)
+    best = decode(np.asarray(es.result.xfavorite), j, offset0, opts.source, base0)
     # two rounds of new starts: one batch holds one set of starts for every candidate
-    rounds = [
-        walk_to_targets(world, law, [(bias, asym, heading)], targets, limit_s, rng)
-        for _ in range(2)
-    ]
-    check = np.concatenate([r[0] for r in rounds])
+    rounds = [walk_to_targets(world, law, [best], targets, limit_s, rng) for _ in range(2)]
     reached = np.concatenate([r[1] for r in rounds])
     info = {
         "objective": "targets 2 m away reached at rest within 0.15 m before 2 m / (0.5 x straight "
         "speed), 1 to 1.5 (sooner higher), else 0.5 x the distance closed; -1 self contact",
         "optimizer": "cmaes",
-        "popsize": popsize,
-        "generations": generations,
+        "popsize": opts.popsize,
+        "generations": opts.generations,
         "targets": len(targets),
         "limit_s": limit_s,
         "history": history,
-        "check_score": float(check.mean()),
+        "check_score": float(np.concatenate([r[0] for r in rounds]).mean()),
         "check_reached": int(reached.sum()),
         "check_runs": int(reached.size),
     }
-    return law.with_directions(bias, asym), heading, info
+    found = law.with_directions(best.bias, best.asym)
+    if best.base is not None:
+        found = found.with_base(*best.base)
+        info["base_from"] = {"straight_m_s": best_straight}
+    return found, best.heading, info
 
 
 def closed_loop_gait(
     record: dict[str, Any],
-    seed: int = 0,
-    popsize: int = 16,
-    generations: int = 60,
-    sigma: float = 0.3,
+    opts: SearchOptions = SearchOptions(),
     nthread: int = 1,
     progress: Callable[[int, float, float], None] | None = None,
-    source: str = "body",
 ) -> dict[str, Any]:
-    """A steerable gait file with directions and ``steering.law`` from the closed-loop search,
-    and its steering map measured anew for them."""
+    """A steerable gait file with directions and ``steering.law`` from the closed-loop search
+    (and with ``opts.base`` its base gait: ``u``, joints and couplings re-encoded, the file's
+    before kept in ``steering.law.search.base_from``), its steering map measured anew."""
     t0 = time.perf_counter()
     robot = get_robot(str(record["robot"]))
     steering = check_steering(record, robot.n_joints)
     params = PhysicsParams(**record.get("physics", {}))
     with WalkWorld(robot, params, nthread=nthread) as world:
         law, heading, info = closed_loop_search(
-            world,
-            law_from_record(record, robot),
-            steering,
-            seed,
-            popsize,
-            generations,
-            sigma,
-            progress=progress,
-            source=source,
+            world, law_from_record(record, robot), steering, opts, progress=progress
         )
-        smap = steering_map(world, law, steering_rng(seed))
+        smap = steering_map(world, law, steering_rng(opts.seed))
     out = dict(record)
+    if opts.base:
+        layout = Layout(robot.n_joints, len(robot.edges))
+        u = layout.encode(law.amplitude, law.offset, law.psi)[0]
+        info["base_from"]["u"] = [float(v) for v in record["u"]]
+        out.update(gait_to_json(robot.joint_names, robot.edges, law.modes, u))
     out["steering"] = {
         **steering,
         "offset_bias_rad": [float(v) for v in law.offset_bias],
@@ -333,6 +380,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--generations", type=int, default=60)
     ap.add_argument("--sigma", type=float, default=0.3)
     ap.add_argument("--source", choices=SOURCES, default="body", help="the heading signal")
+    ap.add_argument(
+        "--base",
+        action="store_true",
+        help="search the base gait's amplitudes, offsets and phase lags too",
+    )
+    ap.add_argument("--threads", type=int, default=1, help="MuJoCo threads")
     args = ap.parse_args(argv)
     from tqdm import tqdm
 
@@ -348,15 +401,10 @@ def main(argv: list[str] | None = None) -> int:
         bar.update(1)
         bar.set_postfix(best=f"{best:.3f}", mean=f"{mean:.3f}")
 
-    out = closed_loop_gait(
-        record,
-        args.seed,
-        args.popsize,
-        args.generations,
-        args.sigma,
-        progress=step,
-        source=args.source,
+    opts = SearchOptions(
+        args.seed, args.popsize, args.generations, args.sigma, args.source, args.base
     )
+    out = closed_loop_gait(record, opts, nthread=args.threads, progress=step)
     bar.close()
     Path(args.output).write_text(json.dumps(out, indent=1) + "\n")
     s = out["steering"]["law"]["search"]

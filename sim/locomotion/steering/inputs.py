@@ -23,11 +23,12 @@ class SteeringLaw:
     modes: np.ndarray
     """(J,) joint modes."""
     amplitude: np.ndarray
-    """(J,) base amplitude R (rad)."""
+    """(J,) base amplitude R (rad); (P, J) for a batch whose episodes each walk their own base
+    gait (the closed-loop search with ``--base``)."""
     offset: np.ndarray
-    """(J,) base offset X (rad)."""
+    """(J,) or (P, J) base offset X (rad)."""
     psi: np.ndarray
-    """(E,) phase lags (rad)."""
+    """(E,) or (P, E) phase lags (rad)."""
     offset_bias: np.ndarray
     """(J,) offset change at turn = +1 (rad); (P, J) for a batch whose episodes steer each
     along its own directions (the steering search)."""
@@ -66,18 +67,32 @@ class SteeringLaw:
             np.asarray(asymmetry, dtype=np.float64),
         )
 
+    def with_base(self, amplitude: np.ndarray, offset: np.ndarray, psi: np.ndarray) -> SteeringLaw:
+        return SteeringLaw(
+            self.modes,
+            np.asarray(amplitude, dtype=np.float64),
+            np.asarray(offset, dtype=np.float64),
+            np.asarray(psi, dtype=np.float64),
+            self.offset_bias,
+            self.amplitude_asymmetry,
+        )
+
     def cpg_parameters(
         self, turn: np.ndarray, speed: np.ndarray, rows: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(modes, R, X, psi) of P networks, each (P, J) or (P, E), for inputs turn (P,) in
         [-1, 1] and speed (P,) in [0, 1] (clipped); ``rows`` picks the episodes' rows of
-        per-episode directions."""
+        per-episode directions or base gaits."""
         s = np.clip(np.asarray(turn, dtype=np.float64), -1.0, 1.0)[:, None]
         v = np.clip(np.asarray(speed, dtype=np.float64), 0.0, 1.0)[:, None]
-        bias, asym = self.offset_bias, self.amplitude_asymmetry
-        if bias.ndim == 2 and rows is not None:
-            bias, asym = bias[rows], asym[rows]
-        amp = np.clip(self.amplitude * (1.0 + s * asym), 0.0, R_MAX) * v
-        off = self.offset + s * bias
         p = len(s)
-        return np.tile(self.modes, (p, 1)), amp, off, np.tile(self.psi, (p, 1))
+
+        def pick(a: np.ndarray) -> np.ndarray:
+            if a.ndim == 2 and rows is not None:
+                return a[rows]
+            return a if a.ndim == 2 else np.tile(a, (p, 1))
+
+        bias, asym = pick(self.offset_bias), pick(self.amplitude_asymmetry)
+        amp = np.clip(pick(self.amplitude) * (1.0 + s * asym), 0.0, R_MAX) * v
+        off = pick(self.offset) + s * bias
+        return np.tile(self.modes, (p, 1)), amp, off, pick(self.psi)

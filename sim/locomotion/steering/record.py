@@ -98,3 +98,14 @@ def _check_law(law: Any) -> None:
         raise ValueError("steering.law.source: must be 'body' or 'course'")
     if "search" in law and not isinstance(law["search"], dict):
         raise ValueError("steering.law.search: must be an object")
+
+
+def straight_speed(steering: dict[str, Any]) -> float:
+    """The best straight-line speed a steerable gait file knows (m/s): its map's turn 0,
+    speed 1 entry, or the speed of the base gait it was searched from when the closed-loop
+    search changed the base (steering.law.search.base_from) and that one was faster."""
+    speed = next(
+        float(e["speed_m_s"]) for e in steering["map"] if e["turn"] == 0 and e["speed"] == 1
+    )
+    before = steering.get("law", {}).get("search", {}).get("base_from", {})
+    return max(speed, float(before.get("straight_m_s", 0.0)))

@@ -12,7 +12,10 @@ import pytest
 
 from sim.locomotion.robots import get_robot
 from sim.locomotion.steering.closed_loop import (
+    AMP_STEP,
     HeadingLaw,
+    SearchOptions,
+    closed_loop_gait,
     closed_loop_search,
     course_heading,
     heading_turn,
@@ -21,7 +24,7 @@ from sim.locomotion.steering.closed_loop import (
 )
 from sim.locomotion.steering.navigate import NavParams, gait_law
 from sim.locomotion.steering.optimize import law_from_record
-from sim.locomotion.steering.record import check_steering
+from sim.locomotion.steering.record import check_steering, straight_speed
 from sim.locomotion.steering.world import WalkWorld
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -104,7 +107,27 @@ def test_the_search_is_the_same_for_the_same_seed():
     for _ in range(2):
         with WalkWorld(robot, nthread=1) as w:
             found, heading, info = closed_loop_search(
-                w, law, rec["steering"], seed=3, popsize=4, generations=1
+                w, law, rec["steering"], SearchOptions(seed=3, popsize=4, generations=1)
             )
         out.append((found.offset_bias.tolist(), heading, info["history"], info["check_score"]))
     assert out[0] == out[1]
+
+
+@pytest.mark.slow
+def test_a_search_of_the_base_gait_rewrites_u_and_keeps_the_speed_it_started_from():
+    rec = _gait("PER")
+    before = straight_speed(rec["steering"])
+    out = closed_loop_gait(rec, SearchOptions(seed=2, popsize=4, generations=1, base=True))
+    robot = get_robot(out["robot"])
+    st = check_steering(out, robot.n_joints)
+    jsonschema.validate(st, SCHEMA)
+    assert st["law"]["search"]["base_from"] == {"straight_m_s": before, "u": rec["u"]}
+    assert out["u"] != rec["u"]
+    assert straight_speed(st) >= before
+    # the file's joints and couplings are its u decoded, and the law read back is the one found
+    law = law_from_record(out, robot)
+    assert [j["R"] for j in out["joints"]] == pytest.approx(law.amplitude.tolist())
+    assert [c["psi"] for c in out["couplings"]] == pytest.approx(law.psi.tolist())
+    old = law_from_record(rec, robot)
+    assert np.abs(law.amplitude - old.amplitude).max() <= AMP_STEP + 1e-9
+    assert np.abs(law.psi - old.psi).max() > 0
