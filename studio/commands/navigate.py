@@ -73,7 +73,7 @@ def prepare(args: argparse.Namespace) -> dict[str, Any]:
     record = load_gait(path)
     robot = robot_of(record["robot"], path)
     try:
-        steering = check_steering(record, robot.n_joints)
+        steering = check_steering(record, robot.n_joints, len(robot.edges))
     except ValueError as exc:
         raise UsageError(f"{path}: {exc}") from None
     try:

@@ -68,6 +68,8 @@ MOVED_M = 0.02
 SOURCES = ("body", "course")
 GAIN_DECADES = 0.7
 """The search's gain is 10 ** (x x GAIN_DECADES), x in [-1, 1]: 0.2 to 5 per radian."""
+PHASE_MAX = math.pi
+"""With phase lags steered too: the largest phase-lag change at turn = +1 (rad)."""
 AMP_STEP = 0.6
 """With the base gait searched too: its amplitudes move by up to this much (rad) ..."""
 OFF_STEP = 0.6
@@ -88,6 +90,8 @@ class Candidate:
     asym: np.ndarray
     """(J,) relative amplitude change at turn = +1."""
     heading: HeadingLaw
+    phase: np.ndarray | None = None
+    """(E,) phase-lag change at turn = +1 (rad); None: the law's."""
     base: Base | None = None
     """The base gait walked instead of the law's; None: the law's."""
 
@@ -197,19 +201,23 @@ def decode(
     offset0: float,
     source: str = "body",
     base0: Base | None = None,
+    n_phase: int = 0,
 ) -> Candidate:
     """A search vector as a Candidate: 2J + 2 values in [-1, 1] (offset bias, amplitude
     asymmetry, gain, heading offset; ``offset0``: the heading offset the search starts from,
-    rad), then, with ``base0`` (the base gait the search starts from), 2J + E more that move
-    its amplitudes, offsets and phase lags by up to AMP_STEP, OFF_STEP, PSI_STEP."""
+    rad), then ``n_phase`` phase-lag changes (x PHASE_MAX), then, with ``base0`` (the base gait
+    the search starts from), 2J + E more that move its amplitudes, offsets and phase lags by up
+    to AMP_STEP, OFF_STEP, PSI_STEP."""
     gain = float(10 ** (x[2 * j] * GAIN_DECADES))
     law = HeadingLaw(gain, float(offset0 + x[2 * j + 1] * math.pi), source)
+    rest = x[2 * j + 2 :]
+    phase = rest[:n_phase] * PHASE_MAX if n_phase else None
     base = None
     if base0 is not None:
-        d = x[2 * j + 2 :]
+        d = rest[n_phase:]
         amp = np.clip(base0[0] + d[:j] * AMP_STEP, 0.0, R_MAX)
         base = (amp, base0[1] + d[j : 2 * j] * OFF_STEP, base0[2] + d[2 * j :] * PSI_STEP)
-    return Candidate(x[:j] * BIAS_MAX, x[j : 2 * j] * ASYM_MAX, law, base)
+    return Candidate(x[:j] * BIAS_MAX, x[j : 2 * j] * ASYM_MAX, law, phase, base)
 
 
 def walk_to_targets(
@@ -223,9 +231,11 @@ def walk_to_targets(
     """Every candidate walks to every target from the same perturbed starts, one batch;
     ((C,) mean scores, (C, K) reached)."""
     c, k = len(candidates), len(targets)
+    phases = [x.phase for x in candidates if x.phase is not None]
     batch = law.with_directions(
         np.repeat([x.bias for x in candidates], k, axis=0),
         np.repeat([x.asym for x in candidates], k, axis=0),
+        np.repeat(phases, k, axis=0) if phases else None,
     )
     if candidates[0].base is not None:
         bases = [x.base for x in candidates if x.base is not None]
@@ -262,6 +272,8 @@ class SearchOptions:
     """The heading signal (HeadingLaw.source)."""
     base: bool = False
     """Search the base gait's amplitudes, offsets and phase lags too (about the file's)."""
+    phase: bool = False
+    """Steer the phase lags too: search a phase-lag direction (from the file's, or zero)."""
 
 
 def closed_loop_search(
@@ -283,11 +295,14 @@ def closed_loop_search(
     best_straight = straight_speed(steering)
     limit_s = DIST_M / (0.5 * best_straight)
     base0: Base | None = (law.amplitude, law.offset, law.psi) if opts.base else None
+    n_phase = e if opts.phase else 0
+    phase0 = np.asarray(steering.get("phase_bias_rad", np.zeros(e))) / PHASE_MAX
     x0 = np.concatenate(
         [
             np.asarray(steering["offset_bias_rad"]) / BIAS_MAX,
             np.asarray(steering["amplitude_asymmetry"]) / ASYM_MAX,
             [0.0, 0.0],
+            phase0[:n_phase],
             np.zeros(2 * j + e if opts.base else 0),
         ]
     )
@@ -306,13 +321,13 @@ def closed_loop_search(
     history = []
     for g in range(opts.generations):
         xs = np.array(es.ask())
-        cands = [decode(x, j, offset0, opts.source, base0) for x in xs]
+        cands = [decode(x, j, offset0, opts.source, base0, n_phase) for x in xs]
         score, _ = walk_to_targets(world, law, cands, targets, limit_s, rng)
         es.tell(list(xs), list(-score))
         history.append([float(score.max()), float(score.mean())])
         if progress is not None:
             progress(g + 1, float(score.max()), float(score.mean()))
-    best = decode(np.asarray(es.result.xfavorite), j, offset0, opts.source, base0)
+    best = decode(np.asarray(es.result.xfavorite), j, offset0, opts.source, base0, n_phase)
     # two rounds of new starts: one batch holds one set of starts for every candidate
     rounds = [walk_to_targets(world, law, [best], targets, limit_s, rng) for _ in range(2)]
     reached = np.concatenate([r[1] for r in rounds])
@@ -329,7 +344,7 @@ def closed_loop_search(
         "check_reached": int(reached.sum()),
         "check_runs": int(reached.size),
     }
-    found = law.with_directions(best.bias, best.asym)
+    found = law.with_directions(best.bias, best.asym, best.phase)
     if best.base is not None:
         found = found.with_base(*best.base)
         info["base_from"] = {"straight_m_s": best_straight}
@@ -347,7 +362,7 @@ def closed_loop_gait(
     before kept in ``steering.law.search.base_from``), its steering map measured anew."""
     t0 = time.perf_counter()
     robot = get_robot(str(record["robot"]))
-    steering = check_steering(record, robot.n_joints)
+    steering = check_steering(record, robot.n_joints, len(robot.edges))
     params = PhysicsParams(**record.get("physics", {}))
     with WalkWorld(robot, params, nthread=nthread) as world:
         law, heading, info = closed_loop_search(
@@ -360,10 +375,13 @@ def closed_loop_gait(
         u = layout.encode(law.amplitude, law.offset, law.psi)[0]
         info["base_from"]["u"] = [float(v) for v in record["u"]]
         out.update(gait_to_json(robot.joint_names, robot.edges, law.modes, u))
+    # not wrapped: at turn s the lag moves by s x the bias, so pi and -pi differ below |s| = 1
+    phases = None if law.phase_bias is None else [float(v) for v in law.phase_bias]
     out["steering"] = {
         **steering,
         "offset_bias_rad": [float(v) for v in law.offset_bias],
         "amplitude_asymmetry": [float(v) for v in law.amplitude_asymmetry],
+        **({} if phases is None else {"phase_bias_rad": phases}),
         **smap,
         "law": {**heading.as_json(), "search": info},
         "steering_s": float(steering.get("steering_s", 0.0)) + time.perf_counter() - t0,
@@ -385,13 +403,17 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="search the base gait's amplitudes, offsets and phase lags too",
     )
+    ap.add_argument(
+        "--phase", action="store_true", help="steer the phase lags too (a phase-lag direction)"
+    )
     ap.add_argument("--threads", type=int, default=1, help="MuJoCo threads")
     args = ap.parse_args(argv)
     from tqdm import tqdm
 
     try:
         record = json.loads(Path(args.gait).read_text())
-        check_steering(record, get_robot(str(record["robot"])).n_joints)
+        robot = get_robot(str(record["robot"]))
+        check_steering(record, robot.n_joints, len(robot.edges))
     except (OSError, ValueError, KeyError) as exc:  # nothing is written
         print(f"{args.gait}: {exc}", file=sys.stderr)
         return 2
@@ -402,7 +424,7 @@ def main(argv: list[str] | None = None) -> int:
         bar.set_postfix(best=f"{best:.3f}", mean=f"{mean:.3f}")
 
     opts = SearchOptions(
-        args.seed, args.popsize, args.generations, args.sigma, args.source, args.base
+        args.seed, args.popsize, args.generations, args.sigma, args.source, args.base, args.phase
     )
     out = closed_loop_gait(record, opts, nthread=args.threads, progress=step)
     bar.close()

@@ -1,10 +1,11 @@
 """Steering inputs on the CPG: a turn input in [-1, 1] and a speed input in [0, 1].
 
-Turn s shifts every joint's offset by s x ``offset_bias`` (rad) and scales its amplitude by
-1 + s x ``amplitude_asymmetry``: the paper's own CPG parameters, moved together along one
-direction chosen per robot by optimisation (sim.locomotion.steering.optimize). Speed v scales
-every amplitude (v = 0 stops the gait: amplitudes decay at the CPG's rate a, the joints come to
-rest at their offsets). Phase lags stay the base gait's.
+Turn s shifts every joint's offset by s x ``offset_bias`` (rad), scales its amplitude by
+1 + s x ``amplitude_asymmetry`` and shifts every coupling's phase lag by s x ``phase_bias``
+(rad; zero unless the closed-loop search chose one): the paper's own CPG parameters, moved
+together along one direction chosen per robot by optimisation (sim.locomotion.steering.optimize,
+.closed_loop). Speed v scales every amplitude (v = 0 stops the gait: amplitudes decay at the
+CPG's rate a, the joints come to rest at their offsets).
 """
 
 from __future__ import annotations
@@ -34,6 +35,8 @@ class SteeringLaw:
     along its own directions (the steering search)."""
     amplitude_asymmetry: np.ndarray
     """(J,) or (P, J) relative amplitude change at turn = +1."""
+    phase_bias: np.ndarray | None = None
+    """(E,) or (P, E) phase-lag change at turn = +1 (rad); None: phase lags stay the base's."""
 
     @classmethod
     def from_u(
@@ -43,6 +46,7 @@ class SteeringLaw:
         u: np.ndarray,
         offset_bias: np.ndarray | None = None,
         amplitude_asymmetry: np.ndarray | None = None,
+        phase_bias: np.ndarray | None = None,
     ) -> SteeringLaw:
         amp, off, psi = layout.decode(np.asarray(u)[None])
         j = layout.n_joints
@@ -55,9 +59,16 @@ class SteeringLaw:
             np.zeros(j)
             if amplitude_asymmetry is None
             else np.asarray(amplitude_asymmetry, dtype=np.float64),
+            None if phase_bias is None else np.asarray(phase_bias, dtype=np.float64),
         )
 
-    def with_directions(self, offset_bias: np.ndarray, asymmetry: np.ndarray) -> SteeringLaw:
+    def with_directions(
+        self,
+        offset_bias: np.ndarray,
+        asymmetry: np.ndarray,
+        phase_bias: np.ndarray | None = None,
+    ) -> SteeringLaw:
+        """The same base with other directions (``phase_bias`` None: this law's)."""
         return SteeringLaw(
             self.modes,
             self.amplitude,
@@ -65,6 +76,7 @@ class SteeringLaw:
             self.psi,
             np.asarray(offset_bias, dtype=np.float64),
             np.asarray(asymmetry, dtype=np.float64),
+            self.phase_bias if phase_bias is None else np.asarray(phase_bias, dtype=np.float64),
         )
 
     def with_base(self, amplitude: np.ndarray, offset: np.ndarray, psi: np.ndarray) -> SteeringLaw:
@@ -75,6 +87,7 @@ class SteeringLaw:
             np.asarray(psi, dtype=np.float64),
             self.offset_bias,
             self.amplitude_asymmetry,
+            self.phase_bias,
         )
 
     def cpg_parameters(
@@ -95,4 +108,7 @@ class SteeringLaw:
         bias, asym = pick(self.offset_bias), pick(self.amplitude_asymmetry)
         amp = np.clip(pick(self.amplitude) * (1.0 + s * asym), 0.0, R_MAX) * v
         off = pick(self.offset) + s * bias
-        return np.tile(self.modes, (p, 1)), amp, off, pick(self.psi)
+        psi = pick(self.psi)
+        if self.phase_bias is not None:
+            psi = psi + s * pick(self.phase_bias)
+        return np.tile(self.modes, (p, 1)), amp, off, psi

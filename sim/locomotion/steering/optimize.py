@@ -269,6 +269,7 @@ def law_from_record(record: GaitRecord, robot: Robot) -> SteeringLaw:
         u,
         np.array(st["offset_bias_rad"], dtype=np.float64),
         np.array(st["amplitude_asymmetry"], dtype=np.float64),
+        np.array(st["phase_bias_rad"], dtype=np.float64) if "phase_bias_rad" in st else None,
     )
 
 

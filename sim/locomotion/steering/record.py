@@ -20,7 +20,7 @@ MAP_FIELDS = (
 )
 FIT_FIELDS = ("rate_at_zero_rad_s", "rate_per_turn_rad_s", "speed_m_s")
 REQUIRED = ("version", "offset_bias_rad", "amplitude_asymmetry", "radius_m", "map", "fit")
-OPTIONAL = ("segment_s", "search", "steering_s", "law")
+OPTIONAL = ("segment_s", "search", "steering_s", "law", "phase_bias_rad")
 LAW_FIELDS = ("kind", "gain", "heading_offset_rad")
 
 
@@ -32,9 +32,10 @@ def _num(v: Any, field: str, lo: float, hi: float) -> float:
     return float(v)
 
 
-def check_steering(record: Any, n_joints: int) -> dict[str, Any]:
+def check_steering(record: Any, n_joints: int, n_edges: int | None = None) -> dict[str, Any]:
     """``record['steering']`` if the gait file is a valid steerable gait for a robot of
-    ``n_joints`` joints, else ValueError naming the field."""
+    ``n_joints`` joints (and ``n_edges`` couplings, when given: the length of
+    ``phase_bias_rad``), else ValueError naming the field."""
     if not isinstance(record, dict) or "steering" not in record:
         raise ValueError(
             "steering: missing: not a steerable gait file (make one with `roombots gait "
@@ -57,6 +58,13 @@ def check_steering(record: Any, n_joints: int) -> dict[str, Any]:
             raise ValueError(f"steering.{key}: must be a list of {n_joints} numbers")
         for i, x in enumerate(v):
             _num(x, f"steering.{key}[{i}]", -hi, hi)
+    if "phase_bias_rad" in st:
+        v = st["phase_bias_rad"]
+        size = "" if n_edges is None else f"{n_edges} "
+        if not isinstance(v, list) or (n_edges is not None and len(v) != n_edges) or len(v) > 1000:
+            raise ValueError(f"steering.phase_bias_rad: must be a list of {size}numbers")
+        for i, x in enumerate(v):
+            _num(x, f"steering.phase_bias_rad[{i}]", -math.pi, math.pi)
     _num(st["radius_m"], "steering.radius_m", 0.01, 10.0)
     if "segment_s" in st:
         _num(st["segment_s"], "steering.segment_s", 0.02, 5.0)

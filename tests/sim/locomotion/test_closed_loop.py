@@ -131,3 +131,28 @@ def test_a_search_of_the_base_gait_rewrites_u_and_keeps_the_speed_it_started_fro
     old = law_from_record(rec, robot)
     assert np.abs(law.amplitude - old.amplitude).max() <= AMP_STEP + 1e-9
     assert np.abs(law.psi - old.psi).max() > 0
+
+
+def test_a_phase_bias_moves_the_phase_lags_with_the_turn_input_and_is_checked():
+    rec = _gait("Quad6")
+    robot = get_robot(rec["robot"])
+    e = len(robot.edges)
+    st = copy.deepcopy(rec["steering"])
+    st["phase_bias_rad"] = [0.5, -0.5, 1.0, 0.0, np.pi]
+    jsonschema.validate(st, SCHEMA)
+    out = {**rec, "steering": st}
+    assert check_steering(out, robot.n_joints, e) is st
+    law = law_from_record(out, robot)
+    _, _, _, psi = law.cpg_parameters(np.array([-1.0, 0.0, 0.5]), np.ones(3))
+    assert psi[1] == pytest.approx(law.psi)
+    assert psi[2] - psi[1] == pytest.approx(0.5 * np.array(st["phase_bias_rad"]))
+    assert psi[0] - psi[1] == pytest.approx(-np.array(st["phase_bias_rad"]))
+    # without one the phase lags stay the base's whatever the turn
+    _, _, _, psi0 = law_from_record(rec, robot).cpg_parameters(np.array([1.0]), np.ones(1))
+    assert psi0[0] == pytest.approx(law.psi)
+    for bad, field in (
+        ([0.0] * (e - 1), "phase_bias_rad: must be a list of 5"),
+        ([4.0] * e, r"phase_bias_rad\[0\]"),
+    ):
+        with pytest.raises(ValueError, match=field):
+            check_steering({**rec, "steering": {**st, "phase_bias_rad": bad}}, robot.n_joints, e)
