@@ -106,6 +106,11 @@ class Controller:
         """Where it waits, off the structure, until a seed is ready for it (None: there)."""
         self.fold_clear: frozenset = frozenset()
         """The cells its fold into its taken seed sweeps (as its SeedTaken said)."""
+        self.fold_blocked_since: float | None = None
+        """Since when its fold into its taken seed has been blocked by neighbours (s)."""
+        self.gave_up: set[tuple] = set()
+        """(seed, pose and configuration) it gave a seed up from: it does not take it there
+        again."""
         self._went = False
         """A room: it has left its place in storage's queue (it does not queue again)."""
 
@@ -257,7 +262,7 @@ class Controller:
                     return self._give_up(now, out)
                 # still at it: the others must not take the seed from it
                 out.append(SeedTaken(k.id, now, self.seed, self.fold_clear))
-            return self.folding.fold(self.seed, rules.confirms)
+            return self._fold(now, out)
         if self.leave is not None and self.leave.active:
             return self.leave.decide(now, out, rules.confirms)
         if self.wait is not None:
@@ -318,12 +323,32 @@ class Controller:
                 return wait
         return self._pick(c, now)
 
+    def _fold(self, now: float, out: list[Message]) -> Move | Wait:
+        """Fold into the taken seed; a taker whose fold neighbours have blocked for
+        ControllerParams.fold_blocked_s gives the seed up and walks on: one of them can stand
+        where no step takes it out of the fold's cells but through the taker's (bench -> sofa
+        seed 41: a metamodule in seed 19's cells, with the taker of 19 in its only way out)."""
+        assert self.seed is not None
+        move = self.folding.fold(self.seed, self.strategy.confirms)
+        if isinstance(move, Move):
+            self.fold_blocked_since = None
+            return move
+        if self.fold_blocked_since is None:
+            self.fold_blocked_since = now
+        limit = self.params.fold_blocked_s
+        if limit is not None and now - self.fold_blocked_since > limit:
+            self.fold_blocked_since = None
+            return self._give_up(now, out)
+        return move
+
     def _give_up(self, now: float, out: list[Message]) -> Wait:
-        """A fault watch's taker whose fold a dead one blocks (no neighbour in it: nobody will
-        make way) frees the seed and comes at it again in another arrival pose."""
+        """A taker whose fold is blocked for good (a fault watch's: by a dead one, no neighbour
+        in it, nobody will make way) or for too long frees the seed and comes at it again in
+        another arrival pose (it does not take the seed from this one again)."""
         k, order = self.knowledge, self.seed
         assert order is not None
         k.dead.add((order, *pose_config(k.state)))
+        self.gave_up.add((order, *pose_config(k.state)))
         self.seed, self.fold_clear = None, frozenset()
         self.hearing.untake(order)
         out.append(Freed(k.id, now, order))
@@ -376,6 +401,8 @@ class Controller:
         here = (k.state.fixed_end, k.state.rot)
         if tuple(k.state.cell) != tuple(self.seeds.seed(target).foot) or here not in poses:
             return None
+        if (target, *pose_config(k.state)) in self.gave_up:
+            return None
         if not self.strategy.may_take(target, poses[here]):
             return None
         if self.hearing.seed_ready(target) and target == self.hearing.active_seed():
@@ -383,7 +410,7 @@ class Controller:
             self.hearing.take(target, k.id)
             self.fold_clear = frozenset(self.folding.fold_cells(target))
             out.append(SeedTaken(k.id, now, target, self.fold_clear))
-            return self.folding.fold(target, self.strategy.confirms)
+            return self._fold(now, out)
         return Wait(
             self.params.retry_s, f"on seed {target}'s connector, waiting for it to activate"
         )

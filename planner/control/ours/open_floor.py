@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from planner.control.candidates import Candidates
+from planner.control.cells import cell_tuples
 from planner.control.knowledge import Knowledge
 from planner.navigation.floor_paths import blocked_floor, field_waypoint, floor_field, line_blocked
 from planner.navigation.floor_steps import floor_steps
@@ -57,7 +58,22 @@ class OpenFloor:
             visits = np.array([k.visits.get((a.fixed_end, a.rot, a.cell), 0) for a in c.after])
             return c.score - k.params.revisit_cost * visits
         ref = here_h if np.isfinite(here_h) else float(np.min(h))
-        return np.where(np.isfinite(h), ref - h, -50.0) + 0.25 * c.score
+        return np.where(np.isfinite(h), ref - h, -50.0) + 0.25 * c.score - self._in_place_cost(c)
+
+    def _in_place_cost(self, c: Candidates) -> np.ndarray:
+        """ControllerParams.revisit_cost per earlier visit of a pose reached by a step that
+        leaves the cells as they are (a flip of which end is fixed): with the waypoint moving
+        with the metamodule each flip can look like progress, and four such poses made a loop
+        for 300 s (bench -> sofa seed 95, table -> shelf seed 70). Steps that move are left
+        alone (a revisit cost on every floor step lost three chair runs with faults)."""
+        k = self.k
+        own = k.own_cells()
+        cost = np.zeros(len(c.after))
+        for i, a in enumerate(c.after):
+            seen = k.visits.get((a.fixed_end, a.rot, a.cell), 0)
+            if seen and set(cell_tuples(c.moves.cells[i])) == own:
+                cost[i] = k.params.revisit_cost * seen
+        return cost
 
     def _waypoint(self, target: int) -> np.ndarray:
         """(x, y) at most ControllerParams.waypoint_cells on towards the seed, the same for
