@@ -42,6 +42,13 @@ def test_the_shipped_per_gait_carries_the_law_its_directions_were_searched_for()
     assert law["kind"] == "proportional" and law["search"]["check_reached"] >= 20
 
 
+def test_the_shipped_quad6_gait_steers_its_phase_lags_too():
+    rec = _gait("Quad6")
+    robot = get_robot(rec["robot"])
+    st = check_steering(rec, robot.n_joints, len(robot.edges))
+    assert len(st["phase_bias_rad"]) == len(robot.edges) and "law" in st
+
+
 def test_course_heading_waits_until_the_robot_has_moved():
     track = np.zeros((10, 2, 2))
     track[:, 1, 0] = np.linspace(0, 0.2, 10)  # the second walks along +x
@@ -135,6 +142,7 @@ def test_a_search_of_the_base_gait_rewrites_u_and_keeps_the_speed_it_started_fro
 
 def test_a_phase_bias_moves_the_phase_lags_with_the_turn_input_and_is_checked():
     rec = _gait("Quad6")
+    rec["steering"].pop("phase_bias_rad", None)
     robot = get_robot(rec["robot"])
     e = len(robot.edges)
     st = copy.deepcopy(rec["steering"])
