@@ -274,6 +274,21 @@ class SearchOptions:
     """Search the base gait's amplitudes, offsets and phase lags too (about the file's)."""
     phase: bool = False
     """Steer the phase lags too: search a phase-lag direction (from the file's, or zero)."""
+    speed_share: float = 0.5
+    """A target scores as reached only within DIST_M / (speed_share x the straight speed):
+    the issue's limit at 0.5; lower trains on a longer limit (the score still favours the
+    sooner)."""
+
+
+def _law_start(steering: dict[str, Any], offset0: float, source: str) -> np.ndarray:
+    """The search's (gain, offset) coordinates of the file's law when it has one for this
+    heading signal, else (0, 0): gain 1, the straight gait's offset."""
+    law = steering.get("law")
+    if not law or law.get("source", "body") != source:
+        return np.zeros(2)
+    gain = math.log10(float(law["gain"])) / GAIN_DECADES
+    off = (float(law["heading_offset_rad"]) - offset0 + math.pi) % (2 * math.pi) - math.pi
+    return np.clip([gain, off / math.pi], -0.99, 0.99)
 
 
 def closed_loop_search(
@@ -293,7 +308,7 @@ def closed_loop_search(
     offset0 = float(straight["course_offset_rad"]) if opts.source == "body" else 0.0
     # the limit stays the best straight speed the file knows even when the base gait changes
     best_straight = straight_speed(steering)
-    limit_s = DIST_M / (0.5 * best_straight)
+    limit_s = DIST_M / (opts.speed_share * best_straight)
     base0: Base | None = (law.amplitude, law.offset, law.psi) if opts.base else None
     n_phase = e if opts.phase else 0
     phase0 = np.asarray(steering.get("phase_bias_rad", np.zeros(e))) / PHASE_MAX
@@ -301,7 +316,7 @@ def closed_loop_search(
         [
             np.asarray(steering["offset_bias_rad"]) / BIAS_MAX,
             np.asarray(steering["amplitude_asymmetry"]) / ASYM_MAX,
-            [0.0, 0.0],
+            _law_start(steering, offset0, opts.source),
             phase0[:n_phase],
             np.zeros(2 * j + e if opts.base else 0),
         ]
@@ -329,16 +344,19 @@ def closed_loop_search(
             progress(g + 1, float(score.max()), float(score.mean()))
     best = decode(np.asarray(es.result.xfavorite), j, offset0, opts.source, base0, n_phase)
     # two rounds of new starts: one batch holds one set of starts for every candidate
-    rounds = [walk_to_targets(world, law, [best], targets, limit_s, rng) for _ in range(2)]
+    check_limit_s = DIST_M / (0.5 * best_straight)  # the issue's, whatever was trained on
+    rounds = [walk_to_targets(world, law, [best], targets, check_limit_s, rng) for _ in range(2)]
     reached = np.concatenate([r[1] for r in rounds])
     info = {
-        "objective": "targets 2 m away reached at rest within 0.15 m before 2 m / (0.5 x straight "
-        "speed), 1 to 1.5 (sooner higher), else 0.5 x the distance closed; -1 self contact",
+        "objective": "targets 2 m away reached at rest within 0.15 m before 2 m / "
+        f"({opts.speed_share:g} x straight speed), 1 to 1.5 (sooner higher), else 0.5 x the "
+        "distance closed; -1 self contact; checked at 0.5",
         "optimizer": "cmaes",
         "popsize": opts.popsize,
         "generations": opts.generations,
         "targets": len(targets),
         "limit_s": limit_s,
+        "check_limit_s": check_limit_s,
         "history": history,
         "check_score": float(np.concatenate([r[0] for r in rounds]).mean()),
         "check_reached": int(reached.sum()),
@@ -406,6 +424,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--phase", action="store_true", help="steer the phase lags too (a phase-lag direction)"
     )
+    ap.add_argument(
+        "--speed-share",
+        type=float,
+        default=0.5,
+        help="train on the limit 2 m / (share x straight speed) (the issue's: 0.5)",
+    )
     ap.add_argument("--threads", type=int, default=1, help="MuJoCo threads")
     args = ap.parse_args(argv)
     from tqdm import tqdm
@@ -424,7 +448,14 @@ def main(argv: list[str] | None = None) -> int:
         bar.set_postfix(best=f"{best:.3f}", mean=f"{mean:.3f}")
 
     opts = SearchOptions(
-        args.seed, args.popsize, args.generations, args.sigma, args.source, args.base, args.phase
+        args.seed,
+        args.popsize,
+        args.generations,
+        args.sigma,
+        args.source,
+        args.base,
+        args.phase,
+        args.speed_share,
     )
     out = closed_loop_gait(record, opts, nthread=args.threads, progress=step)
     bar.close()
