@@ -12,6 +12,9 @@ from planner.control.knowledge import Knowledge
 from planner.navigation.floor_paths import blocked_floor, field_waypoint, floor_field, line_blocked
 from planner.navigation.floor_steps import floor_steps
 
+FREE_FLIPS = 1
+"""Landings on a pose by an in-place flip that cost nothing (count)."""
+
 Detour = tuple[int, np.ndarray, float]
 """(seed, waypoint (x, y), since when (s)) of a way round the structure being followed."""
 
@@ -70,8 +73,8 @@ class OpenFloor:
         own = k.own_cells()
         cost = np.zeros(len(c.after))
         for i, a in enumerate(c.after):
-            seen = k.visits.get((a.fixed_end, a.rot, a.cell), 0)
-            if seen and set(cell_tuples(c.moves.cells[i])) == own:
+            seen = k.visits.get((a.fixed_end, a.rot, a.cell), 0) - FREE_FLIPS
+            if seen > 0 and set(cell_tuples(c.moves.cells[i])) == own:
                 cost[i] = k.params.revisit_cost * seen
         return cost
 
