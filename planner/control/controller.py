@@ -336,7 +336,7 @@ class Controller:
         if self.fold_blocked_since is None:
             self.fold_blocked_since = now
         limit = self.params.fold_blocked_s
-        if limit is not None and now - self.fold_blocked_since > limit:
+        if self.strategy.backs_off and limit is not None and now - self.fold_blocked_since > limit:
             self.fold_blocked_since = None
             return self._give_up(now, out)
         return move

@@ -29,6 +29,7 @@ class PaperStrategy(Strategy):
 
     confirms = False
     looks_ahead_evacuating = False
+    backs_off = False
 
     def __init__(self, name: StrategyName, knowledge: Knowledge) -> None:
         self.name = name

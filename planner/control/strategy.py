@@ -38,6 +38,9 @@ class Strategy(ABC):
     """Its moves wait for the reservation round (Controller.confirm) before they start."""
     looks_ahead_evacuating: bool
     """Stepping out of cells, when no step gets all of it out, it looks one step further."""
+    backs_off: bool
+    """A taker whose fold neighbours block for ControllerParams.fold_blocked_s gives the seed
+    up (ours; the paper's takers wait)."""
 
     # ------------------------------------------------------------ hearing
     @abstractmethod

@@ -28,6 +28,7 @@ class ReserveStrategy(Strategy):
     alpha: StrategyName = "slope"
     confirms = True
     looks_ahead_evacuating = True
+    backs_off = True
 
     def __init__(self, knowledge: Knowledge, folding: Folding, local: LocalPlanner) -> None:
         self.k = knowledge
