@@ -19,9 +19,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from planner.control.backing_off import FoldWatch
 from planner.control.candidates import Candidates, candidates, score_on_map, step_back_cost
 from planner.control.cells import as_cell, cell_tuples, pose_config, pose_of
-from planner.control.evacuation import evacuate
+from planner.control.evacuation import evacuate, out_of_the_way
 from planner.control.folding import Folding
 from planner.control.force import OUR_STRATEGY, STRATEGIES, StrategyName
 from planner.control.hearing import Hearing
@@ -106,11 +107,7 @@ class Controller:
         """Where it waits, off the structure, until a seed is ready for it (None: there)."""
         self.fold_clear: frozenset = frozenset()
         """The cells its fold into its taken seed sweeps (as its SeedTaken said)."""
-        self.fold_blocked_since: float | None = None
-        """Since when its fold into its taken seed has been blocked by neighbours (s)."""
-        self.gave_up: set[tuple] = set()
-        """(seed, pose and configuration) it gave a seed up from: it does not take it there
-        again."""
+        self.fold_watch = FoldWatch(self.params, self.strategy)
         self._went = False
         """A room: it has left its place in storage's queue (it does not queue again)."""
 
@@ -277,7 +274,8 @@ class Controller:
             return Wait(p.standoff_wait_s, f"in storage, queued for piece {role.home}", wake=True)
         target = self.hearing.active_seed()
         if target is None:
-            return self._out_of_the_way(now) or self._no_seed(now, out)
+            spare = out_of_the_way(self.knowledge, self.hearing, self.strategy, now)
+            return spare or self._no_seed(now, out)
         # waiting for a seed not ready yet (a room's, a reshape's claim) it has no way in of
         # its own to keep: it makes way for anyone's (a claimant of an earlier seed asked
         # those waiting for later ones, and they heard only requests for their own seed)
@@ -324,22 +322,11 @@ class Controller:
         return self._pick(c, now)
 
     def _fold(self, now: float, out: list[Message]) -> Move | Wait:
-        """Fold into the taken seed; a taker whose fold neighbours have blocked for
-        ControllerParams.fold_blocked_s gives the seed up and walks on: one of them can stand
-        where no step takes it out of the fold's cells but through the taker's (bench -> sofa
-        seed 41: a metamodule in seed 19's cells, with the taker of 19 in its only way out)."""
+        """Fold into the taken seed, or give it up when neighbours have blocked the fold too
+        long (planner.control.backing_off)."""
         assert self.seed is not None
         move = self.folding.fold(self.seed, self.strategy.confirms)
-        if isinstance(move, Move):
-            self.fold_blocked_since = None
-            return move
-        if self.fold_blocked_since is None:
-            self.fold_blocked_since = now
-        limit = self.params.fold_blocked_s
-        if self.strategy.backs_off and limit is not None and now - self.fold_blocked_since > limit:
-            self.fold_blocked_since = None
-            return self._give_up(now, out)
-        return move
+        return self._give_up(now, out) if self.fold_watch.too_long(move, now) else move
 
     def _give_up(self, now: float, out: list[Message]) -> Wait:
         """A taker whose fold is blocked for good (a fault watch's: by a dead one, no neighbour
@@ -348,7 +335,7 @@ class Controller:
         k, order = self.knowledge, self.seed
         assert order is not None
         k.dead.add((order, *pose_config(k.state)))
-        self.gave_up.add((order, *pose_config(k.state)))
+        self.fold_watch.gave_up.add((order, *pose_config(k.state)))
         self.seed, self.fold_clear = None, frozenset()
         self.hearing.untake(order)
         out.append(Freed(k.id, now, order))
@@ -366,20 +353,6 @@ class Controller:
         if step is None:
             self.wait = None
         return step
-
-    def _out_of_the_way(self, now: float) -> Move | Wait | None:
-        """With no seed left for it, a spare still steps out of a taker's fold and a way in
-        asked for: standing idle there it closed the last seed for good."""
-        k, h, rules = self.knowledge, self.hearing, self.strategy
-        own = k.own_cells()
-        clear = h.clear_cells(as_cell(int(v) for v in k.state.cell)) | rules.asked_to_clear(
-            None, now
-        )
-        if not own & clear:
-            return None
-        asked = [*h.clear.items(), *((m.seed, m.cells) for m in h.make_way.values())]
-        away = next((order for order, cells in asked if own & cells), 0)
-        return evacuate(k, clear, away, rules.looks_ahead_evacuating, rules.confirms)
 
     def _no_seed(self, now: float, out: list[Message]) -> Move | Wait:
         """No seed left for it: to its storage slot, if it has one."""
@@ -401,7 +374,7 @@ class Controller:
         here = (k.state.fixed_end, k.state.rot)
         if tuple(k.state.cell) != tuple(self.seeds.seed(target).foot) or here not in poses:
             return None
-        if (target, *pose_config(k.state)) in self.gave_up:
+        if (target, *pose_config(k.state)) in self.fold_watch.gave_up:
             return None
         if not self.strategy.may_take(target, poses[here]):
             return None

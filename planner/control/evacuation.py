@@ -3,13 +3,19 @@ ours, the active seed's fold-in cloud and a MakeWay's way in (docs/assembly.md).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from planner.control.cells import cell_tuples
+from planner.control.cells import as_cell, cell_tuples
+from planner.control.hearing import Hearing
 from planner.control.knowledge import Knowledge
 from planner.control.messages import Cell, Move, Wait
 from planner.control.transitions import step_move
 from planner.navigation.moves import Moves, generate_moves
+
+if TYPE_CHECKING:
+    from planner.control.strategy import Strategy
 
 
 def evacuate(
@@ -42,3 +48,15 @@ def inside_after(k: Knowledge, moves: Moves, clear: set[Cell], inside: np.ndarra
         after = generate_moves(moves.state(i), k.view)
         best[i] = min((len(set(cell_tuples(c)) & clear) for c in after.cells), default=best[i])
     return best
+
+
+def out_of_the_way(k: Knowledge, h: Hearing, rules: Strategy, now: float) -> Move | Wait | None:
+    """With no seed left for it, a spare still steps out of a taker's fold and a way in
+    asked for: standing idle there it closed the last seed for good."""
+    own = k.own_cells()
+    clear = h.clear_cells(as_cell(int(v) for v in k.state.cell)) | rules.asked_to_clear(None, now)
+    if not own & clear:
+        return None
+    asked = [*h.clear.items(), *((m.seed, m.cells) for m in h.make_way.values())]
+    away = next((order for order, cells in asked if own & cells), 0)
+    return evacuate(k, clear, away, rules.looks_ahead_evacuating, rules.confirms)
