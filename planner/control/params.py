@@ -86,8 +86,9 @@ class ControllerParams:
     """Ours: see hold_factor (s)."""
     fold_blocked_s: float | None = 60.0
     """Ours: a taker whose fold neighbours have blocked this long gives the seed up and walks on
-    (s; None: it waits for ever, as the paper's do). Making way takes a few seconds; longer, the one in the way may
-    have no way out but through the taker (docs/assembly.md, "A taker backs off")."""
+    (s; None: it waits for ever, as the paper's do). Making way takes a few seconds; longer,
+    the one in the way may have no way out but through the taker (docs/assembly.md, "A taker
+    backs off")."""
     fault_watch: bool = False
     """Listen for silence: a neighbour not heard for silence_s is presumed dead (an obstacle
     for good), a seed taken and not refreshed for seed_timeout_s is free again. On in runs with

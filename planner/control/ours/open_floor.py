@@ -64,11 +64,11 @@ class OpenFloor:
         return np.where(np.isfinite(h), ref - h, -50.0) + 0.25 * c.score - self._in_place_cost(c)
 
     def _in_place_cost(self, c: Candidates) -> np.ndarray:
-        """ControllerParams.revisit_cost per earlier visit of a pose reached by a step that
-        leaves the cells as they are (a flip of which end is fixed): with the waypoint moving
-        with the metamodule each flip can look like progress, and four such poses made a loop
-        for 300 s (bench -> sofa seed 95, table -> shelf seed 70). Steps that move are left
-        alone (a revisit cost on every floor step lost three chair runs with faults)."""
+        """ControllerParams.revisit_cost per visit beyond FREE_FLIPS of a pose reached by a
+        step that leaves the cells as they are (a flip of which end is fixed): with the
+        waypoint moving with the metamodule each flip can look like progress, and four such
+        poses made a loop for 300 s (bench -> sofa seed 95). Steps that move are left alone (a
+        revisit cost on every floor step lost three chair runs with faults)."""
         k = self.k
         own = k.own_cells()
         cost = np.zeros(len(c.after))
