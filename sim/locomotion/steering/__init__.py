@@ -4,5 +4,8 @@
 - ``world``: closed-loop batched episodes on a floor with obstacles;
 - ``measure``: course, speed and turn rate of constant inputs (the steering map);
 - ``optimize``: base gait, steering directions, map -> the steerable gait file;
-- ``navigate``: path planning (planner.floor_nav) and the heading feedback law.
+- ``closed_loop``, ``to_targets``: directions and heading law searched by walking to targets;
+- ``navigator``, ``navigate``: path planning (planner.floor_nav) and the heading feedback law;
+- ``mirror``, ``directions``, ``direction_set``, ``direction_nav``: walking directions (base
+  gaits mirrored or searched to walk their own ways) and the navigator that picks among them.
 """

@@ -22,6 +22,7 @@ the new directions.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -37,7 +38,7 @@ import numpy as np
 from sim.locomotion.gait import R_MAX, Layout, gait_to_json
 from sim.locomotion.robots import get_robot
 from sim.locomotion.steering.inputs import SteeringLaw
-from sim.locomotion.steering.measure import SETTLE_S
+from sim.locomotion.steering.mirror import AXIS_PARTS
 from sim.locomotion.steering.optimize import (
     ASYM_MAX,
     BIAS_MAX,
@@ -46,25 +47,17 @@ from sim.locomotion.steering.optimize import (
     steering_rng,
 )
 from sim.locomotion.steering.record import check_steering, straight_speed
+from sim.locomotion.steering.to_targets import (
+    DIST_M,
+    TOLERANCE_M,
+    WINDOW_S,
+    ToTargets,
+    target_score,
+    training_targets,
+)
 from sim.locomotion.steering.world import WalkWorld
 from sim.model_builder import PhysicsParams
 
-DIST_M = 2.0
-"""Distance of the training targets (m): the issue's."""
-TARGETS = 12
-"""Training targets per candidate, evenly round the start (count)."""
-TOLERANCE_M = 0.15
-"""Reached: at rest within this distance (m)."""
-STOP_M = 0.07
-"""The gait is stopped this close to the target (m) ..."""
-REST_S = 1.5
-"""... and given this long to come to rest (s)."""
-WINDOW_S = 1.0
-"""The body axis's yaw is averaged over this long (s): the gait sways it within a cycle."""
-COURSE_S = 2.0
-"""With the course as heading: the centre of mass's displacement over this long (s) ..."""
-MOVED_M = 0.02
-"""... once it has moved at least this far (m); until then the robot walks straight."""
 SOURCES = ("body", "course")
 GAIN_DECADES = 0.7
 """The search's gain is 10 ** (x x GAIN_DECADES), x in [-1, 1]: 0.2 to 5 per radian."""
@@ -110,89 +103,22 @@ class HeadingLaw:
     mass's displacement over COURSE_S (one whose turning inputs change where it walks
     relative to its body: Quad6)."""
 
+    axis_parts: tuple[str, str] | None = None
+    """The heading axis's parts (mirror.AXIS_PARTS) for "body"; None: the body axis."""
+    window_s: float = WINDOW_S
+    """(s) the axis's yaw is averaged over this long."""
+
     def as_json(self) -> dict[str, Any]:
-        return {
+        out: dict[str, Any] = {
             "kind": "proportional",
             "gain": self.gain,
             "heading_offset_rad": self.heading_offset_rad,
             "source": self.source,
         }
-
-
-def course_heading(track: np.ndarray, n: int) -> np.ndarray:
-    """(P,) direction of the displacement over the last ``n`` samples of ``track`` (K, P, 2)
-    (rad), NaN where it moved less than MOVED_M or the track is shorter."""
-    if len(track) <= n:
-        return np.full(track.shape[1], np.nan)
-    d = track[-1] - track[-1 - n]
-    out = np.arctan2(d[:, 1], d[:, 0])
-    return np.where(np.linalg.norm(d, axis=1) >= MOVED_M, out, np.nan)
-
-
-def heading_turn(
-    want: np.ndarray, mean_yaw: np.ndarray, gain: np.ndarray, offset: np.ndarray
-) -> np.ndarray:
-    """(P,) turn inputs for wanted directions ``want`` (rad) of robots whose mean body-axis yaw
-    is ``mean_yaw`` (rad): clip(gain x error, -1, 1), the error wrapped to [-pi, pi)."""
-    err = (want - (mean_yaw + offset) + np.pi) % (2 * np.pi) - np.pi
-    return np.where(np.isfinite(err), np.clip(gain * err, -1.0, 1.0), 0.0)
-
-
-def target_score(
-    reached: np.ndarray, end_time: np.ndarray, error: np.ndarray, bad: np.ndarray, limit_s: float
-) -> np.ndarray:
-    """(P,) score of episodes: reached ones 1 to 1.5 (sooner higher), the others up to 0.5
-    by the share of the distance DIST_M they closed (negative when they walked away), -1 for
-    a self-colliding or diverged one."""
-    closed = 0.5 * np.clip(1.0 - error / DIST_M, -1.0, 1.0)
-    score = np.where(reached, 1.0 + 0.5 * (1.0 - end_time / limit_s), closed)
-    return np.where(bad, -1.0, score)
-
-
-class _ToTargets:
-    """WalkWorld controller: each episode walks to its target under its own HeadingLaw."""
-
-    def __init__(
-        self,
-        targets: np.ndarray,
-        gain: np.ndarray,
-        offset: np.ndarray,
-        segment: float,
-        source: str = "body",
-    ):
-        self.targets, self.gain, self.offset, self.source = targets, gain, offset, source
-        self.n = max(1, int(round(WINDOW_S / segment)))
-        self.n_course = max(1, int(round(COURSE_S / segment)))
-        self.yaws: list[np.ndarray] = []
-        self.track: list[np.ndarray] = []
-        self.stop_at = np.full(len(targets), np.inf)
-
-    def decide(
-        self, t: float, xy: np.ndarray, yaw: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        self.yaws.append(np.array(yaw, dtype=np.float64))
-        self.track.append(np.array(xy, dtype=np.float64))
-        d = self.targets - xy
-        want = np.arctan2(d[:, 1], d[:, 0])
-        if self.source == "course":
-            have = course_heading(np.array(self.track), self.n_course)
-        else:
-            have = np.mean(self.yaws[-self.n :], axis=0)
-        turn = heading_turn(want, have, self.gain, self.offset)
-        if t < SETTLE_S:
-            turn[:] = 0.0
-        close = (np.linalg.norm(d, axis=1) < STOP_M) & ~np.isfinite(self.stop_at)
-        self.stop_at[close] = t
-        stopped = np.isfinite(self.stop_at)
-        turn[stopped] = 0.0
-        speed = np.where(stopped, 0.0, 1.0)
-        return turn, speed, stopped & (t - self.stop_at >= REST_S)
-
-
-def training_targets(n: int = TARGETS, dist: float = DIST_M) -> np.ndarray:
-    """(n, 2) targets evenly round the start, the first 7 degrees off the x axis (m)."""
-    ang = np.deg2rad(np.arange(n) * 360.0 / n + 7.0)
-    return dist * np.stack([np.cos(ang), np.sin(ang)], axis=1)
+        if self.axis_parts is not None:
+            out["axis_parts"] = list(self.axis_parts)
+            out["window_s"] = self.window_s
+        return out
 
 
 def decode(
@@ -228,8 +154,9 @@ def walk_to_targets(
     limit_s: float,
     rng: np.random.Generator,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Every candidate walks to every target from the same perturbed starts, one batch;
-    ((C,) mean scores, (C, K) reached)."""
+    """Every candidate walks to every target from the same perturbed starts, one batch (its
+    heading averaged over the first candidate's ``window_s``); ((C,) mean scores, (C, K)
+    reached)."""
     c, k = len(candidates), len(targets)
     phases = [x.phase for x in candidates if x.phase is not None]
     batch = law.with_directions(
@@ -241,12 +168,13 @@ def walk_to_targets(
         bases = [x.base for x in candidates if x.base is not None]
         batch = batch.with_base(*(np.repeat([b[i] for b in bases], k, axis=0) for i in range(3)))
     tg = np.tile(targets, (c, 1))
-    ctl = _ToTargets(
+    ctl = ToTargets(
         tg,
         np.repeat([x.heading.gain for x in candidates], k),
         np.repeat([x.heading.heading_offset_rad for x in candidates], k),
         world.segment,
         candidates[0].heading.source,
+        candidates[0].heading.window_s,
     )
     starts = np.tile(world.start_states(k, rng), (c, 1))
     walk = world.run(batch, ctl, starts, limit_s)
@@ -278,6 +206,9 @@ class SearchOptions:
     """A target scores as reached only within DIST_M / (speed_share x the straight speed):
     the issue's limit at 0.5; lower trains on a longer limit (the score still favours the
     sooner)."""
+    axis: bool = False
+    """With "body": the heading is the robot's heading axis (mirror.AXIS_PARTS: Quad6's spine)
+    averaged over one CPG period, instead of the body axis over WINDOW_S."""
 
 
 def _law_start(steering: dict[str, Any], offset0: float, source: str) -> np.ndarray:
@@ -289,6 +220,32 @@ def _law_start(steering: dict[str, Any], offset0: float, source: str) -> np.ndar
     gain = math.log10(float(law["gain"])) / GAIN_DECADES
     off = (float(law["heading_offset_rad"]) - offset0 + math.pi) % (2 * math.pi) - math.pi
     return np.clip([gain, off / math.pi], -0.99, 0.99)
+
+
+def _start_point(
+    steering: dict[str, Any], offset0: float, opts: SearchOptions, j: int, e: int
+) -> np.ndarray:
+    """The search's first mean: the file's directions and law (decode's coordinates)."""
+    phase0 = np.asarray(steering.get("phase_bias_rad", np.zeros(e))) / PHASE_MAX
+    return np.concatenate(
+        [
+            np.asarray(steering["offset_bias_rad"]) / BIAS_MAX,
+            np.asarray(steering["amplitude_asymmetry"]) / ASYM_MAX,
+            _law_start(steering, offset0, opts.source),
+            phase0[: e if opts.phase else 0],
+            np.zeros(2 * j + e if opts.base else 0),
+        ]
+    )
+
+
+def _heading_axis(world: WalkWorld, opts: SearchOptions) -> tuple[tuple[str, str] | None, float]:
+    """(the heading axis's parts or None, the window its yaw is averaged over, s); the world
+    reads yaw from that axis from here on."""
+    axis = AXIS_PARTS.get(world.robot.name) if opts.axis else None
+    if opts.axis and axis is None:
+        raise ValueError(f"axis: {world.robot.name} has no heading axis (mirror.AXIS_PARTS)")
+    world.use_axis(axis)
+    return axis, 1.0 / world.net.nu if axis else WINDOW_S
 
 
 def closed_loop_search(
@@ -311,16 +268,7 @@ def closed_loop_search(
     limit_s = DIST_M / (opts.speed_share * best_straight)
     base0: Base | None = (law.amplitude, law.offset, law.psi) if opts.base else None
     n_phase = e if opts.phase else 0
-    phase0 = np.asarray(steering.get("phase_bias_rad", np.zeros(e))) / PHASE_MAX
-    x0 = np.concatenate(
-        [
-            np.asarray(steering["offset_bias_rad"]) / BIAS_MAX,
-            np.asarray(steering["amplitude_asymmetry"]) / ASYM_MAX,
-            _law_start(steering, offset0, opts.source),
-            phase0[:n_phase],
-            np.zeros(2 * j + e if opts.base else 0),
-        ]
-    )
+    x0 = _start_point(steering, offset0, opts, j, e)
     rng = np.random.default_rng(np.random.SeedSequence([int(opts.seed), 2121]))
     es = cma.CMAEvolutionStrategy(
         np.clip(x0, -0.99, 0.99),
@@ -334,15 +282,22 @@ def closed_loop_search(
     )
     targets = training_targets()
     history = []
+    axis, window = _heading_axis(world, opts)
+
+    def decode_x(x: np.ndarray) -> Candidate:
+        c = decode(x, j, offset0, opts.source, base0, n_phase)
+        law = dataclasses.replace(c.heading, axis_parts=axis, window_s=window)
+        return dataclasses.replace(c, heading=law)
+
     for g in range(opts.generations):
         xs = np.array(es.ask())
-        cands = [decode(x, j, offset0, opts.source, base0, n_phase) for x in xs]
+        cands = [decode_x(x) for x in xs]
         score, _ = walk_to_targets(world, law, cands, targets, limit_s, rng)
         es.tell(list(xs), list(-score))
         history.append([float(score.max()), float(score.mean())])
         if progress is not None:
             progress(g + 1, float(score.max()), float(score.mean()))
-    best = decode(np.asarray(es.result.xfavorite), j, offset0, opts.source, base0, n_phase)
+    best = decode_x(np.asarray(es.result.xfavorite))
     # two rounds of new starts: one batch holds one set of starts for every candidate
     check_limit_s = DIST_M / (0.5 * best_straight)  # the issue's, whatever was trained on
     rounds = [walk_to_targets(world, law, [best], targets, check_limit_s, rng) for _ in range(2)]
@@ -386,6 +341,7 @@ def closed_loop_gait(
         law, heading, info = closed_loop_search(
             world, law_from_record(record, robot), steering, opts, progress=progress
         )
+        world.use_axis(None)  # the map's offsets and rates are the body axis's (docs/formats.md)
         smap = steering_map(world, law, steering_rng(opts.seed))
     out = dict(record)
     if opts.base:
@@ -430,6 +386,11 @@ def main(argv: list[str] | None = None) -> int:
         default=0.5,
         help="train on the limit 2 m / (share x straight speed) (the issue's: 0.5)",
     )
+    ap.add_argument(
+        "--axis",
+        action="store_true",
+        help="heading from the robot's heading axis (Quad6: its spine) over one CPG period",
+    )
     ap.add_argument("--threads", type=int, default=1, help="MuJoCo threads")
     args = ap.parse_args(argv)
     from tqdm import tqdm
@@ -456,6 +417,7 @@ def main(argv: list[str] | None = None) -> int:
         args.base,
         args.phase,
         args.speed_share,
+        args.axis,
     )
     out = closed_loop_gait(record, opts, nthread=args.threads, progress=step)
     bar.close()

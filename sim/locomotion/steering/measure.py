@@ -91,9 +91,9 @@ def measure(
     use = t >= 0.5 * SETTLE_S + w * world.segment
     if use.sum() < 2:
         raise ValueError(f"duration {duration} s is too short to measure a turn rate")
-    rate = _slope(t[use], ang[:, use])
+    rate = slopes(t[use], ang[:, use])
     ty = walk.times >= 0.5 * SETTLE_S
-    yaw_rate = _slope(walk.times[ty], walk.yaw[:, ty])
+    yaw_rate = slopes(walk.times[ty], walk.yaw[:, ty])
     bad = walk.self_contact | walk.diverged
     ax = walk.yaw
     ax_mean = np.stack([ax[:, i : i + w + 1].mean(axis=1) for i in range(ax.shape[1] - w)], 1)
@@ -102,7 +102,7 @@ def measure(
     return Measured(spd[:, use].mean(axis=1), yaw_rate, bad, off, rate)
 
 
-def _slope(t: np.ndarray, a: np.ndarray) -> np.ndarray:
+def slopes(t: np.ndarray, a: np.ndarray) -> np.ndarray:
     """(P,) least-squares slopes of rows a (P, K) over times t (K,)."""
     tt = t - t.mean()
     return ((a - a.mean(axis=1, keepdims=True)) * tt).sum(axis=1) / (tt * tt).sum()

@@ -20,7 +20,7 @@ MAP_FIELDS = (
 )
 FIT_FIELDS = ("rate_at_zero_rad_s", "rate_per_turn_rad_s", "speed_m_s")
 REQUIRED = ("version", "offset_bias_rad", "amplitude_asymmetry", "radius_m", "map", "fit")
-OPTIONAL = ("segment_s", "search", "steering_s", "law", "phase_bias_rad")
+OPTIONAL = ("segment_s", "search", "steering_s", "law", "phase_bias_rad", "directions")
 LAW_FIELDS = ("kind", "gain", "heading_offset_rad")
 
 
@@ -80,6 +80,8 @@ def check_steering(record: Any, n_joints: int, n_edges: int | None = None) -> di
         _num(e["self_contact"], f"steering.map[{i}].self_contact", 0, 1e6)
     if "law" in st:
         _check_law(st["law"])
+    if "directions" in st:
+        _check_directions(st["directions"], n_joints, n_edges)
     fit = st["fit"]
     if not isinstance(fit, dict) or set(fit) != set(FIT_FIELDS):
         raise ValueError(f"steering.fit: must have exactly {', '.join(FIT_FIELDS)}")
@@ -92,7 +94,9 @@ def _check_law(law: Any) -> None:
     """steering.law: the heading law the directions were searched for (closed_loop)."""
     if not isinstance(law, dict):
         raise ValueError("steering.law: must be an object")
-    unknown = sorted(str(k) for k in law if k not in (*LAW_FIELDS, "search", "source"))
+    unknown = sorted(
+        str(k) for k in law if k not in (*LAW_FIELDS, "search", "source", "axis_parts", "window_s")
+    )
     if unknown:
         raise ValueError(f"steering.law: unknown key {unknown[0][:40]!r}")
     for k in LAW_FIELDS:
@@ -104,16 +108,71 @@ def _check_law(law: Any) -> None:
     _num(law["heading_offset_rad"], "steering.law.heading_offset_rad", -10.0, 10.0)
     if law.get("source", "body") not in ("body", "course"):
         raise ValueError("steering.law.source: must be 'body' or 'course'")
+    if "axis_parts" in law:
+        axis = law["axis_parts"]
+        if (
+            not isinstance(axis, list)
+            or len(axis) != 2
+            or not all(isinstance(a, str) for a in axis)
+        ):
+            raise ValueError("steering.law.axis_parts: must be two part names")
+    if "window_s" in law:
+        _num(law["window_s"], "steering.law.window_s", 0.02, 60.0)
     if "search" in law and not isinstance(law["search"], dict):
         raise ValueError("steering.law.search: must be an object")
 
 
+DIRECTION_FIELDS = ("u", "course_offset_rad", "speed_m_s", "turn_rate_rad_s")
+DIRECTION_OPTIONAL = ("origin", "spread_rad")
+DIRECTIONS_KEYS = ("axis_parts", "gaits", "measured", "searches", "directions_s")
+
+
+def _check_directions(dirs: Any, n_joints: int, n_edges: int | None) -> None:
+    """steering.directions: the walking directions (sim.locomotion.steering.direction_set)."""
+    if not isinstance(dirs, dict):
+        raise ValueError("steering.directions: must be an object")
+    unknown = sorted(str(k) for k in dirs if k not in DIRECTIONS_KEYS)
+    if unknown:
+        raise ValueError(f"steering.directions: unknown key {unknown[0][:40]!r}")
+    axis = dirs.get("axis_parts")
+    if not isinstance(axis, list) or len(axis) != 2 or not all(isinstance(a, str) for a in axis):
+        raise ValueError("steering.directions.axis_parts: must be two part names")
+    gaits = dirs.get("gaits")
+    if not isinstance(gaits, list) or not 1 <= len(gaits) <= 64:
+        raise ValueError("steering.directions.gaits: must be a list of 1 to 64 gaits")
+    for i, g in enumerate(gaits):
+        where = f"steering.directions.gaits[{i}]"
+        if not isinstance(g, dict):
+            raise ValueError(f"{where}: must be an object")
+        unknown = sorted(str(k) for k in g if k not in DIRECTION_FIELDS + DIRECTION_OPTIONAL)
+        if unknown:
+            raise ValueError(f"{where}: unknown key {unknown[0][:40]!r}")
+        for k in DIRECTION_FIELDS:
+            if k not in g:
+                raise ValueError(f"{where}: missing {k!r}")
+        u = g["u"]
+        size = 2 * n_joints + (n_edges or 0)
+        if not isinstance(u, list) or (n_edges is not None and len(u) != size) or len(u) > 1000:
+            count = f"{size} " if n_edges is not None else ""
+            raise ValueError(f"{where}.u: must be a list of {count}numbers")
+        for k, x in enumerate(u):
+            _num(x, f"{where}.u[{k}]", -1e6, 1e6)
+        for amp in u[:n_joints]:
+            if not 0.0 <= amp <= 1.0:
+                raise ValueError(f"{where}.u: amplitudes (the first {n_joints}) must be in [0, 1]")
+        _num(g["course_offset_rad"], f"{where}.course_offset_rad", -2 * math.pi, 2 * math.pi)
+        _num(g["speed_m_s"], f"{where}.speed_m_s", 0.0, 10.0)
+        _num(g["turn_rate_rad_s"], f"{where}.turn_rate_rad_s", -100.0, 100.0)
+
+
 def straight_speed(steering: dict[str, Any]) -> float:
     """The best straight-line speed a steerable gait file knows (m/s): its map's turn 0,
-    speed 1 entry, or the speed of the base gait it was searched from when the closed-loop
-    search changed the base (steering.law.search.base_from) and that one was faster."""
+    speed 1 entry, the speed of the base gait it was searched from when the closed-loop
+    search changed the base (steering.law.search.base_from), or its fastest walking direction
+    (steering.directions), whichever is fastest."""
     speed = next(
         float(e["speed_m_s"]) for e in steering["map"] if e["turn"] == 0 and e["speed"] == 1
     )
     before = steering.get("law", {}).get("search", {}).get("base_from", {})
-    return max(speed, float(before.get("straight_m_s", 0.0)))
+    walks = [float(g["speed_m_s"]) for g in steering.get("directions", {}).get("gaits", [])]
+    return max(speed, float(before.get("straight_m_s", 0.0)), *walks)

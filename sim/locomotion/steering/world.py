@@ -24,7 +24,6 @@ from mujoco import rollout
 from planner.floor_nav.obstacles import Obstacles
 from sim.locomotion.cpg import CPGNetwork, CPGState, cpg_program, initial_state, run_segment
 from sim.locomotion.robots import Robot
-from sim.locomotion.steering.inputs import SteeringLaw
 from sim.model_builder import MODULE_PARTS, PhysicsParams
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -38,9 +37,19 @@ class Controller(Protocol):
     def decide(
         self, t: float, xy: np.ndarray, yaw: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(turn (P,), speed (P,), finished (P,) bool) at time ``t`` for poses: centre of mass
+        """(turn (P,) (or gait index, for a GaitChoice law), speed (P,), finished (P,) bool) at
+        time ``t`` for poses: centre of mass
         ``xy`` (P, 2) m and body axis yaw ``yaw`` (P,) rad (WalkWorld.axis_parts)."""
         ...
+
+
+class CPGLaw(Protocol):
+    """Turns each episode's inputs into CPG parameters: a SteeringLaw (turn input) or a
+    directions.GaitChoice (the index of the gait walked)."""
+
+    def cpg_parameters(
+        self, inputs: np.ndarray, speed: np.ndarray, rows: np.ndarray | None = None, /
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
 
 
 @dataclass(frozen=True)
@@ -166,6 +175,19 @@ class WalkWorld:
         self.axis_parts = self._axis_parts()
         """Body ids (a, b) of the two parts farthest apart on the floor at the start: the
         body axis a room camera would track, yaw = direction from a to b."""
+        self.default_axis = self.axis_parts
+
+    def use_axis(self, parts: tuple[str, str] | None) -> None:
+        """Yaw from here on is the direction from part ``parts[0]`` to ``parts[1]`` (body
+        names, e.g. "S1.A_outer"); None: the default body axis."""
+        if parts is None:
+            self.axis_parts = self.default_axis
+            return
+        try:
+            a, b = (self.model.body(n).id for n in parts)
+        except KeyError:
+            raise ValueError(f"axis parts {list(parts)}: not parts of {self.robot.name}") from None
+        self.axis_parts = (a, b)
 
     def close(self) -> None:
         self.pool.close()
@@ -198,7 +220,7 @@ class WalkWorld:
 
     def run(
         self,
-        law: SteeringLaw,
+        law: CPGLaw,
         controller: Controller,
         start: np.ndarray | Running,
         duration: float,
@@ -277,7 +299,7 @@ class WalkWorld:
 
     def _segment(
         self,
-        law: SteeringLaw,
+        law: CPGLaw,
         turn: np.ndarray,
         speed: np.ndarray,
         alive: np.ndarray,

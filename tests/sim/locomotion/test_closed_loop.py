@@ -17,14 +17,16 @@ from sim.locomotion.steering.closed_loop import (
     SearchOptions,
     closed_loop_gait,
     closed_loop_search,
+)
+from sim.locomotion.steering.navigate import NavParams, gait_law
+from sim.locomotion.steering.optimize import law_from_record
+from sim.locomotion.steering.record import check_steering, straight_speed
+from sim.locomotion.steering.to_targets import (
     course_heading,
     heading_turn,
     target_score,
     training_targets,
 )
-from sim.locomotion.steering.navigate import NavParams, gait_law
-from sim.locomotion.steering.optimize import law_from_record
-from sim.locomotion.steering.record import check_steering, straight_speed
 from sim.locomotion.steering.world import WalkWorld
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -103,6 +105,43 @@ def test_the_gait_law_is_checked_and_taken_by_the_navigator():
     ):
         with pytest.raises(ValueError, match=field):
             check_steering({"steering": {**st, "law": bad}}, len(st["offset_bias_rad"]))
+
+
+def test_a_law_on_the_heading_axis_is_checked_and_walked_on_that_axis():
+    rec = _gait("Quad6")
+    st = copy.deepcopy(rec["steering"])
+    st["law"] = HeadingLaw(0.5, 0.3, "body", ("S1.A_outer", "S2.B_outer"), 3.8).as_json()
+    jsonschema.validate(st, SCHEMA)
+    check_steering({"steering": st}, 6, 5)
+    params = gait_law(NavParams(), st)
+    assert params.axis_parts == ("S1.A_outer", "S2.B_outer") and params.heading_window_s == 3.8
+    assert gait_law(NavParams(), rec["steering"]).axis_parts is None
+    for bad, field in (
+        ({**st["law"], "axis_parts": ["S1.A_outer"]}, "axis_parts"),
+        ({**st["law"], "window_s": 0}, "window_s"),
+    ):
+        with pytest.raises(ValueError, match=field):
+            check_steering({"steering": {**st, "law": bad}}, 6, 5)
+    robot = get_robot("quad6")
+    with WalkWorld(robot, nthread=1) as w:
+        _, heading, _ = closed_loop_search(
+            w,
+            law_from_record(rec, robot),
+            rec["steering"],
+            SearchOptions(popsize=4, generations=1, axis=True),
+        )
+        assert heading.axis_parts == ("S1.A_outer", "S2.B_outer")
+        assert heading.window_s == pytest.approx(1 / w.net.nu)
+        assert w.axis_parts == tuple(w.model.body(n).id for n in heading.axis_parts)
+        with pytest.raises(ValueError, match="no heading axis"):
+            per = get_robot("PER")
+            with WalkWorld(per, nthread=1) as pw:
+                closed_loop_search(
+                    pw,
+                    law_from_record(_gait("PER"), per),
+                    _gait("PER")["steering"],
+                    SearchOptions(popsize=4, generations=1, axis=True),
+                )
 
 
 @pytest.mark.slow
