@@ -59,6 +59,8 @@ class NavParams:
     """Speed input at the target (1: none; lower amplitudes can stop a gait altogether)."""
     settle_s: float = 1.5
     """Time (s) the stopped robot takes to come to rest."""
+    retries: int = 2
+    """Times a robot at rest farther than ``tolerance_m`` from its target walks on again."""
     max_time_s: float = 120.0
     proportional_gain: float = 0.0
     """> 0: the turn input is clip(gain x heading error, -1, 1), the law of a gait whose
@@ -109,6 +111,7 @@ class Navigator:
         self.paths: list[list[tuple[float, float]]] = [[] for _ in range(p)]
         self.planned_at = np.full(p, -np.inf)
         self.stop_at = np.full(p, np.inf)
+        self.retried = np.zeros(p, int)
         self.prev_d = np.full(p, np.inf)
         self.replans = np.zeros(p, int)
         self.first_paths: list[list[tuple[float, float]]] = [[] for _ in range(p)]
@@ -189,8 +192,9 @@ class Navigator:
             d = math.dist(pos, tuple(self.targets[p]))
             if t >= self.stop_at[p]:
                 speed[p] = 0.0
-                done[p] = t - self.stop_at[p] >= pr.settle_s
-                continue
+                if not self._walks_again(p, t, d):
+                    done[p] = t - self.stop_at[p] >= pr.settle_s
+                    continue
             if self._stops(p, t, xy[p]):
                 self.stop_at[p] = t
                 speed[p] = 0.0
@@ -198,6 +202,25 @@ class Navigator:
             turn[p] = self.steer(p, t, pos, self._carrot(p, t, pos), d)
             speed[p] = pr.min_speed + (1 - pr.min_speed) * min(1.0, d / pr.slow_m)
         return self._record(turn), speed, done
+
+    def _walks_again(self, p: int, t: float, d: float) -> bool:
+        """Whether episode p, stopped and at rest ``d`` m from its target, farther than the
+        tolerance, walks on again (up to ``retries`` times, while time is left): a gait that
+        coasts on after its stop by an amount that depends on its phase (Quad6: 0.03 to 0.34
+        m) comes to rest short of or past the target."""
+        pr = self.params
+        if (
+            t - self.stop_at[p] < pr.settle_s
+            or d <= pr.tolerance_m
+            or self.retried[p] >= pr.retries
+            or t >= pr.max_time_s - 4 * pr.settle_s
+        ):
+            return False
+        self.retried[p] += 1
+        self.stop_at[p] = np.inf
+        self.prev_d[p] = np.inf
+        self.planned_at[p] = -np.inf
+        return True
 
     def _stops(self, p: int, t: float, xy: np.ndarray) -> bool:
         """Whether to stop episode p's gait now: where it would come to rest if stopped (the

@@ -129,3 +129,37 @@ def test_a_target_inside_an_obstacle_is_refused_before_anything_runs():
             np.array([[0.75, 0.0]]),
             None,
         )
+
+
+def _walk_past(params: NavParams) -> tuple[list[float], list[bool]]:
+    """Speeds and finished flags of a navigator whose robot stops 0.05 m short of its target
+    and coasts on to 0.3 m past it."""
+    from planner.floor_nav import FloorMap
+    from sim.locomotion.steering.navigator import Navigator
+
+    fmap = FloorMap.build(open_floor([(1.0, 0.0)]), 0.2)
+    nav = Navigator(
+        fmap,
+        np.array([[1.0, 0.0]]),
+        np.array([-1.0, 1.0]),
+        np.array([-0.1, 0.1]),
+        np.zeros(2),
+        0.25,
+        4.0,
+        params,
+    )
+    speeds, done = [], []
+    for k in range(12):
+        x = 0.5 if k == 0 else (0.95 if k == 1 else 1.3)
+        _, v, d = nav.decide(0.25 * k, np.array([[x, 0.0]]), np.zeros(1))
+        speeds.append(float(v[0]))
+        done.append(bool(d[0]))
+    return speeds, done
+
+
+def test_a_robot_at_rest_past_its_target_walks_on_again():
+    speeds, done = _walk_past(NavParams(retries=0))
+    assert speeds[1] == 0.0 and done[-1] and not any(speeds[1:])
+    speeds, done = _walk_past(NavParams(retries=1))
+    assert speeds[1] == 0.0 and not any(done)
+    assert speeds[8] == 1.0  # at rest for settle_s, 0.3 m off: the gait starts again
