@@ -12,7 +12,10 @@ Then the stool template's current-design robot (its recipe's metamodules in thei
 configurations, studio.core.design_robot): a small steerable-gait search and one 1 m target.
 
     nice -n 10 python bench/bench_navigate.py [--robots PER Quad6] [--targets 10] [--seed 0]
-        [--no-stool] [--out FILE.json]
+        [--no-stool] [--out FILE.json] [--plot FILE.png]
+
+``--plot`` draws each walker's open-floor tracks, one panel per target (the times along them in
+s), into a PNG.
 """
 
 from __future__ import annotations
@@ -76,7 +79,15 @@ def score(res, straight: float) -> dict:
     }
 
 
-def run_walker(name: str, n: int, seed: int, max_time: float, gaits: Path = GAITS) -> dict:
+def run_walker(
+    name: str,
+    n: int,
+    seed: int,
+    max_time: float,
+    gaits: Path = GAITS,
+    tracks: list | None = None,
+) -> dict:
+    """The walker's figures; with ``tracks`` (a list) its open-floor walk is appended to it."""
     rec = json.loads((gaits / f"{name}.json").read_text())
     robot = get_robot(str(rec["robot"]))
     law = law_from_record(rec, robot)
@@ -94,6 +105,7 @@ def run_walker(name: str, n: int, seed: int, max_time: float, gaits: Path = GAIT
             tg,
             np.random.default_rng(seed),
             NavParams(max_time_s=max_time),
+            on_walk=None if tracks is None else tracks.append,
         )
     out["open"] = [score(r, straight) for r in res]
     walls = []
@@ -113,6 +125,34 @@ def run_walker(name: str, n: int, seed: int, max_time: float, gaits: Path = GAIT
     out["wall"] = walls
     out["cpu_s"] = time.process_time() - t0
     return out
+
+
+def plot_tracks(path: str, walks: list, figures: list[dict], tg: np.ndarray) -> None:
+    """One row of panels per walker: each open-floor target's track, the target a star."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows, cols = len(walks), len(tg)
+    fig, axes = plt.subplots(rows, cols, figsize=(2.6 * cols, 2.8 * rows), squeeze=False)
+    for row, (walk, f) in enumerate(zip(walks, figures, strict=True)):
+        seg = float(walk.times[1] - walk.times[0]) if len(walk.times) > 1 else 1.0
+        for p, ax in enumerate(axes[row]):
+            r = f["open"][p]
+            k = min(len(walk.times) - 1, int(round(r["time_s"] / seg)))
+            xy = walk.xy[p, : k + 1]
+            ax.plot(xy[:, 0], xy[:, 1], lw=0.8)
+            ax.plot(*tg[p], "r*", ms=10)
+            ax.plot(0, 0, "ko", ms=4)
+            for i in range(0, k, int(round(10 / seg))):
+                ax.annotate(f"{i * seg:.0f}", xy[i], fontsize=6)
+            mark = "counts" if r["counts"] else ("reached" if r["reached"] else "missed")
+            ax.set_title(f"{f['walker']}: {r['time_s']:.0f} s, {mark}", fontsize=8)
+            ax.set_aspect("equal")
+            ax.tick_params(labelsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
 
 
 def stool(seed: int, max_time: float) -> dict:
@@ -166,10 +206,19 @@ def main(argv: list[str] | None = None) -> int:
         "--gaits", type=Path, default=GAITS, help="folder of <ROBOT>.json steerable gait files"
     )
     ap.add_argument("--out", help="write the figures as JSON")
+    ap.add_argument("--plot", help="draw the open-floor tracks into this PNG")
     args = ap.parse_args(argv)
     figures: dict = {"seed": args.seed, "targets": args.targets, "walkers": []}
+    walks: list = []
     for name in args.robots:
-        f = run_walker(name, args.targets, args.seed, args.max_time, args.gaits)
+        f = run_walker(
+            name,
+            args.targets,
+            args.seed,
+            args.max_time,
+            args.gaits,
+            walks if args.plot else None,
+        )
         figures["walkers"].append(f)
         for what in ("open", "wall"):
             rs = f[what]
@@ -195,6 +244,9 @@ def main(argv: list[str] | None = None) -> int:
         )
     if args.out:
         Path(args.out).write_text(json.dumps(figures, indent=1))
+    if args.plot:
+        plot_tracks(args.plot, walks, figures["walkers"], targets(args.targets, args.seed))
+        print(f"tracks: {args.plot}")
 
     return 0
 

@@ -29,7 +29,7 @@ from sim.locomotion.steering.navigator import (
     plan_to,
     turn_for,
 )
-from sim.locomotion.steering.world import WalkWorld
+from sim.locomotion.steering.world import Walk, WalkWorld
 
 
 def gait_law(params: NavParams, steering: dict[str, Any]) -> NavParams:
@@ -120,8 +120,10 @@ def navigate(
     on_path: Callable[[int, list[tuple[float, float]]], None] | None = None,
     should_stop: Callable[[], bool] | None = None,
     frame_every: int = 6,
+    on_walk: Callable[[Walk], None] | None = None,
 ) -> list[NavResult]:
-    """Walk one episode per target (P, 2) from the start (perturbed by ``rng``)."""
+    """Walk one episode per target (P, 2) from the start (perturbed by ``rng``);
+    ``on_walk`` receives the walk (tracks, yaws, end times) before the results are made."""
     params = gait_law(params or NavParams(), steering)
     targets = np.atleast_2d(np.asarray(targets, dtype=np.float64))
     fmap = FloorMap.build(obstacles, float(steering["radius_m"]))
@@ -151,6 +153,8 @@ def navigate(
         frame_every=frame_every,
         should_stop=should_stop,
     )
+    if on_walk is not None:
+        on_walk(walk)
     out = []
     for p, tgt in enumerate(targets):
         track = walk.xy[p]
