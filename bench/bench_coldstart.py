@@ -5,10 +5,13 @@ Rows: `roombots table1` (wall and CPU, its pool included); the first studio asse
 chair and of the sofa, from the click to the first streamed pose (the assembly job's own path:
 buildable_recipe, then the lattice world until its first transition record, timed in a fresh
 process; the browser's round trip is not in it); `roombots recipe --template NAME` of every
-template. Cold: an empty ROOMBOTS_CACHE; warm: the same cache again. Each row is printed as a
-``FIG`` line that bench/run_all.py gathers into its summary.
+template; `roombots reshape FROM TO` of the template pairs whose maps ship (planner.worlds.
+prepare.RESHAPE_PAIRS: its plan, its run and the baseline's, seed 0). Cold: an empty
+ROOMBOTS_CACHE; warm: the same cache again. Each row is printed as a ``FIG`` line that
+bench/run_all.py gathers into its summary.
 
-    .venv/bin/python bench/bench_coldstart.py [--only table1,first,recipe] [--templates chair,sofa]
+    .venv/bin/python bench/bench_coldstart.py [--only table1,first,recipe,reshape]
+        [--templates chair,sofa] [--reshapes bench:sofa,chair:table]
 """
 
 from __future__ import annotations
@@ -121,11 +124,27 @@ def bench_recipes(names: list[str] | None = None) -> None:
         fig(f"recipe {name}", cw, ww, note=f"CPU cold {cc:.1f} s, warm {wc:.1f} s; {_load()}")
 
 
+RESHAPE = """
+import sys, time
+t0 = time.perf_counter()
+from planner.worlds.prepare import reshape_step
+reshape_step("SRZ", sys.argv[1], sys.argv[2])()
+print(f"reshape {time.perf_counter() - t0:.3f}")
+"""
+
+
+def bench_reshapes(pairs: list[tuple[str, str]]) -> None:
+    for a, b in pairs:
+        (cw, cc, _), (ww, wc, _) = cold_warm([PY, "-c", RESHAPE, a, b])
+        fig(f"reshape {a}->{b}", cw, ww, note=f"CPU cold {cc:.0f} s, warm {wc:.0f} s; {_load()}")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
-    ap.add_argument("--only", default="table1,first,recipe")
+    ap.add_argument("--only", default="table1,first,recipe,reshape")
     ap.add_argument("--templates", default="chair,sofa", help="first assemblies")
     ap.add_argument("--recipes", default="", help="templates of the recipe rows (default all)")
+    ap.add_argument("--reshapes", default="", help="FROM:TO pairs (default RESHAPE_PAIRS)")
     a = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))
     parts = set(a.only.split(","))
@@ -135,6 +154,11 @@ def main(argv=None) -> int:
         bench_first([v for v in a.templates.split(",") if v])
     if "recipe" in parts:
         bench_recipes([v for v in a.recipes.split(",") if v])
+    if "reshape" in parts:
+        from planner.worlds.prepare import RESHAPE_PAIRS
+
+        pairs = [tuple(p.split(":", 1)) for p in a.reshapes.split(",") if p] or RESHAPE_PAIRS
+        bench_reshapes([(str(x), str(y)) for x, y in pairs])
     return 0
 
 

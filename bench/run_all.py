@@ -21,7 +21,7 @@ EXTRA_ARGS: dict[str, tuple[str, ...]] = {"bench_mujoco_assembly.py": MUJOCO_ARG
 ALSO_ROWS = {"bench_mujoco_assembly.py": "RTF"}
 """Scripts whose figure lines are not FIG lines yet: lines holding this text are summary rows."""
 FIGURE_SOURCES = {
-    "bench_coldstart.py": "table1, first studio assemblies, recipes: cold and warm",
+    "bench_coldstart.py": "table1, first studio assemblies, recipes, template reshapes: cold and warm",
     "bench_scale.py": "lattice world wall time for 64, 256, 1,024 metamodules, growth exponent",
     "bench_mujoco_assembly.py": "MuJoCo real-time factor for 4, 16, 64 metamodules",
 }

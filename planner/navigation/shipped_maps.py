@@ -13,7 +13,12 @@ holds the sha256 of each file's arrays (planner.geometry.shipped.arrays_hash); a
 not hash to it is ignored and its maps searched as before. Only SRZ, the studio's default type,
 is shipped (the other types search theirs on first use).
 
-    python -m planner.navigation.shipped_maps [TYPE ...]
+    python -m planner.navigation.shipped_maps [TYPE ...] [--add]
+
+The file also holds the maps of the template reshapes `roombots reshape` and the benchmark run
+(planner.worlds.prepare.RESHAPE_PAIRS), so that a fresh install's bench -> sofa plans in
+seconds, not in the 37 min its covers' map searches take. ``--add`` keeps the shipped maps and
+searches only the missing ones.
 """
 
 from __future__ import annotations
@@ -119,17 +124,24 @@ def _arrays(maps: dict[str, tuple[dict, dict]]) -> dict[str, np.ndarray]:
     }
 
 
-def build(type_name: str) -> int:
-    """Search every map of the templates' buildable recipes into an empty cache (the shipped
-    maps not read) and write them as the shipped file of ``type_name``; the number of maps."""
-    from planner.worlds.prepare import prepare
+def build(type_name: str, anew: bool = True) -> int:
+    """Search every map of the templates' buildable recipes and of their shipped reshapes
+    (planner.worlds.prepare.RESHAPE_PAIRS) into an empty cache and write them as the shipped
+    file of ``type_name``; the number of maps. ``anew``: no shipped map is read (every map
+    searched); False: the shipped ones are taken and only the others searched (the same maps,
+    sooner, as long as the shipped file is current: test_shipped_maps checks it is)."""
+    from planner.worlds.prepare import prepare, prepare_reshapes
+
+    def say(name: str, done: int, total: int, seconds: float) -> None:
+        print(f"  {name} ({done}/{total}): {seconds:.0f} s", flush=True)
 
     old = os.environ.get("ROOMBOTS_CACHE")
     with tempfile.TemporaryDirectory(prefix="roombots-maps-") as tmp:
         os.environ["ROOMBOTS_CACHE"] = tmp
         try:
-            with searching_anew():
-                prepare(type_name)
+            with searching_anew() if anew else contextlib.nullcontext():
+                prepare(type_name, progress=say)
+                prepare_reshapes(type_name, progress=say, workers=2)
         finally:
             if old is None:
                 os.environ.pop("ROOMBOTS_CACHE", None)
@@ -153,8 +165,10 @@ def build(type_name: str) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    for type_name in (sys.argv[1:] if argv is None else argv) or SHIPPED_TYPES:
-        print(f"{type_name}: {build(type_name)} maps", flush=True)
+    args = list(sys.argv[1:] if argv is None else argv)
+    anew = "--add" not in args
+    for type_name in [a for a in args if a != "--add"] or SHIPPED_TYPES:
+        print(f"{type_name}: {build(type_name, anew)} maps", flush=True)
     return 0
 
 

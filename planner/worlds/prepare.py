@@ -21,6 +21,18 @@ FIRST_TEMPLATES = ("chair", "table", "stool", "cube16", "bench", "shelf", "sofa"
 """The order templates are prepared in: the studio's first look (the chair) first, the sofa
 (the longest) last."""
 
+RESHAPE_PAIRS: tuple[tuple[str, str], ...] = (
+    ("bench", "sofa"),
+    ("chair", "table"),
+    ("stool", "bench"),
+    ("table", "shelf"),
+    ("chair", "stool"),
+)
+"""Template reshapes whose maps are shipped (planner.navigation.shipped_maps): the benchmark's
+pairs and the MuJoCo one, as `roombots reshape FROM TO` plans and runs them, the longest
+first (the sofa's covers that keep bench seeds take about 37 min of map searches on a fresh
+install)."""
+
 Step = tuple[str, Callable[[], object]]
 
 
@@ -71,6 +83,62 @@ def prepare(
         times[name] = time.perf_counter() - t0
         if progress is not None:
             progress(name, k + 1, len(steps), times[name])
+    return times
+
+
+def reshape_step(type_name: str, old_name: str, new_name: str) -> Callable[[], object]:
+    """The reshape `roombots reshape OLD NEW` runs (seed 0, the baseline too): the old
+    template's assembly recipe, the new one at its place, the storage strip beside them."""
+
+    def run() -> object:
+        import numpy as np
+
+        from planner.adaptive import place_cells, run_reshape
+        from planner.io.templates import load_template
+        from planner.recipes.for_assembly import assembly_recipe
+        from planner.worlds.starts import rows_beside
+
+        old = assembly_recipe(load_template(old_name).cells, type_name, name=old_name)
+        lo = np.array(old.cells).min(axis=0)
+        new = list(place_cells(load_template(new_name).cells, (int(lo[0]), int(lo[1])), 0))
+        n = 2 * (len(old.seeds) + len(new) // 4) + 8
+        pool = rows_beside(np.array(list(old.cells) + new), type_name, n)
+        return run_reshape(old, new, pool)
+
+    return run
+
+
+def _reshape_job(args: tuple[str, str, str]) -> tuple[str, float]:
+    t0 = time.perf_counter()
+    reshape_step(*args)()
+    return f"{args[1]} -> {args[2]}", time.perf_counter() - t0
+
+
+def prepare_reshapes(
+    type_name: str = "SRZ",
+    pairs: Sequence[tuple[str, str]] = RESHAPE_PAIRS,
+    progress: Callable[[str, int, int, float], None] | None = None,
+    workers: int = 1,
+) -> dict[str, float]:
+    """Each reshape of ``pairs`` run once (reshape_step), so its maps are in the disk cache,
+    on ``workers`` processes; its wall time (s) per pair."""
+    jobs = [(type_name, a, b) for a, b in pairs]
+    times: dict[str, float] = {}
+    if workers > 1 and len(jobs) > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(min(workers, len(jobs))) as pool:
+            done = pool.map(_reshape_job, jobs)
+            for k, (name, seconds) in enumerate(done):
+                times[name] = seconds
+                if progress is not None:
+                    progress(f"{type_name} {name}", k + 1, len(jobs), seconds)
+        return times
+    for k, job in enumerate(jobs):
+        name, seconds = _reshape_job(job)
+        times[name] = seconds
+        if progress is not None:
+            progress(f"{type_name} {name}", k + 1, len(jobs), seconds)
     return times
 
 

@@ -83,6 +83,8 @@ class NavResult:
     replans: int
     final_heading_error_deg: float | None = None
     """With a wanted heading: the course over the last CPG period before the stop, minus it."""
+    walked_on: int = 0
+    """Times it came to rest too far from the target and walked on again (NavParams.retries)."""
 
     def as_json(self) -> dict[str, Any]:
         return {
@@ -97,6 +99,7 @@ class NavResult:
             "diverged": self.diverged,
             "replans": self.replans,
             "final_heading_error_deg": self.final_heading_error_deg,
+            "walked_on": self.walked_on,
         }
 
 
@@ -180,6 +183,7 @@ def navigate(
                 bool(walk.diverged[p]),
                 int(nav.replans[p]),
                 herr,
+                int(nav.retried[p]),
             )
         )
     return out

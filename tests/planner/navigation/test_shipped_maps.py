@@ -68,3 +68,14 @@ def test_a_shipped_file_that_does_not_check_is_ignored(tmp_path, monkeypatch):
         assert shipped_maps.shipped_map("SRZ", name) is None
     finally:
         shipped_maps.forget_shipped()
+
+
+@pytest.mark.slow
+def test_a_fresh_install_searches_no_map_for_a_template_reshape(empty_cache):
+    """`roombots reshape chair table`'s plan and runs (the baseline too) take shipped maps only."""
+    from planner.worlds.prepare import reshape_step
+
+    searched: list[float] = []
+    with seeds.watch_map_searches(searched.append):
+        reshape_step("SRZ", "chair", "table")()
+    assert searched == []

@@ -51,3 +51,16 @@ def test_prepare_room_prepares_each_distinct_design_once():
     # the same design at two places: one design, prepared in this process
     assert room.pieces[0].cells != room.pieces[1].cells
     assert prepare_room(room, workers=1) == 1
+
+
+@pytest.mark.slow
+def test_prepare_reshapes_runs_each_pair_and_reports_it():
+    from planner.worlds.prepare import RESHAPE_PAIRS, prepare_reshapes
+
+    assert ("bench", "sofa") in RESHAPE_PAIRS and ("chair", "table") in RESHAPE_PAIRS
+    seen = []
+    times = prepare_reshapes(
+        "SRZ", (("chair", "stool"),), lambda name, done, total, s: seen.append((name, done, total))
+    )
+    assert seen == [("SRZ chair -> stool", 1, 1)]
+    assert list(times) == ["chair -> stool"] and times["chair -> stool"] > 0
