@@ -46,7 +46,7 @@ from sim.locomotion.steering.optimize import (
     steering_map,
     steering_rng,
 )
-from sim.locomotion.steering.record import check_steering, straight_speed
+from sim.locomotion.steering.record import check_steering, read_steerable, straight_speed
 from sim.locomotion.steering.to_targets import (
     DIST_M,
     TOLERANCE_M,
@@ -396,11 +396,9 @@ def main(argv: list[str] | None = None) -> int:
     from tqdm import tqdm
 
     try:
-        record = json.loads(Path(args.gait).read_text())
-        robot = get_robot(str(record["robot"]))
-        check_steering(record, robot.n_joints, len(robot.edges))
-    except (OSError, ValueError, KeyError) as exc:  # nothing is written
-        print(f"{args.gait}: {exc}", file=sys.stderr)
+        record = read_steerable(args.gait)
+    except ValueError as exc:  # nothing is written
+        print(exc, file=sys.stderr)
         return 2
     bar = tqdm(total=args.generations, desc="closed-loop steering", unit="gen")
 

@@ -35,7 +35,7 @@ from sim.locomotion.steering.directions import (
 )
 from sim.locomotion.steering.mirror import AXIS_PARTS, MIRRORS, Base, joint_mirror, mirror_base
 from sim.locomotion.steering.optimize import law_from_record
-from sim.locomotion.steering.record import check_steering
+from sim.locomotion.steering.record import check_steering, read_steerable
 from sim.locomotion.steering.world import WalkWorld
 from sim.model_builder import PhysicsParams
 
@@ -169,11 +169,9 @@ def main(argv: list[str] | None = None) -> int:
     from tqdm import tqdm
 
     try:
-        record = json.loads(Path(args.gait).read_text())
-        robot = get_robot(str(record["robot"]))
-        check_steering(record, robot.n_joints, len(robot.edges))
-    except (OSError, ValueError, KeyError) as exc:  # nothing is written
-        print(f"{args.gait}: {exc}", file=sys.stderr)
+        record = read_steerable(args.gait)
+    except ValueError as exc:  # nothing is written
+        print(exc, file=sys.stderr)
         return 2
     bar = tqdm(total=args.generations * len(args.search), desc="direction search", unit="gen")
 

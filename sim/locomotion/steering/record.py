@@ -32,6 +32,33 @@ def _num(v: Any, field: str, lo: float, hi: float) -> float:
     return float(v)
 
 
+def _keys(obj: dict, required: tuple, optional: tuple, where: str) -> None:
+    """ValueError naming ``where`` for a key of ``obj`` not known, or a required one missing."""
+    unknown = sorted(str(k) for k in obj if k not in required + optional)
+    if unknown:
+        raise ValueError(f"{where}: unknown key {unknown[0][:40]!r}")
+    for k in required:
+        if k not in obj:
+            raise ValueError(f"{where}: missing {k!r}")
+
+
+def read_steerable(path: str) -> dict[str, Any]:
+    """The steerable gait file at ``path``, checked for its robot; ValueError naming the file
+    and the problem."""
+    import json
+    from pathlib import Path
+
+    from sim.locomotion.robots import get_robot
+
+    try:
+        record = json.loads(Path(path).read_text())
+        robot = get_robot(str(record["robot"]))
+        check_steering(record, robot.n_joints, len(robot.edges))
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"{path}: {exc}") from None
+    return record
+
+
 def check_steering(record: Any, n_joints: int, n_edges: int | None = None) -> dict[str, Any]:
     """``record['steering']`` if the gait file is a valid steerable gait for a robot of
     ``n_joints`` joints (and ``n_edges`` couplings, when given: the length of
@@ -44,12 +71,7 @@ def check_steering(record: Any, n_joints: int, n_edges: int | None = None) -> di
     st = record["steering"]
     if not isinstance(st, dict):
         raise ValueError("steering: must be an object")
-    unknown = sorted(str(k) for k in st if k not in REQUIRED + OPTIONAL)
-    if unknown:
-        raise ValueError(f"steering: unknown key {unknown[0][:40]!r}")
-    for k in REQUIRED:
-        if k not in st:
-            raise ValueError(f"steering: missing {k!r}")
+    _keys(st, REQUIRED, OPTIONAL, "steering")
     if st["version"] != STEERING_VERSION or isinstance(st["version"], bool):
         raise ValueError(f"steering.version: this reader knows {STEERING_VERSION}")
     for key, hi in (("offset_bias_rad", math.pi), ("amplitude_asymmetry", 1.0)):
@@ -144,12 +166,7 @@ def _check_directions(dirs: Any, n_joints: int, n_edges: int | None) -> None:
         where = f"steering.directions.gaits[{i}]"
         if not isinstance(g, dict):
             raise ValueError(f"{where}: must be an object")
-        unknown = sorted(str(k) for k in g if k not in DIRECTION_FIELDS + DIRECTION_OPTIONAL)
-        if unknown:
-            raise ValueError(f"{where}: unknown key {unknown[0][:40]!r}")
-        for k in DIRECTION_FIELDS:
-            if k not in g:
-                raise ValueError(f"{where}: missing {k!r}")
+        _keys(g, DIRECTION_FIELDS, DIRECTION_OPTIONAL, where)
         u = g["u"]
         size = 2 * n_joints + (n_edges or 0)
         if not isinstance(u, list) or (n_edges is not None and len(u) != size) or len(u) > 1000:
