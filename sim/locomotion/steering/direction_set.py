@@ -71,8 +71,8 @@ def candidates(
 
 
 def keep(gaits: list[DirectionGait]) -> list[DirectionGait]:
-    """The gaits the file keeps, fastest first (the file's own base always, first)."""
-    fastest = max(g.speed_m_s for g in gaits if not g.bad)
+    """The gaits the file keeps, fastest first (the file's own base first when it is kept)."""
+    fastest = max((g.speed_m_s for g in gaits if not g.bad), default=0.0)
     ok = [
         g
         for g in gaits
@@ -125,6 +125,11 @@ def direction_set(
             world.part_names[list(world.part_ids).index(b)] for b in world.axis_parts
         )
     kept = keep(gaits)
+    if not kept:
+        raise ValueError(
+            "no walking directions: no gait walks without self contact and steadily "
+            f"(course spread under {KEEP_SPREAD_DEG:g} deg)"
+        )
     return {
         "axis_parts": list(axis_names),
         "gaits": [gait_json(layout, g) for g in kept],
@@ -180,7 +185,12 @@ def main(argv: list[str] | None = None) -> int:
         bar.set_postfix(best=f"{100 * best:.1f} cm/s", mean=f"{100 * mean:.1f} cm/s")
 
     opts = DirectionSearch(args.seed, args.popsize, args.generations, args.sigma)
-    dirs = direction_set(record, args.search, opts, args.threads, step)
+    try:
+        dirs = direction_set(record, args.search, opts, args.threads, step)
+    except ValueError as exc:  # nothing is written
+        bar.close()
+        print(f"{args.gait}: {exc}", file=sys.stderr)
+        return 2
     bar.close()
     out = dict(record)
     out["steering"] = {**record["steering"], "directions": dirs}

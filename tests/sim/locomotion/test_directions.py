@@ -252,3 +252,7 @@ def test_navigate_walks_a_files_directions_on_its_heading_axis(world):
         world, law, rec["steering"], open_floor([(0.0, 3.0)]), np.array([[-0.3, 3.0]]), None, off
     )
     assert world.axis_parts == world.default_axis
+
+
+def test_no_steady_gait_keeps_nothing():
+    assert keep([_gait("file", 0, 0.1, bad=1), _gait("a", 90, 0.1, spread_deg=45)]) == []
