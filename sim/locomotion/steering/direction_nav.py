@@ -1,12 +1,14 @@
 """The direction navigator: a robot that walks its path without turning, gait by gait.
 
 It replans and stops as the navigator does (sim.locomotion.steering.navigator); at every
-segment it reads the heading axis's yaw (averaged over ``DirectionParams.window_s``, the gait
-sways it within a cycle) and walks the gait of the file's walking directions
+segment it reads the heading axis's yaw (averaged over ``DirectionParams.window_periods``
+CPG periods: the gait sways it within one) and walks the gait of the file's walking directions
 (steering.directions) whose course, that yaw plus the gait's offset, makes the most speed
 toward the look-ahead point: speed x cos(angle off). A change of gait is a transient of the
-CPG, so the gait walked is kept ``hold_s`` at least, and changed only for one that makes
-``margin`` x the fastest gait's speed more.
+CPG, so the gait walked is kept ``hold_periods`` at least, and changed only for one that makes
+``margin`` x the fastest gait's speed more. For Quad6 that transient turns the body by 90 to
+150 degrees (docs/locomotion.md, "Walking directions"): this navigator reached none of its
+targets, and no shipped gait file has walking directions.
 """
 
 from __future__ import annotations
