@@ -24,7 +24,13 @@ import cma
 import numpy as np
 
 from sim.locomotion.gait import Layout
-from sim.locomotion.steering.measure import ConstantInputs, course, slopes, window_samples
+from sim.locomotion.steering.measure import (
+    ConstantInputs,
+    course,
+    slopes,
+    window_mean,
+    window_samples,
+)
 from sim.locomotion.steering.mirror import Base
 from sim.locomotion.steering.world import Walk, WalkWorld
 
@@ -107,10 +113,8 @@ def relative_course(walk: Walk, w: int, segment: float, from_s: float) -> tuple[
     """(course minus mean heading yaw (P, N) rad, speed (P, N) m/s) over windows of ``w``
     samples starting after ``from_s``."""
     ang, spd = course(walk.xy, w, segment)
-    yaw = walk.yaw
-    mean = np.stack([yaw[:, i : i + w + 1].mean(axis=1) for i in range(yaw.shape[1] - w)], 1)
     use = walk.times[: ang.shape[1]] >= from_s
-    return (ang - mean)[:, use], spd[:, use]
+    return (ang - window_mean(walk.yaw, w))[:, use], spd[:, use]
 
 
 def measure_gaits(

@@ -50,6 +50,12 @@ def course(xy: np.ndarray, w: int, segment: float) -> tuple[np.ndarray, np.ndarr
     return ang, np.linalg.norm(d, axis=-1) / (w * segment)
 
 
+def window_mean(a: np.ndarray, w: int) -> np.ndarray:
+    """(P, K - w) mean of each run of ``w`` + 1 samples of ``a`` (P, K): the body axis's yaw
+    over the windows ``course`` measures its displacement over."""
+    return np.stack([a[:, i : i + w + 1].mean(axis=1) for i in range(a.shape[1] - w)], 1)
+
+
 @dataclass(frozen=True)
 class Measured:
     speed: np.ndarray
@@ -95,9 +101,7 @@ def measure(
     ty = walk.times >= 0.5 * SETTLE_S
     yaw_rate = slopes(walk.times[ty], walk.yaw[:, ty])
     bad = walk.self_contact | walk.diverged
-    ax = walk.yaw
-    ax_mean = np.stack([ax[:, i : i + w + 1].mean(axis=1) for i in range(ax.shape[1] - w)], 1)
-    rel = ang - ax_mean
+    rel = ang - window_mean(walk.yaw, w)
     off = np.angle(np.exp(1j * rel[:, use]).mean(axis=1))
     return Measured(spd[:, use].mean(axis=1), yaw_rate, bad, off, rate)
 

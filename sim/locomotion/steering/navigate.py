@@ -135,9 +135,11 @@ def navigate(
     check_targets(fmap, targets, headings)
     turns, rates, offsets = full_speed_map(steering)
     robot = world.robot
-    dirs = read_directions(steering, law.modes, robot.n_joints, len(robot.edges))
-    if not params.directions:
-        dirs = None
+    dirs = (
+        read_directions(steering, law.modes, robot.n_joints, len(robot.edges))
+        if params.directions
+        else None
+    )
     if dirs is None and rates.max() - rates.min() < 0.02:
         raise NavError("steering.map: the gait cannot turn (turn rates within 0.02 rad/s)")
     args = (fmap, targets, turns, rates, offsets, world.segment, 1.0 / world.net.nu, params)
