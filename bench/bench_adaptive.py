@@ -39,16 +39,13 @@ def _recipe(name: str):
 
 
 def _reshape(task: tuple) -> dict:
-    from planner.adaptive import run_reshape
+    from planner.adaptive import run_reshape, storage_beside
     from planner.io.templates import load_template
-    from planner.worlds.starts import rows_beside
 
     a, b, seed, baseline, strategy = task
     old = _recipe(a)
     new = [tuple(c) for c in load_template(b).cells]
-    pool = rows_beside(
-        np.array(list(old.cells) + new), "SRZ", 2 * (len(old.seeds) + len(new) // 4) + 8
-    )
+    pool = storage_beside(old, new)
     t = time.perf_counter()
     try:
         r = run_reshape(old, new, pool, strategy, seed, baseline=baseline).to_json()

@@ -29,6 +29,7 @@ from planner.adaptive.runs import (
     from_scratch,
     run_pieces,
     run_reshape,
+    storage_beside,
 )
 
 __all__ = [
@@ -53,6 +54,7 @@ __all__ = [
     "run_pieces",
     "run_reshape",
     "run_room",
+    "storage_beside",
     "translated",
     "MIN_GAP",
     "YAWS",

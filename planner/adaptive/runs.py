@@ -189,6 +189,16 @@ def _pieces(room: Recipe, names: Sequence[str], run: WorldRun) -> dict[str, dict
     return out
 
 
+def storage_beside(old: Recipe, new_cells: Sequence[Cell], fail: int = 0) -> list[MetamoduleState]:
+    """A reshape's storage strip without a room (planner.worlds.starts.rows_beside, beside the
+    old and the new piece): two places for each metamodule that may leave or arrive (the old
+    seeds, a quarter of the new cells, the ``fail`` spares) and 8 more."""
+    from planner.worlds.starts import rows_beside
+
+    every = np.array(list(old.cells) + [tuple(c) for c in new_cells])
+    return rows_beside(every, old.type_name, 2 * (len(old.seeds) + len(new_cells) // 4 + fail) + 8)
+
+
 def run_reshape(
     old: Recipe,
     new_cells: Sequence[Cell],
@@ -356,4 +366,5 @@ __all__ = [
     "from_scratch",
     "run_pieces",
     "run_reshape",
+    "storage_beside",
 ]

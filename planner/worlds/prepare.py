@@ -93,17 +93,14 @@ def reshape_step(type_name: str, old_name: str, new_name: str) -> Callable[[], o
     def run() -> object:
         import numpy as np
 
-        from planner.adaptive import place_cells, run_reshape
+        from planner.adaptive import place_cells, run_reshape, storage_beside
         from planner.io.templates import load_template
         from planner.recipes.for_assembly import assembly_recipe
-        from planner.worlds.starts import rows_beside
 
         old = assembly_recipe(load_template(old_name).cells, type_name, name=old_name)
         lo = np.array(old.cells).min(axis=0)
         new = list(place_cells(load_template(new_name).cells, (int(lo[0]), int(lo[1])), 0))
-        n = 2 * (len(old.seeds) + len(new) // 4) + 8
-        pool = rows_beside(np.array(list(old.cells) + new), type_name, n)
-        return run_reshape(old, new, pool)
+        return run_reshape(old, new, storage_beside(old, new))
 
     return run
 
@@ -122,23 +119,20 @@ def prepare_reshapes(
 ) -> dict[str, float]:
     """Each reshape of ``pairs`` run once (reshape_step), so its maps are in the disk cache,
     on ``workers`` processes; its wall time (s) per pair."""
+    import contextlib
+
     jobs = [(type_name, a, b) for a, b in pairs]
     times: dict[str, float] = {}
-    if workers > 1 and len(jobs) > 1:
-        from concurrent.futures import ProcessPoolExecutor
+    with contextlib.ExitStack() as stack:
+        run = map
+        if workers > 1 and len(jobs) > 1:
+            from concurrent.futures import ProcessPoolExecutor
 
-        with ProcessPoolExecutor(min(workers, len(jobs))) as pool:
-            done = pool.map(_reshape_job, jobs)
-            for k, (name, seconds) in enumerate(done):
-                times[name] = seconds
-                if progress is not None:
-                    progress(f"{type_name} {name}", k + 1, len(jobs), seconds)
-        return times
-    for k, job in enumerate(jobs):
-        name, seconds = _reshape_job(job)
-        times[name] = seconds
-        if progress is not None:
-            progress(f"{type_name} {name}", k + 1, len(jobs), seconds)
+            run = stack.enter_context(ProcessPoolExecutor(min(workers, len(jobs)))).map
+        for k, (name, seconds) in enumerate(run(_reshape_job, jobs)):
+            times[name] = seconds
+            if progress is not None:
+                progress(f"{type_name} {name}", k + 1, len(jobs), seconds)
     return times
 
 

@@ -88,18 +88,14 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("reshape needs FROM and TO files (or --room ROOM --piece NAME [TO])")
     import numpy as np
 
-    from planner.adaptive import ReshapeError, place_cells, run_reshape
-    from planner.worlds.starts import rows_beside
+    from planner.adaptive import ReshapeError, place_cells, run_reshape, storage_beside
 
     old = _old_recipe(load_design(args.designs[0]), args.designs[0], args.type)
     new = _cells(load_design(args.designs[1]))
     lo = np.array(old.cells).min(axis=0)
     place = (int(lo[0]), int(lo[1])) if at is None else at
     placed = list(place_cells(new, place, yaw))
-    every = np.array(list(old.cells) + placed)
-    pool = rows_beside(
-        every, old.type_name, 2 * (len(old.seeds) + len(placed) // 4 + args.fail) + 8
-    )
+    pool = storage_beside(old, placed, args.fail)
 
     def one(seed: int, progress):
         try:
