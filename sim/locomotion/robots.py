@@ -20,6 +20,7 @@ from planner.geometry.metamodule import TYPE_NAMES
 from sim.model_builder import (
     MODULE_JOINT_SPEED,
     MODULE_PART_CUBE,
+    MODULE_PARTS,
     Bolt,
     BuiltStructure,
     ModulePlacement,
@@ -53,6 +54,11 @@ class Robot:
     @property
     def joint_names(self) -> list[str]:
         return self.structure.joint_names()
+
+    @property
+    def part_names(self) -> list[str]:
+        """Its parts' body names, "MODULE.PART" (model_builder.MODULE_PARTS)."""
+        return [f"{m.name}.{p}" for m in self.structure.modules for p in MODULE_PARTS]
 
     def build_spec(self, params: PhysicsParams) -> tuple[mujoco.MjSpec, BuiltStructure]:
         """A world with this robot resting just above the floor, with its sensors."""

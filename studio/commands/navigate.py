@@ -56,7 +56,7 @@ def parse_target(text: str) -> tuple[float, float]:
 def prepare(args: argparse.Namespace) -> dict[str, Any]:
     """Every input checked (UsageError on the first bad one), nothing run or written."""
     from sim.locomotion.steering.optimize import law_from_record
-    from sim.locomotion.steering.record import check_steering
+    from sim.locomotion.steering.record import check_axis_parts, check_steering
     from studio.cli import UsageError
     from studio.commands.replay import robot_of
 
@@ -74,6 +74,7 @@ def prepare(args: argparse.Namespace) -> dict[str, Any]:
     robot = robot_of(record["robot"], path)
     try:
         steering = check_steering(record, robot.n_joints, len(robot.edges))
+        check_axis_parts(steering, robot.part_names)
     except ValueError as exc:
         raise UsageError(f"{path}: {exc}") from None
     try:

@@ -42,6 +42,18 @@ def _keys(obj: dict, required: tuple, optional: tuple, where: str) -> None:
             raise ValueError(f"{where}: missing {k!r}")
 
 
+def check_axis_parts(steering: dict[str, Any], part_names: list[str]) -> None:
+    """ValueError naming the field if the heading axis of ``steering`` (its law's or its walking
+    directions') names a part the robot, of parts ``part_names``, does not have."""
+    for where, obj in (("law", steering.get("law")), ("directions", steering.get("directions"))):
+        for name in (obj or {}).get("axis_parts", []):
+            if name not in part_names:
+                raise ValueError(
+                    f"steering.{where}.axis_parts: {str(name)[:40]!r} is not a part of the robot "
+                    f"(its parts: {', '.join(part_names[:4])}, ...)"
+                )
+
+
 def read_steerable(path: str) -> dict[str, Any]:
     """The steerable gait file at ``path``, checked for its robot; ValueError naming the file
     and the problem."""
@@ -53,7 +65,7 @@ def read_steerable(path: str) -> dict[str, Any]:
     try:
         record = json.loads(Path(path).read_text())
         robot = get_robot(str(record["robot"]))
-        check_steering(record, robot.n_joints, len(robot.edges))
+        check_axis_parts(check_steering(record, robot.n_joints, len(robot.edges)), robot.part_names)
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"{path}: {exc}") from None
     return record

@@ -256,3 +256,19 @@ def test_navigate_walks_a_files_directions_on_its_heading_axis(world):
 
 def test_no_steady_gait_keeps_nothing():
     assert keep([_gait("file", 0, 0.1, bad=1), _gait("a", 90, 0.1, spread_deg=45)]) == []
+
+
+def test_a_heading_axis_of_parts_the_robot_lacks_is_refused_naming_the_field(tmp_path):
+    from sim.locomotion.steering.record import check_axis_parts, read_steerable
+
+    robot = get_robot("quad6")
+    _, base = _base()
+    rec = _directions_record([("file", base, -1.6)])
+    check_axis_parts(rec["steering"], robot.part_names)
+    rec["steering"]["directions"]["axis_parts"] = ["S1.A_outer", "S9.A_outer"]
+    with pytest.raises(ValueError, match=r"steering.directions.axis_parts: 'S9.A_outer'"):
+        check_axis_parts(rec["steering"], robot.part_names)
+    path = tmp_path / "Quad6.json"
+    path.write_text(json.dumps(rec))
+    with pytest.raises(ValueError, match=f"{path}: steering.directions.axis_parts"):
+        read_steerable(str(path))

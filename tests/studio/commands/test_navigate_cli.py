@@ -77,6 +77,12 @@ def test_bad_files_are_refused_by_name(capsys, tmp_path):
     broken["steering"]["map"][0]["turn"] = 3
     g.write_text(json.dumps(broken))
     assert "steering.map[0].turn" in _refused(capsys, ["navigate", str(g), "--to", "1,0"])
+    quad6 = json.loads(GAIT.read_text())
+    quad6["steering"]["law"]["axis_parts"] = ["S1.A_outer", "nope"]
+    g.write_text(json.dumps(quad6))
+    assert "steering.law.axis_parts: 'nope'" in _refused(
+        capsys, ["navigate", str(g), "--to", "1,0"]
+    )
 
 
 def test_a_short_walk_prints_its_figures_and_writes_the_pose_stream(capsys, tmp_path):
