@@ -33,7 +33,7 @@ from planner.floor_nav import Box, Obstacles
 from sim.locomotion.robots import get_robot
 from sim.locomotion.steering.navigate import NavParams, navigate
 from sim.locomotion.steering.optimize import law_from_record, steerable_gait
-from sim.locomotion.steering.record import straight_speed
+from sim.locomotion.steering.record import CONTROLLERS, straight_speed
 from sim.locomotion.steering.world import WalkWorld
 from sim.model_builder import PhysicsParams
 
@@ -86,6 +86,7 @@ def run_walker(
     max_time: float,
     gaits: Path = GAITS,
     tracks: list | None = None,
+    controller: str | None = None,
 ) -> dict:
     """The walker's figures; with ``tracks`` (a list) its open-floor walk is appended to it."""
     rec = json.loads((gaits / f"{name}.json").read_text())
@@ -96,7 +97,7 @@ def run_walker(
     tg = targets(n, seed)
     out: dict = {"walker": name, "straight_m_s": straight}
     t0 = time.process_time()
-    with WalkWorld(robot, params, open_map(), nthread=1) as w:
+    with WalkWorld(robot, params, open_map(), nthread=2) as w:
         res = navigate(
             w,
             law,
@@ -104,14 +105,14 @@ def run_walker(
             open_map(),
             tg,
             np.random.default_rng(seed),
-            NavParams(max_time_s=max_time),
+            NavParams(max_time_s=max_time, controller=controller),
             on_walk=None if tracks is None else tracks.append,
         )
     out["open"] = [score(r, straight) for r in res]
     walls = []
     for k, t in enumerate(tg):
         obs = wall_across(t)
-        with WalkWorld(robot, params, obs, nthread=1) as w:
+        with WalkWorld(robot, params, obs, nthread=2) as w:
             r = navigate(
                 w,
                 law,
@@ -119,7 +120,7 @@ def run_walker(
                 obs,
                 t[None],
                 np.random.default_rng([seed, k]),
-                NavParams(max_time_s=max_time),
+                NavParams(max_time_s=max_time, controller=controller),
             )[0]
         walls.append(score(r, straight))
     out["wall"] = walls
@@ -155,7 +156,7 @@ def plot_tracks(path: str, walks: list, figures: list[dict], tg: np.ndarray) -> 
     fig.savefig(path, dpi=80)
 
 
-def stool(seed: int, max_time: float) -> dict:
+def stool(seed: int, max_time: float, controller: str | None = None) -> dict:
     from planner.io.templates import load_template
     from planner.recipes.solver import solve_recipe
     from studio.core.design_robot import design_structure
@@ -180,7 +181,7 @@ def stool(seed: int, max_time: float) -> dict:
     }
     target = np.array([[1.0, 0.0]])
     obs = Obstacles((-3, -3, 3, 3), (), "open")
-    with WalkWorld(robot, PhysicsParams(**rec.get("physics", {})), obs, nthread=1) as w:
+    with WalkWorld(robot, PhysicsParams(**rec.get("physics", {})), obs, nthread=2) as w:
         r = navigate(
             w,
             law_from_record(rec, robot),
@@ -188,7 +189,7 @@ def stool(seed: int, max_time: float) -> dict:
             obs,
             target,
             np.random.default_rng(seed),
-            NavParams(max_time_s=max_time),
+            NavParams(max_time_s=max_time, controller=controller),
         )[0]
     out["navigate_1m"] = r.as_json()
     out["cpu_s"] = time.process_time() - t0
@@ -205,10 +206,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--gaits", type=Path, default=GAITS, help="folder of <ROBOT>.json steerable gait files"
     )
+    ap.add_argument(
+        "--controller",
+        choices=CONTROLLERS,
+        default=None,
+        help="the navigator: predictive (on the robot's model) or the heading feedback law "
+        "(default: each gait file's steering.controller, else feedback)",
+    )
     ap.add_argument("--out", help="write the figures as JSON")
     ap.add_argument("--plot", help="draw the open-floor tracks into this PNG")
     args = ap.parse_args(argv)
-    figures: dict = {"seed": args.seed, "targets": args.targets, "walkers": []}
+    figures: dict = {
+        "controller": args.controller,
+        "seed": args.seed,
+        "targets": args.targets,
+        "walkers": [],
+    }
     walks: list = []
     for name in args.robots:
         f = run_walker(
@@ -218,6 +231,7 @@ def main(argv: list[str] | None = None) -> int:
             args.max_time,
             args.gaits,
             walks if args.plot else None,
+            args.controller,
         )
         figures["walkers"].append(f)
         for what in ("open", "wall"):
@@ -232,7 +246,7 @@ def main(argv: list[str] | None = None) -> int:
                 flush=True,
             )
     if not args.no_stool:
-        s = stool(args.seed, args.max_time)
+        s = stool(args.seed, args.max_time, args.controller)
         figures["stool"] = s
         n = s["navigate_1m"]
         print(

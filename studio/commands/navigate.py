@@ -33,6 +33,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--max-time", type=float, default=120.0, help="give up after (s)")
     p.add_argument("--frames", help="write the pose stream (roombots-frames .npz)")
     p.add_argument("--threads", type=int, default=1, help="physics threads (1..64)")
+    p.add_argument(
+        "--controller",
+        choices=("predictive", "feedback"),  # sim.locomotion.steering.record.CONTROLLERS
+        help="the navigator (default: the gait file's steering.controller, else feedback)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
@@ -141,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
             job["obstacles"],
             np.array([job["target"]]),
             np.random.default_rng(args.seed),
-            NavParams(max_time_s=float(args.max_time)),
+            NavParams(max_time_s=float(args.max_time), controller=args.controller),
             headings=job["heading"],
             on_frames=on_frames if job["frames"] is not None else None,
             frame_every=every,

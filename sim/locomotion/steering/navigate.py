@@ -1,9 +1,12 @@
 """Navigation: a steerable gait walks to a target round obstacles, in closed loop.
 
-``navigate`` runs the navigator (sim.locomotion.steering.navigator: replanning on the floor
-map, a heading feedback law on the turn input), or, for a gait file with walking directions
-(steering.directions), the direction navigator (sim.locomotion.steering.direction_nav), which
-does not turn but picks the gait that walks the path's way.
+``navigate`` runs the navigator the gait file names (steering.controller, or
+NavParams.controller): "predictive" (sim.locomotion.steering.predictive: each turn input tried
+on the robot's own model from its sensed state) or "feedback" (sim.locomotion.steering.navigator:
+replanning on the floor map, a heading feedback law on the turn input; for a gait file with
+walking directions, steering.directions, the direction navigator,
+sim.locomotion.steering.direction_nav, which does not turn but picks the gait that walks the
+path's way).
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable
+from contextlib import ExitStack
 from dataclasses import dataclass
 from typing import Any
 
@@ -29,6 +33,8 @@ from sim.locomotion.steering.navigator import (
     plan_to,
     turn_for,
 )
+from sim.locomotion.steering.predictive import PredictiveNavigator, PredictiveParams
+from sim.locomotion.steering.record import CONTROLLERS, straight_speed
 from sim.locomotion.steering.world import Walk, WalkWorld
 
 
@@ -124,9 +130,12 @@ def navigate(
     should_stop: Callable[[], bool] | None = None,
     frame_every: int = 6,
     on_walk: Callable[[Walk], None] | None = None,
+    predictive: PredictiveParams | None = None,
 ) -> list[NavResult]:
-    """Walk one episode per target (P, 2) from the start (perturbed by ``rng``);
-    ``on_walk`` receives the walk (tracks, yaws, end times) before the results are made."""
+    """Walk one episode per target (P, 2) from the start (perturbed by ``rng``, which also
+    draws the predictive navigator's sensor noise); ``on_walk`` receives the walk (tracks,
+    yaws, end times) before the results are made."""
+    predictive = predictive or PredictiveParams()
     params = gait_law(params or NavParams(), steering)
     targets = np.atleast_2d(np.asarray(targets, dtype=np.float64))
     fmap = FloorMap.build(obstacles, float(steering["radius_m"]))
@@ -135,47 +144,76 @@ def navigate(
     check_targets(fmap, targets, headings)
     turns, rates, offsets = full_speed_map(steering)
     robot = world.robot
+    controller = params.controller or str(steering.get("controller", "feedback"))
+    if controller not in CONTROLLERS:
+        raise NavError(f"controller {controller!r}: not one of {list(CONTROLLERS)}")
     dirs = (
         read_directions(steering, law.modes, robot.n_joints, len(robot.edges))
-        if params.directions
+        if params.directions and controller == "feedback"
         else None
     )
     if dirs is None and rates.max() - rates.min() < 0.02:
         raise NavError("steering.map: the gait cannot turn (turn rates within 0.02 rad/s)")
     args = (fmap, targets, turns, rates, offsets, world.segment, 1.0 / world.net.nu, params)
-    if dirs is None:
-        nav = Navigator(*args, headings)
-    else:
-        nav = DirectionNavigator(*args, headings, directions=dirs)
-    nav.on_path = on_path
     world.use_axis(params.axis_parts if dirs is None else dirs.axis_parts)
-    walk = world.run(
-        law if dirs is None else dirs.law,
-        nav,
-        world.start_states(len(targets), rng),
-        params.max_time_s,
-        on_frames=on_frames,
-        frame_every=frame_every,
-        should_stop=should_stop,
-    )
+    starts = world.start_states(len(targets), rng)
+    with ExitStack() as stack:
+        if controller == "predictive":
+            model = stack.enter_context(world.twin())
+            noise = rng if rng is not None else np.random.default_rng(0)
+            nav = PredictiveNavigator(
+                *args,
+                headings,
+                model=model,
+                law=law,
+                rng=noise,
+                predictive=predictive,
+                straight_m_s=straight_speed(steering),
+            )
+        elif dirs is None:
+            nav = Navigator(*args, headings)
+        else:
+            nav = DirectionNavigator(*args, headings, directions=dirs)
+        nav.on_path = on_path
+        walk = world.run(
+            law if dirs is None else dirs.law,
+            nav,
+            starts,
+            params.max_time_s,
+            on_frames=on_frames,
+            frame_every=frame_every,
+            should_stop=should_stop,
+        )
     if on_walk is not None:
         on_walk(walk)
+    return _results(walk, nav, targets, headings, world.segment, params.tolerance_m)
+
+
+def _results(
+    walk: Walk,
+    nav: Navigator,
+    targets: np.ndarray,
+    headings: np.ndarray | None,
+    segment: float,
+    tolerance_m: float,
+) -> list[NavResult]:
+    """Each episode's NavResult from the walk and its navigator's records."""
     out = []
     for p, tgt in enumerate(targets):
         track = walk.xy[p]
-        k = min(len(track) - 1, int(round(walk.end_time[p] / world.segment)))
+        k = min(len(track) - 1, int(round(walk.end_time[p] / segment)))
         err = float(np.linalg.norm(track[k] - tgt))
         steps = np.linalg.norm(np.diff(track[: k + 1], axis=0), axis=1)
         herr = None
         if headings is not None and np.isfinite(headings[p]):
-            stop = min(k, int(round(min(nav.stop_at[p], walk.end_time[p]) / world.segment)))
+            stop = min(k, int(round(min(nav.stop_at[p], walk.end_time[p]) / segment)))
             d = track[stop] - track[max(0, stop - nav.w)]
             e = math.atan2(d[1], d[0]) - headings[p]
             herr = float(np.degrees((e + math.pi) % (2 * math.pi) - math.pi))
         out.append(
             NavResult(
                 (float(tgt[0]), float(tgt[1])),
-                bool(walk.finished[p] and err <= params.tolerance_m and not walk.diverged[p]),
+                bool(walk.finished[p] and err <= tolerance_m and not walk.diverged[p]),
                 err,
                 float(walk.end_time[p]),
                 float(steps.sum()),
@@ -193,9 +231,12 @@ def navigate(
 
 __all__ = [
     "APPROACH_M",
+    "CONTROLLERS",
     "TURN_GRID",
     "NavParams",
     "NavResult",
+    "PredictiveNavigator",
+    "PredictiveParams",
     "Navigator",
     "approach_point",
     "check_targets",

@@ -79,6 +79,10 @@ class NavParams:
     directions: bool = True
     """Walk the gait file's walking directions (steering.directions) when it has them
     (sim.locomotion.steering.direction_nav); False: its turning law."""
+    controller: str | None = None
+    """"predictive": choose the turn input by predicting each on the robot's own model
+    (sim.locomotion.steering.predictive); "feedback": the heading feedback law above (or the
+    walking directions); None: the gait file's (steering.controller; absent: "feedback")."""
 
 
 @dataclass

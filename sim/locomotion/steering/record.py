@@ -20,7 +20,17 @@ MAP_FIELDS = (
 )
 FIT_FIELDS = ("rate_at_zero_rad_s", "rate_per_turn_rad_s", "speed_m_s")
 REQUIRED = ("version", "offset_bias_rad", "amplitude_asymmetry", "radius_m", "map", "fit")
-OPTIONAL = ("segment_s", "search", "steering_s", "law", "phase_bias_rad", "directions")
+OPTIONAL = (
+    "segment_s",
+    "search",
+    "steering_s",
+    "law",
+    "phase_bias_rad",
+    "directions",
+    "controller",
+)
+CONTROLLERS = ("predictive", "feedback")
+"""The navigators a gait file may name (steering.controller)."""
 LAW_FIELDS = ("kind", "gain", "heading_offset_rad")
 
 
@@ -112,6 +122,11 @@ def check_steering(record: Any, n_joints: int, n_edges: int | None = None) -> di
         for k in (*MAP_FIELDS[2:6], *MAP_FIELDS[7:]):
             _num(e[k], f"steering.map[{i}].{k}", -100.0, 100.0)
         _num(e["self_contact"], f"steering.map[{i}].self_contact", 0, 1e6)
+    if "controller" in st and st["controller"] not in CONTROLLERS:
+        raise ValueError(
+            f"steering.controller: must be one of {', '.join(CONTROLLERS)}, got "
+            f"{str(st['controller'])[:40]!r}"
+        )
     if "law" in st:
         _check_law(st["law"])
     if "directions" in st:

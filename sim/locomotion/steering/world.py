@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import mujoco
 import numpy as np
@@ -40,6 +40,17 @@ class Controller(Protocol):
         """(turn (P,) (or gait index, for a GaitChoice law), speed (P,), finished (P,) bool) at
         time ``t`` for poses: centre of mass
         ``xy`` (P, 2) m and body axis yaw ``yaw`` (P,) rad (WalkWorld.axis_parts)."""
+        ...
+
+
+@runtime_checkable
+class Observer(Protocol):
+    """A controller that also reads the robot's whole state before each decision: joint angles
+    and velocities (its encoders), the base's pose and velocity (odometry, an IMU) and its own
+    CPG's state, what a model-predictive controller starts its predictions from."""
+
+    def observe(self, running: Running, alive: np.ndarray) -> None:
+        """``running``: every episode's state now; ``alive`` (A,) the rows still walking."""
         ...
 
 
@@ -107,6 +118,7 @@ class WalkWorld:
         perturb: float = 1e-3,
     ) -> None:
         self.robot = robot
+        self._settings = (params, obstacles, control_dt, segment, nthread, perturb)
         self.params = params or PhysicsParams()
         self.obstacles = obstacles
         spec, built = robot.build_spec(self.params)
@@ -116,27 +128,7 @@ class WalkWorld:
         root = probe.body(built.root_body).id
         self.origin = d.subtree_com[root][:2].copy()
         """Where the start's centre of mass stands (world m): the controllers' origin."""
-        holder = spec.worldbody.add_body(name="obstacles", pos=[0, 0, 0])
-        for k, b in enumerate(obstacles.boxes if obstacles else ()):
-            cx = 0.5 * (b.lo[0] + b.hi[0]) + self.origin[0]
-            cy = 0.5 * (b.lo[1] + b.hi[1]) + self.origin[1]
-            holder.add_geom(
-                name=f"obstacle{k}",
-                type=mujoco.mjtGeom.mjGEOM_BOX,
-                pos=[cx, cy, 0.5 * b.height],
-                size=[0.5 * (b.hi[0] - b.lo[0]), 0.5 * (b.hi[1] - b.lo[1]), 0.5 * b.height],
-                friction=[self.params.friction, 0.005, 0.0001],
-                rgba=[0.6, 0.45, 0.3, 1],
-            )
-        if not obstacles or not obstacles.boxes:  # the sensor needs a geom to match against
-            holder.add_geom(
-                name="obstacle_none",
-                type=mujoco.mjtGeom.mjGEOM_SPHERE,
-                size=[0.001, 0, 0],
-                pos=[0, 0, -1],
-                contype=0,
-                conaffinity=0,
-            )
+        self._add_obstacles(spec)
         s = spec.add_sensor(
             name="obstacle_contact",
             type=mujoco.mjtSensor.mjSENS_CONTACT,
@@ -176,6 +168,39 @@ class WalkWorld:
         """Body ids (a, b) of the two parts farthest apart on the floor at the start: the
         body axis a room camera would track, yaw = direction from a to b."""
         self.default_axis = self.axis_parts
+
+    def _add_obstacles(self, spec: mujoco.MjSpec) -> None:
+        """The obstacles' boxes on one static body, "obstacles" (a hidden dot without them: the
+        contact sensor needs a geom to match against)."""
+        obstacles = self.obstacles
+        holder = spec.worldbody.add_body(name="obstacles", pos=[0, 0, 0])
+        for k, b in enumerate(obstacles.boxes if obstacles else ()):
+            cx = 0.5 * (b.lo[0] + b.hi[0]) + self.origin[0]
+            cy = 0.5 * (b.lo[1] + b.hi[1]) + self.origin[1]
+            holder.add_geom(
+                name=f"obstacle{k}",
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                pos=[cx, cy, 0.5 * b.height],
+                size=[0.5 * (b.hi[0] - b.lo[0]), 0.5 * (b.hi[1] - b.lo[1]), 0.5 * b.height],
+                friction=[self.params.friction, 0.005, 0.0001],
+                rgba=[0.6, 0.45, 0.3, 1],
+            )
+        if not obstacles or not obstacles.boxes:
+            holder.add_geom(
+                name="obstacle_none",
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                size=[0.001, 0, 0],
+                pos=[0, 0, -1],
+                contype=0,
+                conaffinity=0,
+            )
+
+    def twin(self) -> WalkWorld:
+        """Another world of the same robot, obstacles and settings: a robot's model of itself
+        and its surroundings (sim.locomotion.steering.predictive)."""
+        twin = WalkWorld(self.robot, *self._settings)
+        twin.axis_parts = self.axis_parts
+        return twin
 
     def use_axis(self, parts: tuple[str, str] | None) -> None:
         """Yaw from here on is the direction from part ``parts[0]`` to ``parts[1]`` (body
@@ -255,6 +280,8 @@ class WalkWorld:
         k_done = nseg
         for k in range(nseg):
             t = k * self.segment
+            if isinstance(controller, Observer):
+                controller.observe(Running(states, cpg, cur), np.flatnonzero(~finished & ~diverged))
             turn, speed, done = controller.decide(t, xy[:, k], yaw[:, k])
             _finish(done, t, finished, end_time)
             alive = np.flatnonzero(~finished & ~diverged)

@@ -240,14 +240,14 @@ def test_navigate_walks_a_files_directions_on_its_heading_axis(world):
         open_floor([(0.0, 3.0)]),
         np.array([[-0.3, 3.0]]),
         np.random.default_rng(2),
-        NavParams(max_time_s=6.0),
+        NavParams(max_time_s=6.0, controller="feedback"),
     )
     ids = tuple(world.model.body(n).id for n in AXIS_PARTS["quad6"])
     assert world.axis_parts == ids
     world.use_axis(None)
     assert world.axis_parts != ids
     assert res[0].path_length_m > 0.2 and not res[0].reached
-    off = NavParams(max_time_s=6.0, directions=False)
+    off = NavParams(max_time_s=6.0, directions=False, controller="feedback")
     navigate(
         world, law, rec["steering"], open_floor([(0.0, 3.0)]), np.array([[-0.3, 3.0]]), None, off
     )
