@@ -12,7 +12,12 @@ Then the stool template's current-design robot (its recipe's metamodules in thei
 configurations, studio.core.design_robot): a small steerable-gait search and one 1 m target.
 
     nice -n 10 python bench/bench_navigate.py [--robots PER Quad6] [--targets 10] [--seed 0]
-        [--no-stool] [--out FILE.json] [--plot FILE.png]
+        [--no-stool] [--controller predictive|feedback] [--bumps-cm H] [--out FILE.json]
+        [--plot FILE.png]
+
+``--controller`` overrides each gait file's navigator (steering.controller); ``--bumps-cm``
+puts the walks on an unstructured floor (sim.locomotion.steering.rough_floor, drawn by the
+seed), which the predictive navigator's model of the robot does not know.
 
 ``--plot`` draws each walker's open-floor tracks, one panel per target (the times along them in
 s), into a PNG.
@@ -34,6 +39,7 @@ from sim.locomotion.robots import get_robot
 from sim.locomotion.steering.navigate import NavParams, navigate
 from sim.locomotion.steering.optimize import law_from_record, steerable_gait
 from sim.locomotion.steering.record import CONTROLLERS, straight_speed
+from sim.locomotion.steering.rough_floor import RoughFloor
 from sim.locomotion.steering.world import WalkWorld
 from sim.model_builder import PhysicsParams
 
@@ -87,6 +93,7 @@ def run_walker(
     gaits: Path = GAITS,
     tracks: list | None = None,
     controller: str | None = None,
+    bumps_cm: float = 0.0,
 ) -> dict:
     """The walker's figures; with ``tracks`` (a list) its open-floor walk is appended to it."""
     rec = json.loads((gaits / f"{name}.json").read_text())
@@ -97,7 +104,8 @@ def run_walker(
     tg = targets(n, seed)
     out: dict = {"walker": name, "straight_m_s": straight}
     t0 = time.process_time()
-    with WalkWorld(robot, params, open_map(), nthread=2) as w:
+    floor = RoughFloor(height_m=bumps_cm / 100.0, seed=seed) if bumps_cm > 0 else None
+    with WalkWorld(robot, params, open_map(), nthread=2, floor=floor) as w:
         res = navigate(
             w,
             law,
@@ -112,7 +120,7 @@ def run_walker(
     walls = []
     for k, t in enumerate(tg):
         obs = wall_across(t)
-        with WalkWorld(robot, params, obs, nthread=2) as w:
+        with WalkWorld(robot, params, obs, nthread=2, floor=floor) as w:
             r = navigate(
                 w,
                 law,
@@ -213,6 +221,12 @@ def main(argv: list[str] | None = None) -> int:
         help="the navigator: predictive (on the robot's model) or the heading feedback law "
         "(default: each gait file's steering.controller, else feedback)",
     )
+    ap.add_argument(
+        "--bumps-cm",
+        type=float,
+        default=0.0,
+        help="walk on an unstructured floor: seeded bumps this high (cm; the seed's)",
+    )
     ap.add_argument("--out", help="write the figures as JSON")
     ap.add_argument("--plot", help="draw the open-floor tracks into this PNG")
     args = ap.parse_args(argv)
@@ -232,6 +246,7 @@ def main(argv: list[str] | None = None) -> int:
             args.gaits,
             walks if args.plot else None,
             args.controller,
+            args.bumps_cm,
         )
         figures["walkers"].append(f)
         for what in ("open", "wall"):

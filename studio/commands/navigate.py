@@ -11,13 +11,16 @@ import argparse
 import json
 import math
 import pathlib
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from planner.floor_nav import FloorMap, NavError, load_obstacles, open_floor
+from planner.floor_nav import FloorMap, NavError, Obstacles, load_obstacles, open_floor
 from studio.commands.outputs import writable_file
 from studio.commands.replay import load_gait
+
+if TYPE_CHECKING:
+    from sim.locomotion.steering.rough_floor import RoughFloor
 
 MAX_TIME_S = 600.0
 FRAME_RATE_HZ = 25.0
@@ -37,6 +40,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--controller",
         choices=("predictive", "feedback"),  # sim.locomotion.steering.record.CONTROLLERS
         help="the navigator (default: the gait file's steering.controller, else feedback)",
+    )
+    p.add_argument(
+        "--bumps-cm",
+        type=float,
+        default=0.0,
+        help="an unstructured floor: seeded smooth bumps this high (cm, up to 10; 0: flat)",
     )
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
@@ -74,6 +83,8 @@ def prepare(args: argparse.Namespace) -> dict[str, Any]:
         raise UsageError(f"--seed must be in 0..2^32-1, got {args.seed}")
     if not 1 <= args.threads <= 64:
         raise UsageError(f"--threads must be 1..64, got {args.threads}")
+    if not 0 <= args.bumps_cm <= 10:  # also refuses nan
+        raise UsageError(f"--bumps-cm must be in [0, 10] cm, got {args.bumps_cm}")
     path = pathlib.Path(args.gait)
     record = load_gait(path)
     robot = robot_of(record["robot"], path)
@@ -101,7 +112,18 @@ def prepare(args: argparse.Namespace) -> dict[str, Any]:
         "target": target,
         "heading": heading,
         "frames": frames,
+        "floor": rough_floor(args.bumps_cm, args.seed, obstacles),
     }
+
+
+def rough_floor(bumps_cm: float, seed: int, obstacles: Obstacles) -> RoughFloor | None:
+    """The bumps of ``--bumps-cm`` over the map, 10 m round the start at most (None: flat)."""
+    if bumps_cm <= 0:
+        return None
+    from sim.locomotion.steering.rough_floor import RoughFloor
+
+    half = min(10.0, max(abs(v) for v in obstacles.bounds) + 0.5)  # 1001 x 1001 samples at most
+    return RoughFloor(height_m=bumps_cm / 100.0, half_m=half, seed=seed)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -113,7 +135,9 @@ def run(args: argparse.Namespace) -> int:
     job = prepare(args)
     record = job["record"]
     params = PhysicsParams(**record.get("physics", {}))
-    world = WalkWorld(job["robot"], params, job["obstacles"], nthread=args.threads)
+    world = WalkWorld(
+        job["robot"], params, job["obstacles"], nthread=args.threads, floor=job["floor"]
+    )
     recorder = FrameRecorder(
         list(world.part_names),
         {

@@ -24,6 +24,7 @@ from mujoco import rollout
 from planner.floor_nav.obstacles import Obstacles
 from sim.locomotion.cpg import CPGNetwork, CPGState, cpg_program, initial_state, run_segment
 from sim.locomotion.robots import Robot
+from sim.locomotion.steering.rough_floor import RoughFloor
 from sim.model_builder import MODULE_PARTS, PhysicsParams
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -116,9 +117,12 @@ class WalkWorld:
         segment: float = 0.25,
         nthread: int = 2,
         perturb: float = 1e-3,
+        floor: RoughFloor | None = None,
     ) -> None:
         self.robot = robot
         self._settings = (params, obstacles, control_dt, segment, nthread, perturb)
+        self.floor = floor
+        """Bumps on the floor (None: flat)."""
         self.params = params or PhysicsParams()
         self.obstacles = obstacles
         spec, built = robot.build_spec(self.params)
@@ -129,6 +133,8 @@ class WalkWorld:
         self.origin = d.subtree_com[root][:2].copy()
         """Where the start's centre of mass stands (world m): the controllers' origin."""
         self._add_obstacles(spec)
+        if floor is not None:
+            floor.add_to(spec, self.origin, self.params.friction)
         s = spec.add_sensor(
             name="obstacle_contact",
             type=mujoco.mjtSensor.mjSENS_CONTACT,
@@ -196,8 +202,9 @@ class WalkWorld:
             )
 
     def twin(self) -> WalkWorld:
-        """Another world of the same robot, obstacles and settings: a robot's model of itself
-        and its surroundings (sim.locomotion.steering.predictive)."""
+        """Another world of the same robot, obstacles and settings on a flat floor: a robot's
+        model of itself and its surroundings (sim.locomotion.steering.predictive), which knows
+        the obstacle map but not the floor's bumps."""
         twin = WalkWorld(self.robot, *self._settings)
         twin.axis_parts = self.axis_parts
         return twin

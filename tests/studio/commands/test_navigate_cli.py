@@ -48,6 +48,8 @@ def _refused(capsys, argv: list[str]) -> str:
         (["--to", "1,2,3"], "--to must be X,Y"),
         (["--to", "nan,0"], "finite"),
         (["--to", "2,0", "--max-time", "0"], "--max-time"),
+        (["--to", "2,0", "--bumps-cm", "20"], "--bumps-cm"),
+        (["--to", "2,0", "--bumps-cm", "nan"], "--bumps-cm"),
     ],
 )
 def test_bad_targets_are_refused_by_name_and_nothing_is_written(
