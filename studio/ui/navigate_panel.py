@@ -13,7 +13,7 @@ import json
 import threading
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import viser
@@ -26,6 +26,9 @@ from studio.ui.metamodules import BodyView
 from studio.ui.room_geometry import floor_point, top_view
 from studio.ui.room_view import GatedScene
 
+if TYPE_CHECKING:
+    from sim.locomotion.steering.rough_floor import RoughFloor
+
 GAITS = Path(__file__).resolve().parents[2] / "web_assets" / "gaits"
 WALKERS = ("PER", "PAR", "SRS", "SRZ", "Quad6")
 OPEN, WALL = "open floor", "wall"
@@ -37,6 +40,11 @@ WALL_FLOOR = {
     "boxes": [{"min_m": [0.45, -0.55], "max_m": [0.55, 0.55], "height_m": 0.22}],
 }
 """The demo floor: a 1.1 m wall 0.5 m in front of the start (+x), 3 m x 3 m of floor."""
+BUMPS = {"flat": 0.0, "1 cm bumps": 0.01, "2 cm bumps": 0.02}
+"""The Bumps choices: the highest bump of an unstructured floor (m; sim.locomotion.steering
+.rough_floor, seed 0), which the predictive navigator's model does not know."""
+BUMP_STEP_M = 0.04
+"""The drawn bumps' mesh spacing (m; the physics' heightfield is finer)."""
 FPS = 25.0
 PATH_COLOUR = (230, 120, 20)
 
@@ -54,6 +62,7 @@ class NavigatePanel:
         with gui.add_folder("Navigate"):
             self.walker = gui.add_dropdown("Walker", WALKERS, initial_value="PER")
             self.floor = gui.add_dropdown("Floor", (OPEN, WALL), initial_value=WALL)
+            self.bumps = gui.add_dropdown("Bumps", tuple(BUMPS), initial_value="flat")
             self.pick = gui.add_button("Pick target")
             self.stop_button = gui.add_button("Stop walking")
             self.message = gui.add_markdown("")
@@ -65,6 +74,8 @@ class NavigatePanel:
         """The latest planned path (m, from the start)."""
         self.paths_drawn = 0
         self.frames_shown = 0
+        self.walk_floor: RoughFloor | None = None
+        """The bumps of the latest walk's world (None: flat)."""
         self.result: dict[str, Any] | None = None
         self._nodes: dict[str, Any] = {}
         """Scene nodes of the path and the map, by name."""
@@ -82,6 +93,16 @@ class NavigatePanel:
     def obstacles(self) -> Obstacles:
         return obstacles_from_json(WALL_FLOOR) if self.floor.value == WALL else open_floor([])
 
+    def rough(self) -> RoughFloor | None:
+        """The Bumps choice's floor over the map (None: flat)."""
+        height = BUMPS[self.bumps.value]
+        if height <= 0:
+            return None
+        from sim.locomotion.steering.rough_floor import RoughFloor
+
+        half = max(abs(v) for v in self.obstacles().bounds)
+        return RoughFloor(height_m=height, half_m=half, seed=0)
+
     def record(self) -> dict[str, Any]:
         return json.loads((GAITS / f"{self.walker.value}.json").read_text())
 
@@ -94,6 +115,7 @@ class NavigatePanel:
         self.scene.editing = False
         self.scene.set_visible(False)
         self._draw_map(self.obstacles())
+        self._draw_bumps(self.rough())
         x0, y0, x1, y1 = (np.array(self.obstacles().bounds) / PITCH_M).tolist()
         rect = (self.start[0] + x0, self.start[1] + y0, self.start[0] + x1, self.start[1] + y1)
         self.scene.point_cameras(top_view(rect, 1.0))
@@ -126,7 +148,7 @@ class NavigatePanel:
         self._show_path(path)
         self._stop.clear()
         self._worker = threading.Thread(
-            target=self._walk, args=(record, obstacles, target), daemon=True
+            target=self._walk, args=(record, obstacles, target, self.rough()), daemon=True
         )
         self.say(f"Walking to ({target[0]:.2f}, {target[1]:.2f}) m ...")
         self._worker.start()
@@ -150,7 +172,13 @@ class NavigatePanel:
         self.scene.set_visible(True)
 
     # --- the walk ---------------------------------------------------------------------------
-    def _walk(self, record: dict[str, Any], obstacles: Obstacles, target: tuple) -> None:
+    def _walk(
+        self,
+        record: dict[str, Any],
+        obstacles: Obstacles,
+        target: tuple,
+        floor: RoughFloor | None,
+    ) -> None:
         import mujoco
 
         from sim.locomotion.robots import get_robot
@@ -160,7 +188,10 @@ class NavigatePanel:
         from sim.model_builder import PhysicsParams
 
         robot = get_robot(str(record["robot"]))
-        world = WalkWorld(robot, PhysicsParams(**record.get("physics", {})), obstacles, nthread=1)
+        world = WalkWorld(
+            robot, PhysicsParams(**record.get("physics", {})), obstacles, nthread=1, floor=floor
+        )
+        self.walk_floor = world.floor
         data = mujoco.MjData(world.model)
         pos0, q0 = world.part_poses(world.state0, data)
         self.offset = np.array([*(self.start - world.origin / PITCH_M), 0.0])
@@ -234,6 +265,22 @@ class NavigatePanel:
         )
         self.paths_drawn += 1
 
+    def _draw_bumps(self, floor: RoughFloor | None) -> None:
+        if floor is None:
+            return
+        import trimesh
+
+        verts, faces = bump_mesh(floor)
+        # a little above the studio's floor plane, which would show through the flat patch
+        scene_v = np.c_[self._to_scene(verts[:, :2]), verts[:, 2] / PITCH_M + 0.005]
+        # shaded by height (pale: flat, brown: the highest bumps): from above they do not show
+        u = (verts[:, 2] / floor.height_m)[:, None]
+        rgb = (1 - u) * np.array([225, 220, 205]) + u * np.array([140, 100, 60])
+        mesh = trimesh.Trimesh(
+            scene_v, faces, vertex_colors=np.c_[rgb, np.full(len(u), 255)].astype(np.uint8)
+        )
+        self._nodes["bumps"] = self.server.scene.add_mesh_trimesh("/navigate/map/bumps", mesh)
+
     def _draw_map(self, obstacles: Obstacles) -> None:
         for k, b in enumerate(obstacles.boxes):
             lo, hi = self._to_scene(np.array(b.lo)), self._to_scene(np.array(b.hi))
@@ -244,6 +291,23 @@ class NavigatePanel:
                 dimensions=(float(hi[0] - lo[0]), float(hi[1] - lo[1]), float(h)),
                 position=(float(lo[0] + hi[0]) / 2, float(lo[1] + hi[1]) / 2, float(h) / 2),
             )
+
+
+def bump_mesh(floor: RoughFloor, step_m: float = BUMP_STEP_M) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices (V, 3) m from the start, faces (F, 3)) of the floor's bumps, every ``step_m``."""
+    h = floor.heights()
+    k = max(1, int(round(step_m / floor.cell_m)))
+    h = h[::k, ::k] * floor.height_m
+    n = h.shape[0]
+    c = np.linspace(-floor.half_m, floor.half_m, floor.heights().shape[0])[::k]
+    gx, gy = np.meshgrid(c, c, indexing="xy")
+    verts = np.stack([gx.ravel(), gy.ravel(), h.ravel()], axis=1)
+    i = np.arange(n - 1)
+    a = (i[:, None] * n + i[None, :]).ravel()
+    faces = np.concatenate(
+        [np.stack([a, a + 1, a + n + 1], 1), np.stack([a, a + n + 1, a + n], 1)], axis=0
+    )
+    return verts, faces
 
 
 def floor_middle(bounds: Any) -> tuple[float, float]:

@@ -88,3 +88,43 @@ def test_a_target_inside_the_wall_is_refused(ui):
     assert not nav.go((0.5, 0.0))
     assert "inside obstacle" in nav.message.content and nav.armed
     nav.stop()
+
+
+def test_bumps_are_drawn_walked_on_and_cleared(ui, page):
+    """Picked in the Bumps dropdown as a user: the bumps are drawn on the map; the walk runs
+    on them (its world has the heightfield); Stop takes them away."""
+    nav = ui.navigate_panel
+    page.get_by_role("tab", name="Gait").click()
+    page.get_by_label("Bumps").click()
+    page.get_by_role("option", name="1 cm bumps").click()
+    assert wait_until(lambda: nav.bumps.value == "1 cm bumps")
+    page.get_by_role("button", name="Pick target").click()
+    assert wait_until(lambda: nav.armed and "bumps" in nav._nodes)
+    floor = nav.rough()
+    assert floor is not None and floor.height_m == 0.01
+    before = nav.frames
+    assert nav.go((-0.6, 0.0))
+
+    def streaming() -> bool:
+        f = nav.frames
+        return f is not None and f is not before and len(f.times) > 5
+
+    assert wait_until(streaming, 60)
+    assert nav.walk_floor == floor
+    nav.stop()
+    assert "bumps" not in nav._nodes
+    nav.bumps.value = "flat"
+    assert nav.rough() is None
+
+
+def test_the_bump_mesh_is_the_floors_heights():
+    from sim.locomotion.steering.rough_floor import RoughFloor
+    from studio.ui.navigate_panel import bump_mesh
+
+    floor = RoughFloor(height_m=0.02, half_m=1.0)
+    verts, faces = bump_mesh(floor, 0.04)
+    n = int(round(math.sqrt(len(verts))))
+    assert n * n == len(verts) and len(faces) == 2 * (n - 1) ** 2
+    assert faces.max() == len(verts) - 1
+    assert verts[:, 2].min() == 0.0 and verts[:, 2].max() <= 0.02 + 1e-12
+    assert verts[:, 0].min() == -1.0 and verts[:, 0].max() == 1.0
