@@ -6,6 +6,9 @@ mass on the floor, what odometry or a room camera gives) and sets the steering i
 servo targets for the next segment, which ``mujoco.rollout`` runs for all episodes at once
 from a zero solver warm start (as the evaluator does). Obstacles are static boxes in the
 world; touching one is recorded (a contact sensor between the robot and the boxes' body).
+A controller that is also an ``Observer`` reads every episode's whole state before it decides
+(the predictive navigator, which runs its predictions on ``twin()``); ``floor`` puts seeded
+bumps under the robot (sim.locomotion.steering.rough_floor), which the twin does not have.
 
 Coordinates handed to controllers are metres relative to the robot's start: the origin is the
 horizontal position of its centre of mass in the unperturbed start state, x and y the world's.
