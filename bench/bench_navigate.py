@@ -12,12 +12,13 @@ Then the stool template's current-design robot (its recipe's metamodules in thei
 configurations, studio.core.design_robot): a small steerable-gait search and one 1 m target.
 
     nice -n 10 python bench/bench_navigate.py [--robots PER Quad6] [--targets 10] [--seed 0]
-        [--no-stool] [--controller predictive|feedback] [--bumps-cm H] [--out FILE.json]
-        [--plot FILE.png]
+        [--no-stool] [--controller predictive|feedback] [--bumps-cm H] [--model-friction F]
+        [--out FILE.json] [--plot FILE.png]
 
 ``--controller`` overrides each gait file's navigator (steering.controller); ``--bumps-cm``
 puts the walks on an unstructured floor (sim.locomotion.steering.rough_floor, drawn by the
-seed), which the predictive navigator's model of the robot does not know.
+seed), which the predictive navigator's model of the robot does not know; ``--model-friction``
+gives that model F x the world's friction (a model wrong by that much).
 
 ``--plot`` draws each walker's open-floor tracks, one panel per target (the times along them in
 s), into a PNG.
@@ -36,7 +37,7 @@ import numpy as np
 
 from planner.floor_nav import Box, Obstacles
 from sim.locomotion.robots import get_robot
-from sim.locomotion.steering.navigate import NavParams, navigate
+from sim.locomotion.steering.navigate import NavParams, PredictiveParams, navigate
 from sim.locomotion.steering.optimize import law_from_record, steerable_gait
 from sim.locomotion.steering.record import CONTROLLERS, straight_speed
 from sim.locomotion.steering.rough_floor import RoughFloor
@@ -94,6 +95,7 @@ def run_walker(
     tracks: list | None = None,
     controller: str | None = None,
     bumps_cm: float = 0.0,
+    model_friction: float = 1.0,
 ) -> dict:
     """The walker's figures; with ``tracks`` (a list) its open-floor walk is appended to it."""
     rec = json.loads((gaits / f"{name}.json").read_text())
@@ -105,6 +107,7 @@ def run_walker(
     out: dict = {"walker": name, "straight_m_s": straight}
     t0 = time.process_time()
     floor = RoughFloor(height_m=bumps_cm / 100.0, seed=seed) if bumps_cm > 0 else None
+    predictive = PredictiveParams(model_friction_scale=model_friction)
     with WalkWorld(robot, params, open_map(), nthread=2, floor=floor) as w:
         res = navigate(
             w,
@@ -115,6 +118,7 @@ def run_walker(
             np.random.default_rng(seed),
             NavParams(max_time_s=max_time, controller=controller),
             on_walk=None if tracks is None else tracks.append,
+            predictive=predictive,
         )
     out["open"] = [score(r, straight) for r in res]
     walls = []
@@ -129,6 +133,7 @@ def run_walker(
                 t[None],
                 np.random.default_rng([seed, k]),
                 NavParams(max_time_s=max_time, controller=controller),
+                predictive=predictive,
             )[0]
         walls.append(score(r, straight))
     out["wall"] = walls
@@ -227,6 +232,12 @@ def main(argv: list[str] | None = None) -> int:
         default=0.0,
         help="walk on an unstructured floor: seeded bumps this high (cm; the seed's)",
     )
+    ap.add_argument(
+        "--model-friction",
+        type=float,
+        default=1.0,
+        help="the predictive navigator's model has this share of the world's friction",
+    )
     ap.add_argument("--out", help="write the figures as JSON")
     ap.add_argument("--plot", help="draw the open-floor tracks into this PNG")
     args = ap.parse_args(argv)
@@ -247,6 +258,7 @@ def main(argv: list[str] | None = None) -> int:
             walks if args.plot else None,
             args.controller,
             args.bumps_cm,
+            args.model_friction,
         )
         figures["walkers"].append(f)
         for what in ("open", "wall"):

@@ -159,7 +159,7 @@ def navigate(
     starts = world.start_states(len(targets), rng)
     with ExitStack() as stack:
         if controller == "predictive":
-            model = stack.enter_context(world.twin())
+            model = stack.enter_context(world.twin(predictive.model_friction_scale))
             noise = rng if rng is not None else np.random.default_rng(0)
             nav = PredictiveNavigator(
                 *args,

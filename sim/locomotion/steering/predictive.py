@@ -62,6 +62,9 @@ class PredictiveParams:
     """The stop's resting place: its predicted centre of mass this long after the stop (s)."""
     sense_noise_rad: float = 1e-3
     """Standard deviation of the noise on the sensed joint angles (rad)."""
+    model_friction_scale: float = 1.0
+    """The model's friction as a share of the world's: 1 for the robot's best model of
+    itself; other values measure how a wrong model walks (bench_navigate --model-friction)."""
     contact_cost_m: float = 0.5
     """Cost of one predicted touch of an obstacle, in metres of distance."""
 

@@ -16,6 +16,7 @@ horizontal position of its centre of mass in the unperturbed start state, x and 
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
@@ -204,11 +205,13 @@ class WalkWorld:
                 conaffinity=0,
             )
 
-    def twin(self) -> WalkWorld:
+    def twin(self, friction_scale: float = 1.0) -> WalkWorld:
         """Another world of the same robot, obstacles and settings on a flat floor: a robot's
         model of itself and its surroundings (sim.locomotion.steering.predictive), which knows
-        the obstacle map but not the floor's bumps."""
-        twin = WalkWorld(self.robot, *self._settings)
+        the obstacle map but not the floor's bumps; its friction is ``friction_scale`` x this
+        world's (1: the same; else a model that is wrong by that much)."""
+        params = dataclasses.replace(self.params, friction=self.params.friction * friction_scale)
+        twin = WalkWorld(self.robot, params, *self._settings[1:])
         twin.axis_parts = self.axis_parts
         return twin
 

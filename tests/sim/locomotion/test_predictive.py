@@ -133,3 +133,11 @@ def test_the_command_lines_controllers_are_the_readers():
         assert build_parser().parse_args([*argv, name]).controller == name
     with pytest.raises(SystemExit):
         build_parser().parse_args([*argv, "oracle"])
+
+
+def test_a_twin_with_other_friction_is_wrong_by_that_much():
+    with WalkWorld(ROBOT, PHYSICS, nthread=1) as world, world.twin(0.5) as model:
+        assert model.model.geom("floor").friction[0] == pytest.approx(
+            0.5 * world.model.geom("floor").friction[0]
+        )
+        assert model.params.friction == pytest.approx(0.5 * world.params.friction)
