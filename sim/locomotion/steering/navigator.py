@@ -184,21 +184,18 @@ class Navigator:
     def decide(
         self, t: float, xy: np.ndarray, yaw: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        self.yaws.append(np.array(yaw, dtype=np.float64))
+        self._sense(xy, yaw)
         pr = self.params
         n = len(self.targets)
-        self.hist.append(np.array(xy, dtype=np.float64))
         turn = np.zeros(n)
         speed = np.ones(n)
         done = np.zeros(n, bool)
         for p in range(n):
             pos = (float(xy[p, 0]), float(xy[p, 1]))
             d = math.dist(pos, tuple(self.targets[p]))
-            if t >= self.stop_at[p]:
+            if self._rests(p, t, d, done):
                 speed[p] = 0.0
-                if not self._walks_again(p, t, d):
-                    done[p] = t - self.stop_at[p] >= pr.settle_s
-                    continue
+                continue
             if self._stops(p, t, xy[p]):
                 self.stop_at[p] = t
                 speed[p] = 0.0
@@ -206,6 +203,20 @@ class Navigator:
             turn[p] = self.steer(p, t, pos, self._carrot(p, t, pos), d)
             speed[p] = pr.min_speed + (1 - pr.min_speed) * min(1.0, d / pr.slow_m)
         return self._record(turn), speed, done
+
+    def _sense(self, xy: np.ndarray, yaw: np.ndarray) -> None:
+        """Keep this segment's poses (the heading and the stop rule read their history)."""
+        self.yaws.append(np.array(yaw, dtype=np.float64))
+        self.hist.append(np.array(xy, dtype=np.float64))
+
+    def _rests(self, p: int, t: float, d: float, done: np.ndarray) -> bool:
+        """Whether episode p, ``d`` m from its target, is stopped and stays so this segment
+        (its speed 0; ``done[p]`` set once it has settled ``settle_s``); a stopped episode at
+        rest too far from its target walks on again instead (``_walks_again``)."""
+        if t < self.stop_at[p] or self._walks_again(p, t, d):
+            return False
+        done[p] = t - self.stop_at[p] >= self.params.settle_s
+        return True
 
     def _walks_again(self, p: int, t: float, d: float) -> bool:
         """Whether episode p, stopped and at rest ``d`` m from its target, farther than the

@@ -125,20 +125,16 @@ class PredictiveNavigator(Navigator):
     def decide(
         self, t: float, xy: np.ndarray, yaw: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        self.yaws.append(np.array(yaw, dtype=np.float64))
-        self.hist.append(np.array(xy, dtype=np.float64))
+        self._sense(xy, yaw)
         pr = self.params
         n = len(self.targets)
         turn, speed, done = np.zeros(n), np.ones(n), np.zeros(n, bool)
         walking = []
         for p in range(n):
             pos = (float(xy[p, 0]), float(xy[p, 1]))
-            if t >= self.stop_at[p]:
+            if self._rests(p, t, math.dist(pos, tuple(self.targets[p])), done):
                 speed[p] = 0.0
-                if not self._walks_again(p, t, math.dist(pos, tuple(self.targets[p]))):
-                    done[p] = t - self.stop_at[p] >= pr.settle_s
-                    continue
-                self.wants_stop[p] = False
+                continue
             self._carrot(p, t, pos)  # the planned path, for display and the figures
             self._next_leg(p, pos)
             walking.append(p)
@@ -151,6 +147,12 @@ class PredictiveNavigator(Navigator):
             else:
                 turn[p] = self.plan[p, 0] if t < self.plan[p, 2] - 1e-9 else self.plan[p, 1]
         return self._record(turn), speed, done
+
+    def _walks_again(self, p: int, t: float, d: float) -> bool:
+        again = super()._walks_again(p, t, d)
+        if again:
+            self.wants_stop[p] = False
+        return again
 
     def _next_leg(self, p: int, pos: tuple[float, float]) -> None:
         """With a heading, episode p walks to the target's field once it is on the approach
