@@ -295,11 +295,11 @@ class NavigatePanel:
 
 def bump_mesh(floor: RoughFloor, step_m: float = BUMP_STEP_M) -> tuple[np.ndarray, np.ndarray]:
     """(vertices (V, 3) m from the start, faces (F, 3)) of the floor's bumps, every ``step_m``."""
-    h = floor.heights()
+    full = floor.heights()
     k = max(1, int(round(step_m / floor.cell_m)))
-    h = h[::k, ::k] * floor.height_m
+    h = full[::k, ::k] * floor.height_m
     n = h.shape[0]
-    c = np.linspace(-floor.half_m, floor.half_m, floor.heights().shape[0])[::k]
+    c = np.linspace(-floor.half_m, floor.half_m, full.shape[0])[::k]
     gx, gy = np.meshgrid(c, c, indexing="xy")
     verts = np.stack([gx.ravel(), gy.ravel(), h.ravel()], axis=1)
     i = np.arange(n - 1)
