@@ -74,6 +74,8 @@ class NavigatePanel:
         """The latest planned path (m, from the start)."""
         self.paths_drawn = 0
         self.frames_shown = 0
+        self.drawn_floor: RoughFloor | None = None
+        """The bumps drawn on the map (None: none)."""
         self.walk_floor: RoughFloor | None = None
         """The bumps of the latest walk's world (None: flat)."""
         self.result: dict[str, Any] | None = None
@@ -145,10 +147,13 @@ class NavigatePanel:
             return False
         self.armed = False
         self.result = None
+        floor = self.rough()
+        if floor != self.drawn_floor:  # Bumps changed since the pick: draw what is walked
+            self._draw_bumps(floor)
         self._show_path(path)
         self._stop.clear()
         self._worker = threading.Thread(
-            target=self._walk, args=(record, obstacles, target, self.rough()), daemon=True
+            target=self._walk, args=(record, obstacles, target, floor), daemon=True
         )
         self.say(f"Walking to ({target[0]:.2f}, {target[1]:.2f}) m ...")
         self._worker.start()
@@ -164,6 +169,7 @@ class NavigatePanel:
         for handle in self._nodes.values():
             handle.remove()
         self._nodes.clear()
+        self.drawn_floor = None
         if self.view is not None:
             self.view.remove()
         self.view = None
@@ -266,6 +272,11 @@ class NavigatePanel:
         self.paths_drawn += 1
 
     def _draw_bumps(self, floor: RoughFloor | None) -> None:
+        """Draw ``floor``'s bumps in place of those drawn before (None: none)."""
+        old = self._nodes.pop("bumps", None)
+        if old is not None:
+            old.remove()
+        self.drawn_floor = floor
         if floor is None:
             return
         import trimesh

@@ -100,8 +100,10 @@ def test_bumps_are_drawn_walked_on_and_cleared(ui, page):
     assert wait_until(lambda: nav.bumps.value == "1 cm bumps")
     page.get_by_role("button", name="Pick target").click()
     assert wait_until(lambda: nav.armed and "bumps" in nav._nodes)
+    assert nav.drawn_floor is not None and nav.drawn_floor.height_m == 0.01
+    nav.bumps.value = "2 cm bumps"  # changed after the pick: the walk's floor is drawn
     floor = nav.rough()
-    assert floor is not None and floor.height_m == 0.01
+    assert floor is not None and floor.height_m == 0.02
     before = nav.frames
     assert nav.go((-0.6, 0.0))
 
@@ -110,7 +112,7 @@ def test_bumps_are_drawn_walked_on_and_cleared(ui, page):
         return f is not None and f is not before and len(f.times) > 5
 
     assert wait_until(streaming, 60)
-    assert nav.walk_floor == floor
+    assert nav.walk_floor == floor and nav.drawn_floor == floor
     nav.stop()
     assert "bumps" not in nav._nodes
     nav.bumps.value = "flat"
